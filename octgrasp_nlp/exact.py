@@ -1,0 +1,304 @@
+"""The co-spherical reduction: Model 1 solved by bracketed 1-D root finding.
+
+Two circles that touch tangentially lie on one sphere (design.md section 3).
+For given section-1 variables (k1, phi1, s1), let S be the sphere through the
+object circle C (centre c, unit normal n, radius r) and section 1's tip p1:
+its centre is ``q = c + h n`` with ``h = (r^2 - |c - p1|^2) / (2 n . (c - p1))``.
+Section 2's circle, touching C, lies on S, so section 1's tip tangent t1 must
+be tangent to S: ``t1 . (p1 - q) = 0``.  Multiplied by ``2 n . (c - p1)``
+this reads
+
+    F(s1) = -2 a (t1 . d) - (r^2 - |d|^2) (t1 . n),  d = c - p1,  a = n . d,
+
+a smooth function without the pole of the sphere degenerating into C's
+plane (``a = 0``; there ``F = 0`` only when t1 lies in the plane, the genuine
+planar case).  At each root, the line ``p1 + lambda t1`` crosses C's plane at
+X; the two tangent lines from X to C touch it at section 2's end points p2
+(none when X lies inside C).  Section 2 is then the arc from p1, tangent to
+t1, through p2, and section 3 follows C.
+
+Everything is vectorised over a grid of (k1, phi1) pairs.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .circle import ObjectCircle
+from .kinematics import frames_from_config, sinc, wrap_angle
+from .models import GraspModel, on_circle_curvature, on_circle_lengths
+from .robot import Robot
+
+
+def section1_tip(kappa1: np.ndarray, s1: np.ndarray, phi1: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Tip, tip tangent and tip x-axis of section 1 (closed form of the
+    kinematics for ``R_1 = Rz(phi1)``).
+
+    Parameters
+    ----------
+    kappa1, s1, phi1 : (...) float
+        1/cm, cm, rad; broadcast together.
+
+    Returns
+    -------
+    p1, t1, x1 : (..., 3) float
+        Tip in cm, unit tangent and unit x-axis of the tip frame.
+    """
+    theta = kappa1 * s1
+    half = sinc(theta / 2.0)
+    radial = -(kappa1 * s1 * s1 / 2.0) * half * half
+    axial = s1 * sinc(theta)
+    c, s = np.cos(phi1), np.sin(phi1)
+    ct, st = np.cos(theta), np.sin(theta)
+    p1 = np.stack(np.broadcast_arrays(radial * c, radial * s, axial), axis=-1)
+    t1 = np.stack(np.broadcast_arrays(-st * c, -st * s, ct), axis=-1)
+    x1 = np.stack(np.broadcast_arrays(ct * c, ct * s, st), axis=-1)
+    return p1, t1, x1
+
+
+def sphere_tangency(p1: np.ndarray, t1: np.ndarray, circle: ObjectCircle) -> np.ndarray:
+    """F of the module docstring, in cm^3: zero where t1 is tangent to the
+    sphere through C and p1.
+
+    Parameters
+    ----------
+    p1, t1 : (..., 3) float
+    """
+    d = circle.center - p1
+    a = d @ circle.normal
+    return -2.0 * a * np.einsum("...i,...i->...", t1, d) - (circle.radius**2 - np.einsum("...i,...i->...", d, d)) * (t1 @ circle.normal)
+
+
+def tangent_points(p1: np.ndarray, t1: np.ndarray, circle: ObjectCircle) -> tuple[np.ndarray, np.ndarray]:
+    """Where the tangent lines from X (the line p1 + lambda t1 meeting C's
+    plane) touch C.
+
+    Written with ``m = (n . t1)(p1 - c) + a t1 = (n . t1)(X - c)`` so that
+    it stays finite when t1 is parallel to the plane (X at infinity: the
+    tangent points are then ``c +- r (n x t1)/|n x t1|``).
+
+    Returns
+    -------
+    points : (..., 2, 3) float
+        The two tangent points (NaN where X lies inside C).
+    valid : (...) bool
+    """
+    n, c, r = circle.normal, circle.center, circle.radius
+    nt = t1 @ n
+    a = (c - p1) @ n
+    m = nt[..., None] * (p1 - c) + a[..., None] * t1
+    m2 = np.einsum("...i,...i->...", m, m)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ratio2 = r * r * nt * nt / m2  # (r / |X - c|)^2
+        valid = (ratio2 <= 1.0) & (m2 > 0)
+        along = (r * r * nt / m2)[..., None] * m
+        across = (r * np.sqrt(np.clip(1.0 - ratio2, 0.0, None)) / np.sqrt(m2))[..., None] * np.cross(n, m)
+    pts = np.stack([c + along + across, c + along - across], axis=-2)
+    pts[~valid] = np.nan
+    return pts, valid
+
+
+def arc_through(p1: np.ndarray, t1: np.ndarray, x1: np.ndarray, p2: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The arc leaving p1 along t1 that passes through p2, as section-2
+    variables relative to section 1's tip frame.
+
+    Parameters
+    ----------
+    p1, t1, x1 : (..., 3) float
+        Base point, tangent and x-axis of the tip frame of section 1.
+    p2 : (..., 3) float
+
+    Returns
+    -------
+    kappa2 : (...) float
+        Curvature >= 0 in 1/cm (the chord turns by twice the angle beta
+        between t1 and the chord).
+    s2 : (...) float
+        Arc length in cm.
+    phi2 : (...) float
+        Turn of the plane about t1, in [-pi, pi).
+    """
+    chord = p2 - p1
+    length = np.linalg.norm(chord, axis=-1)
+    cos_b = np.clip(np.einsum("...i,...i->...", chord, t1) / length, -1.0, 1.0)
+    beta = np.arccos(cos_b)
+    kappa2 = 2.0 * np.sin(beta) / length
+    s2 = length / sinc(beta)
+    # For kappa > 0 the arc bends towards -x of its frame.
+    bend = chord - np.einsum("...i,...i->...", chord, t1)[..., None] * t1
+    y1 = np.cross(t1, x1)
+    phi2 = np.arctan2(-np.einsum("...i,...i->...", bend, y1), -np.einsum("...i,...i->...", bend, x1))
+    return kappa2, s2, wrap_angle(phi2)
+
+
+@dataclass(frozen=True)
+class ExactSolutions:
+    """Model-1 configurations found on a (k1, phi1) grid.
+
+    Attributes
+    ----------
+    configs : (N, n, 3) float
+        Configurations, each written in a representation inside the bounds.
+    cell : (N, 2) int
+        Grid indices (i_k1, i_phi1) of each configuration's pin.
+    branch : (N,) int
+        0 or 1: which tangent point of C ends section 2.
+    kappa1_grid : (K,) float
+    phi1_grid : (P,) float
+        The grid; phi1 is periodic (its last point is not -pi + 2 pi).
+    """
+
+    configs: np.ndarray
+    cell: np.ndarray
+    branch: np.ndarray
+    kappa1_grid: np.ndarray
+    phi1_grid: np.ndarray
+
+
+def bracket_roots(values: np.ndarray) -> np.ndarray:
+    """Indices ``(..., k)`` of sign changes between samples k and k + 1 of
+    the last axis, as an (M, ndim) integer array of ``np.nonzero`` form.
+    Exact zeros at a sample count once (as the interval they start)."""
+    left, right = values[..., :-1], values[..., 1:]
+    return np.argwhere(((left < 0) & (right >= 0)) | ((left > 0) & (right <= 0)) | ((left == 0) & (right != 0)))
+
+
+def solve_grid(robot: Robot, circle: ObjectCircle, kappa1: np.ndarray, phi1: np.ndarray,
+               s1_samples: int = 64, iterations: int = 48) -> ExactSolutions:
+    """Every Model-1 (general situation) configuration at each (k1, phi1) of a grid.
+
+    Parameters
+    ----------
+    robot : Robot
+        At least 3 sections; sections 1 and 2 are solved, section 3 follows
+        the circle (for more sections, only 3-section arms are handled here).
+    circle : ObjectCircle
+    kappa1 : (K,) float
+        Curvatures of section 1 in 1/cm.
+    phi1 : (P,) float
+        Orientations of section 1 in rad.
+    s1_samples : int
+        Samples of F over [s1_min, s1_max] used to bracket its roots.  Two
+        roots closer than one sample step (a fold of the solution set) can be
+        missed; the NLP's polishing then still finds the surviving one.
+    iterations : int
+        Bisection steps per bracket (48 halve a 14 cm bracket below 1e-13 cm).
+
+    Returns
+    -------
+    ExactSolutions
+    """
+    if robot.n_sections != 3:
+        raise NotImplementedError("the co-spherical reduction is implemented for 3-section arms")
+    model = GraspModel(1, robot.n_sections)
+    kappa3 = on_circle_curvature(robot, model, circle.radius)
+    kappa1 = np.asarray(kappa1, dtype=float)
+    phi1 = np.asarray(phi1, dtype=float)
+    empty = ExactSolutions(np.zeros((0, 3, 3)), np.zeros((0, 2), int), np.zeros(0, int), kappa1, phi1)
+    if kappa3 is None:
+        return empty
+    s_lo, s_hi = robot.sections[0].length
+    s_grid = np.linspace(s_lo, s_hi, s1_samples)
+    K, P, S = np.meshgrid(kappa1, phi1, s_grid, indexing="ij")
+    p1, t1, _ = section1_tip(K, S, P)
+    values = sphere_tangency(p1, t1, circle)
+    idx = bracket_roots(values)
+    if len(idx) == 0:
+        return empty
+    ik, ip, isamp = idx.T
+    k_b, phi_b = kappa1[ik], phi1[ip]
+    lo, hi = s_grid[isamp], s_grid[isamp + 1]
+    f_lo = values[ik, ip, isamp]
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        pm, tm, _ = section1_tip(k_b, mid, phi_b)
+        f_mid = sphere_tangency(pm, tm, circle)
+        same = np.sign(f_mid) == np.sign(f_lo)
+        lo = np.where(same, mid, lo)
+        f_lo = np.where(same, f_mid, f_lo)
+        hi = np.where(same, hi, mid)
+    s1 = 0.5 * (lo + hi)
+    p1r, t1r, x1r = section1_tip(k_b, s1, phi_b)
+    tips, valid = tangent_points(p1r, t1r, circle)  # (M, 2, 3)
+    kappa2, s2, phi2 = arc_through(p1r[:, None], t1r[:, None], x1r[:, None], tips)  # (M, 2)
+    M = len(s1)
+    configs = np.zeros((M, 2, 3, 3))
+    configs[..., 0, 0] = k_b[:, None]
+    configs[..., 0, 1] = s1[:, None]
+    configs[..., 0, 2] = phi_b[:, None]
+    configs[..., 1, 0] = kappa2
+    configs[..., 1, 1] = s2
+    configs[..., 1, 2] = phi2
+    configs[..., 2, 0] = kappa3
+    configs[..., 2, 1] = on_circle_lengths(robot, model, circle.radius)[0]
+    cell = np.broadcast_to(np.stack([ik, ip], axis=-1)[:, None, :], (M, 2, 2))
+    branch = np.broadcast_to(np.arange(2), (M, 2))
+    keep = valid[:, None] & np.isfinite(kappa2) & np.isfinite(s2)
+    configs, cell, branch = configs[keep], cell[keep], branch[keep]
+    configs[:, 2, 2] = _phi_onto_circle(configs, circle, kappa3)
+    configs = in_bounds_representation(configs, robot)
+    inside = np.all(np.isfinite(configs), axis=(-2, -1))
+    return ExactSolutions(configs[inside], np.ascontiguousarray(cell[inside]), np.ascontiguousarray(branch[inside]), kappa1, phi1)
+
+
+def _phi_onto_circle(configs: np.ndarray, circle: ObjectCircle, kappa3: float) -> np.ndarray:
+    """phi3 that turns section 3's plane into C's: its x-axis must be
+    ``sign(kappa3) (p2 - c) / r`` for its centre ``p2 - x3 / kappa3`` to be c."""
+    frames = frames_from_config(configs)
+    p2 = frames.points[:, 2]
+    tip = frames.tip_frames[:, 2]
+    x3 = math.copysign(1.0, kappa3) * (p2 - circle.center)
+    return wrap_angle(np.arctan2(np.einsum("ni,ni->n", x3, tip[:, :, 1]), np.einsum("ni,ni->n", x3, tip[:, :, 0])))
+
+
+def in_bounds_representation(configs: np.ndarray, robot: Robot, tol: float = 1e-9) -> np.ndarray:
+    """Rewrite each section as (kappa, phi) or (-kappa, phi + pi), whichever
+    lies inside its ranges (kappa >= 0 preferred); NaN rows where neither does.
+
+    Flipping section i also shifts phi_{i+1} by pi (see
+    :func:`kinematics.flip_section`), so sections are settled base first.
+
+    Parameters
+    ----------
+    configs : (N, n, 3) float
+
+    Returns
+    -------
+    (N, n, 3) float
+    """
+    out = np.array(configs, dtype=float)
+    lo, hi = robot.lower, robot.upper
+    bad = np.zeros(len(out), dtype=bool)
+    for i in range(robot.n_sections):
+        kappa, s, phi = out[:, i, 0], out[:, i, 1], out[:, i, 2]
+        phi_flip = wrap_angle(phi + np.pi)
+
+        def ok(k: np.ndarray, p: np.ndarray) -> np.ndarray:
+            return (k >= lo[i, 0] - tol) & (k <= hi[i, 0] + tol) & (p >= lo[i, 2] - tol) & (p <= hi[i, 2] + tol)
+
+        keep_ok = ok(kappa, phi)
+        flip_ok = ok(-kappa, phi_flip)
+        prefer_flip = flip_ok & ((kappa < 0) | ~keep_ok)
+        out[prefer_flip, i, 0] = -kappa[prefer_flip]
+        out[prefer_flip, i, 2] = phi_flip[prefer_flip]
+        if i + 1 < robot.n_sections:
+            out[prefer_flip, i + 1, 2] = wrap_angle(out[prefer_flip, i + 1, 2] + np.pi)
+        bad |= ~(keep_ok | flip_ok) | (s < lo[i, 1] - tol) | (s > hi[i, 1] + tol)
+    out[bad] = np.nan
+    return out
+
+
+def default_grid(robot: Robot, k1_points: int = 121, phi1_points: int = 180) -> tuple[np.ndarray, np.ndarray]:
+    """A (k1, phi1) grid that includes k1's bounds (thin families sit at
+    k1's upper bound, design.md section 2) and is periodic in phi1."""
+    k_lo, k_hi = robot.sections[0].kappa
+    p_lo, p_hi = robot.sections[0].phi
+    kappa1 = np.linspace(k_lo, k_hi, k1_points)
+    if robot.sections[0].full_turn:
+        phi1 = -math.pi + 2 * math.pi * np.arange(phi1_points) / phi1_points
+    else:
+        phi1 = np.linspace(p_lo, p_hi, phi1_points)
+    return kappa1, phi1

@@ -1,0 +1,289 @@
+"""Forward kinematics of a chain of constant-curvature sections.
+
+One set of formulas serves numpy (vectorised over any leading shape) and
+CasADi symbols, so that the NLP and the independent numpy re-check cannot
+drift apart.  Vectors are written as 3-tuples of components and rotations as
+3x3 nested tuples; every component is either a numpy array (broadcast) or a
+CasADi expression, and only ``+``, ``*``, ``sin``, ``cos`` and ``sinc`` are
+used on them.
+
+Conventions (design.md section 1):
+
+- base frame: ``p0 = 0``, ``R0 = I``; ``z0`` is the arm's initial tangent;
+- section i: ``R_i = R_tip(i-1) Rz(phi_i)``;
+- tip ``p_i = p_{i-1} + R_i [(cos(k s) - 1)/k, 0, sin(k s)/k]``,
+  ``R_tip(i) = R_i Ry(-k_i s_i)``;
+- circle centre ``c_i = p_{i-1} + R_i [-1/k_i, 0, 0]``, plane normal ``y_i``.
+
+The tip offset is written as ``(-(k s^2 / 2) sinc(k s / 2)^2, 0, s sinc(k s))``
+so that it and its derivatives are exact through ``k = 0``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+try:  # CasADi is a hard dependency, but keep numpy use importable without it.
+    import casadi as ca
+except ImportError:  # pragma: no cover
+    ca = None
+
+_SINC_SERIES_BELOW = 1e-3  # |x| below which the Taylor series of sin(x)/x is used
+
+
+def _is_symbolic(*values: Any) -> bool:
+    return ca is not None and any(isinstance(v, (ca.SX, ca.MX, ca.DM)) for v in values)
+
+
+def _sin(x: Any) -> Any:
+    return ca.sin(x) if _is_symbolic(x) else np.sin(x)
+
+
+def _cos(x: Any) -> Any:
+    return ca.cos(x) if _is_symbolic(x) else np.cos(x)
+
+
+def sinc(x: Any) -> Any:
+    """sin(x)/x, exact (value and derivatives) at and near 0.
+
+    For CasADi the quotient branch is fed a denominator kept away from zero,
+    so that neither branch of ``if_else`` produces NaN in a derivative.
+    """
+    if _is_symbolic(x):
+        small = ca.fabs(x) < _SINC_SERIES_BELOW
+        x_safe = ca.if_else(small, 1.0, x)
+        x2 = x * x
+        return ca.if_else(small, 1.0 - x2 / 6.0 + x2 * x2 / 120.0, ca.sin(x_safe) / x_safe)
+    return np.sinc(np.asarray(x) / np.pi)
+
+
+def _matmul(a: tuple, b: tuple) -> tuple:
+    return tuple(
+        tuple(a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j] for j in range(3)) for i in range(3)
+    )
+
+
+def _matvec(a: tuple, v: tuple) -> tuple:
+    return tuple(a[i][0] * v[0] + a[i][1] * v[1] + a[i][2] * v[2] for i in range(3))
+
+
+def _rot_z(phi: Any) -> tuple:
+    c, s = _cos(phi), _sin(phi)
+    return ((c, -s, 0.0), (s, c, 0.0), (0.0, 0.0, 1.0))
+
+
+def _rot_y_neg(theta: Any) -> tuple:
+    """Ry(-theta)."""
+    c, s = _cos(theta), _sin(theta)
+    return ((c, 0.0, -s), (0.0, 1.0, 0.0), (s, 0.0, c))
+
+
+def section_offset(kappa: Any, s: Any) -> tuple:
+    """Tip of a section in its own frame.
+
+    Returns the 3-tuple ``((cos(k s) - 1)/k, 0, sin(k s)/k)`` in cm, written
+    with sinc so that it is exact at ``kappa = 0`` (a straight segment along z).
+    """
+    half = sinc(kappa * s / 2.0)
+    return (-(kappa * s * s / 2.0) * half * half, 0.0 * s, s * sinc(kappa * s))
+
+
+def chain(kappas: list, lengths: list, phis: list) -> tuple[list, list, list]:
+    """The core recursion, backend-agnostic.
+
+    Parameters
+    ----------
+    kappas, lengths, phis : list of n scalars or arrays (numpy) or expressions (CasADi)
+
+    Returns
+    -------
+    points : list of n + 1 3-tuples
+        ``p_0 .. p_n`` in cm.
+    section_frames : list of n 3x3 nested tuples
+        ``R_i`` (after the phi turn, at the section's base).
+    tip_frames : list of n + 1 3x3 nested tuples
+        ``R_tip(0) = I .. R_tip(n)``.
+    """
+    eye = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+    points = [(0.0 * kappas[0], 0.0 * kappas[0], 0.0 * kappas[0])]
+    tip_frames: list = [eye]
+    section_frames: list = []
+    for kappa, s, phi in zip(kappas, lengths, phis):
+        frame = _matmul(tip_frames[-1], _rot_z(phi))
+        offset = _matvec(frame, section_offset(kappa, s))
+        points.append(tuple(points[-1][i] + offset[i] for i in range(3)))
+        section_frames.append(frame)
+        tip_frames.append(_matmul(frame, _rot_y_neg(kappa * s)))
+    return points, section_frames, tip_frames
+
+
+@dataclass(frozen=True)
+class Frames:
+    """Frames of a configuration, numpy arrays with a leading batch shape ``B``.
+
+    Attributes
+    ----------
+    points : (B..., n + 1, 3) float
+        Section end points ``p_0 .. p_n`` in cm.
+    section_frames : (B..., n, 3, 3) float
+        ``R_i``: columns are ``x_i, y_i, z_i`` at the base of section i.
+    tip_frames : (B..., n + 1, 3, 3) float
+        ``R_tip(i)``; ``tip_frames[..., i, :, 2]`` is the tangent at ``p_i``.
+    """
+
+    points: np.ndarray
+    section_frames: np.ndarray
+    tip_frames: np.ndarray
+
+    @property
+    def tangents(self) -> np.ndarray:
+        """(B..., n + 1, 3) float: unit tangents at ``p_0 .. p_n``."""
+        return self.tip_frames[..., :, 2]
+
+
+def _as_array3(vec: tuple, shape: tuple) -> np.ndarray:
+    return np.stack([np.broadcast_to(np.asarray(v, dtype=float), shape) for v in vec], axis=-1)
+
+
+def _as_matrix(mat: tuple, shape: tuple) -> np.ndarray:
+    return np.stack([_as_array3(row, shape) for row in mat], axis=-2)
+
+
+def frames_from_config(config: np.ndarray) -> Frames:
+    """Forward kinematics with numpy.
+
+    Parameters
+    ----------
+    config : (B..., n, 3) float
+        Rows ``(kappa [1/cm], s [cm], phi [rad])``, base section first.
+
+    Returns
+    -------
+    Frames
+    """
+    config = np.asarray(config, dtype=float)
+    if config.ndim < 2 or config.shape[-1] != 3:
+        raise ValueError(f"config must have shape (..., n, 3), got {config.shape}")
+    shape = config.shape[:-2]
+    n = config.shape[-2]
+    points, section_frames, tip_frames = chain(
+        [config[..., i, 0] for i in range(n)],
+        [config[..., i, 1] for i in range(n)],
+        [config[..., i, 2] for i in range(n)],
+    )
+    return Frames(
+        points=np.stack([_as_array3(p, shape) for p in points], axis=-2),
+        section_frames=np.stack([_as_matrix(m, shape) for m in section_frames], axis=-3),
+        tip_frames=np.stack([_as_matrix(m, shape) for m in tip_frames], axis=-3),
+    )
+
+
+def casadi_chain(x: Any, n: int) -> tuple[list, list, list]:
+    """Forward kinematics of a CasADi vector ``x = [k1, s1, phi1, k2, ...]``.
+
+    Returns the lists of :func:`chain` with points as (3, 1) CasADi column
+    vectors and frames as (3, 3) CasADi matrices.
+    """
+    points, section_frames, tip_frames = chain(
+        [x[3 * i] for i in range(n)], [x[3 * i + 1] for i in range(n)], [x[3 * i + 2] for i in range(n)]
+    )
+    vec = [ca.vertcat(*p) for p in points]
+    mat = [ca.vertcat(*[ca.horzcat(*row) for row in m]) for m in section_frames]
+    tips = [ca.vertcat(*[ca.horzcat(*row) for row in m]) for m in tip_frames]
+    return vec, mat, tips
+
+
+def backbone_points(config: np.ndarray, per_section: int = 16) -> np.ndarray:
+    """Points along the central axis, for plotting and collision.
+
+    Parameters
+    ----------
+    config : (n, 3) float
+    per_section : int
+        Samples per section, its base excluded and its tip included.
+
+    Returns
+    -------
+    points : (n, per_section + 1, 3) float
+        Row i holds section i from its base ``p_{i-1}`` to its tip ``p_i`` in cm.
+    """
+    config = np.asarray(config, dtype=float)
+    frames = frames_from_config(config)
+    fractions = np.linspace(0.0, 1.0, per_section + 1)
+    out = np.empty((config.shape[0], per_section + 1, 3))
+    for i, (kappa, s, _phi) in enumerate(config):
+        local = _as_array3(section_offset(kappa, fractions * s), fractions.shape)  # (m, 3)
+        out[i] = frames.points[i] + local @ frames.section_frames[i].T
+    return out
+
+
+@dataclass(frozen=True)
+class SectionCircle:
+    """The circle a section's central axis curves along.
+
+    Attributes
+    ----------
+    center : (B..., 3) float
+        Centre in cm; NaN where the section is straight.
+    normal : (B..., 3) float
+        Unit plane normal ``y_i``.
+    radius : (B...) float
+        ``1/|kappa_i|`` in cm; inf where straight.
+    """
+
+    center: np.ndarray
+    normal: np.ndarray
+    radius: np.ndarray
+
+
+def circle_from_section(config: np.ndarray, index: int, frames: Frames | None = None) -> SectionCircle:
+    """Circle of section ``index`` (0-based) of configurations ``config``.
+
+    Parameters
+    ----------
+    config : (B..., n, 3) float
+    index : int
+    frames : Frames, optional
+        Reuse already computed frames.
+    """
+    config = np.asarray(config, dtype=float)
+    frames = frames_from_config(config) if frames is None else frames
+    kappa = config[..., index, 0]
+    base = frames.points[..., index, :]
+    x_axis = frames.section_frames[..., index, :, 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        radius_signed = np.where(kappa != 0, 1.0 / np.where(kappa != 0, kappa, 1.0), np.nan)
+        center = base - radius_signed[..., None] * x_axis
+        radius = np.where(kappa != 0, np.abs(radius_signed), np.inf)
+    return SectionCircle(center=center, normal=frames.section_frames[..., index, :, 1], radius=radius)
+
+
+def flip_section(config: np.ndarray, index: int) -> np.ndarray:
+    """The same shape with section ``index`` written as (-kappa, phi + pi).
+
+    Turning section i's frame by pi about its tangent also turns its tip
+    frame by pi, so the next section's phi is shifted by pi as well to keep
+    the rest of the arm unchanged.  Angles are wrapped to [-pi, pi).
+
+    Parameters
+    ----------
+    config : (n, 3) float
+
+    Returns
+    -------
+    (n, 3) float
+    """
+    out = np.array(config, dtype=float)
+    out[index, 0] = -out[index, 0]
+    out[index, 2] = wrap_angle(out[index, 2] + np.pi)
+    if index + 1 < out.shape[0]:
+        out[index + 1, 2] = wrap_angle(out[index + 1, 2] + np.pi)
+    return out
+
+
+def wrap_angle(angle: Any) -> Any:
+    """Wrap radians to [-pi, pi)."""
+    return (np.asarray(angle) + np.pi) % (2 * np.pi) - np.pi

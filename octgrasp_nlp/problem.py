@@ -1,0 +1,154 @@
+"""Problem files: an object circle, a grasping model and an arm (TOML).
+
+::
+
+    model = 1                      # grasping model: 1, 2 or 3
+    situation = "general"          # Model 1 only: "general" or "special"
+    [circle]                       # object circle, already grown by w/2 - delta
+    center = [45.0, 37.5, 60.0]
+    normal = [-0.55, 0.0, 0.83]
+    radius = 22.5
+    [robot]                        # optional; the OctArm when left out
+    preset = "octarm"
+
+Every malformed input raises :class:`~octgrasp_nlp.errors.InputError` with a
+one-line message.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+
+from .circle import ObjectCircle
+from .errors import InputError
+from .models import GraspModel
+from .robot import Robot, octarm, robot_from_dict
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+
+@dataclass(frozen=True)
+class Problem:
+    """A grasping problem.
+
+    Attributes
+    ----------
+    robot : Robot
+    model : GraspModel
+    circle : ObjectCircle
+    name : str
+        The file's stem, for tables.
+    """
+
+    robot: Robot
+    model: GraspModel
+    circle: ObjectCircle
+    name: str = "problem"
+
+
+def read_toml(path: str | Path) -> dict[str, Any]:
+    """Parse a TOML file, turning every failure into an InputError."""
+    path = Path(path)
+    try:
+        data = path.read_bytes()
+    except FileNotFoundError:
+        raise InputError(f"no such file: {path}") from None
+    except IsADirectoryError:
+        raise InputError(f"{path} is a directory, not a file") from None
+    except OSError as exc:
+        raise InputError(f"cannot read {path}: {exc.strerror}") from None
+    try:
+        return tomllib.loads(data.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise InputError(f"{path} is not UTF-8 text") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"{path} is not valid TOML: {exc}") from None
+
+
+def _vector(value: Any, what: str) -> np.ndarray:
+    if not isinstance(value, list) or len(value) != 3:
+        raise InputError(f"{what} must be a list of three numbers, got {value!r}")
+    for v in value:
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise InputError(f"{what} must hold numbers, got {v!r}")
+    arr = np.array(value, dtype=float)
+    if not np.all(np.isfinite(arr)):
+        raise InputError(f"{what} must be finite, got {value!r}")
+    return arr
+
+
+def problem_from_dict(data: Mapping[str, Any], robot: Robot | None = None, name: str = "problem") -> Problem:
+    """Build a problem from parsed TOML.
+
+    Parameters
+    ----------
+    data : mapping
+        The file's top-level table.
+    robot : Robot, optional
+        Overrides the file's ``[robot]`` table (the CLI's ``--robot``).
+    """
+    unknown = set(data) - {"model", "situation", "circle", "robot", "name"}
+    if unknown:
+        raise InputError(f"unknown top-level keys: {', '.join(sorted(unknown))}")
+    if "model" not in data:
+        raise InputError("missing key: model")
+    model_number = data["model"]
+    if isinstance(model_number, bool) or not isinstance(model_number, int):
+        raise InputError(f"model must be an integer 1, 2 or 3, got {model_number!r}")
+    situation = data.get("situation", "general")
+    if situation not in ("general", "special"):
+        raise InputError(f"situation must be \"general\" or \"special\", got {situation!r}")
+    if "circle" not in data:
+        raise InputError("missing table: [circle]")
+    circle_raw = data["circle"]
+    if not isinstance(circle_raw, Mapping):
+        raise InputError("[circle] must be a table")
+    for key in ("center", "normal", "radius"):
+        if key not in circle_raw:
+            raise InputError(f"missing key: circle.{key}")
+    extra = set(circle_raw) - {"center", "normal", "radius"}
+    if extra:
+        raise InputError(f"[circle] has unknown keys: {', '.join(sorted(extra))}")
+    center = _vector(circle_raw["center"], "circle.center")
+    normal = _vector(circle_raw["normal"], "circle.normal")
+    radius = circle_raw["radius"]
+    if isinstance(radius, bool) or not isinstance(radius, (int, float)):
+        raise InputError(f"circle.radius must be a number, got {radius!r}")
+    if not math.isfinite(radius) or radius <= 0:
+        raise InputError(f"circle.radius must be a positive finite number, got {radius!r}")
+    if np.linalg.norm(normal) <= 1e-9:
+        raise InputError("circle.normal must not be the zero vector")
+    if robot is None:
+        robot = robot_from_dict(data["robot"]) if "robot" in data else octarm()
+    model = GraspModel(model_number, robot.n_sections, special=(situation == "special"))
+    return Problem(robot=robot, model=model, circle=ObjectCircle(center, normal, float(radius)), name=str(data.get("name", name)))
+
+
+def load_robot(path: str | Path) -> Robot:
+    """Read an arm description: a file with a ``[robot]`` table (or the
+    table's keys at top level)."""
+    data = read_toml(path)
+    return robot_from_dict(data["robot"] if "robot" in data else data)
+
+
+def load_problem(path: str | Path, robot: Robot | str | Path | None = None) -> Problem:
+    """Read a problem file.
+
+    Parameters
+    ----------
+    path : str or Path
+    robot : Robot or path, optional
+        An arm that replaces the file's ``[robot]`` table.
+    """
+    if robot is not None and not isinstance(robot, Robot):
+        robot = load_robot(robot)
+    return problem_from_dict(read_toml(path), robot=robot, name=Path(path).stem)

@@ -1,0 +1,421 @@
+"""Solving a problem: seeds, IPOPT polishing, verification, families.
+
+:func:`solve` is what the CLI's ``solve`` calls.  For Model 1 (general
+situation) of a 3-section arm, the co-spherical reduction (:mod:`exact`)
+maps every solution over a (k1, phi1) grid; the map gives the families and
+the NLP's seeds, and a few Sobol starts in the box check that the NLP does
+not depend on it blindly (a converged random start that matches no family
+of the map opens a family of its own).  For the over-determined models and
+for other arms, Sobol starts in the box are the seeds.
+
+Every configuration is re-checked by :func:`models.check_configuration`
+(numpy kinematics, independent of the solver) before it is returned; one
+that fails is dropped and counted in ``rejected``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from scipy.stats import qmc
+
+from . import exact
+from .errors import InputError
+from .families import interior_member, link_families, shape_features
+from .kinematics import flip_section, wrap_angle
+from .models import Check, GraspModel, check_configuration
+from .nlp import OBJECTIVES, GraspNLP
+from .problem import Problem
+
+METHODS = ("nlp", "exact", "sweep")
+
+#: Largest end-point distance (cm) at which two solutions count as one shape.
+SAME_SHAPE_CM = 1e-3
+#: Largest end-point distance (cm) between linked neighbours on the family map.
+LINK_CM = 5.0
+
+
+@dataclass
+class Solution:
+    """A verified grasping configuration.
+
+    Attributes
+    ----------
+    config : (n, 3) float
+        Rows ``(kappa [1/cm], s [cm], phi [rad])``, each section written with
+        kappa >= 0 where its range allows.
+    family : int
+        Family label (0 = largest family).
+    check : Check
+        The independent re-check (residual and deviation in cm, tangency in rad).
+    objective : float
+        The NLP's objective value (NaN for methods without one).
+    """
+
+    config: np.ndarray
+    family: int
+    check: Check
+    objective: float = math.nan
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "config": [[float(v) for v in row] for row in self.config],
+            "family": int(self.family),
+            "residual": self.check.residual,
+            "tangency_rad": self.check.tangency,
+            "deviation_cm": self.check.deviation,
+            "wrap_cm": None,
+        }
+
+
+@dataclass
+class Result:
+    """The answer to a problem.
+
+    Attributes
+    ----------
+    status : str
+        ``"ok"`` or ``"infeasible"``.
+    problem : Problem
+    method, objective : str
+    seconds : float
+        Wall time of :func:`solve`.
+    solutions : list of Solution
+    rejected : int
+        Configurations a solver produced that failed the re-check.
+    stats : dict
+        Method-specific counts (IPOPT calls, successes, median ms ...).
+    """
+
+    status: str
+    problem: Problem
+    method: str
+    objective: str
+    seconds: float
+    solutions: list[Solution] = field(default_factory=list)
+    rejected: int = 0
+    stats: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def families(self) -> int:
+        return len({s.family for s in self.solutions})
+
+    def to_dict(self) -> dict[str, Any]:
+        on = list(self.problem.model.on_circle)
+        solutions = []
+        for s in self.solutions:
+            d = s.to_dict()
+            d["wrap_cm"] = float(sum(s.config[i, 1] for i in on))
+            solutions.append(d)
+        return {
+            "status": self.status,
+            "model": self.problem.model.number,
+            "situation": "special" if self.problem.model.special else "general",
+            "method": self.method,
+            "objective": self.objective,
+            "seconds": round(self.seconds, 6),
+            "families": self.families,
+            "rejected": self.rejected,
+            "circle": self.problem.circle.to_dict(),
+            "solutions": solutions,
+            "stats": self.stats,
+        }
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), indent=2)
+
+    def table(self) -> str:
+        """A readable table, one row per solution."""
+        p = self.problem
+        head = (f"{p.name}: {p.model.label}, {self.method}, objective {self.objective}: {self.status}, "
+                f"{len(self.solutions)} solution(s) in {self.families} family(ies), {self.seconds:.3f} s")
+        if not self.solutions:
+            return head
+        n = p.robot.n_sections
+        cols = ["fam"] + [f"{v}{i + 1}" for i in range(n) for v in ("k", "s", "phi")] + ["residual_cm"]
+        lines = [head, "  ".join(f"{c:>8}" for c in cols)]
+        for s in self.solutions:
+            vals = [f"{s.family:>8d}"]
+            for row in s.config:
+                vals += [f"{row[0]:>8.4f}", f"{row[1]:>8.2f}", f"{row[2]:>8.3f}"]
+            vals.append(f"{s.check.residual:>11.2e}")
+            lines.append("  ".join(vals))
+        return "\n".join(lines)
+
+
+def _pins(problem: Problem, pin_k1: float | None, pin_phi1: float | None) -> dict[int, float]:
+    pins: dict[int, float] = {}
+    first = problem.robot.sections[0]
+    for index, value, (lo, hi), name in ((0, pin_k1, first.kappa, "k1"), (2, pin_phi1, first.phi, "phi1")):
+        if value is None:
+            continue
+        if not math.isfinite(value):
+            raise InputError(f"pin {name} must be finite, got {value}")
+        if not lo - 1e-12 <= value <= hi + 1e-12:
+            raise InputError(f"pin {name} = {value} is outside its range [{lo}, {hi}]")
+        pins[index] = float(value)
+    if pins and problem.model.first_on_circle == 0:
+        raise InputError(f"{problem.model.label} puts section 1 on the circle: k1 and phi1 cannot be pinned")
+    return pins
+
+
+def _uses_map(problem: Problem) -> bool:
+    return problem.robot.n_sections == 3 and problem.model.number == 1 and not problem.model.special
+
+
+def _canonical(configs: np.ndarray, problem: Problem) -> np.ndarray:
+    """Write configurations with kappa >= 0 where the ranges allow it."""
+    out = exact.in_bounds_representation(np.asarray(configs).reshape(-1, problem.robot.n_sections, 3), problem.robot)
+    out[..., 2] = np.where(np.isfinite(out[..., 2]), wrap_angle(out[..., 2]), out[..., 2])
+    return out
+
+
+def _sobol_starts(problem: Problem, bounds: tuple[np.ndarray, np.ndarray], count: int, seed: int) -> np.ndarray:
+    lbx, ubx = bounds
+    if count <= 0:
+        return np.zeros((0, lbx.size))
+    m = int(math.ceil(math.log2(max(count, 1))))
+    unit = qmc.Sobol(d=lbx.size, scramble=True, seed=seed).random_base2(m)[:count]
+    return lbx + unit * (ubx - lbx)
+
+
+class _Collector:
+    """Keeps verified, distinct solutions and counts what was rejected."""
+
+    def __init__(self, problem: Problem) -> None:
+        self.problem = problem
+        self.configs: list[np.ndarray] = []
+        self.checks: list[Check] = []
+        self.families: list[int] = []
+        self.objectives: list[float] = []
+        self.rejected = 0
+
+    def add(self, config: np.ndarray, family: int, objective: float = math.nan) -> int | None:
+        """Verify and keep a configuration; returns its index, or None."""
+        canon = _canonical(config, self.problem)[0]
+        if not np.all(np.isfinite(canon)):
+            self.rejected += 1
+            return None
+        check = check_configuration(canon, self.problem.robot, self.problem.model, self.problem.circle)
+        if not check.accepted:
+            self.rejected += 1
+            return None
+        if self.configs:
+            feats = shape_features(np.array(self.configs))
+            dist = np.max(np.abs(feats - shape_features(canon[None])[0]), axis=-1)
+            same = int(np.argmin(dist))
+            if dist[same] <= SAME_SHAPE_CM:
+                return same
+        self.configs.append(canon)
+        self.checks.append(check)
+        self.families.append(family)
+        self.objectives.append(objective)
+        return len(self.configs) - 1
+
+
+def solve(problem: Problem, method: str = "nlp", objective: str = "feasible", pin_k1: float | None = None,
+          pin_phi1: float | None = None, starts: int = 16, seed: int = 0,
+          grid: tuple[int, int] = (121, 180)) -> Result:
+    """Find the grasping configurations of a problem.
+
+    Parameters
+    ----------
+    problem : Problem
+    method : {"nlp", "exact", "sweep"}
+        ``sweep`` (the paper's Algorithm 1) is not available yet.
+    objective : {"feasible", "max-wrap", "min-s1"}
+        ``feasible`` reports one representative per family (its most interior
+        member on the (k1, phi1) map); the others report the objective's
+        best configuration found in each family.
+    pin_k1, pin_phi1 : float, optional
+        Fix section 1's curvature (1/cm) and orientation (rad), as the paper's
+        Algorithm 1 takes them as inputs; every solution at the pin is then
+        returned, each as a family of its own.
+    starts : int
+        Sobol starts in the box, in addition to the map's seeds.
+    seed : int
+        Seed of the Sobol sequence.
+    grid : (int, int)
+        (k1, phi1) points of the family map.
+
+    Returns
+    -------
+    Result
+    """
+    if method not in METHODS:
+        raise InputError(f"unknown method {method!r} (known: {', '.join(METHODS)})")
+    if method == "sweep":
+        raise InputError("method sweep (the paper's Algorithm 1) is not available yet; use nlp or exact")
+    if objective not in OBJECTIVES:
+        raise InputError(f"unknown objective {objective!r} (known: {', '.join(OBJECTIVES)})")
+    if isinstance(starts, bool) or not isinstance(starts, int) or starts < 0:
+        raise InputError(f"starts must be a non-negative integer, got {starts!r}")
+    pins = _pins(problem, pin_k1, pin_phi1)
+    if method == "exact" and not _uses_map(problem):
+        raise InputError("method exact handles Model 1 (general situation) of a 3-section arm; use --method nlp")
+    started = time.perf_counter()
+    if method == "exact":
+        result = _solve_exact(problem, pins, grid)
+    else:
+        result = _solve_nlp(problem, objective, pins, starts, seed, grid)
+    result.seconds = time.perf_counter() - started
+    return result
+
+
+def _map(problem: Problem, pins: dict[int, float], grid: tuple[int, int]) -> tuple[exact.ExactSolutions, np.ndarray]:
+    """Exact solutions on the family map (or at the pin) and their labels."""
+    robot = problem.robot
+    if pins:
+        kg, pg = exact.default_grid(robot, *grid)
+        kappa1 = np.array([pins[0]]) if 0 in pins else kg
+        phi1 = np.array([pins[2]]) if 2 in pins else pg
+        sol = exact.solve_grid(robot, problem.circle, kappa1, phi1, s1_samples=256 if len(kappa1) * len(phi1) == 1 else 64)
+    else:
+        kappa1, phi1 = exact.default_grid(robot, *grid)
+        sol = exact.solve_grid(robot, problem.circle, kappa1, phi1)
+    if pins and len(sol.kappa1_grid) * len(sol.phi1_grid) == 1:
+        labels = np.arange(len(sol.configs))
+    else:
+        labels = link_families(sol.configs, sol.cell, (len(sol.kappa1_grid), len(sol.phi1_grid)),
+                               robot.sections[0].full_turn and 2 not in pins, LINK_CM)
+    return sol, labels
+
+
+def _representatives(sol: exact.ExactSolutions, labels: np.ndarray, per_family: int) -> list[tuple[int, int]]:
+    """(node index, family) seeds: each family's most interior member first,
+    then up to ``per_family - 1`` more members spread over the family."""
+    seeds = []
+    grid_shape = (len(sol.kappa1_grid), len(sol.phi1_grid))
+    for fam in range(int(labels.max()) + 1 if len(labels) else 0):
+        members = np.nonzero(labels == fam)[0]
+        first = members[interior_member(sol.cell[members], grid_shape, True)]
+        seeds.append((int(first), fam))
+        if per_family > 1 and len(members) > 1:
+            for extra in np.linspace(0, len(members) - 1, min(per_family - 1, len(members))).astype(int):
+                if members[extra] != first:
+                    seeds.append((int(members[extra]), fam))
+    return seeds
+
+
+def _solve_exact(problem: Problem, pins: dict[int, float], grid: tuple[int, int]) -> Result:
+    sol, labels = _map(problem, pins, grid)
+    collector = _Collector(problem)
+    if pins:
+        picks = [(i, int(labels[i])) for i in range(len(sol.configs))]
+    else:
+        picks = _representatives(sol, labels, 1)
+    for node, fam in picks:
+        collector.add(sol.configs[node], fam)
+    stats = {"map_solutions": int(len(sol.configs)), "map_families": int(labels.max() + 1) if len(labels) else 0,
+             "grid": [int(len(sol.kappa1_grid)), int(len(sol.phi1_grid))]}
+    return _result(problem, "exact", "feasible", collector, stats)
+
+
+def _result(problem: Problem, method: str, objective: str, collector: _Collector, stats: dict) -> Result:
+    solutions = [Solution(c, f, ch, o) for c, f, ch, o in
+                 zip(collector.configs, collector.families, collector.checks, collector.objectives)]
+    # Renumber families 0.. in order of first appearance, solutions by family.
+    order = {f: i for i, f in enumerate(dict.fromkeys(s.family for s in sorted(solutions, key=lambda s: s.family)))}
+    for s in solutions:
+        s.family = order[s.family]
+    solutions.sort(key=lambda s: (s.family, s.objective if math.isfinite(s.objective) else 0.0))
+    status = "ok" if solutions else "infeasible"
+    return Result(status, problem, method, objective, 0.0, solutions, collector.rejected, stats)
+
+
+def _solve_nlp(problem: Problem, objective: str, pins: dict[int, float], starts: int, seed: int,
+               grid: tuple[int, int]) -> Result:
+    robot, model, circle = problem.robot, problem.model, problem.circle
+    nlp = GraspNLP(robot, model, objective)
+    bounds = nlp.bounds(circle, pins)
+    collector = _Collector(problem)
+    calls: list[float] = []
+    successes = 0
+    stats: dict[str, Any] = {}
+    if bounds is None:
+        stats.update(ipopt_calls=0, ipopt_successes=0)
+        return _result(problem, "nlp", objective, collector, stats)
+
+    seeds: list[tuple[np.ndarray, int | None]] = []
+    map_feats = None
+    map_labels = None
+    if _uses_map(problem):
+        sol, labels = _map(problem, pins, grid)
+        map_feats, map_labels = shape_features(sol.configs), labels
+        if pins and len(sol.kappa1_grid) * len(sol.phi1_grid) == 1:
+            picks = [(i, int(labels[i])) for i in range(len(sol.configs))]
+        else:
+            picks = _representatives(sol, labels, 1 if objective == "feasible" else 5)
+        seeds += [(sol.configs[i], fam) for i, fam in picks]
+        stats.update(map_solutions=int(len(sol.configs)), map_families=int(labels.max() + 1) if len(labels) else 0)
+    n_random = starts if _uses_map(problem) else max(starts, 64)
+    seeds += [(x0.reshape(-1, 3), None) for x0 in _sobol_starts(problem, bounds, n_random, seed)]
+
+    next_family = (int(map_labels.max()) + 1) if map_labels is not None and len(map_labels) else 0
+    best: dict[int, int] = {}
+    for start, fam in seeds:
+        out = nlp.solve(circle, _fit_representation(start, bounds), bounds)
+        calls.append(out.seconds)
+        if not out.success:
+            continue
+        successes += 1
+        if fam is None:
+            fam = _match_family(out.config, problem, map_feats, map_labels)
+            if fam is None:
+                fam = next_family
+                next_family += 1
+        kept = collector.add(out.config, fam, out.objective)
+        if kept is None:
+            continue
+        if fam not in best or collector.objectives[kept] < collector.objectives[best[fam]] - 1e-12:
+            best[fam] = kept
+    if not (pins or model.over_determined):
+        # One representative per family: its interior member (feasible) or
+        # the objective's best.  Families found only by random starts keep
+        # their first solution.
+        keep = sorted(set(best.values()))
+        for attr in ("configs", "checks", "families", "objectives"):
+            values = getattr(collector, attr)
+            setattr(collector, attr, [values[i] for i in keep])
+    stats.update(
+        ipopt_calls=len(calls),
+        ipopt_successes=successes,
+        ipopt_success_rate=round(successes / len(calls), 4) if calls else None,
+        ipopt_median_ms=round(1000 * float(np.median(calls)), 3) if calls else None,
+        random_starts=n_random,
+    )
+    return _result(problem, "nlp", objective, collector, stats)
+
+
+def _match_family(config: np.ndarray, problem: Problem, map_feats: np.ndarray | None,
+                  map_labels: np.ndarray | None) -> int | None:
+    """Family of the nearest map solution, if it is within one link."""
+    if map_feats is None or len(map_feats) == 0:
+        return None
+    canon = _canonical(config, problem)
+    if not np.all(np.isfinite(canon)):
+        return None
+    feats = shape_features(canon)[0]
+    dist = np.max(np.linalg.norm((map_feats - feats).reshape(len(map_feats), -1, 3), axis=-1), axis=-1)
+    nearest = int(np.argmin(dist))
+    return int(map_labels[nearest]) if dist[nearest] <= LINK_CM else None
+
+
+def _fit_representation(config: np.ndarray, bounds: tuple[np.ndarray, np.ndarray], tol: float = 1e-9) -> np.ndarray:
+    """Rewrite sections of a seed as (-kappa, phi + pi) where only that form
+    meets the NLP's bounds (a pin k1 < 0, say), so that clipping the seed to
+    the bounds does not move it off its shape."""
+    lbx, ubx = (b.reshape(-1, 3) for b in bounds)
+    out = np.array(config, dtype=float).reshape(-1, 3)
+    for i in range(out.shape[0]):
+        flipped = flip_section(out, i)
+        def inside(c: np.ndarray) -> bool:
+            return bool(np.all(c[i, [0, 2]] >= lbx[i, [0, 2]] - tol) and np.all(c[i, [0, 2]] <= ubx[i, [0, 2]] + tol))
+        if not inside(out) and inside(flipped):
+            out = flipped
+    return out

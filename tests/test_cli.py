@@ -1,0 +1,104 @@
+"""The command line: JSON, tables, and every bad-input class (exit 2, one line)."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from octgrasp_nlp.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+ROW1 = str(ROOT / "problems" / "table1-row1.toml")
+
+GOOD = """model = 1
+[circle]
+center = [45.0, 37.5, 60.0]
+normal = [-0.55, 0.0, 0.83]
+radius = 22.5
+"""
+
+
+def _bad(tmp_path, text):
+    path = tmp_path / "p.toml"
+    path.write_text(text)
+    return str(path)
+
+
+BAD_FILES = {
+    "malformed toml": "model = = 1",
+    "missing model": GOOD.replace("model = 1\n", ""),
+    "missing circle": "model = 1\n",
+    "missing radius": GOOD.replace("radius = 22.5\n", ""),
+    "wrong type": GOOD.replace("radius = 22.5", 'radius = "big"'),
+    "wrong length": GOOD.replace("center = [45.0, 37.5, 60.0]", "center = [45.0, 37.5]"),
+    "nan": GOOD.replace("radius = 22.5", "radius = nan"),
+    "inf": GOOD.replace("center = [45.0, 37.5, 60.0]", "center = [inf, 37.5, 60.0]"),
+    "zero normal": GOOD.replace("normal = [-0.55, 0.0, 0.83]", "normal = [0.0, 0.0, 0.0]"),
+    "zero radius": GOOD.replace("radius = 22.5", "radius = 0.0"),
+    "negative radius": GOOD.replace("radius = 22.5", "radius = -3.0"),
+    "unknown model": GOOD.replace("model = 1", "model = 7"),
+    "bool model": GOOD.replace("model = 1", "model = true"),
+    "inverted robot range": GOOD + "[robot]\n[[robot.sections]]\nkappa = [0.1, -0.1]\nlength = [10.0, 20.0]\n",
+    "non-positive length": GOOD + "[robot]\n[[robot.sections]]\nkappa = [-0.1, 0.1]\nlength = [0.0, 20.0]\n",
+    "bad width": GOOD + '[robot]\npreset = "octarm"\nwidth = -1.0\n',
+    "unknown preset": GOOD + '[robot]\npreset = "octopus"\n',
+}
+
+
+@pytest.mark.parametrize("name", sorted(BAD_FILES))
+def test_bad_problem_files_exit_2_with_one_line(name, tmp_path, capsys):
+    assert main(["solve", _bad(tmp_path, BAD_FILES[name])]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and err.count("\n") == 1, err
+
+
+@pytest.mark.parametrize("args", [
+    ["solve", "does-not-exist.toml"],
+    ["solve", str(ROOT / "problems")],
+    ["solve", ROW1, "--method", "magic"],
+    ["solve", ROW1, "--objective", "prettiest"],
+    ["solve", ROW1, "--pin-k1", "0.5"],
+    ["solve", ROW1, "--pin-phi1", "4.0"],
+    ["solve", ROW1, "--pin-k1", "nan"],
+    ["solve", ROW1, "--starts", "-3"],
+    ["solve"],
+    ["fly"],
+])
+def test_bad_arguments_exit_2_with_one_line(args, capsys):
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and err.count("\n") == 1, err
+
+
+def test_no_traceback_from_the_console_process(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "octgrasp_nlp", "solve", _bad(tmp_path, "model = = 1")],
+                          capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert "Traceback" not in proc.stderr and proc.stderr.startswith("error: ")
+
+
+def test_json_has_the_documented_fields(capsys):
+    assert main(["solve", ROW1, "--json", "-"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    for key in ("status", "model", "method", "objective", "seconds", "families", "solutions"):
+        assert key in data
+    assert data["status"] == "ok" and data["model"] == 1 and data["method"] == "nlp"
+    assert data["families"] == len({s["family"] for s in data["solutions"]}) >= 2
+    for sol in data["solutions"]:
+        assert len(sol["config"]) == 3 and all(len(row) == 3 for row in sol["config"])
+        assert sol["residual"] < 1e-6
+
+
+def test_unreachable_circle_is_infeasible_not_an_error(tmp_path, capsys):
+    far = GOOD.replace("center = [45.0, 37.5, 60.0]", "center = [900.0, 0.0, 0.0]")
+    path = _bad(tmp_path, far)
+    assert main(["solve", path, "--json", "-"]) == 0
+    assert json.loads(capsys.readouterr().out)["status"] == "infeasible"
+
+
+def test_table_output(capsys):
+    assert main(["solve", ROW1]) == 0
+    out = capsys.readouterr().out
+    assert "table1-row1" in out and "residual_cm" in out

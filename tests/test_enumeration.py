@@ -1,0 +1,60 @@
+"""Full enumeration of Table I rows 1 and 2, and the pin property."""
+
+import numpy as np
+import pytest
+
+from octgrasp_nlp import check_configuration, frames_from_config, problem_from_dict, solve
+from octgrasp_nlp.models import GraspModel
+from octgrasp_nlp.robot import octarm
+from octgrasp_nlp.kinematics import circle_from_section
+from helpers import table1_problem
+
+
+@pytest.mark.parametrize("row", [1, 2])
+@pytest.mark.parametrize("objective", ["feasible", "max-wrap", "min-s1"])
+def test_full_enumeration_finds_families(row, objective):
+    problem = table1_problem(row)
+    result = solve(problem, objective=objective)
+    assert result.status == "ok"
+    assert result.families >= 2
+    for sol in result.solutions:
+        check = check_configuration(sol.config, problem.robot, problem.model, problem.circle)
+        assert check.residual < 1e-6
+        assert problem.robot.contains(sol.config)
+        # section 3's circle is the object circle
+        circle = circle_from_section(sol.config, 2)
+        np.testing.assert_allclose(circle.center, problem.circle.center, atol=1e-6)
+        assert abs(abs(circle.normal @ problem.circle.normal) - 1) < 1e-9
+
+
+def test_objectives_order_their_solutions():
+    problem = table1_problem(1)
+    s1_min = min(s.config[0, 1] for s in solve(problem, objective="min-s1").solutions)
+    s1_feasible = min(s.config[0, 1] for s in solve(problem, objective="feasible").solutions)
+    assert s1_min <= s1_feasible + 1e-9
+
+
+def _random_valid_config(rng, robot):
+    lo, hi = robot.lower, robot.upper
+    config = lo + (hi - lo) * rng.random((3, 3))
+    config[2, 1] = 53.5  # the paper's rule: section 3 at its maximum length
+    return config
+
+
+def test_random_configurations_are_found_at_their_own_pins():
+    robot = octarm()
+    rng = np.random.default_rng(11)
+    found = tried = 0
+    while tried < 8:
+        config = _random_valid_config(rng, robot)
+        circle = circle_from_section(config, 2)
+        if not 1 / abs(config[2, 0]) < 500:
+            continue
+        tried += 1
+        problem = problem_from_dict({"model": 1, "circle": {"center": circle.center.tolist(),
+                                     "normal": circle.normal.tolist(), "radius": float(circle.radius)}})
+        result = solve(problem, pin_k1=config[0, 0], pin_phi1=config[0, 2], starts=4)
+        want = frames_from_config(config).points
+        gaps = [np.max(np.linalg.norm(frames_from_config(s.config).points - want, axis=-1)) for s in result.solutions]
+        found += bool(gaps) and min(gaps) < 1e-4
+    assert found == tried

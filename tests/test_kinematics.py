@@ -1,0 +1,89 @@
+import casadi as ca
+import numpy as np
+import pytest
+
+from octgrasp_nlp.kinematics import (backbone_points, casadi_chain, circle_from_section, flip_section,
+                                     frames_from_config)
+
+
+def test_straight_section_goes_along_z():
+    frames = frames_from_config(np.array([[0.0, 12.5, 0.7]]))
+    np.testing.assert_allclose(frames.points[1], [0, 0, 12.5], atol=1e-14)
+    np.testing.assert_allclose(frames.tangents[1], [0, 0, 1], atol=1e-14)
+
+
+def test_quarter_circle_by_hand():
+    # kappa = 0.1 (r = 10 cm), a quarter turn, plane turned by phi = pi/2:
+    # the tip is 10 cm along -x of the turned frame (= -y of the base) and
+    # 10 cm up, and the tangent there points along -y.
+    frames = frames_from_config(np.array([[0.1, np.pi / 2 / 0.1, np.pi / 2]]))
+    np.testing.assert_allclose(frames.points[1], [0, -10, 10], atol=1e-12)
+    np.testing.assert_allclose(frames.tangents[1], [0, -1, 0], atol=1e-12)
+    circle = circle_from_section(np.array([[0.1, 1.0, np.pi / 2]]), 0)
+    np.testing.assert_allclose(circle.center, [0, -10, 0], atol=1e-12)
+    assert circle.radius == pytest.approx(10.0)
+
+
+def test_positions_continuous_through_zero_curvature():
+    config = np.array([[0.0, 30.0, 0.3], [0.02, 20.0, 1.0]])
+    base = frames_from_config(config).points
+    for eps in (1e-4, 1e-7, 1e-10, -1e-10):
+        perturbed = config.copy()
+        perturbed[0, 0] = eps
+        # Tip moves by about kappa s^2 / 2: linear, no blow-up near 0.
+        assert np.max(np.abs(frames_from_config(perturbed).points - base)) < abs(eps) * 30.0**2 * 2
+
+
+def test_casadi_derivatives_continuous_through_zero_curvature():
+    x = ca.SX.sym("x", 6)
+    points, _, _ = casadi_chain(x, 2)
+    jac = ca.Function("dp2", [x], [ca.jacobian(points[2], x)])
+    def at(kappa):
+        return np.array(jac([kappa, 30.0, 0.3, 0.02, 20.0, 1.0]))
+
+    zero = at(0.0)
+    assert np.all(np.isfinite(zero))
+    for kappa in (-1e-6, -1e-9, 1e-9, 1e-6):
+        # Lipschitz in kappa, with the second derivative's scale (s^4 ~ 1e6 cm^4)
+        assert np.max(np.abs(at(kappa) - zero)) < 1e6 * abs(kappa)
+    # No jump where the series branch of sinc hands over (|k s| = 1e-3 for
+    # section 1's full angle, |k s / 2| = 1e-3 for the half angle).
+    for switch in (1e-3 / 30.0, 2e-3 / 30.0):
+        below, above = at(switch * (1 - 1e-9)), at(switch * (1 + 1e-9))
+        assert np.max(np.abs(above - below)) < 1e-6
+    # d p_x / d kappa at kappa = 0 is -s^2/2 (cos phi) for section 1's tip.
+    jac1 = ca.Function("dp1", [x], [ca.jacobian(points[1], x)])
+    d = np.array(jac1([0.0, 30.0, 0.3, 0.0, 1.0, 0.0]))
+    assert d[0, 0] == pytest.approx(-30.0**2 / 2 * np.cos(0.3), rel=1e-9)
+
+
+def test_flip_identity_keeps_the_shape():
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        config = np.column_stack([rng.uniform(-0.05, 0.05, 3), rng.uniform(10, 50, 3), rng.uniform(-np.pi, np.pi, 3)])
+        for i in range(3):
+            np.testing.assert_allclose(backbone_points(flip_section(config, i)), backbone_points(config), atol=1e-9)
+
+
+def test_numpy_and_casadi_agree():
+    x = ca.SX.sym("x", 9)
+    points, frames, tips = casadi_chain(x, 3)
+    f = ca.Function("fk", [x], [ca.horzcat(*points), tips[3]])
+    rng = np.random.default_rng(7)
+    configs = np.stack([np.column_stack([rng.uniform(-0.05, 0.05, 3), rng.uniform(10, 50, 3),
+                                         rng.uniform(-np.pi, np.pi, 3)]) for _ in range(25)])
+    configs[0, 1, 0] = 0.0  # a straight middle section
+    batch = frames_from_config(configs)  # vectorised over the 25
+    for k, config in enumerate(configs):
+        pts, tip = f(config.reshape(-1))
+        np.testing.assert_allclose(np.array(pts).T, batch.points[k], atol=1e-10)
+        np.testing.assert_allclose(np.array(tip), batch.tip_frames[k, 3], atol=1e-12)
+
+
+def test_backbone_ends_at_section_tips():
+    config = np.array([[0.02, 30.0, 0.5], [-0.03, 25.0, -1.0], [0.0, 10.0, 2.0]])
+    pts = backbone_points(config, per_section=8)
+    np.testing.assert_allclose(pts[:, -1], frames_from_config(config).points[1:], atol=1e-12)
+    # arc length of samples: consecutive chords are shorter than s/8 but close
+    chords = np.linalg.norm(np.diff(pts[0], axis=0), axis=-1)
+    assert np.all(chords <= 30.0 / 8 + 1e-12) and np.all(chords > 30.0 / 8 * 0.99)
