@@ -26,11 +26,12 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import ndimage
 
 from .circle import ObjectCircle
 from .kinematics import frames_from_config, sinc, wrap_angle
 from .models import GraspModel, on_circle_curvature, on_circle_lengths
-from .robot import Robot
+from .robot import Robot, Section
 
 
 def section1_tip(kappa1: np.ndarray, s1: np.ndarray, phi1: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -136,7 +137,7 @@ def arc_through(p1: np.ndarray, t1: np.ndarray, x1: np.ndarray, p2: np.ndarray) 
 
 @dataclass(frozen=True)
 class ExactSolutions:
-    """Model-1 configurations found on a (k1, phi1) grid.
+    """Model-1 configurations found at (k1, phi1) nodes of a grid.
 
     Attributes
     ----------
@@ -148,7 +149,10 @@ class ExactSolutions:
         0 or 1: which tangent point of C ends section 2.
     kappa1_grid : (K,) float
     phi1_grid : (P,) float
-        The grid; phi1 is periodic (its last point is not -pi + 2 pi).
+        The grid's axes; phi1 is periodic when ``periodic`` (its last point is
+        not -pi + 2 pi).  Only some nodes may have been evaluated (see
+        :func:`adaptive_map`).
+    periodic : bool
     """
 
     configs: np.ndarray
@@ -156,62 +160,70 @@ class ExactSolutions:
     branch: np.ndarray
     kappa1_grid: np.ndarray
     phi1_grid: np.ndarray
+    periodic: bool = True
+
+    @property
+    def grid_shape(self) -> tuple[int, int]:
+        return len(self.kappa1_grid), len(self.phi1_grid)
 
 
 def bracket_roots(values: np.ndarray) -> np.ndarray:
-    """Indices ``(..., k)`` of sign changes between samples k and k + 1 of
-    the last axis, as an (M, ndim) integer array of ``np.nonzero`` form.
-    Exact zeros at a sample count once (as the interval they start)."""
+    """Sign changes between samples k and k + 1 of the last axis, as an
+    (M, ndim) integer array (``np.argwhere`` form).  An exact zero at a
+    sample counts once (as the interval it starts)."""
     left, right = values[..., :-1], values[..., 1:]
     return np.argwhere(((left < 0) & (right >= 0)) | ((left > 0) & (right <= 0)) | ((left == 0) & (right != 0)))
 
 
-def solve_grid(robot: Robot, circle: ObjectCircle, kappa1: np.ndarray, phi1: np.ndarray,
-               s1_samples: int = 64, iterations: int = 48) -> ExactSolutions:
-    """Every Model-1 (general situation) configuration at each (k1, phi1) of a grid.
+def solve_pins(robot: Robot, circle: ObjectCircle, kappa1: np.ndarray, phi1: np.ndarray,
+               s1_samples: int = 64, iterations: int = 48) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every Model-1 (general situation) configuration at each of N pins.
 
     Parameters
     ----------
     robot : Robot
-        At least 3 sections; sections 1 and 2 are solved, section 3 follows
-        the circle (for more sections, only 3-section arms are handled here).
+        Three sections: sections 1 and 2 are solved, section 3 follows the circle.
     circle : ObjectCircle
-    kappa1 : (K,) float
+    kappa1 : (N,) float
         Curvatures of section 1 in 1/cm.
-    phi1 : (P,) float
+    phi1 : (N,) float
         Orientations of section 1 in rad.
     s1_samples : int
         Samples of F over [s1_min, s1_max] used to bracket its roots.  Two
-        roots closer than one sample step (a fold of the solution set) can be
-        missed; the NLP's polishing then still finds the surviving one.
+        roots closer than one sample step (where the solution set folds) can
+        be missed.
     iterations : int
         Bisection steps per bracket (48 halve a 14 cm bracket below 1e-13 cm).
 
     Returns
     -------
-    ExactSolutions
+    configs : (M, 3, 3) float
+        In-bounds configurations (M may exceed N: up to two arcs per root).
+    pin : (M,) int
+        Index of each configuration's pin.
+    branch : (M,) int
+        Which tangent point of C ends section 2.
     """
     if robot.n_sections != 3:
         raise NotImplementedError("the co-spherical reduction is implemented for 3-section arms")
     model = GraspModel(1, robot.n_sections)
     kappa3 = on_circle_curvature(robot, model, circle.radius)
-    kappa1 = np.asarray(kappa1, dtype=float)
-    phi1 = np.asarray(phi1, dtype=float)
-    empty = ExactSolutions(np.zeros((0, 3, 3)), np.zeros((0, 2), int), np.zeros(0, int), kappa1, phi1)
-    if kappa3 is None:
-        return empty
+    kappa1 = np.asarray(kappa1, dtype=float).reshape(-1)
+    phi1 = np.asarray(phi1, dtype=float).reshape(-1)
+    none = (np.zeros((0, 3, 3)), np.zeros(0, int), np.zeros(0, int))
+    if kappa3 is None or kappa1.size == 0:
+        return none
     s_lo, s_hi = robot.sections[0].length
     s_grid = np.linspace(s_lo, s_hi, s1_samples)
-    K, P, S = np.meshgrid(kappa1, phi1, s_grid, indexing="ij")
-    p1, t1, _ = section1_tip(K, S, P)
+    p1, t1, _ = section1_tip(kappa1[:, None], s_grid[None, :], phi1[:, None])
     values = sphere_tangency(p1, t1, circle)
     idx = bracket_roots(values)
     if len(idx) == 0:
-        return empty
-    ik, ip, isamp = idx.T
-    k_b, phi_b = kappa1[ik], phi1[ip]
+        return none
+    pin, isamp = idx.T
+    k_b, phi_b = kappa1[pin], phi1[pin]
     lo, hi = s_grid[isamp], s_grid[isamp + 1]
-    f_lo = values[ik, ip, isamp]
+    f_lo = values[pin, isamp]
     for _ in range(iterations):
         mid = 0.5 * (lo + hi)
         pm, tm, _ = section1_tip(k_b, mid, phi_b)
@@ -234,14 +246,97 @@ def solve_grid(robot: Robot, circle: ObjectCircle, kappa1: np.ndarray, phi1: np.
     configs[..., 1, 2] = phi2
     configs[..., 2, 0] = kappa3
     configs[..., 2, 1] = on_circle_lengths(robot, model, circle.radius)[0]
-    cell = np.broadcast_to(np.stack([ik, ip], axis=-1)[:, None, :], (M, 2, 2))
+    pins = np.broadcast_to(pin[:, None], (M, 2))
     branch = np.broadcast_to(np.arange(2), (M, 2))
     keep = valid[:, None] & np.isfinite(kappa2) & np.isfinite(s2)
-    configs, cell, branch = configs[keep], cell[keep], branch[keep]
+    configs, pins, branch = configs[keep], pins[keep], branch[keep]
     configs[:, 2, 2] = _phi_onto_circle(configs, circle, kappa3)
     configs = in_bounds_representation(configs, robot)
     inside = np.all(np.isfinite(configs), axis=(-2, -1))
-    return ExactSolutions(configs[inside], np.ascontiguousarray(cell[inside]), np.ascontiguousarray(branch[inside]), kappa1, phi1)
+    return configs[inside], np.ascontiguousarray(pins[inside]), np.ascontiguousarray(branch[inside])
+
+
+def solve_grid(robot: Robot, circle: ObjectCircle, kappa1: np.ndarray, phi1: np.ndarray,
+               s1_samples: int = 64, iterations: int = 48, periodic: bool = True) -> ExactSolutions:
+    """:func:`solve_pins` at every node of the product grid ``kappa1 x phi1``.
+
+    Parameters
+    ----------
+    kappa1 : (K,) float
+    phi1 : (P,) float
+    periodic : bool
+        Whether ``phi1`` wraps around (for the family links).
+    """
+    kappa1 = np.asarray(kappa1, dtype=float).reshape(-1)
+    phi1 = np.asarray(phi1, dtype=float).reshape(-1)
+    ik, ip = np.meshgrid(np.arange(len(kappa1)), np.arange(len(phi1)), indexing="ij")
+    ik, ip = ik.reshape(-1), ip.reshape(-1)
+    configs, pin, branch = solve_pins(robot, circle, kappa1[ik], phi1[ip], s1_samples, iterations)
+    cell = np.stack([ik[pin], ip[pin]], axis=-1).reshape(-1, 2)
+    return ExactSolutions(configs, cell, branch, kappa1, phi1, periodic)
+
+
+def relaxed(robot: Robot, fraction: float) -> Robot:
+    """The robot with every curvature and length range widened by
+    ``fraction`` of its width on each side (phi ranges unchanged)."""
+    sections = []
+    for sec in robot.sections:
+        dk = fraction * (sec.kappa[1] - sec.kappa[0])
+        ds = fraction * (sec.length[1] - sec.length[0])
+        sections.append(Section(kappa=(sec.kappa[0] - dk, sec.kappa[1] + dk),
+                                length=(max(sec.length[0] - ds, 1e-6), sec.length[1] + ds), phi=sec.phi))
+    return Robot(tuple(sections), robot.width, robot.delta, robot.name)
+
+
+def adaptive_map(robot: Robot, circle: ObjectCircle, coarse: tuple[int, int] = (61, 90), refine: int = 8,
+                 slack: float = 0.15, s1_samples: int = 64) -> ExactSolutions:
+    """Every Model-1 solution on a fine (k1, phi1) grid, evaluated only where needed.
+
+    A coarse pass over the whole box, with every curvature and length range
+    widened by ``slack`` of its width, marks the coarse nodes near which
+    solutions can exist; a family thinner than a coarse step still shows there
+    as a near-solution.  Those nodes and their 8 neighbours are then refined
+    ``refine`` times in each direction, on a fine grid that contains k1's
+    bounds (where thin families sit, design.md section 2).
+
+    Parameters
+    ----------
+    coarse : (int, int)
+        Coarse k1 points (bounds included) and phi1 points.
+    refine : int
+        Fine steps per coarse step.
+    slack : float
+        Fraction of each range by which the coarse pass widens it.
+
+    Returns
+    -------
+    ExactSolutions
+        On the fine grid of ``(coarse[0] - 1) * refine + 1`` by
+        ``coarse[1] * refine`` nodes (phi1 periodic when its range is full).
+    """
+    periodic = robot.sections[0].full_turn
+    kc, pc = default_grid(robot, *coarse)
+    loose = solve_grid(relaxed(robot, slack), circle, kc, pc, s1_samples=max(16, s1_samples // 2), periodic=periodic)
+    kf, pf = default_grid(robot, (coarse[0] - 1) * refine + 1, coarse[1] * refine)
+    if not periodic:
+        pf = np.linspace(pc[0], pc[-1], (coarse[1] - 1) * refine + 1)
+    if len(loose.cell) == 0:
+        return ExactSolutions(np.zeros((0, 3, 3)), np.zeros((0, 2), int), np.zeros(0, int), kf, pf, periodic)
+    active = np.zeros(coarse, dtype=bool)
+    active[loose.cell[:, 0], loose.cell[:, 1]] = True
+    # Dilate by one coarse node (8-neighbourhood), wrapping around in phi1.
+    pad = np.pad(active, ((0, 0), (1, 1)), mode="wrap" if periodic else "constant")
+    active = ndimage.binary_dilation(pad, structure=np.ones((3, 3), bool))[:, 1:-1]
+    ci, cj = np.nonzero(active)
+    offsets = np.arange(-(refine // 2), refine - refine // 2)
+    fi = np.broadcast_to(ci[:, None, None] * refine + offsets[None, :, None], (len(ci), refine, refine)).reshape(-1)
+    fj = np.broadcast_to(cj[:, None, None] * refine + offsets[None, None, :], (len(cj), refine, refine)).reshape(-1)
+    if periodic:
+        fj = fj % len(pf)
+    ok = (fi >= 0) & (fi < len(kf)) & (fj >= 0) & (fj < len(pf))
+    nodes = np.unique(np.stack([fi[ok], fj[ok]], axis=-1), axis=0)
+    configs, pin, branch = solve_pins(robot, circle, kf[nodes[:, 0]], pf[nodes[:, 1]], s1_samples)
+    return ExactSolutions(configs, nodes[pin].reshape(-1, 2), branch, kf, pf, periodic)
 
 
 def _phi_onto_circle(configs: np.ndarray, circle: ObjectCircle, kappa3: float) -> np.ndarray:

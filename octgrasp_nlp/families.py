@@ -2,8 +2,8 @@
 
 Model-1 solutions form a two-parameter set over (k1, phi1).  A *family* is a
 connected piece of it.  On a (k1, phi1) grid, a solution at one cell is
-linked to the nearest solution at each neighbouring cell (k1 +- one step,
-phi1 +- one step, periodic in phi1) when the two are close as shapes (section
+linked to the nearest solution at each of its 8 neighbouring nodes (k1 and
+phi1 one step away, diagonals included, periodic in phi1) when the two are close as shapes (section
 end points p1 and p2 within ``link_cm``); families are the connected
 components of these links (union-find).  Two solutions at the same pin are
 never linked directly, but may still be joined through a fold elsewhere.
@@ -35,19 +35,25 @@ class _UnionFind:
             self.parent[max(ra, rb)] = min(ra, rb)
 
 
-def shape_features(configs: np.ndarray) -> np.ndarray:
-    """Representation-free description of shapes: all section end points.
+def shape_features(configs: np.ndarray, skip: tuple[int, ...] = ()) -> np.ndarray:
+    """Representation-free description of shapes: the section end points.
 
     Parameters
     ----------
     configs : (N, n, 3) float
+    skip : tuple of int
+        Indices i of end points ``p_i`` (1..n) to leave out: the junction of
+        two sections tied onto one circle, whose position only says how one
+        arc is split into two lengths.
 
     Returns
     -------
-    (N, 3 n) float, cm
+    (N, 3 m) float, cm
+        m = n - len(skip) points per shape.
     """
-    points = frames_from_config(configs).points[:, 1:]
-    return points.reshape(len(configs), points.shape[-2] * 3)
+    points = frames_from_config(configs).points
+    keep = [i for i in range(1, points.shape[-2]) if i not in skip]
+    return points[:, keep].reshape(len(configs), len(keep) * 3)
 
 
 def link_families(configs: np.ndarray, cells: np.ndarray, grid_shape: tuple[int, int], periodic_phi: bool,
@@ -79,11 +85,11 @@ def link_families(configs: np.ndarray, cells: np.ndarray, grid_shape: tuple[int,
     order = np.argsort(flat, kind="stable")
     sorted_flat = flat[order]
     uf = _UnionFind(n_nodes)
-    for di, dj in ((1, 0), (0, 1)):
+    for di, dj in ((1, 0), (0, 1), (1, 1), (1, -1)):
         ni, nj = cells[:, 0] + di, cells[:, 1] + dj
         if periodic_phi:
             nj = nj % P
-        ok = (ni < K) & (nj < P)
+        ok = (ni < K) & (nj >= 0) & (nj < P)
         target = ni * P + nj
         lo = np.searchsorted(sorted_flat, target, side="left")
         hi = np.searchsorted(sorted_flat, target, side="right")
@@ -105,15 +111,38 @@ def interior_member(cells: np.ndarray, grid_shape: tuple[int, int], periodic_phi
 
     The farthest cell from the boundary of the family's region on the grid
     (Euclidean distance transform, in grid steps) is the most robust choice:
-    small errors in the pin keep it inside the family.
+    small errors in the pin keep it inside the family.  The transform runs on
+    the family's bounding box only, cut open at its widest gap in phi1.
+
+    Parameters
+    ----------
+    cells : (N, 2) int
+        (i_k1, i_phi1) of the family's members.
+    grid_shape : (K, P)
+    periodic_phi : bool
     """
     K, P = grid_shape
-    mask = np.zeros((K + 2, P), dtype=bool)  # a row of padding each side of k1
-    mask[cells[:, 0] + 1, cells[:, 1]] = True
+    rows = cells[:, 0] - cells[:, 0].min() + 1
+    cols = cells[:, 1].copy()
+    wraps = False
     if periodic_phi:
-        tiled = np.concatenate([mask, mask, mask], axis=1)
-        depth = ndimage.distance_transform_edt(tiled)[:, P:2 * P]
+        used = np.unique(cols)
+        gaps = np.diff(np.concatenate([used, [used[0] + P]]))
+        widest = int(np.argmax(gaps))
+        if gaps[widest] > 1:
+            start = used[(widest + 1) % len(used)]
+            cols = (cols - start) % P  # the family now starts at column 0 without wrapping
+        else:
+            wraps = True
+    cols = cols - cols.min() + 1
+    mask = np.zeros((rows.max() + 2, cols.max() + 2), dtype=bool)
+    mask[rows, cols] = True
+    if wraps:  # the family goes all the way round: tile it so the edge is not a boundary
+        inner = mask[:, 1:-1]
+        width = inner.shape[1]
+        depth = ndimage.distance_transform_edt(np.pad(np.tile(inner, (1, 3)), ((0, 0), (1, 1))))
+        depth = depth[:, 1 + width:1 + 2 * width]
+        depth = np.pad(depth, ((0, 0), (1, 1)))
     else:
-        padded = np.pad(mask, ((0, 0), (1, 1)))
-        depth = ndimage.distance_transform_edt(padded)[:, 1:-1]
-    return int(np.argmax(depth[cells[:, 0] + 1, cells[:, 1]]))
+        depth = ndimage.distance_transform_edt(mask)
+    return int(np.argmax(depth[rows, cols]))

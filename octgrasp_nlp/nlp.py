@@ -24,6 +24,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import casadi as ca
 import numpy as np
@@ -35,7 +36,10 @@ from .robot import Robot
 
 OBJECTIVES = ("feasible", "max-wrap", "min-s1")
 
-#: Quiet IPOPT; tolerances tight enough for 1e-6 cm residuals.
+#: Quiet IPOPT; tolerances tight enough for 1e-6 cm residuals.  Most starts
+#: are exact seeds, many of them at a bound (k1's upper bound): a small
+#: initial barrier and bound push keep IPOPT from first pushing them inside
+#: (12 -> 4 iterations on Table I row 1, measured).
 DEFAULT_IPOPT_OPTIONS = {
     "ipopt.print_level": 0,
     "ipopt.sb": "yes",
@@ -43,6 +47,9 @@ DEFAULT_IPOPT_OPTIONS = {
     "ipopt.tol": 1e-10,
     "ipopt.constr_viol_tol": 1e-10,
     "ipopt.max_iter": 200,
+    "ipopt.bound_push": 1e-9,
+    "ipopt.bound_frac": 1e-9,
+    "ipopt.mu_init": 1e-6,
 }
 
 _APPROACH_WEIGHT = 1e-2   # max-wrap: weight of the tighter-approach tie-break
@@ -227,3 +234,11 @@ class GraspNLP:
             seconds=seconds,
             objective=float(sol["f"]),
         )
+
+
+@lru_cache(maxsize=32)
+def cached_nlp(robot: Robot, model: GraspModel, objective: str) -> GraspNLP:
+    """The NLP for (robot, model, objective) with the default IPOPT options,
+    built on first use and then shared: building (~40 ms) costs far more
+    than a warm IPOPT call (~1-2 ms)."""
+    return GraspNLP(robot, model, objective)

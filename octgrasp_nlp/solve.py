@@ -29,7 +29,7 @@ from .errors import InputError
 from .families import interior_member, link_families, shape_features
 from .kinematics import flip_section, wrap_angle
 from .models import Check, GraspModel, check_configuration
-from .nlp import OBJECTIVES, GraspNLP
+from .nlp import OBJECTIVES, cached_nlp
 from .problem import Problem
 
 METHODS = ("nlp", "exact", "sweep")
@@ -89,7 +89,12 @@ class Result:
     rejected : int
         Configurations a solver produced that failed the re-check.
     stats : dict
-        Method-specific counts (IPOPT calls, successes, median ms ...).
+        Method-specific counts (IPOPT calls, successes, median ms ...) and
+        ``family_method``: ``"map"`` (families are connected pieces of the
+        exact (k1, phi1) map: Model 1 of a 3-section arm), ``"pin"`` (every
+        root at a pin is its own family) or ``"distinct"`` (no map: each
+        distinct shape is reported on its own; for an over-determined model
+        these are the separate least-violation configurations).
     """
 
     status: str
@@ -189,6 +194,8 @@ class _Collector:
 
     def __init__(self, problem: Problem) -> None:
         self.problem = problem
+        # A tie's junction point only splits one arc into two lengths: not part of the shape.
+        self.skip = tuple(a + 1 for a, _b in problem.model.tied)
         self.configs: list[np.ndarray] = []
         self.checks: list[Check] = []
         self.families: list[int] = []
@@ -206,10 +213,12 @@ class _Collector:
             self.rejected += 1
             return None
         if self.configs:
-            feats = shape_features(np.array(self.configs))
-            dist = np.max(np.abs(feats - shape_features(canon[None])[0]), axis=-1)
+            feats = shape_features(np.array(self.configs), self.skip)
+            dist = np.max(np.abs(feats - shape_features(canon[None], self.skip)[0]), axis=-1)
             same = int(np.argmin(dist))
             if dist[same] <= SAME_SHAPE_CM:
+                if check.residual < self.checks[same].residual:  # keep the better copy
+                    self.configs[same], self.checks[same], self.objectives[same] = canon, check, objective
                 return same
         self.configs.append(canon)
         self.checks.append(check)
@@ -220,7 +229,7 @@ class _Collector:
 
 def solve(problem: Problem, method: str = "nlp", objective: str = "feasible", pin_k1: float | None = None,
           pin_phi1: float | None = None, starts: int = 16, seed: int = 0,
-          grid: tuple[int, int] = (121, 180)) -> Result:
+          grid: tuple[int, int] | None = None) -> Result:
     """Find the grasping configurations of a problem.
 
     Parameters
@@ -240,8 +249,10 @@ def solve(problem: Problem, method: str = "nlp", objective: str = "feasible", pi
         Sobol starts in the box, in addition to the map's seeds.
     seed : int
         Seed of the Sobol sequence.
-    grid : (int, int)
-        (k1, phi1) points of the family map.
+    grid : (int, int), optional
+        (k1, phi1) points of a full product grid for the family map; by
+        default an adaptive map of 481 x 720 nodes' resolution, evaluated
+        only near solutions (:func:`exact.adaptive_map`).
 
     Returns
     -------
@@ -267,33 +278,44 @@ def solve(problem: Problem, method: str = "nlp", objective: str = "feasible", pi
     return result
 
 
-def _map(problem: Problem, pins: dict[int, float], grid: tuple[int, int]) -> tuple[exact.ExactSolutions, np.ndarray]:
-    """Exact solutions on the family map (or at the pin) and their labels."""
+def _map(problem: Problem, pins: dict[int, float], grid: tuple[int, int] | None) -> tuple[exact.ExactSolutions, np.ndarray]:
+    """Exact solutions on the family map (or at the pin) and their labels.
+
+    Without pins the map is :func:`exact.adaptive_map` (a fine grid where
+    solutions are near); with ``grid`` given, the full product grid of that
+    size.  At a single pin every root is its own family; with one of k1 and
+    phi1 pinned, the other runs over a fine 1-D grid.
+    """
     robot = problem.robot
+    periodic = robot.sections[0].full_turn
     if pins:
-        kg, pg = exact.default_grid(robot, *grid)
+        kg, pg = exact.default_grid(robot, *(grid or (481, 720)))
         kappa1 = np.array([pins[0]]) if 0 in pins else kg
         phi1 = np.array([pins[2]]) if 2 in pins else pg
-        sol = exact.solve_grid(robot, problem.circle, kappa1, phi1, s1_samples=256 if len(kappa1) * len(phi1) == 1 else 64)
+        single = len(kappa1) * len(phi1) == 1
+        sol = exact.solve_grid(robot, problem.circle, kappa1, phi1, s1_samples=256 if single else 64,
+                               periodic=periodic and 2 not in pins)
+        if single:
+            return sol, np.arange(len(sol.configs))
+    elif grid is not None:
+        sol = exact.solve_grid(robot, problem.circle, *exact.default_grid(robot, *grid), periodic=periodic)
     else:
-        kappa1, phi1 = exact.default_grid(robot, *grid)
-        sol = exact.solve_grid(robot, problem.circle, kappa1, phi1)
-    if pins and len(sol.kappa1_grid) * len(sol.phi1_grid) == 1:
-        labels = np.arange(len(sol.configs))
-    else:
-        labels = link_families(sol.configs, sol.cell, (len(sol.kappa1_grid), len(sol.phi1_grid)),
-                               robot.sections[0].full_turn and 2 not in pins, LINK_CM)
+        sol = exact.adaptive_map(robot, problem.circle)
+    labels = link_families(sol.configs, sol.cell, sol.grid_shape, sol.periodic, LINK_CM)
     return sol, labels
+
+
+def _single_pin(sol: exact.ExactSolutions) -> bool:
+    return len(sol.kappa1_grid) * len(sol.phi1_grid) == 1
 
 
 def _representatives(sol: exact.ExactSolutions, labels: np.ndarray, per_family: int) -> list[tuple[int, int]]:
     """(node index, family) seeds: each family's most interior member first,
     then up to ``per_family - 1`` more members spread over the family."""
     seeds = []
-    grid_shape = (len(sol.kappa1_grid), len(sol.phi1_grid))
     for fam in range(int(labels.max()) + 1 if len(labels) else 0):
         members = np.nonzero(labels == fam)[0]
-        first = members[interior_member(sol.cell[members], grid_shape, True)]
+        first = members[interior_member(sol.cell[members], sol.grid_shape, sol.periodic)]
         seeds.append((int(first), fam))
         if per_family > 1 and len(members) > 1:
             for extra in np.linspace(0, len(members) - 1, min(per_family - 1, len(members))).astype(int):
@@ -302,17 +324,18 @@ def _representatives(sol: exact.ExactSolutions, labels: np.ndarray, per_family: 
     return seeds
 
 
-def _solve_exact(problem: Problem, pins: dict[int, float], grid: tuple[int, int]) -> Result:
+def _solve_exact(problem: Problem, pins: dict[int, float], grid: tuple[int, int] | None) -> Result:
     sol, labels = _map(problem, pins, grid)
     collector = _Collector(problem)
-    if pins:
+    if _single_pin(sol):
         picks = [(i, int(labels[i])) for i in range(len(sol.configs))]
     else:
         picks = _representatives(sol, labels, 1)
     for node, fam in picks:
         collector.add(sol.configs[node], fam)
     stats = {"map_solutions": int(len(sol.configs)), "map_families": int(labels.max() + 1) if len(labels) else 0,
-             "grid": [int(len(sol.kappa1_grid)), int(len(sol.phi1_grid))]}
+             "grid": [int(len(sol.kappa1_grid)), int(len(sol.phi1_grid))],
+             "family_method": "pin" if _single_pin(sol) else "map"}
     return _result(problem, "exact", "feasible", collector, stats)
 
 
@@ -329,16 +352,16 @@ def _result(problem: Problem, method: str, objective: str, collector: _Collector
 
 
 def _solve_nlp(problem: Problem, objective: str, pins: dict[int, float], starts: int, seed: int,
-               grid: tuple[int, int]) -> Result:
+               grid: tuple[int, int] | None) -> Result:
     robot, model, circle = problem.robot, problem.model, problem.circle
-    nlp = GraspNLP(robot, model, objective)
+    nlp = cached_nlp(robot, model, objective)
     bounds = nlp.bounds(circle, pins)
     collector = _Collector(problem)
-    calls: list[float] = []
-    successes = 0
+    calls: dict[bool, list[float]] = {True: [], False: []}  # seeded from the map? -> seconds per call
+    successes = {True: 0, False: 0}
     stats: dict[str, Any] = {}
     if bounds is None:
-        stats.update(ipopt_calls=0, ipopt_successes=0)
+        stats.update(ipopt_calls=0, ipopt_successes=0, reason="no curvature of the on-circle sections fits the circle")
         return _result(problem, "nlp", objective, collector, stats)
 
     seeds: list[tuple[np.ndarray, int | None]] = []
@@ -347,12 +370,15 @@ def _solve_nlp(problem: Problem, objective: str, pins: dict[int, float], starts:
     if _uses_map(problem):
         sol, labels = _map(problem, pins, grid)
         map_feats, map_labels = shape_features(sol.configs), labels
-        if pins and len(sol.kappa1_grid) * len(sol.phi1_grid) == 1:
+        if _single_pin(sol):
             picks = [(i, int(labels[i])) for i in range(len(sol.configs))]
         else:
             picks = _representatives(sol, labels, 1 if objective == "feasible" else 5)
         seeds += [(sol.configs[i], fam) for i, fam in picks]
-        stats.update(map_solutions=int(len(sol.configs)), map_families=int(labels.max() + 1) if len(labels) else 0)
+        stats.update(map_solutions=int(len(sol.configs)), map_families=int(labels.max() + 1) if len(labels) else 0,
+                     family_method="pin" if _single_pin(sol) else "map")
+    else:
+        stats["family_method"] = "distinct"
     n_random = starts if _uses_map(problem) else max(starts, 64)
     seeds += [(x0.reshape(-1, 3), None) for x0 in _sobol_starts(problem, bounds, n_random, seed)]
 
@@ -360,10 +386,11 @@ def _solve_nlp(problem: Problem, objective: str, pins: dict[int, float], starts:
     best: dict[int, int] = {}
     for start, fam in seeds:
         out = nlp.solve(circle, _fit_representation(start, bounds), bounds)
-        calls.append(out.seconds)
+        seeded = fam is not None
+        calls[seeded].append(out.seconds)
         if not out.success:
             continue
-        successes += 1
+        successes[seeded] += 1
         if fam is None:
             fam = _match_family(out.config, problem, map_feats, map_labels)
             if fam is None:
@@ -374,7 +401,7 @@ def _solve_nlp(problem: Problem, objective: str, pins: dict[int, float], starts:
             continue
         if fam not in best or collector.objectives[kept] < collector.objectives[best[fam]] - 1e-12:
             best[fam] = kept
-    if not (pins or model.over_determined):
+    if not (len(pins) == 2 or model.over_determined):
         # One representative per family: its interior member (feasible) or
         # the objective's best.  Families found only by random starts keep
         # their first solution.
@@ -382,12 +409,18 @@ def _solve_nlp(problem: Problem, objective: str, pins: dict[int, float], starts:
         for attr in ("configs", "checks", "families", "objectives"):
             values = getattr(collector, attr)
             setattr(collector, attr, [values[i] for i in keep])
+    every = calls[True] + calls[False]
     stats.update(
-        ipopt_calls=len(calls),
-        ipopt_successes=successes,
-        ipopt_success_rate=round(successes / len(calls), 4) if calls else None,
-        ipopt_median_ms=round(1000 * float(np.median(calls)), 3) if calls else None,
-        random_starts=n_random,
+        ipopt_calls=len(every),
+        ipopt_successes=successes[True] + successes[False],
+        ipopt_success_rate=round((successes[True] + successes[False]) / len(every), 4) if every else None,
+        ipopt_median_ms=round(1000 * float(np.median(every)), 3) if every else None,
+        seeded_calls=len(calls[True]),
+        seeded_successes=successes[True],
+        seeded_median_ms=round(1000 * float(np.median(calls[True])), 3) if calls[True] else None,
+        random_calls=len(calls[False]),
+        random_successes=successes[False],
+        random_median_ms=round(1000 * float(np.median(calls[False])), 3) if calls[False] else None,
     )
     return _result(problem, "nlp", objective, collector, stats)
 
