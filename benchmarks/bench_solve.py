@@ -31,7 +31,8 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=5)
     args = parser.parse_args()
     print(f"# {platform.node()} {platform.processor() or platform.machine()}, python {platform.python_version()}")
-    print(f"{'problem':<12} {'method':<6} {'objective':<9} {'median_s':>9} {'sols':>5} {'fams':>5} {'ipopt_ok':>9} {'ipopt_ms':>9}")
+    print(f"{'problem':<12} {'method':<6} {'objective':<9} {'median_s':>9} {'sols':>5} {'fams':>5} "
+          f"{'seeded_ok':>10} {'seeded_ms':>9} {'random_ok':>10} {'random_ms':>9}")
     for name, method, objective in CASES:
         problem = load_problem(ROOT / "problems" / f"{name}.toml")
         solve(problem, method=method, objective=objective)  # warm-up: imports, CasADi code generation
@@ -40,10 +41,15 @@ def main() -> None:
             started = time.perf_counter()
             result = solve(problem, method=method, objective=objective)
             times.append(time.perf_counter() - started)
-        rate = result.stats.get("ipopt_success_rate")
-        ms = result.stats.get("ipopt_median_ms")
+        st = result.stats
+        cells = []
+        for kind in ("seeded", "random"):
+            calls = st.get(f"{kind}_calls")
+            ok = f"{st[f'{kind}_successes']}/{calls}" if calls else ""
+            ms = st.get(f"{kind}_median_ms")
+            cells += [f"{ok:>10}", f"{'' if ms is None else f'{ms:.2f}':>9}"]
         print(f"{name:<12} {method:<6} {objective:<9} {statistics.median(times):>9.3f} {len(result.solutions):>5d} "
-              f"{result.families:>5d} {'' if rate is None else f'{rate:.0%}':>9} {'' if ms is None else f'{ms:.2f}':>9}")
+              f"{result.families:>5d} " + " ".join(cells))
 
 
 if __name__ == "__main__":
