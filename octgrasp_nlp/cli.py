@@ -59,6 +59,13 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--starts", type=_count, default=16, help="Sobol starts besides the map's seeds (default 16)")
     s.add_argument("--seed", type=_count, default=0, help="seed of the Sobol starts (default 0)")
     s.add_argument("--json", metavar="PATH", help="write JSON to PATH, or - for stdout")
+    c = sub.add_parser("compare", help="every method on one problem, in one run")
+    c.add_argument("problem", help="problem file (TOML)")
+    c.add_argument("--robot", help="arm description (TOML) replacing the problem's [robot]")
+    c.add_argument("--starts", type=_count, default=16, help="the NLP's Sobol starts (default 16)")
+    c.add_argument("--seed", type=_count, default=0, help="seed of the Sobol starts (default 0)")
+    c.add_argument("--json", metavar="PATH", help="write JSON to PATH, or - for stdout")
+    c.add_argument("--plot", metavar="PNG", help="write the families map (k1, phi1) to PNG")
     return parser
 
 
@@ -82,6 +89,19 @@ def run(argv: Sequence[str] | None = None) -> int:
             _write_json(result.to_json(), args.json)
         if args.json != "-":
             print(result.table())
+    elif args.command == "compare":
+        from .compare import compare
+
+        problem = load_problem(args.problem, robot=args.robot)
+        comparison = compare(problem, seed=args.seed, starts=args.starts)
+        if args.json:
+            _write_json(comparison.to_json(), args.json)
+        if args.plot:
+            from .plot import plot_family_map
+
+            plot_family_map(comparison, args.plot)
+        if args.json != "-":
+            print(comparison.table())
     return 0
 
 

@@ -397,3 +397,93 @@ def default_grid(robot: Robot, k1_points: int = 121, phi1_points: int = 180) -> 
     else:
         phi1 = np.linspace(p_lo, p_hi, phi1_points)
     return kappa1, phi1
+
+
+def section1_through(p1: np.ndarray) -> np.ndarray:
+    """Section 1 as the arc from the base, tangent to z0, through p1.
+
+    Parameters
+    ----------
+    p1 : (M, 3) float
+
+    Returns
+    -------
+    (M, 3) float
+        (kappa1 >= 0, s1, phi1) rows.
+    """
+    rho = np.hypot(p1[:, 0], p1[:, 1])
+    dist2 = np.einsum("ni,ni->n", p1, p1)
+    kappa = 2.0 * rho / dist2
+    turned = 2.0 * np.arctan2(rho, p1[:, 2])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        s = np.where(kappa > 0, turned / np.where(kappa > 0, kappa, 1.0), p1[:, 2])
+    phi = np.arctan2(-p1[:, 1], -p1[:, 0])  # a positive curvature bends towards -x1
+    return np.stack([kappa, s, phi], axis=-1)
+
+
+def phi_into_plane(configs: np.ndarray, index: int, circle: ObjectCircle, kappa: float) -> np.ndarray:
+    """phi of section ``index`` that turns its plane as far into the object
+    circle's plane as its base tangent allows: its x-axis along
+    ``+-(n x t)`` (so ``x . n = 0``), on the side that puts its centre
+    towards the circle's centre."""
+    frames = frames_from_config(configs)
+    base = frames.points[:, index]
+    tip = frames.tip_frames[:, index]
+    x_axis = np.cross(circle.normal, tip[:, :, 2])
+    x_axis = x_axis / np.linalg.norm(x_axis, axis=-1, keepdims=True)
+    side = np.sign(kappa * np.einsum("ni,ni->n", x_axis, base - circle.center))
+    x_axis = x_axis * np.where(side == 0, 1.0, side)[:, None]
+    return wrap_angle(np.arctan2(np.einsum("ni,ni->n", x_axis, tip[:, :, 1]), np.einsum("ni,ni->n", x_axis, tip[:, :, 0])))
+
+
+def model2_measure(circle: ObjectCircle) -> float:
+    """How far a circle is from admitting an exact Model-2 solution.
+
+    With S0 the sphere through the object circle and the base p0 = 0, a
+    solution needs z0 tangent to S0; this returns ``z0 . (p0 - q0) / |p0 - q0|``
+    (the sine of the tangency miss; 0 for a circle that admits one).
+    A circle whose plane contains p0 gives the plane itself: the measure is
+    then ``z0 . n`` (z0 must lie in the plane).
+    """
+    d = circle.center  # c - p0
+    a = float(d @ circle.normal)
+    if abs(a) < 1e-12:
+        return float(abs(circle.normal[2]))
+    h = (circle.radius**2 - float(d @ d)) / (2 * a)
+    q0 = circle.center + h * circle.normal
+    return float(abs(-q0[2]) / np.linalg.norm(q0))
+
+
+def model2_candidates(robot: Robot, circle: ObjectCircle) -> np.ndarray:
+    """Model-2 configurations by the co-spherical construction.
+
+    The line p0 + lambda z0 meets C's plane at X; the tangent lines from X
+    touch C at the candidate junctions p1 (as for section 2 in Model 1).
+    Section 1 is the arc from the base along z0 through p1, section 2 is
+    turned into C's plane as far as its base tangent allows, section 3
+    continues it.  Exact when :func:`model2_measure` is 0; otherwise the
+    arc misses tangency at p1 by about that much, and the caller's check
+    decides (within the compliance delta) whether to accept it.
+
+    Returns
+    -------
+    (M, 3, 3) float
+        M <= 2 in-bounds configurations.
+    """
+    if robot.n_sections != 3:
+        raise NotImplementedError("the co-spherical construction is implemented for 3-section arms")
+    model = GraspModel(2, 3)
+    kappa2 = on_circle_curvature(robot, model, circle.radius)
+    if kappa2 is None:
+        return np.zeros((0, 3, 3))
+    tips, valid = tangent_points(np.zeros(3), np.array([0.0, 0.0, 1.0]), circle)
+    if not valid:
+        return np.zeros((0, 3, 3))
+    lengths = on_circle_lengths(robot, model, circle.radius)
+    configs = np.zeros((2, 3, 3))
+    configs[:, 0] = section1_through(tips)
+    configs[:, 1] = [kappa2, lengths[0], 0.0]
+    configs[:, 2] = [kappa2, lengths[1], 0.0]
+    configs[:, 1, 2] = phi_into_plane(configs, 1, circle, kappa2)
+    configs = in_bounds_representation(configs, robot)
+    return configs[np.all(np.isfinite(configs), axis=(-2, -1))]

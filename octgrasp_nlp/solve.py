@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 from scipy.stats import qmc
 
-from . import exact
+from . import exact, sweep
 from .errors import InputError
 from .families import interior_member, link_families, shape_features
 from .kinematics import flip_section, wrap_angle
@@ -38,6 +38,9 @@ METHODS = ("nlp", "exact", "sweep")
 SAME_SHAPE_CM = 1e-3
 #: Largest end-point distance (cm) between linked neighbours on the family map.
 LINK_CM = 5.0
+#: The same on the sweep's coarse 3 % grid, whose phi1 step (0.19 rad) moves
+#: section ends by several cm.
+SWEEP_LINK_CM = 15.0
 
 
 @dataclass
@@ -169,6 +172,10 @@ def _pins(problem: Problem, pin_k1: float | None, pin_phi1: float | None) -> dic
     return pins
 
 
+def _sweeps_model2(problem: Problem) -> bool:
+    return problem.robot.n_sections == 3 and problem.model.number == 2
+
+
 def _uses_map(problem: Problem) -> bool:
     return problem.robot.n_sections == 3 and problem.model.number == 1 and not problem.model.special
 
@@ -229,14 +236,15 @@ class _Collector:
 
 def solve(problem: Problem, method: str = "nlp", objective: str = "feasible", pin_k1: float | None = None,
           pin_phi1: float | None = None, starts: int = 16, seed: int = 0,
-          grid: tuple[int, int] | None = None) -> Result:
+          grid: tuple[int, int] | None = None, sweep_step: float = 0.03) -> Result:
     """Find the grasping configurations of a problem.
 
     Parameters
     ----------
     problem : Problem
     method : {"nlp", "exact", "sweep"}
-        ``sweep`` (the paper's Algorithm 1) is not available yet.
+        ``nlp``: IPOPT seeded by the exact map; ``exact``: the co-spherical
+        reduction alone; ``sweep``: the paper's Algorithm 1 (:mod:`sweep`).
     objective : {"feasible", "max-wrap", "min-s1"}
         ``feasible`` reports one representative per family (its most interior
         member on the (k1, phi1) map); the others report the objective's
@@ -249,6 +257,8 @@ def solve(problem: Problem, method: str = "nlp", objective: str = "feasible", pi
         Sobol starts in the box, in addition to the map's seeds.
     seed : int
         Seed of the Sobol sequence.
+    sweep_step : float
+        The sweep's (k1, phi1) step as a fraction of each range (the paper: 3 %).
     grid : (int, int), optional
         (k1, phi1) points of a full product grid for the family map; by
         default an adaptive map of 481 x 720 nodes' resolution, evaluated
@@ -260,18 +270,22 @@ def solve(problem: Problem, method: str = "nlp", objective: str = "feasible", pi
     """
     if method not in METHODS:
         raise InputError(f"unknown method {method!r} (known: {', '.join(METHODS)})")
-    if method == "sweep":
-        raise InputError("method sweep (the paper's Algorithm 1) is not available yet; use nlp or exact")
     if objective not in OBJECTIVES:
         raise InputError(f"unknown objective {objective!r} (known: {', '.join(OBJECTIVES)})")
     if isinstance(starts, bool) or not isinstance(starts, int) or starts < 0:
         raise InputError(f"starts must be a non-negative integer, got {starts!r}")
     pins = _pins(problem, pin_k1, pin_phi1)
-    if method == "exact" and not _uses_map(problem):
-        raise InputError("method exact handles Model 1 (general situation) of a 3-section arm; use --method nlp")
+    if method == "exact" and not (_uses_map(problem) or _sweeps_model2(problem)):
+        raise InputError("method exact handles Models 1 (general situation) and 2 of a 3-section arm; "
+                         "use --method nlp")
+    if method == "sweep" and not (_uses_map(problem) or _sweeps_model2(problem)):
+        raise InputError("method sweep (the paper's Algorithm 1) handles Models 1 (general situation) and 2 "
+                         "of a 3-section arm; use --method nlp")
     started = time.perf_counter()
     if method == "exact":
         result = _solve_exact(problem, pins, grid)
+    elif method == "sweep":
+        result = _solve_sweep(problem, pins, sweep_step)
     else:
         result = _solve_nlp(problem, objective, pins, starts, seed, grid)
     result.seconds = time.perf_counter() - started
@@ -325,8 +339,13 @@ def _representatives(sol: exact.ExactSolutions, labels: np.ndarray, per_family: 
 
 
 def _solve_exact(problem: Problem, pins: dict[int, float], grid: tuple[int, int] | None) -> Result:
-    sol, labels = _map(problem, pins, grid)
     collector = _Collector(problem)
+    if _sweeps_model2(problem):
+        for config in exact.model2_candidates(problem.robot, problem.circle):
+            collector.add(config, len(collector.configs))
+        return _result(problem, "exact", "feasible", collector,
+                       {"model2_measure": exact.model2_measure(problem.circle), "family_method": "distinct"})
+    sol, labels = _map(problem, pins, grid)
     if _single_pin(sol):
         picks = [(i, int(labels[i])) for i in range(len(sol.configs))]
     else:
@@ -337,6 +356,28 @@ def _solve_exact(problem: Problem, pins: dict[int, float], grid: tuple[int, int]
              "grid": [int(len(sol.kappa1_grid)), int(len(sol.phi1_grid))],
              "family_method": "pin" if _single_pin(sol) else "map"}
     return _result(problem, "exact", "feasible", collector, stats)
+
+
+def _solve_sweep(problem: Problem, pins: dict[int, float], step: float) -> Result:
+    collector = _Collector(problem)
+    if _sweeps_model2(problem):
+        candidates = sweep.solve_model2(problem.robot, problem.circle)
+        for config in candidates:
+            collector.add(config, len(collector.configs))
+        return _result(problem, "sweep", "feasible", collector, {"candidates": int(len(candidates)),
+                                                                  "family_method": "distinct"})
+    kg, pg = sweep.sweep_grid(problem.robot, step)
+    found = sweep.solve_model1(problem.robot, problem.circle, np.array([pins[0]]) if 0 in pins else kg,
+                               np.array([pins[2]]) if 2 in pins else pg)
+    single = found.grid_shape == (1, 1)
+    labels = (np.arange(len(found.configs)) if single else
+              link_families(found.configs, found.cell, found.grid_shape, found.periodic and 2 not in pins,
+                            SWEEP_LINK_CM))
+    for config, fam in zip(found.configs, labels):
+        collector.add(config, int(fam))
+    stats = {"grid": list(found.grid_shape), "guesses": found.guesses, "newton_converged": found.converged,
+             "family_method": "pin" if single else "map"}
+    return _result(problem, "sweep", "feasible", collector, stats)
 
 
 def _result(problem: Problem, method: str, objective: str, collector: _Collector, stats: dict) -> Result:
@@ -357,14 +398,15 @@ def _solve_nlp(problem: Problem, objective: str, pins: dict[int, float], starts:
     nlp = cached_nlp(robot, model, objective)
     bounds = nlp.bounds(circle, pins)
     collector = _Collector(problem)
-    calls: dict[bool, list[float]] = {True: [], False: []}  # seeded from the map? -> seconds per call
+    calls: dict[bool, list[float]] = {True: [], False: []}  # seeded (not random)? -> seconds per call
     successes = {True: 0, False: 0}
     stats: dict[str, Any] = {}
     if bounds is None:
         stats.update(ipopt_calls=0, ipopt_successes=0, reason="no curvature of the on-circle sections fits the circle")
         return _result(problem, "nlp", objective, collector, stats)
 
-    seeds: list[tuple[np.ndarray, int | None]] = []
+    # (start, family on the map or None, seeded by a closed-form method?)
+    seeds: list[tuple[np.ndarray, int | None, bool]] = []
     map_feats = None
     map_labels = None
     if _uses_map(problem):
@@ -374,19 +416,24 @@ def _solve_nlp(problem: Problem, objective: str, pins: dict[int, float], starts:
             picks = [(i, int(labels[i])) for i in range(len(sol.configs))]
         else:
             picks = _representatives(sol, labels, 1 if objective == "feasible" else 5)
-        seeds += [(sol.configs[i], fam) for i, fam in picks]
+        seeds += [(sol.configs[i], fam, True) for i, fam in picks]
         stats.update(map_solutions=int(len(sol.configs)), map_families=int(labels.max() + 1) if len(labels) else 0,
                      family_method="pin" if _single_pin(sol) else "map")
     else:
         stats["family_method"] = "distinct"
-    n_random = starts if _uses_map(problem) else max(starts, 64)
-    seeds += [(x0.reshape(-1, 3), None) for x0 in _sobol_starts(problem, bounds, n_random, seed)]
+        if _sweeps_model2(problem):
+            # The co-spherical construction and the paper's theta2 solution
+            # are both close to the least-violation configurations.
+            closed = list(exact.model2_candidates(robot, circle)) + list(sweep.solve_model2(robot, circle))
+            seeds += [(c, None, True) for c in closed]
+            stats["model2_measure"] = exact.model2_measure(circle)
+    n_random = starts if seeds else max(starts, 64)
+    seeds += [(x0.reshape(-1, 3), None, False) for x0 in _sobol_starts(problem, bounds, n_random, seed)]
 
     next_family = (int(map_labels.max()) + 1) if map_labels is not None and len(map_labels) else 0
     best: dict[int, int] = {}
-    for start, fam in seeds:
+    for start, fam, seeded in seeds:
         out = nlp.solve(circle, _fit_representation(start, bounds), bounds)
-        seeded = fam is not None
         calls[seeded].append(out.seconds)
         if not out.success:
             continue
@@ -399,12 +446,14 @@ def _solve_nlp(problem: Problem, objective: str, pins: dict[int, float], starts:
         kept = collector.add(out.config, fam, out.objective)
         if kept is None:
             continue
-        if fam not in best or collector.objectives[kept] < collector.objectives[best[fam]] - 1e-12:
+        # feasible: the first solution of a family is its interior member's
+        # (seeds come first); other objectives: the lowest value.
+        better = objective != "feasible" and collector.objectives[kept] < collector.objectives[best.get(fam, kept)] - 1e-12
+        if fam not in best or better:
             best[fam] = kept
     if not (len(pins) == 2 or model.over_determined):
-        # One representative per family: its interior member (feasible) or
-        # the objective's best.  Families found only by random starts keep
-        # their first solution.
+        # One representative per family.  Families found only by random
+        # starts (none of the map's) keep their first solution too.
         keep = sorted(set(best.values()))
         for attr in ("configs", "checks", "families", "objectives"):
             values = getattr(collector, attr)

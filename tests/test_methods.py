@@ -1,0 +1,110 @@
+"""The three methods side by side: sweep (the paper), exact, nlp."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from octgrasp_nlp import frames_from_config, problem_from_dict, solve
+from octgrasp_nlp.cli import main
+from octgrasp_nlp.compare import compare
+from octgrasp_nlp.exact import model2_measure, sphere_tangency, section1_tip, tangent_points
+from octgrasp_nlp.kinematics import circle_from_section
+from octgrasp_nlp.robot import octarm
+from helpers import TABLE2_MODEL1, mapped, table1_problem
+
+ROW1 = str(Path(__file__).resolve().parents[1] / "problems" / "table1-row1.toml")
+
+
+@pytest.mark.parametrize("row, config", TABLE2_MODEL1)
+def test_sweep_reproduces_table2_when_pinned(row, config):
+    want = mapped(config)
+    result = solve(table1_problem(row), method="sweep", pin_k1=want[0, 0], pin_phi1=want[0, 2])
+    want_pts = frames_from_config(want).points
+    gaps = [np.max(np.linalg.norm(frames_from_config(s.config).points[1:3] - want_pts[1:3], axis=-1))
+            for s in result.solutions]
+    assert gaps and min(gaps) < 1.0
+    best = result.solutions[int(np.argmin(gaps))]
+    assert abs(best.config[0, 1] - want[0, 1]) < 0.5 and abs(best.config[1, 1] - want[1, 1]) < 0.5
+
+
+def _random_pinned_problems(count, seed):
+    robot = octarm()
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) < count:
+        config = robot.lower + (robot.upper - robot.lower) * rng.random((3, 3))
+        config[2, 1] = 53.5
+        circle = circle_from_section(config, 2)
+        problem = problem_from_dict({"model": 1, "circle": {"center": circle.center.tolist(),
+                                     "normal": circle.normal.tolist(), "radius": float(circle.radius)}})
+        out.append((config, problem))
+    return out
+
+
+def _points(solutions):
+    return [frames_from_config(s.config).points for s in solutions]
+
+
+def test_exact_and_nlp_agree_root_for_root_at_50_random_pins():
+    found_exact = found_nlp = 0
+    for config, problem in _random_pinned_problems(50, seed=2024):
+        ex = solve(problem, method="exact", pin_k1=config[0, 0], pin_phi1=config[0, 2])
+        nl = solve(problem, method="nlp", pin_k1=config[0, 0], pin_phi1=config[0, 2], starts=4)
+        want = frames_from_config(config).points
+        found_exact += any(np.max(np.abs(p - want)) < 1e-6 for p in _points(ex.solutions))
+        found_nlp += any(np.max(np.abs(p - want)) < 1e-6 for p in _points(nl.solutions))
+        # the same roots, one for one
+        assert len(ex.solutions) == len(nl.solutions)
+        for p in _points(ex.solutions):
+            assert min(np.max(np.abs(p - q)) for q in _points(nl.solutions)) < 1e-6
+    assert found_exact == 50 and found_nlp == 50
+
+
+def test_sphere_tangency_vanishes_exactly_at_valid_configurations():
+    # F is zero for every true Model-1 configuration (section 2 touches both circles)
+    for config, problem in _random_pinned_problems(20, seed=5):
+        p1, t1, _ = section1_tip(config[0, 0], config[0, 1], config[0, 2])
+        scale = problem.circle.radius * np.linalg.norm(problem.circle.center - p1) ** 2
+        assert abs(sphere_tangency(p1, t1, problem.circle)) < 1e-9 * scale
+
+
+def test_tangent_points_touch_the_circle():
+    problem = table1_problem(1)
+    rng = np.random.default_rng(1)
+    for _ in range(20):
+        p1 = rng.uniform(-40, 40, 3)
+        t1 = rng.normal(size=3)
+        t1 /= np.linalg.norm(t1)
+        pts, valid = tangent_points(p1, t1, problem.circle)
+        if not valid:
+            continue
+        c, n = problem.circle.center, problem.circle.normal
+        lam = n @ (c - p1) / (n @ t1)
+        x = p1 + lam * t1
+        for t in pts:
+            assert abs((t - c) @ n) < 1e-9 and abs(np.linalg.norm(t - c) - problem.circle.radius) < 1e-9
+            assert abs((x - t) @ (t - c)) < 1e-7 * np.linalg.norm(x - t) * problem.circle.radius  # tangent line
+
+
+def test_model2_measure_of_table1_row3():
+    assert model2_measure(table1_problem(3).circle) == pytest.approx(0.0105, abs=2e-4)
+
+
+def test_compare_lists_all_three_methods_on_row1(tmp_path, capsys):
+    png = tmp_path / "map.png"
+    assert main(["compare", ROW1, "--json", "-", "--plot", str(png)]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert set(data["methods"]) == {"nlp", "exact", "sweep"}
+    assert data["union_families"] >= 2
+    for name in ("nlp", "exact"):
+        assert data["missed"][name] == []
+        assert data["methods"][name]["status"] == "ok"
+    assert png.stat().st_size > 10_000 and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_compare_model2_relates_all_methods():
+    comparison = compare(table1_problem(3))
+    assert comparison.union == 1
+    assert all(ids == [0] for ids in comparison.found.values())
