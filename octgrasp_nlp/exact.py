@@ -73,6 +73,34 @@ def sphere_tangency(p1: np.ndarray, t1: np.ndarray, circle: ObjectCircle) -> np.
     return -2.0 * a * np.einsum("...i,...i->...", t1, d) - (circle.radius**2 - np.einsum("...i,...i->...", d, d)) * (t1 @ circle.normal)
 
 
+def _planar_tip(kappa1: np.ndarray, s1: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Section 1's tip and tangent in the plane of its frame (x, z components):
+    ``radial, axial`` (cm) and ``sin(k s), cos(k s)``."""
+    theta = kappa1 * s1
+    half = sinc(theta / 2.0)
+    return -(kappa1 * s1 * s1 / 2.0) * half * half, s1 * sinc(theta), np.sin(theta), np.cos(theta)
+
+
+def _circle_in_plane_frame(circle: ObjectCircle, phi1: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Centre and normal of C in the frame Rz(phi1): (cx, cy, cz, nx, ny, nz), each (P,)."""
+    c, s = np.cos(phi1), np.sin(phi1)
+    (Cx, Cy, Cz), (Nx, Ny, Nz) = circle.center, circle.normal
+    return (c * Cx + s * Cy, -s * Cx + c * Cy, np.full_like(c, Cz),
+            c * Nx + s * Ny, -s * Nx + c * Ny, np.full_like(c, Nz))
+
+
+def _tangency_in_plane(planar: tuple, rotated: tuple, radius: float) -> np.ndarray:
+    """:func:`sphere_tangency` written in section 1's frame, where its tip is
+    ``(radial, 0, axial)`` and its tangent ``(-sin, 0, cos)``."""
+    radial, axial, st, ct = planar
+    cx, cy, cz, nx, ny, nz = rotated
+    dx, dz = cx - radial, cz - axial
+    a = nx * dx + ny * cy + nz * dz
+    t_dot_d = -st * dx + ct * dz
+    t_dot_n = -st * nx + ct * nz
+    return -2.0 * a * t_dot_d - (radius * radius - (dx * dx + cy * cy + dz * dz)) * t_dot_n
+
+
 def tangent_points(p1: np.ndarray, t1: np.ndarray, circle: ObjectCircle) -> tuple[np.ndarray, np.ndarray]:
     """Where the tangent lines from X (the line p1 + lambda t1 meeting C's
     plane) touch C.
@@ -175,8 +203,28 @@ def bracket_roots(values: np.ndarray) -> np.ndarray:
     return np.argwhere(((left < 0) & (right >= 0)) | ((left > 0) & (right <= 0)) | ((left == 0) & (right != 0)))
 
 
+def _illinois(func, a: np.ndarray, b: np.ndarray, fa: np.ndarray, fb: np.ndarray, iterations: int) -> np.ndarray:
+    """Vectorised Illinois method on brackets [a, b] with f(a) f(b) <= 0.
+
+    Regula falsi whose retained end has its value halved when it is kept
+    twice, so that neither end sticks; every step keeps a bracket.
+    """
+    a, b, fa, fb = (np.array(v, dtype=float) for v in (a, b, fa, fb))
+    for _ in range(iterations):
+        denom = fb - fa
+        with np.errstate(invalid="ignore", divide="ignore"):
+            c = np.where(denom != 0, b - fb * (b - a) / denom, 0.5 * (a + b))
+        c = np.where(np.isfinite(c), c, 0.5 * (a + b))
+        fc = func(c)
+        crossed = np.sign(fc) != np.sign(fb)
+        # crossed: the old b becomes the other end; else keep a, halve its value
+        a, fa = np.where(crossed, b, a), np.where(crossed, fb, 0.5 * fa)
+        b, fb = c, fc
+    return b
+
+
 def solve_pins(robot: Robot, circle: ObjectCircle, kappa1: np.ndarray, phi1: np.ndarray,
-               s1_samples: int = 64, iterations: int = 48) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+               s1_samples: int = 64, iterations: int = 16) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Every Model-1 (general situation) configuration at each of N pins.
 
     Parameters
@@ -193,7 +241,8 @@ def solve_pins(robot: Robot, circle: ObjectCircle, kappa1: np.ndarray, phi1: np.
         roots closer than one sample step (where the solution set folds) can
         be missed.
     iterations : int
-        Bisection steps per bracket (48 halve a 14 cm bracket below 1e-13 cm).
+        Illinois (regula falsi) steps per bracket; it converges
+        superlinearly, 16 steps leave |F| at rounding level.
 
     Returns
     -------
@@ -215,24 +264,21 @@ def solve_pins(robot: Robot, circle: ObjectCircle, kappa1: np.ndarray, phi1: np.
         return none
     s_lo, s_hi = robot.sections[0].length
     s_grid = np.linspace(s_lo, s_hi, s1_samples)
-    p1, t1, _ = section1_tip(kappa1[:, None], s_grid[None, :], phi1[:, None])
-    values = sphere_tangency(p1, t1, circle)
+    # Section 1's shape in its own plane depends on (k1, s1) only: evaluate
+    # it once per distinct k1, and turn the circle into each phi1's frame.
+    unique_k, k_index = np.unique(kappa1, return_inverse=True)
+    planar = _planar_tip(unique_k[:, None], s_grid[None, :])
+    rotated = _circle_in_plane_frame(circle, phi1)
+    values = _tangency_in_plane(tuple(q[k_index] for q in planar), tuple(q[:, None] for q in rotated),
+                                circle.radius)
     idx = bracket_roots(values)
     if len(idx) == 0:
         return none
     pin, isamp = idx.T
     k_b, phi_b = kappa1[pin], phi1[pin]
-    lo, hi = s_grid[isamp], s_grid[isamp + 1]
-    f_lo = values[pin, isamp]
-    for _ in range(iterations):
-        mid = 0.5 * (lo + hi)
-        pm, tm, _ = section1_tip(k_b, mid, phi_b)
-        f_mid = sphere_tangency(pm, tm, circle)
-        same = np.sign(f_mid) == np.sign(f_lo)
-        lo = np.where(same, mid, lo)
-        f_lo = np.where(same, f_mid, f_lo)
-        hi = np.where(same, hi, mid)
-    s1 = 0.5 * (lo + hi)
+    rot_b = tuple(q[pin] for q in rotated)
+    s1 = _illinois(lambda s: _tangency_in_plane(_planar_tip(k_b, s), rot_b, circle.radius),
+                   s_grid[isamp], s_grid[isamp + 1], values[pin, isamp], values[pin, isamp + 1], iterations)
     p1r, t1r, x1r = section1_tip(k_b, s1, phi_b)
     tips, valid = tangent_points(p1r, t1r, circle)  # (M, 2, 3)
     kappa2, s2, phi2 = arc_through(p1r[:, None], t1r[:, None], x1r[:, None], tips)  # (M, 2)
@@ -257,7 +303,7 @@ def solve_pins(robot: Robot, circle: ObjectCircle, kappa1: np.ndarray, phi1: np.
 
 
 def solve_grid(robot: Robot, circle: ObjectCircle, kappa1: np.ndarray, phi1: np.ndarray,
-               s1_samples: int = 64, iterations: int = 48, periodic: bool = True) -> ExactSolutions:
+               s1_samples: int = 64, iterations: int = 16, periodic: bool = True) -> ExactSolutions:
     """:func:`solve_pins` at every node of the product grid ``kappa1 x phi1``.
 
     Parameters

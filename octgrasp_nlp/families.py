@@ -12,27 +12,10 @@ never linked directly, but may still be joined through a fold elsewhere.
 from __future__ import annotations
 
 import numpy as np
-from scipy import ndimage
+from scipy import ndimage, sparse
+from scipy.sparse import csgraph
 
 from .kinematics import frames_from_config
-
-
-class _UnionFind:
-    def __init__(self, size: int) -> None:
-        self.parent = np.arange(size)
-
-    def find(self, a: int) -> int:
-        root = a
-        while self.parent[root] != root:
-            root = self.parent[root]
-        while self.parent[a] != root:
-            self.parent[a], a = root, self.parent[a]
-        return root
-
-    def union(self, a: int, b: int) -> None:
-        ra, rb = self.find(a), self.find(b)
-        if ra != rb:
-            self.parent[max(ra, rb)] = min(ra, rb)
 
 
 def shape_features(configs: np.ndarray, skip: tuple[int, ...] = ()) -> np.ndarray:
@@ -54,6 +37,74 @@ def shape_features(configs: np.ndarray, skip: tuple[int, ...] = ()) -> np.ndarra
     points = frames_from_config(configs).points
     keep = [i for i in range(1, points.shape[-2]) if i not in skip]
     return points[:, keep].reshape(len(configs), len(keep) * 3)
+
+
+def neighbour_pairs(feats: np.ndarray, cells: np.ndarray, grid_shape: tuple[int, int], periodic_phi: bool,
+                    link_cm: float) -> np.ndarray:
+    """Links between solutions at neighbouring grid nodes.
+
+    Each solution is linked to the nearest solution (by the largest distance
+    between corresponding points) at each of the 4 "forward" neighbours of
+    its node (k1 + 1; phi1 + 1; and both diagonals), when that distance is
+    at most ``link_cm``; with the backward directions implied, every node
+    meets its 8 neighbours.
+
+    Parameters
+    ----------
+    feats : (N, m, 3) float
+        Points describing each solution's shape, cm.
+    cells : (N, 2) int
+    grid_shape : (K, P)
+    periodic_phi : bool
+    link_cm : float
+
+    Returns
+    -------
+    pairs : (L, 2) int
+        Indices (a, b) of linked solutions.
+    """
+    n_nodes = len(feats)
+    K, P = grid_shape
+    flat = cells[:, 0] * P + cells[:, 1]
+    order = np.argsort(flat, kind="stable")
+    sorted_flat = flat[order]
+    pairs = []
+    for di, dj in ((1, 0), (0, 1), (1, 1), (1, -1)):
+        ni, nj = cells[:, 0] + di, cells[:, 1] + dj
+        if periodic_phi:
+            nj = nj % P
+        ok = (ni < K) & (nj >= 0) & (nj < P)
+        target = ni * P + nj
+        lo = np.searchsorted(sorted_flat, target, side="left")
+        hi = np.searchsorted(sorted_flat, target, side="right")
+        counts = np.where(ok, hi - lo, 0)
+        total = int(counts.sum())
+        if total == 0:
+            continue
+        source = np.repeat(np.arange(n_nodes), counts)
+        within = np.arange(total) - np.repeat(np.cumsum(counts) - counts, counts)
+        candidate = order[np.repeat(lo, counts) + within]
+        dist = np.max(np.linalg.norm(feats[candidate] - feats[source], axis=-1), axis=-1)
+        by_source = np.lexsort((dist, source))  # nearest candidate first within each source
+        first = by_source[np.unique(source[by_source], return_index=True)[1]]
+        keep = first[dist[first] <= link_cm]
+        pairs.append(np.stack([source[keep], candidate[keep]], axis=-1))
+    return np.concatenate(pairs) if pairs else np.zeros((0, 2), dtype=int)
+
+
+def components(n_nodes: int, pairs: np.ndarray) -> np.ndarray:
+    """Connected components of a graph, numbered by decreasing size (ties:
+    by smallest member)."""
+    if n_nodes == 0:
+        return np.zeros(0, dtype=int)
+    graph = sparse.coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n_nodes, n_nodes))
+    _, raw = csgraph.connected_components(graph, directed=False)
+    counts = np.bincount(raw)
+    first = np.full(len(counts), n_nodes)
+    np.minimum.at(first, raw, np.arange(n_nodes))
+    rank = np.empty(len(counts), dtype=int)
+    rank[np.lexsort((first, -counts))] = np.arange(len(counts))
+    return rank[raw]
 
 
 def link_families(configs: np.ndarray, cells: np.ndarray, grid_shape: tuple[int, int], periodic_phi: bool,
@@ -80,30 +131,7 @@ def link_families(configs: np.ndarray, cells: np.ndarray, grid_shape: tuple[int,
     if n_nodes == 0:
         return np.zeros(0, dtype=int)
     feats = shape_features(configs).reshape(n_nodes, -1, 3)
-    K, P = grid_shape
-    flat = cells[:, 0] * P + cells[:, 1]
-    order = np.argsort(flat, kind="stable")
-    sorted_flat = flat[order]
-    uf = _UnionFind(n_nodes)
-    for di, dj in ((1, 0), (0, 1), (1, 1), (1, -1)):
-        ni, nj = cells[:, 0] + di, cells[:, 1] + dj
-        if periodic_phi:
-            nj = nj % P
-        ok = (ni < K) & (nj >= 0) & (nj < P)
-        target = ni * P + nj
-        lo = np.searchsorted(sorted_flat, target, side="left")
-        hi = np.searchsorted(sorted_flat, target, side="right")
-        for a in np.nonzero(ok & (hi > lo))[0]:
-            others = order[lo[a]:hi[a]]
-            dist = np.max(np.linalg.norm(feats[others] - feats[a], axis=-1), axis=-1)
-            best = int(np.argmin(dist))
-            if dist[best] <= link_cm:
-                uf.union(int(a), int(others[best]))
-    roots = np.array([uf.find(i) for i in range(n_nodes)])
-    uniq, inverse, counts = np.unique(roots, return_inverse=True, return_counts=True)
-    rank = np.empty(len(uniq), dtype=int)
-    rank[np.lexsort((uniq, -counts))] = np.arange(len(uniq))
-    return rank[inverse]
+    return components(n_nodes, neighbour_pairs(feats, cells, grid_shape, periodic_phi, link_cm))
 
 
 def interior_member(cells: np.ndarray, grid_shape: tuple[int, int], periodic_phi: bool) -> int:
