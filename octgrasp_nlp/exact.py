@@ -31,6 +31,7 @@ from scipy import ndimage
 from .circle import ObjectCircle
 from .kinematics import frames_from_config, sinc, wrap_angle
 from .models import GraspModel, on_circle_curvature, on_circle_lengths
+from .families import neighbour_pairs, shape_points
 from .robot import Robot, Section
 
 
@@ -181,6 +182,10 @@ class ExactSolutions:
         not -pi + 2 pi).  Only some nodes may have been evaluated (see
         :func:`adaptive_map`).
     periodic : bool
+    links : (L, 2) int or None
+        Links between solutions of one branch at neighbouring nodes, made
+        while every geometric solution (valid or not) was present, so that
+        the nearest candidate is the same branch; None when not computed.
     """
 
     configs: np.ndarray
@@ -189,6 +194,7 @@ class ExactSolutions:
     kappa1_grid: np.ndarray
     phi1_grid: np.ndarray
     periodic: bool = True
+    links: np.ndarray | None = None
 
     @property
     def grid_shape(self) -> tuple[int, int]:
@@ -224,7 +230,8 @@ def _illinois(func, a: np.ndarray, b: np.ndarray, fa: np.ndarray, fb: np.ndarray
 
 
 def solve_pins(robot: Robot, circle: ObjectCircle, kappa1: np.ndarray, phi1: np.ndarray,
-               s1_samples: int = 64, iterations: int = 16) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+               s1_samples: int = 64, iterations: int = 16,
+               in_bounds: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Every Model-1 (general situation) configuration at each of N pins.
 
     Parameters
@@ -243,11 +250,15 @@ def solve_pins(robot: Robot, circle: ObjectCircle, kappa1: np.ndarray, phi1: np.
     iterations : int
         Illinois (regula falsi) steps per bracket; it converges
         superlinearly, 16 steps leave |F| at rounding level.
+    in_bounds : bool
+        Keep only configurations inside the robot's ranges (rewritten as
+        (-kappa, phi + pi) where needed).  Without it, every geometric
+        solution with s1 in its range is returned as computed (kappa2 >= 0).
 
     Returns
     -------
     configs : (M, 3, 3) float
-        In-bounds configurations (M may exceed N: up to two arcs per root).
+        Configurations (M may exceed N: up to two arcs per root).
     pin : (M,) int
         Index of each configuration's pin.
     branch : (M,) int
@@ -297,6 +308,8 @@ def solve_pins(robot: Robot, circle: ObjectCircle, kappa1: np.ndarray, phi1: np.
     keep = valid[:, None] & np.isfinite(kappa2) & np.isfinite(s2)
     configs, pins, branch = configs[keep], pins[keep], branch[keep]
     configs[:, 2, 2] = _phi_onto_circle(configs, circle, kappa3)
+    if not in_bounds:
+        return configs, np.ascontiguousarray(pins), np.ascontiguousarray(branch)
     configs = in_bounds_representation(configs, robot)
     inside = np.all(np.isfinite(configs), axis=(-2, -1))
     return configs[inside], np.ascontiguousarray(pins[inside]), np.ascontiguousarray(branch[inside])
@@ -322,28 +335,77 @@ def solve_grid(robot: Robot, circle: ObjectCircle, kappa1: np.ndarray, phi1: np.
     return ExactSolutions(configs, cell, branch, kappa1, phi1, periodic)
 
 
-def relaxed(robot: Robot, fraction: float) -> Robot:
-    """The robot with every curvature and length range widened by
-    ``fraction`` of its width on each side (phi ranges unchanged)."""
-    sections = []
-    for sec in robot.sections:
-        dk = fraction * (sec.kappa[1] - sec.kappa[0])
-        ds = fraction * (sec.length[1] - sec.length[0])
-        sections.append(Section(kappa=(sec.kappa[0] - dk, sec.kappa[1] + dk),
-                                length=(max(sec.length[0] - ds, 1e-6), sec.length[1] + ds), phi=sec.phi))
-    return Robot(tuple(sections), robot.width, robot.delta, robot.name)
+def bound_slack(configs: np.ndarray, robot: Robot) -> np.ndarray:
+    """How far configurations are inside each range, as fractions of the range.
+
+    A curvature counts as inside when kappa or (for a full phi range) -kappa
+    is.  Negative values are violations.
+
+    Parameters
+    ----------
+    configs : (N, n, 3) float
+
+    Returns
+    -------
+    (N, 3 n) float
+        Per section: curvature slack, ``s - s_min``, ``s_max - s``.
+    """
+    out = []
+    for i, sec in enumerate(robot.sections):
+        kappa, s = configs[:, i, 0], configs[:, i, 1]
+        k_lo, k_hi = sec.kappa
+        k_width = max(k_hi - k_lo, 1e-12)
+        k_slack = np.minimum(kappa - k_lo, k_hi - kappa)
+        if sec.full_turn:
+            k_slack = np.maximum(k_slack, np.minimum(-kappa - k_lo, k_hi + kappa))
+        s_width = max(sec.length[1] - sec.length[0], 1e-12)
+        out += [k_slack / k_width, (s - sec.length[0]) / s_width, (sec.length[1] - s) / s_width]
+    return np.stack(out, axis=-1)
+
+
+def feasible_interval(slack_a: np.ndarray, slack_b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The part [t_lo, t_hi] of [0, 1] where every linearly interpolated
+    slack ``(1 - t) a + t b`` is >= 0 (empty when t_lo > t_hi).
+
+    Parameters
+    ----------
+    slack_a, slack_b : (L, G) float
+    """
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cross = slack_a / (slack_a - slack_b)
+    rising = (slack_a < 0) & (slack_b >= 0)
+    falling = (slack_a >= 0) & (slack_b < 0)
+    never = (slack_a < 0) & (slack_b < 0)
+    t_lo = np.max(np.where(rising, cross, np.where(never, np.inf, 0.0)), axis=-1)
+    t_hi = np.min(np.where(falling, cross, np.where(never, -np.inf, 1.0)), axis=-1)
+    return t_lo, t_hi
+
+
+#: Link distance (cm) between neighbouring coarse nodes: one coarse step
+#: moves section ends by several cm.
+_COARSE_LINK_CM = 15.0
+_FINE_LINK_CM = 5.0
 
 
 def adaptive_map(robot: Robot, circle: ObjectCircle, coarse: tuple[int, int] = (61, 90), refine: int = 8,
-                 slack: float = 0.15, s1_samples: int = 64) -> ExactSolutions:
+                 s1_samples: int = 64, s1_margin: float = 0.5) -> ExactSolutions:
     """Every Model-1 solution on a fine (k1, phi1) grid, evaluated only where needed.
 
-    A coarse pass over the whole box, with every curvature and length range
-    widened by ``slack`` of its width, marks the coarse nodes near which
-    solutions can exist; a family thinner than a coarse step still shows there
-    as a near-solution.  Those nodes and their 8 neighbours are then refined
-    ``refine`` times in each direction, on a fine grid that contains k1's
-    bounds (where thin families sit, design.md section 2).
+    1. A coarse pass over the whole box finds every geometric solution,
+       inside the ranges or not (s1 sampled ``s1_margin`` of its range beyond
+       each bound), and how far inside each range it is (:func:`bound_slack`).
+    2. Neighbouring coarse solutions of one branch are linked; a family lies
+       near a coarse node when a solution there is valid, or when along a
+       link the linearly interpolated slacks are all >= 0 somewhere: a
+       family squeezed between two bounds, thinner than a coarse step
+       (seen: 0.006 rad wide in phi1 between s1 >= 28 and s2 >= 26.5), is
+       caught where it crosses a link.
+    3. Those nodes and their 8 neighbours are refined ``refine`` times in
+       each direction, on a fine grid containing k1's bounds (where thin
+       families sit, design.md section 2); the same interpolation along
+       fine links whose ends are both invalid gives the pin of an extra
+       solve, so that families thinner than a fine step are sampled too
+       (counted at the nearer node).
 
     Parameters
     ----------
@@ -351,8 +413,11 @@ def adaptive_map(robot: Robot, circle: ObjectCircle, coarse: tuple[int, int] = (
         Coarse k1 points (bounds included) and phi1 points.
     refine : int
         Fine steps per coarse step.
-    slack : float
-        Fraction of each range by which the coarse pass widens it.
+    s1_samples : int
+        Samples of F over s1's range (fine pass).
+    s1_margin : float
+        Fraction of s1's range sampled beyond each bound to find the
+        near-valid solutions.
 
     Returns
     -------
@@ -361,15 +426,31 @@ def adaptive_map(robot: Robot, circle: ObjectCircle, coarse: tuple[int, int] = (
         ``coarse[1] * refine`` nodes (phi1 periodic when its range is full).
     """
     periodic = robot.sections[0].full_turn
+    wide = _wider_s1(robot, s1_margin)
     kc, pc = default_grid(robot, *coarse)
-    loose = solve_grid(relaxed(robot, slack), circle, kc, pc, s1_samples=max(16, s1_samples // 2), periodic=periodic)
     kf, pf = default_grid(robot, (coarse[0] - 1) * refine + 1, coarse[1] * refine)
     if not periodic:
         pf = np.linspace(pc[0], pc[-1], (coarse[1] - 1) * refine + 1)
-    if len(loose.cell) == 0:
-        return ExactSolutions(np.zeros((0, 3, 3)), np.zeros((0, 2), int), np.zeros(0, int), kf, pf, periodic)
+    nodes_c = np.stack(np.meshgrid(np.arange(len(kc)), np.arange(len(pc)), indexing="ij"), axis=-1).reshape(-1, 2)
+    # The coarse pass looks far beyond s1's range: in steep families s1 moves
+    # by tens of cm over one coarse phi1 step.
+    raw, pin, _ = solve_pins(_wider_s1(robot, 3 * s1_margin), circle, kc[nodes_c[:, 0]], pc[nodes_c[:, 1]],
+                             max(24, s1_samples), in_bounds=False)
+    cells = nodes_c[pin]
     active = np.zeros(coarse, dtype=bool)
-    active[loose.cell[:, 0], loose.cell[:, 1]] = True
+    if len(raw):
+        slack = bound_slack(raw, robot)
+        ok = np.all(slack >= 0, axis=-1)
+        active[cells[ok, 0], cells[ok, 1]] = True
+        pairs = neighbour_pairs(shape_points(raw), cells, coarse, periodic, _COARSE_LINK_CM, all_branches=True)
+        if len(pairs):
+            t_lo, t_hi = feasible_interval(slack[pairs[:, 0]], slack[pairs[:, 1]])
+            crossing = pairs[t_lo <= t_hi]
+            for end in (0, 1):
+                active[cells[crossing[:, end], 0], cells[crossing[:, end], 1]] = True
+    if not active.any():
+        return ExactSolutions(np.zeros((0, 3, 3)), np.zeros((0, 2), int), np.zeros(0, int), kf, pf, periodic,
+                              np.zeros((0, 2), int))
     # Dilate by one coarse node (8-neighbourhood), wrapping around in phi1.
     pad = np.pad(active, ((0, 0), (1, 1)), mode="wrap" if periodic else "constant")
     active = ndimage.binary_dilation(pad, structure=np.ones((3, 3), bool))[:, 1:-1]
@@ -381,8 +462,53 @@ def adaptive_map(robot: Robot, circle: ObjectCircle, coarse: tuple[int, int] = (
         fj = fj % len(pf)
     ok = (fi >= 0) & (fi < len(kf)) & (fj >= 0) & (fj < len(pf))
     nodes = np.unique(np.stack([fi[ok], fj[ok]], axis=-1), axis=0)
-    configs, pin, branch = solve_pins(robot, circle, kf[nodes[:, 0]], pf[nodes[:, 1]], s1_samples)
-    return ExactSolutions(configs, nodes[pin].reshape(-1, 2), branch, kf, pf, periodic)
+    raw, pin, branch = solve_pins(wide, circle, kf[nodes[:, 0]], pf[nodes[:, 1]],
+                                  int(round(s1_samples * (1 + 2 * s1_margin))), in_bounds=False)
+    empty_links = np.zeros((0, 2), int)
+    if len(raw) == 0:
+        return ExactSolutions(np.zeros((0, 3, 3)), np.zeros((0, 2), int), np.zeros(0, int), kf, pf, periodic, empty_links)
+    cells = nodes[pin].reshape(-1, 2)
+    fine_shape = (len(kf), len(pf))
+    slack = bound_slack(raw, robot)
+    valid = np.all(slack >= 0, axis=-1)
+    pts = shape_points(raw)
+    pairs = neighbour_pairs(pts, cells, fine_shape, periodic, _FINE_LINK_CM, all_branches=True)
+    # Slivers thinner than a fine step: a link whose ends are both invalid but
+    # whose interpolated slacks are all >= 0 somewhere gets an exact solve at
+    # that pin; the solution stands in for the nearer end (same branch).
+    gap = pairs[~valid[pairs[:, 0]] & ~valid[pairs[:, 1]]]
+    if len(gap):
+        t_lo, t_hi = feasible_interval(slack[gap[:, 0]], slack[gap[:, 1]])
+        crossing = t_lo <= t_hi
+        gap, t_mid = gap[crossing], 0.5 * (t_lo[crossing] + t_hi[crossing])
+    if len(gap):
+        a, b = raw[gap[:, 0]], raw[gap[:, 1]]
+        k_mid = a[:, 0, 0] + t_mid * (b[:, 0, 0] - a[:, 0, 0])
+        p_mid = a[:, 0, 2] + t_mid * wrap_angle(b[:, 0, 2] - a[:, 0, 2])
+        extra, epin, _ = solve_pins(wide, circle, k_mid, p_mid, s1_samples, in_bounds=False)
+        if len(extra):
+            guess = pts[gap[:, 0]] * (1 - t_mid[:, None, None]) + pts[gap[:, 1]] * t_mid[:, None, None]
+            extra_pts = shape_points(extra)
+            near = np.max(np.linalg.norm(extra_pts - guess[epin], axis=-1), axis=-1) <= _FINE_LINK_CM
+            good = near & np.all(bound_slack(extra, robot) >= 0, axis=-1)
+            ends = np.where(t_mid[epin] < 0.5, gap[epin, 0], gap[epin, 1])
+            for i in np.nonzero(good)[0]:
+                node = ends[i]
+                if not valid[node]:  # the first sample found takes the node over
+                    raw[node], pts[node], valid[node] = extra[i], extra_pts[i], True
+    index = -np.ones(len(raw), dtype=int)
+    index[valid] = np.arange(int(valid.sum()))
+    links = pairs[valid[pairs[:, 0]] & valid[pairs[:, 1]]]
+    return ExactSolutions(in_bounds_representation(raw[valid], robot), cells[valid], branch[valid], kf, pf, periodic,
+                          index[links])
+
+
+def _wider_s1(robot: Robot, margin: float) -> Robot:
+    """The robot with s1's range widened by ``margin`` of its width each side."""
+    first = robot.sections[0]
+    ds = margin * (first.length[1] - first.length[0])
+    wide = Section(kappa=first.kappa, length=(max(first.length[0] - ds, 1e-6), first.length[1] + ds), phi=first.phi)
+    return Robot((wide,) + robot.sections[1:], robot.width, robot.delta, robot.name)
 
 
 def _phi_onto_circle(configs: np.ndarray, circle: ObjectCircle, kappa3: float) -> np.ndarray:

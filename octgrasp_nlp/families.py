@@ -18,7 +18,7 @@ from scipy.sparse import csgraph
 from .kinematics import frames_from_config
 
 
-def shape_features(configs: np.ndarray, skip: tuple[int, ...] = ()) -> np.ndarray:
+def shape_points(configs: np.ndarray, skip: tuple[int, ...] = ()) -> np.ndarray:
     """Representation-free description of shapes: the section end points.
 
     Parameters
@@ -31,22 +31,38 @@ def shape_features(configs: np.ndarray, skip: tuple[int, ...] = ()) -> np.ndarra
 
     Returns
     -------
-    (N, 3 m) float, cm
+    (N, m, 3) float, cm
         m = n - len(skip) points per shape.
     """
     points = frames_from_config(configs).points
     keep = [i for i in range(1, points.shape[-2]) if i not in skip]
-    return points[:, keep].reshape(len(configs), len(keep) * 3)
+    return points[:, keep]
+
+
+def shape_features(configs: np.ndarray, skip: tuple[int, ...] = ()) -> np.ndarray:
+    """:func:`shape_points` flattened to (N, 3 m)."""
+    points = shape_points(configs, skip)
+    return points.reshape(len(configs), points.shape[1] * 3)
+
+
+#: A link longer than ``link_cm`` is still made when the nearest candidate is
+#: at most this fraction of the distance to the next one (and within
+#: ``STEEP_FACTOR * link_cm``): where s1 moves fast with phi1, one grid step
+#: can move section ends by more than ``link_cm`` while the other branches
+#: stay far away.
+UNIQUE_RATIO = 0.5
+STEEP_FACTOR = 8.0
 
 
 def neighbour_pairs(feats: np.ndarray, cells: np.ndarray, grid_shape: tuple[int, int], periodic_phi: bool,
-                    link_cm: float) -> np.ndarray:
+                    link_cm: float, all_branches: bool = False) -> np.ndarray:
     """Links between solutions at neighbouring grid nodes.
 
     Each solution is linked to the nearest solution (by the largest distance
     between corresponding points) at each of the 4 "forward" neighbours of
     its node (k1 + 1; phi1 + 1; and both diagonals), when that distance is
-    at most ``link_cm``; with the backward directions implied, every node
+    at most ``link_cm``, or, when ``all_branches``, unambiguous (see
+    :data:`UNIQUE_RATIO`); with the backward directions implied, every node
     meets its 8 neighbours.
 
     Parameters
@@ -57,6 +73,11 @@ def neighbour_pairs(feats: np.ndarray, cells: np.ndarray, grid_shape: tuple[int,
     grid_shape : (K, P)
     periodic_phi : bool
     link_cm : float
+    all_branches : bool
+        The solutions include every branch at every node, in bounds or not,
+        so that a branch's own continuation is always a candidate: only then
+        may an unambiguous longer link be trusted (with valid solutions
+        alone, the nearest one can belong to another family).
 
     Returns
     -------
@@ -86,8 +107,13 @@ def neighbour_pairs(feats: np.ndarray, cells: np.ndarray, grid_shape: tuple[int,
         candidate = order[np.repeat(lo, counts) + within]
         dist = np.max(np.linalg.norm(feats[candidate] - feats[source], axis=-1), axis=-1)
         by_source = np.lexsort((dist, source))  # nearest candidate first within each source
-        first = by_source[np.unique(source[by_source], return_index=True)[1]]
-        keep = first[dist[first] <= link_cm]
+        starts = np.unique(source[by_source], return_index=True)[1]
+        first = by_source[starts]
+        has_second = np.append(np.diff(starts) > 1, len(by_source) - starts[-1] > 1)
+        second = np.where(has_second, dist[by_source[np.minimum(starts + 1, len(by_source) - 1)]], np.inf)
+        d1 = dist[first]
+        unambiguous = all_branches & (d1 <= STEEP_FACTOR * link_cm) & (d1 <= UNIQUE_RATIO * second)
+        keep = first[(d1 <= link_cm) | unambiguous]
         pairs.append(np.stack([source[keep], candidate[keep]], axis=-1))
     return np.concatenate(pairs) if pairs else np.zeros((0, 2), dtype=int)
 
@@ -130,7 +156,7 @@ def link_families(configs: np.ndarray, cells: np.ndarray, grid_shape: tuple[int,
     n_nodes = len(configs)
     if n_nodes == 0:
         return np.zeros(0, dtype=int)
-    feats = shape_features(configs).reshape(n_nodes, -1, 3)
+    feats = shape_points(configs)
     return components(n_nodes, neighbour_pairs(feats, cells, grid_shape, periodic_phi, link_cm))
 
 

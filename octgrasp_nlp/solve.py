@@ -26,7 +26,7 @@ from scipy.stats import qmc
 
 from . import exact, sweep
 from .errors import InputError
-from .families import interior_member, link_families, shape_features
+from .families import components, interior_member, link_families, shape_features
 from .kinematics import flip_section, wrap_angle
 from .models import Check, GraspModel, check_configuration
 from .nlp import OBJECTIVES, cached_nlp
@@ -315,7 +315,10 @@ def _map(problem: Problem, pins: dict[int, float], grid: tuple[int, int] | None)
         sol = exact.solve_grid(robot, problem.circle, *exact.default_grid(robot, *grid), periodic=periodic)
     else:
         sol = exact.adaptive_map(robot, problem.circle)
-    labels = link_families(sol.configs, sol.cell, sol.grid_shape, sol.periodic, LINK_CM)
+    if sol.links is not None:
+        labels = components(len(sol.configs), sol.links)
+    else:
+        labels = link_families(sol.configs, sol.cell, sol.grid_shape, sol.periodic, LINK_CM)
     return sol, labels
 
 
