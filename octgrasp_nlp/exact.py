@@ -31,7 +31,7 @@ from scipy import ndimage
 from .circle import ObjectCircle
 from .kinematics import frames_from_config, sinc, wrap_angle
 from .models import GraspModel, on_circle_curvature, on_circle_lengths
-from .families import neighbour_pairs, shape_points
+from .families import neighbour_pairs
 from .robot import Robot, Section
 
 
@@ -80,26 +80,6 @@ def _planar_tip(kappa1: np.ndarray, s1: np.ndarray) -> tuple[np.ndarray, ...]:
     theta = kappa1 * s1
     half = sinc(theta / 2.0)
     return -(kappa1 * s1 * s1 / 2.0) * half * half, s1 * sinc(theta), np.sin(theta), np.cos(theta)
-
-
-def _circle_in_plane_frame(circle: ObjectCircle, phi1: np.ndarray) -> tuple[np.ndarray, ...]:
-    """Centre and normal of C in the frame Rz(phi1): (cx, cy, cz, nx, ny, nz), each (P,)."""
-    c, s = np.cos(phi1), np.sin(phi1)
-    (Cx, Cy, Cz), (Nx, Ny, Nz) = circle.center, circle.normal
-    return (c * Cx + s * Cy, -s * Cx + c * Cy, np.full_like(c, Cz),
-            c * Nx + s * Ny, -s * Nx + c * Ny, np.full_like(c, Nz))
-
-
-def _tangency_in_plane(planar: tuple, rotated: tuple, radius: float) -> np.ndarray:
-    """:func:`sphere_tangency` written in section 1's frame, where its tip is
-    ``(radial, 0, axial)`` and its tangent ``(-sin, 0, cos)``."""
-    radial, axial, st, ct = planar
-    cx, cy, cz, nx, ny, nz = rotated
-    dx, dz = cx - radial, cz - axial
-    a = nx * dx + ny * cy + nz * dz
-    t_dot_d = -st * dx + ct * dz
-    t_dot_n = -st * nx + ct * nz
-    return -2.0 * a * t_dot_d - (radius * radius - (dx * dx + cy * cy + dz * dz)) * t_dot_n
 
 
 def tangent_points(p1: np.ndarray, t1: np.ndarray, circle: ObjectCircle) -> tuple[np.ndarray, np.ndarray]:
@@ -229,6 +209,60 @@ def _illinois(func, a: np.ndarray, b: np.ndarray, fa: np.ndarray, fb: np.ndarray
     return b
 
 
+def _pin_solutions(robot: Robot, circle: ObjectCircle, kappa1: np.ndarray, phi1: np.ndarray, s1_samples: int,
+                   iterations: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The work of :func:`solve_pins`, without bounds and without phi3
+    (NaN), plus the points p1, p2 of each solution ((M, 2, 3), cm)."""
+    if robot.n_sections != 3:
+        raise NotImplementedError("the co-spherical reduction is implemented for 3-section arms")
+    model = GraspModel(1, robot.n_sections)
+    kappa3 = on_circle_curvature(robot, model, circle.radius)
+    kappa1 = np.asarray(kappa1, dtype=float).reshape(-1)
+    phi1 = np.asarray(phi1, dtype=float).reshape(-1)
+    none = (np.zeros((0, 3, 3)), np.zeros(0, int), np.zeros(0, int), np.zeros((0, 2, 3)))
+    if kappa3 is None or kappa1.size == 0:
+        return none
+    s_lo, s_hi = robot.sections[0].length
+    s_grid = np.linspace(s_lo, s_hi, s1_samples)
+    # F = alpha + A cos(phi1) + B sin(phi1) with alpha, A, B functions of
+    # (k1, s1) only: evaluate them once per distinct k1.
+    unique_k, k_index = np.unique(kappa1, return_inverse=True)
+    alpha, A, B = trig_coefficients(unique_k[:, None], s_grid[None, :], circle)
+    cos_p, sin_p = np.cos(phi1)[:, None], np.sin(phi1)[:, None]
+    values = alpha[k_index] + A[k_index] * cos_p + B[k_index] * sin_p
+    idx = bracket_roots(values)
+    if len(idx) == 0:
+        return none
+    pin, isamp = idx.T
+    k_b, phi_b = kappa1[pin], phi1[pin]
+    c_b, s_b = np.cos(phi_b), np.sin(phi_b)
+
+    def tangency(s: np.ndarray) -> np.ndarray:
+        al, a_, b_ = trig_coefficients(k_b, s, circle)
+        return al + a_ * c_b + b_ * s_b
+
+    s1 = _illinois(tangency, s_grid[isamp], s_grid[isamp + 1], values[pin, isamp], values[pin, isamp + 1], iterations)
+    p1r, t1r, x1r = section1_tip(k_b, s1, phi_b)
+    tips, valid = tangent_points(p1r, t1r, circle)  # (M, 2, 3)
+    kappa2, s2, phi2 = arc_through(p1r[:, None], t1r[:, None], x1r[:, None], tips)  # (M, 2)
+    M = len(s1)
+    configs = np.zeros((M, 2, 3, 3))
+    configs[..., 0, 0] = k_b[:, None]
+    configs[..., 0, 1] = s1[:, None]
+    configs[..., 0, 2] = phi_b[:, None]
+    configs[..., 1, 0] = kappa2
+    configs[..., 1, 1] = s2
+    configs[..., 1, 2] = phi2
+    configs[..., 2, 0] = kappa3
+    configs[..., 2, 1] = on_circle_lengths(robot, model, circle.radius)[0]
+    configs[..., 2, 2] = np.nan  # set by the caller, only where needed
+    pins = np.broadcast_to(pin[:, None], (M, 2))
+    branch = np.broadcast_to(np.arange(2), (M, 2))
+    points = np.stack([np.broadcast_to(p1r[:, None], tips.shape), tips], axis=-2)  # (M, 2, 2, 3)
+    keep = valid[:, None] & np.isfinite(kappa2) & np.isfinite(s2)
+    return configs[keep], np.ascontiguousarray(pins[keep]), np.ascontiguousarray(branch[keep]), points[keep]
+
+
 def solve_pins(robot: Robot, circle: ObjectCircle, kappa1: np.ndarray, phi1: np.ndarray,
                s1_samples: int = 64, iterations: int = 16,
                in_bounds: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -264,55 +298,16 @@ def solve_pins(robot: Robot, circle: ObjectCircle, kappa1: np.ndarray, phi1: np.
     branch : (M,) int
         Which tangent point of C ends section 2.
     """
-    if robot.n_sections != 3:
-        raise NotImplementedError("the co-spherical reduction is implemented for 3-section arms")
-    model = GraspModel(1, robot.n_sections)
-    kappa3 = on_circle_curvature(robot, model, circle.radius)
-    kappa1 = np.asarray(kappa1, dtype=float).reshape(-1)
-    phi1 = np.asarray(phi1, dtype=float).reshape(-1)
-    none = (np.zeros((0, 3, 3)), np.zeros(0, int), np.zeros(0, int))
-    if kappa3 is None or kappa1.size == 0:
-        return none
-    s_lo, s_hi = robot.sections[0].length
-    s_grid = np.linspace(s_lo, s_hi, s1_samples)
-    # Section 1's shape in its own plane depends on (k1, s1) only: evaluate
-    # it once per distinct k1, and turn the circle into each phi1's frame.
-    unique_k, k_index = np.unique(kappa1, return_inverse=True)
-    planar = _planar_tip(unique_k[:, None], s_grid[None, :])
-    rotated = _circle_in_plane_frame(circle, phi1)
-    values = _tangency_in_plane(tuple(q[k_index] for q in planar), tuple(q[:, None] for q in rotated),
-                                circle.radius)
-    idx = bracket_roots(values)
-    if len(idx) == 0:
-        return none
-    pin, isamp = idx.T
-    k_b, phi_b = kappa1[pin], phi1[pin]
-    rot_b = tuple(q[pin] for q in rotated)
-    s1 = _illinois(lambda s: _tangency_in_plane(_planar_tip(k_b, s), rot_b, circle.radius),
-                   s_grid[isamp], s_grid[isamp + 1], values[pin, isamp], values[pin, isamp + 1], iterations)
-    p1r, t1r, x1r = section1_tip(k_b, s1, phi_b)
-    tips, valid = tangent_points(p1r, t1r, circle)  # (M, 2, 3)
-    kappa2, s2, phi2 = arc_through(p1r[:, None], t1r[:, None], x1r[:, None], tips)  # (M, 2)
-    M = len(s1)
-    configs = np.zeros((M, 2, 3, 3))
-    configs[..., 0, 0] = k_b[:, None]
-    configs[..., 0, 1] = s1[:, None]
-    configs[..., 0, 2] = phi_b[:, None]
-    configs[..., 1, 0] = kappa2
-    configs[..., 1, 1] = s2
-    configs[..., 1, 2] = phi2
-    configs[..., 2, 0] = kappa3
-    configs[..., 2, 1] = on_circle_lengths(robot, model, circle.radius)[0]
-    pins = np.broadcast_to(pin[:, None], (M, 2))
-    branch = np.broadcast_to(np.arange(2), (M, 2))
-    keep = valid[:, None] & np.isfinite(kappa2) & np.isfinite(s2)
-    configs, pins, branch = configs[keep], pins[keep], branch[keep]
+    configs, pins, branch, _ = _pin_solutions(robot, circle, kappa1, phi1, s1_samples, iterations)
+    if len(configs) == 0:
+        return configs, pins, branch
+    kappa3 = configs[0, 2, 0]
     configs[:, 2, 2] = _phi_onto_circle(configs, circle, kappa3)
     if not in_bounds:
-        return configs, np.ascontiguousarray(pins), np.ascontiguousarray(branch)
+        return configs, pins, branch
     configs = in_bounds_representation(configs, robot)
     inside = np.all(np.isfinite(configs), axis=(-2, -1))
-    return configs[inside], np.ascontiguousarray(pins[inside]), np.ascontiguousarray(branch[inside])
+    return configs[inside], pins[inside], branch[inside]
 
 
 def solve_grid(robot: Robot, circle: ObjectCircle, kappa1: np.ndarray, phi1: np.ndarray,
@@ -387,7 +382,7 @@ _COARSE_LINK_CM = 15.0
 _FINE_LINK_CM = 5.0
 
 
-def adaptive_map(robot: Robot, circle: ObjectCircle, coarse: tuple[int, int] = (61, 90), refine: int = 8,
+def adaptive_map(robot: Robot, circle: ObjectCircle, coarse: tuple[int, int] = (41, 90), refine: int = 8,
                  s1_samples: int = 64, s1_margin: float = 0.5) -> ExactSolutions:
     """Every Model-1 solution on a fine (k1, phi1) grid, evaluated only where needed.
 
@@ -406,6 +401,8 @@ def adaptive_map(robot: Robot, circle: ObjectCircle, coarse: tuple[int, int] = (
        fine links whose ends are both invalid gives the pin of an extra
        solve, so that families thinner than a fine step are sampled too
        (counted at the nearer node).
+
+    k1 covers :func:`map_kappa1_range` (each shape once).
 
     Parameters
     ----------
@@ -434,15 +431,15 @@ def adaptive_map(robot: Robot, circle: ObjectCircle, coarse: tuple[int, int] = (
     nodes_c = np.stack(np.meshgrid(np.arange(len(kc)), np.arange(len(pc)), indexing="ij"), axis=-1).reshape(-1, 2)
     # The coarse pass looks far beyond s1's range: in steep families s1 moves
     # by tens of cm over one coarse phi1 step.
-    raw, pin, _ = solve_pins(_wider_s1(robot, 3 * s1_margin), circle, kc[nodes_c[:, 0]], pc[nodes_c[:, 1]],
-                             max(24, s1_samples), in_bounds=False)
+    raw, pin, _, raw_pts = _pin_solutions(_wider_s1(robot, 3 * s1_margin), circle, kc[nodes_c[:, 0]],
+                                          pc[nodes_c[:, 1]], max(24, s1_samples), 16)
     cells = nodes_c[pin]
     active = np.zeros(coarse, dtype=bool)
     if len(raw):
         slack = bound_slack(raw, robot)
         ok = np.all(slack >= 0, axis=-1)
         active[cells[ok, 0], cells[ok, 1]] = True
-        pairs = neighbour_pairs(shape_points(raw), cells, coarse, periodic, _COARSE_LINK_CM, all_branches=True)
+        pairs = neighbour_pairs(raw_pts, cells, coarse, periodic, _COARSE_LINK_CM, all_branches=True)
         if len(pairs):
             t_lo, t_hi = feasible_interval(slack[pairs[:, 0]], slack[pairs[:, 1]])
             crossing = pairs[t_lo <= t_hi]
@@ -462,8 +459,8 @@ def adaptive_map(robot: Robot, circle: ObjectCircle, coarse: tuple[int, int] = (
         fj = fj % len(pf)
     ok = (fi >= 0) & (fi < len(kf)) & (fj >= 0) & (fj < len(pf))
     nodes = np.unique(np.stack([fi[ok], fj[ok]], axis=-1), axis=0)
-    raw, pin, branch = solve_pins(wide, circle, kf[nodes[:, 0]], pf[nodes[:, 1]],
-                                  int(round(s1_samples * (1 + 2 * s1_margin))), in_bounds=False)
+    raw, pin, branch, pts = _pin_solutions(wide, circle, kf[nodes[:, 0]], pf[nodes[:, 1]],
+                                           int(round(s1_samples * (1 + 2 * s1_margin))), 16)
     empty_links = np.zeros((0, 2), int)
     if len(raw) == 0:
         return ExactSolutions(np.zeros((0, 3, 3)), np.zeros((0, 2), int), np.zeros(0, int), kf, pf, periodic, empty_links)
@@ -471,7 +468,6 @@ def adaptive_map(robot: Robot, circle: ObjectCircle, coarse: tuple[int, int] = (
     fine_shape = (len(kf), len(pf))
     slack = bound_slack(raw, robot)
     valid = np.all(slack >= 0, axis=-1)
-    pts = shape_points(raw)
     pairs = neighbour_pairs(pts, cells, fine_shape, periodic, _FINE_LINK_CM, all_branches=True)
     # Slivers thinner than a fine step: a link whose ends are both invalid but
     # whose interpolated slacks are all >= 0 somewhere gets an exact solve at
@@ -485,10 +481,9 @@ def adaptive_map(robot: Robot, circle: ObjectCircle, coarse: tuple[int, int] = (
         a, b = raw[gap[:, 0]], raw[gap[:, 1]]
         k_mid = a[:, 0, 0] + t_mid * (b[:, 0, 0] - a[:, 0, 0])
         p_mid = a[:, 0, 2] + t_mid * wrap_angle(b[:, 0, 2] - a[:, 0, 2])
-        extra, epin, _ = solve_pins(wide, circle, k_mid, p_mid, s1_samples, in_bounds=False)
+        extra, epin, _, extra_pts = _pin_solutions(wide, circle, k_mid, p_mid, s1_samples, 16)
         if len(extra):
             guess = pts[gap[:, 0]] * (1 - t_mid[:, None, None]) + pts[gap[:, 1]] * t_mid[:, None, None]
-            extra_pts = shape_points(extra)
             near = np.max(np.linalg.norm(extra_pts - guess[epin], axis=-1), axis=-1) <= _FINE_LINK_CM
             good = near & np.all(bound_slack(extra, robot) >= 0, axis=-1)
             ends = np.where(t_mid[epin] < 0.5, gap[epin, 0], gap[epin, 1])
@@ -499,8 +494,162 @@ def adaptive_map(robot: Robot, circle: ObjectCircle, coarse: tuple[int, int] = (
     index = -np.ones(len(raw), dtype=int)
     index[valid] = np.arange(int(valid.sum()))
     links = pairs[valid[pairs[:, 0]] & valid[pairs[:, 1]]]
-    return ExactSolutions(in_bounds_representation(raw[valid], robot), cells[valid], branch[valid], kf, pf, periodic,
+    kept = raw[valid]
+    if len(kept):
+        kept[:, 2, 2] = _phi_onto_circle(kept, circle, kept[0, 2, 0])
+    return ExactSolutions(in_bounds_representation(kept, robot), cells[valid], branch[valid], kf, pf, periodic,
                           index[links])
+
+
+def trig_coefficients(kappa1: np.ndarray, s1: np.ndarray, circle: ObjectCircle) -> tuple[np.ndarray, ...]:
+    """``alpha, A, B`` with ``F(k1, s1, phi1) = alpha + A cos(phi1) + B sin(phi1)``
+    (F of :func:`sphere_tangency`, cm^3).
+
+    In section 1's frame Rz(phi1) its tip is ``(radial, 0, axial)`` and its
+    tangent ``(-sin, 0, cos)``; only the x components ``cx``, ``nx`` of C's
+    centre and normal depend on phi1 there, F is ``alpha + beta cx + gamma nx``
+    (the terms in ``cx nx`` cancel), and ``cx``, ``nx`` are first-order in
+    ``cos(phi1), sin(phi1)``.
+    """
+    radial, axial, st, ct = _planar_tip(kappa1, s1)
+    (Cx, Cy, Cz), (Nx, Ny, Nz) = circle.center, circle.normal
+    k0 = float(circle.center @ circle.normal)
+    e = circle.radius**2 - float(circle.center @ circle.center)
+    q = st * radial - ct * axial
+    lever = k0 - axial * Nz
+    power = e - (radial * radial + axial * axial) + 2 * axial * Cz
+    alpha = -2 * lever * (ct * Cz + q) - power * ct * Nz
+    beta = 2 * lever * st - 2 * radial * ct * Nz
+    gamma = 2 * radial * (ct * Cz + q) + power * st
+    return alpha, beta * Cx + gamma * Nx, beta * Cy + gamma * Ny
+
+
+def phi1_roots(kappa1: np.ndarray, s1: np.ndarray, circle: ObjectCircle) -> tuple[np.ndarray, np.ndarray]:
+    """The (at most two) phi1 at which (k1, s1) satisfies the sphere condition.
+
+    Written in section 1's frame, F of :func:`sphere_tangency` is
+    ``alpha + beta cx + gamma nx``, where ``cx``, ``nx`` are the x components
+    of C's centre and normal in the frame Rz(phi1) and alpha, beta, gamma
+    depend on (k1, s1) only (the terms in ``cx nx`` cancel).  So
+    ``F = alpha + A cos(phi1) + B sin(phi1)``: a first-order trigonometric
+    polynomial, whose roots are ``atan2(B, A) +- arccos(-alpha / hypot(A, B))``.
+
+    Parameters
+    ----------
+    kappa1, s1 : (...) float
+
+    Returns
+    -------
+    phi1 : (..., 2) float
+        Both roots, wrapped to [-pi, pi) (NaN where there is none).
+    exists : (..., 2) bool
+    """
+    alpha, A, B = trig_coefficients(kappa1, s1, circle)
+    rho = np.hypot(A, B)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ratio = -alpha / rho
+    exists = np.isfinite(ratio) & (np.abs(ratio) <= 1.0)
+    spread = np.arccos(np.clip(ratio, -1.0, 1.0))
+    centre = np.arctan2(B, A)
+    phi = np.stack([centre + spread, centre - spread], axis=-1)
+    both = np.stack([exists, exists], axis=-1)
+    return np.where(both, wrap_angle(phi), np.nan), both
+
+
+def _candidates(circle: ObjectCircle, kappa1: np.ndarray, s1: np.ndarray) -> dict[str, np.ndarray]:
+    """Every geometric Model-1 solution at given (k1, s1) pairs: two phi1
+    roots, two tangent points each.
+
+    Returns a dict of arrays with leading shape (N, 4): ``phi1``, ``kappa2``
+    (>= 0), ``s2``, ``phi2``, ``p1``, ``p2`` (cm), and ``exists``.
+    """
+    phi1, exists = phi1_roots(kappa1, s1, circle)                       # (N, 2)
+    k_b = np.broadcast_to(kappa1[:, None], phi1.shape)
+    s_b = np.broadcast_to(s1[:, None], phi1.shape)
+    p1, t1, x1 = section1_tip(k_b, s_b, np.nan_to_num(phi1))            # (N, 2, 3)
+    tips, touch = tangent_points(p1, t1, circle)                         # (N, 2, 2, 3)
+    kappa2, s2, phi2 = arc_through(p1[:, :, None], t1[:, :, None], x1[:, :, None], tips)
+    ok = (exists & touch)[:, :, None] & np.isfinite(kappa2) & np.isfinite(s2)
+    shape = (len(kappa1), 4)
+    return {
+        "phi1": np.broadcast_to(phi1[:, :, None], ok.shape).reshape(shape),
+        "kappa2": kappa2.reshape(shape), "s2": s2.reshape(shape), "phi2": phi2.reshape(shape),
+        "p1": np.broadcast_to(p1[:, :, None, :], ok.shape + (3,)).reshape(shape + (3,)),
+        "p2": tips.reshape(shape + (3,)), "exists": ok.reshape(shape),
+    }
+
+
+def _assemble(robot: Robot, circle: ObjectCircle, kappa1: np.ndarray, s1: np.ndarray, phi1: np.ndarray,
+              kappa2: np.ndarray, s2: np.ndarray, phi2: np.ndarray) -> np.ndarray:
+    """Full configurations (section 3 on C, at the paper's length) from
+    sections 1 and 2, each in a representation inside the bounds."""
+    model = GraspModel(1, 3)
+    kappa3 = on_circle_curvature(robot, model, circle.radius)
+    configs = np.zeros((len(kappa1), 3, 3))
+    configs[:, 0] = np.stack([kappa1, s1, phi1], axis=-1)
+    configs[:, 1] = np.stack([kappa2, s2, phi2], axis=-1)
+    configs[:, 2, 0] = kappa3
+    configs[:, 2, 1] = on_circle_lengths(robot, model, circle.radius)[0]
+    configs[:, 2, 2] = _phi_onto_circle(configs, circle, kappa3)
+    return in_bounds_representation(configs, robot)
+
+
+def _section2_slack(robot: Robot, kappa2: np.ndarray, s2: np.ndarray) -> np.ndarray:
+    """:func:`bound_slack` of section 2 alone (sections 1 and 3 lie inside
+    their ranges by construction of the surface map)."""
+    sec = robot.sections[1]
+    k_lo, k_hi = sec.kappa
+    k_width = max(k_hi - k_lo, 1e-12)
+    k_slack = np.minimum(kappa2 - k_lo, k_hi - kappa2)
+    if sec.full_turn:
+        k_slack = np.maximum(k_slack, np.minimum(-kappa2 - k_lo, k_hi + kappa2))
+    s_width = max(sec.length[1] - sec.length[0], 1e-12)
+    return np.stack([k_slack / k_width, (s2 - sec.length[0]) / s_width, (sec.length[1] - s2) / s_width], axis=-1)
+
+
+def first_solution(robot: Robot, circle: ObjectCircle, sizes: tuple[int, ...] = (9, 33, 129)) -> np.ndarray | None:
+    """One valid Model-1 configuration, as fast as possible.
+
+    Closed-form candidates (:func:`phi1_roots`, tangent points) on ever finer
+    (k1, s1) grids, k1 from its upper bound down (where Table I's solutions
+    sit), stopping at the first grid that holds a configuration inside every
+    range.
+
+    Returns
+    -------
+    (3, 3) float or None
+    """
+    if robot.n_sections != 3 or on_circle_curvature(robot, GraspModel(1, 3), circle.radius) is None:
+        return None
+    k_lo, k_hi = map_kappa1_range(robot)
+    for size in sizes:
+        kg = np.linspace(k_hi, k_lo, size)
+        sg = np.linspace(*robot.sections[0].length, size)
+        k1, s1 = (a.reshape(-1) for a in np.meshgrid(kg, sg, indexing="ij"))
+        cand = _candidates(circle, k1, s1)
+        slack = _section2_slack(robot, cand["kappa2"], cand["s2"])
+        ok = cand["exists"] & np.all(slack >= 0, axis=-1)
+        if ok.any():
+            node, branch = np.argwhere(ok)[0]
+            config = _assemble(robot, circle, k1[[node]], s1[[node]], cand["phi1"][[node], branch],
+                               cand["kappa2"][[node], branch], cand["s2"][[node], branch], cand["phi2"][[node], branch])
+            if np.all(np.isfinite(config)):
+                return config[0]
+    return None
+
+
+def map_kappa1_range(robot: Robot) -> tuple[float, float]:
+    """The k1 range a family map needs to cover every section-1 shape once.
+
+    With a full phi1 range, (k1, phi1) and (-k1, phi1 + pi) are one shape,
+    so k1 >= 0 suffices: [0, max(k_hi, -k_lo)] (for the OctArm [0, 0.0228];
+    mapping [-0.0189, 0.0228] would count every family with |k1| <= 0.0189
+    twice).  Otherwise the range as it is.
+    """
+    k_lo, k_hi = robot.sections[0].kappa
+    if robot.sections[0].full_turn and k_lo <= 0 <= k_hi:
+        return 0.0, max(k_hi, -k_lo)
+    return k_lo, k_hi
 
 
 def _wider_s1(robot: Robot, margin: float) -> Robot:
@@ -558,10 +707,16 @@ def in_bounds_representation(configs: np.ndarray, robot: Robot, tol: float = 1e-
     return out
 
 
-def default_grid(robot: Robot, k1_points: int = 121, phi1_points: int = 180) -> tuple[np.ndarray, np.ndarray]:
+def default_grid(robot: Robot, k1_points: int = 121, phi1_points: int = 180,
+                 shapes_once: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """A (k1, phi1) grid that includes k1's bounds (thin families sit at
-    k1's upper bound, design.md section 2) and is periodic in phi1."""
-    k_lo, k_hi = robot.sections[0].kappa
+    k1's upper bound, design.md section 2) and is periodic in phi1.
+
+    With ``shapes_once``, k1 covers :func:`map_kappa1_range` (every section-1
+    shape once); without, k1's whole range (for a pinned phi1, whose value
+    fixes the representation).
+    """
+    k_lo, k_hi = map_kappa1_range(robot) if shapes_once else robot.sections[0].kappa
     p_lo, p_hi = robot.sections[0].phi
     kappa1 = np.linspace(k_lo, k_hi, k1_points)
     if robot.sections[0].full_turn:

@@ -303,7 +303,7 @@ def _map(problem: Problem, pins: dict[int, float], grid: tuple[int, int] | None)
     robot = problem.robot
     periodic = robot.sections[0].full_turn
     if pins:
-        kg, pg = exact.default_grid(robot, *(grid or (481, 720)))
+        kg, pg = exact.default_grid(robot, *(grid or (481, 720)), shapes_once=2 not in pins)
         kappa1 = np.array([pins[0]]) if 0 in pins else kg
         phi1 = np.array([pins[2]]) if 2 in pins else pg
         single = len(kappa1) * len(phi1) == 1
