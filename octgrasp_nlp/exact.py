@@ -345,17 +345,21 @@ def bound_slack(configs: np.ndarray, robot: Robot) -> np.ndarray:
     (N, 3 n) float
         Per section: curvature slack, ``s - s_min``, ``s_max - s``.
     """
-    out = []
-    for i, sec in enumerate(robot.sections):
-        kappa, s = configs[:, i, 0], configs[:, i, 1]
-        k_lo, k_hi = sec.kappa
-        k_width = max(k_hi - k_lo, 1e-12)
-        k_slack = np.minimum(kappa - k_lo, k_hi - kappa)
-        if sec.full_turn:
-            k_slack = np.maximum(k_slack, np.minimum(-kappa - k_lo, k_hi + kappa))
-        s_width = max(sec.length[1] - sec.length[0], 1e-12)
-        out += [k_slack / k_width, (s - sec.length[0]) / s_width, (sec.length[1] - s) / s_width]
-    return np.stack(out, axis=-1)
+    return np.concatenate([section_slack(sec, configs[:, i, 0], configs[:, i, 1])
+                           for i, sec in enumerate(robot.sections)], axis=-1)
+
+
+def section_slack(section: Section, kappa: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """:func:`bound_slack` of one section: (..., 3) float, fractions of its
+    ranges (curvature, ``s - s_min``, ``s_max - s``)."""
+    k_lo, k_hi = section.kappa
+    k_width = max(k_hi - k_lo, 1e-12)
+    k_slack = np.minimum(kappa - k_lo, k_hi - kappa)
+    if section.full_turn:
+        k_slack = np.maximum(k_slack, np.minimum(-kappa - k_lo, k_hi + kappa))
+    s_width = max(section.length[1] - section.length[0], 1e-12)
+    return np.stack([k_slack / k_width, (s - section.length[0]) / s_width, (section.length[1] - s) / s_width],
+                    axis=-1)
 
 
 def feasible_interval(slack_a: np.ndarray, slack_b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -594,19 +598,6 @@ def _assemble(robot: Robot, circle: ObjectCircle, kappa1: np.ndarray, s1: np.nda
     return in_bounds_representation(configs, robot)
 
 
-def _section2_slack(robot: Robot, kappa2: np.ndarray, s2: np.ndarray) -> np.ndarray:
-    """:func:`bound_slack` of section 2 alone (sections 1 and 3 lie inside
-    their ranges by construction of the surface map)."""
-    sec = robot.sections[1]
-    k_lo, k_hi = sec.kappa
-    k_width = max(k_hi - k_lo, 1e-12)
-    k_slack = np.minimum(kappa2 - k_lo, k_hi - kappa2)
-    if sec.full_turn:
-        k_slack = np.maximum(k_slack, np.minimum(-kappa2 - k_lo, k_hi + kappa2))
-    s_width = max(sec.length[1] - sec.length[0], 1e-12)
-    return np.stack([k_slack / k_width, (s2 - sec.length[0]) / s_width, (sec.length[1] - s2) / s_width], axis=-1)
-
-
 def first_solution(robot: Robot, circle: ObjectCircle, sizes: tuple[int, ...] = (9, 33, 129)) -> np.ndarray | None:
     """One valid Model-1 configuration, as fast as possible.
 
@@ -627,7 +618,8 @@ def first_solution(robot: Robot, circle: ObjectCircle, sizes: tuple[int, ...] = 
         sg = np.linspace(*robot.sections[0].length, size)
         k1, s1 = (a.reshape(-1) for a in np.meshgrid(kg, sg, indexing="ij"))
         cand = _candidates(circle, k1, s1)
-        slack = _section2_slack(robot, cand["kappa2"], cand["s2"])
+        # sections 1 and 3 lie inside their ranges by construction
+        slack = section_slack(robot.sections[1], cand["kappa2"], cand["s2"])
         ok = cand["exists"] & np.all(slack >= 0, axis=-1)
         if ok.any():
             node, branch = np.argwhere(ok)[0]
