@@ -66,6 +66,28 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--seed", type=_count, default=0, help="seed of the Sobol starts (default 0)")
     c.add_argument("--json", metavar="PATH", help="write JSON to PATH, or - for stdout")
     c.add_argument("--plot", metavar="PNG", help="write the families map (k1, phi1) to PNG")
+    for name, helptext in (("grasp", "grasps of a 3-D object (mesh file or TOML [object])"),
+                           ("batch", "grasps of many objects, one JSON line each (resumable)")):
+        g = sub.add_parser(name, help=helptext)
+        if name == "grasp":
+            g.add_argument("mesh", help="mesh file (STL, OBJ, PLY, GLB/GLTF ...) or TOML with an [object] table")
+            g.add_argument("--json", metavar="PATH", help="write JSON to PATH, or - for stdout")
+            g.add_argument("--plot", metavar="PNG", help="write a 3-D picture of the best grasp")
+        else:
+            g.add_argument("objects", help="a folder of objects or a glob pattern")
+            g.add_argument("--out", required=True, metavar="JSONL", help="output file (lines already there are kept)")
+        g.add_argument("--robot", help="arm description (TOML); the OctArm by default")
+        g.add_argument("--planes", type=_count, default=256, help="cutting planes (default 256)")
+        g.add_argument("--wrap", type=_number, default=1.0, help="the paper's wrap coefficient a in (0, 2] (default 1)")
+        g.add_argument("--method", default="nlp", help=f"one of {', '.join(METHODS)} (default nlp)")
+        g.add_argument("--objective", default="max-wrap", help=f"one of {', '.join(OBJECTIVES)} (default max-wrap)")
+        g.add_argument("--top", type=_count, default=5, help="grasps to report (default 5)")
+        g.add_argument("--workers", type=_count, default=1, help="processes for the solves (default 1)")
+        g.add_argument("--grasp-point", type=_number, nargs=3, metavar=("X", "Y", "Z"),
+                       help="point the planes pass through, base frame, cm (default: centre of mass)")
+        g.add_argument("--translate", type=_number, nargs=3, metavar=("X", "Y", "Z"), help="object translation, cm")
+        g.add_argument("--rotate", type=_number, nargs=3, metavar=("RX", "RY", "RZ"),
+                       help="object rotation vector, rad")
     return parser
 
 
@@ -89,6 +111,8 @@ def run(argv: Sequence[str] | None = None) -> int:
             _write_json(result.to_json(), args.json)
         if args.json != "-":
             print(result.table())
+    elif args.command in ("grasp", "batch"):
+        return _run_grasp(args)
     elif args.command == "compare":
         from .compare import compare
 
@@ -102,6 +126,100 @@ def run(argv: Sequence[str] | None = None) -> int:
             plot_family_map(comparison, args.plot)
         if args.json != "-":
             print(comparison.table())
+    return 0
+
+
+def _grasp_options(args: argparse.Namespace) -> dict:
+    from .problem import load_robot
+
+    if args.method not in METHODS:
+        raise InputError(f"unknown method {args.method!r} (known: {', '.join(METHODS)})")
+    if args.objective not in OBJECTIVES:
+        raise InputError(f"unknown objective {args.objective!r} (known: {', '.join(OBJECTIVES)})")
+    if not 0 < args.wrap <= 2:
+        raise InputError(f"--wrap must be in (0, 2], got {args.wrap}")
+    if args.planes < 1:
+        raise InputError("--planes must be at least 1")
+    return {"robot": load_robot(args.robot) if args.robot else None, "planes": args.planes, "wrap": args.wrap,
+            "method": args.method, "objective": args.objective, "top": args.top, "workers": max(1, args.workers)}
+
+
+def _load(path: str, args: argparse.Namespace):
+    import numpy as np
+
+    from .objects import load_object
+
+    def vec(v):
+        return None if v is None else np.array(v, dtype=float)
+
+    return load_object(path, translation=vec(args.translate), rotation=vec(args.rotate), grasp_point=vec(args.grasp_point))
+
+
+def _run_grasp(args: argparse.Namespace) -> int:
+    import warnings
+
+    from .grasping import grasp_object
+
+    options = _grasp_options(args)
+    if args.command == "grasp":
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # a non-watertight mesh is reported in the result's warnings
+            obj = _load(args.mesh, args)
+        for note in obj.warnings:
+            print(f"warning: {note}", file=sys.stderr)
+        result = grasp_object(obj, **options)
+        if args.json:
+            _write_json(result.to_json(), args.json)
+        if args.plot:
+            from .plot import plot_grasp
+
+            plot_grasp(result, args.plot)
+        if args.json != "-":
+            print(result.table())
+        return 0
+    return _run_batch(args, options)
+
+
+def _run_batch(args: argparse.Namespace, options: dict) -> int:
+    import glob
+    import warnings
+
+    from .grasping import grasp_object
+
+    target = Path(args.objects)
+    if target.is_dir():
+        files = sorted(p for p in target.iterdir() if p.is_file() and not p.name.startswith("."))
+    else:
+        files = sorted(Path(p) for p in glob.glob(args.objects))
+    if not files:
+        raise InputError(f"no objects match {args.objects}")
+    out = Path(args.out)
+    done = set()
+    if out.exists():
+        for line in out.read_text().splitlines():
+            try:
+                done.add(json.loads(line)["file"])
+            except (ValueError, KeyError, TypeError):
+                continue  # a line cut short by an interrupted run is redone
+    try:
+        handle = out.open("a")
+    except OSError as exc:
+        raise InputError(f"cannot write {out}: {exc.strerror}") from None
+    with handle:
+        for path in files:
+            if str(path) in done:
+                continue
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    obj = _load(str(path), args)
+                record = grasp_object(obj, **options).to_dict()
+            except InputError as exc:  # one bad object does not stop the batch
+                record = {"status": "error", "error": str(exc)}
+            record["file"] = str(path)
+            handle.write(json.dumps(record) + "\n")
+            handle.flush()
+            print(f"{path}: {record['status']}, {len(record.get('grasps', []))} grasp(s)")
     return 0
 
 

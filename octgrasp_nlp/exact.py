@@ -598,7 +598,7 @@ def _assemble(robot: Robot, circle: ObjectCircle, kappa1: np.ndarray, s1: np.nda
     return in_bounds_representation(configs, robot)
 
 
-def first_solution(robot: Robot, circle: ObjectCircle, sizes: tuple[int, ...] = (9, 33, 129)) -> np.ndarray | None:
+def first_solution(robot: Robot, circle: ObjectCircle, sizes: tuple[int, ...] = (9, 33, 65)) -> np.ndarray | None:
     """One valid Model-1 configuration, as fast as possible.
 
     Closed-form candidates (:func:`phi1_roots`, tangent points) on ever finer

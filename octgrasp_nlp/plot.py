@@ -72,3 +72,68 @@ def plot_family_map(comparison: "Comparison", path: str | Path) -> Path:
     finally:
         plt.close(fig)
     return path
+
+
+def plot_grasp(result, path: str | Path, index: int = 0, max_faces: int = 4000) -> Path:
+    """Write a 3-D PNG of an object, one grasp's object circle and the arm's
+    tube coloured by section.
+
+    Parameters
+    ----------
+    result : grasping.GraspResult
+    path : str or Path
+    index : int
+        Which grasp (0 = best).
+    max_faces : int
+        Faces drawn at most (a large mesh is subsampled for the picture only).
+    """
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    from .kinematics import backbone_points
+
+    plt = _pyplot()
+    mesh = result.object.mesh
+    fig = plt.figure(figsize=(7.5, 6.5))
+    ax = fig.add_subplot(projection="3d")
+    faces = mesh.faces
+    if len(faces) > max_faces:
+        faces = faces[np.random.default_rng(0).choice(len(faces), max_faces, replace=False)]
+    ax.add_collection3d(Poly3DCollection(mesh.vertices[faces], facecolor=(0.6, 0.6, 0.65, 0.35),
+                                         edgecolor=(0.3, 0.3, 0.3, 0.08), linewidth=0.2))
+    points = [mesh.vertices, np.zeros((1, 3))]
+    if result.grasps:
+        grasp = result.grasps[min(index, len(result.grasps) - 1)]
+        circle = grasp.circle
+        u, v = circle.basis()
+        t = np.linspace(0, 2 * np.pi, 200)
+        ring = circle.center + circle.radius * (np.cos(t)[:, None] * u + np.sin(t)[:, None] * v)
+        ax.plot(*ring.T, color="tab:purple", lw=1, ls="--", label=f"object circle r = {circle.radius:.1f} cm")
+        backbone = backbone_points(grasp.config, 48)
+        # linewidth in points ~ tube diameter on screen: a rough, readable tube
+        for i, (section, colour) in enumerate(zip(backbone, ("black", "tab:red", "tab:green", "tab:blue", "tab:orange"))):
+            ax.plot(*section.T, color=colour, lw=6, alpha=0.8, solid_capstyle="round", label=f"section {i + 1}")
+        points.append(backbone.reshape(-1, 3))
+        title = (f"{result.object.name}: grasp {index} of {len(result.grasps)}, model {grasp.model.number}, "
+                 f"clearance {grasp.clearance:.2f} cm")
+    else:
+        title = f"{result.object.name}: no grasp"
+    allpts = np.concatenate(points)
+    centre, half = allpts.mean(axis=0), (allpts.max(axis=0) - allpts.min(axis=0)).max() / 2
+    ax.set_xlim(centre[0] - half, centre[0] + half)
+    ax.set_ylim(centre[1] - half, centre[1] + half)
+    ax.set_zlim(centre[2] - half, centre[2] + half)
+    ax.scatter([0], [0], [0], color="black", marker="s", s=30, label="arm base")
+    ax.set_xlabel("x (cm)")
+    ax.set_ylabel("y (cm)")
+    ax.set_zlabel("z (cm)")
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=7, loc="upper left")
+    fig.tight_layout()
+    path = Path(path)
+    try:
+        fig.savefig(path, dpi=110)
+    except OSError as exc:
+        raise InputError(f"cannot write {path}: {exc.strerror}") from None
+    finally:
+        plt.close(fig)
+    return path
