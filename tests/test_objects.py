@@ -1,0 +1,185 @@
+"""From objects to grasps: cross-sections, the FCL filter, grasp and batch."""
+
+import json
+import warnings
+
+import numpy as np
+import pytest
+import trimesh
+from scipy.spatial.transform import Rotation
+
+from octgrasp_nlp import check_configuration, load_problem, solve
+from octgrasp_nlp.cli import main
+from octgrasp_nlp.collision import ObjectModel, check_contact
+from octgrasp_nlp.crosssections import bounding_circle_of_cut, candidate_circles, hemisphere_normals
+from octgrasp_nlp.errors import InputError
+from octgrasp_nlp.grasping import grasp_object
+from octgrasp_nlp.kinematics import backbone_points, circle_from_section
+from octgrasp_nlp.objects import make_object
+from octgrasp_nlp.robot import octarm
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+ROW1 = load_problem(ROOT / "problems" / "table1-row1.toml")
+
+
+def _disc():
+    """A disc whose mid cross-section, grown by w/2 - delta = 2.5 cm, is Table I row 1's circle."""
+    rotvec = Rotation.align_vectors([ROW1.circle.normal], [[0.0, 0.0, 1.0]])[0].as_rotvec()
+    return make_object(trimesh.creation.cylinder(radius=20.0, height=4.0, sections=96), ROW1.circle.center, rotvec,
+                       name="disc")
+
+
+def test_hemisphere_normals_are_unit_upper_and_start_at_the_pole():
+    n = hemisphere_normals(256)
+    np.testing.assert_allclose(np.linalg.norm(n, axis=1), 1.0)
+    assert np.all(n[:, 2] >= 0) and np.allclose(n[0], [0, 0, 1])
+    # evenly spread: no two closer than a fraction of the mean spacing (~0.157 rad for 256)
+    cos = np.clip(n @ n.T, -1, 1) - 2 * np.eye(256)
+    assert np.arccos(cos.max()) > 0.05
+
+
+def test_box_cross_sections_are_exact():
+    a, b, c = 20.0, 26.0, 30.0
+    box = trimesh.creation.box(extents=[a, b, c])
+    for normal, want in (([1, 0, 0], np.hypot(b, c) / 2), ([0, 1, 0], np.hypot(a, c) / 2), ([0, 0, 1], np.hypot(a, b) / 2)):
+        centre, radius = bounding_circle_of_cut(box, np.zeros(3), np.array(normal, float))
+        assert radius == pytest.approx(want, abs=1e-9)
+        np.testing.assert_allclose(centre, 0.0, atol=1e-9)
+    # the candidate circle of the pole plane is grown by w/2 - delta = 2.5 cm
+    cands, _ = candidate_circles(make_object(box, np.array([30.0, 0.0, 40.0])), octarm(), planes=8, wrap=0.6)
+    pole = [cd for cd in cands if abs(cd.plane_normal[2]) > 1 - 1e-12]
+    assert pole and pole[0].circle.radius == pytest.approx(np.hypot(a, b) / 2 + 2.5, abs=1e-9)
+
+
+def test_disc_grasps_wrap_section3_on_the_table1_circle():
+    result = grasp_object(_disc(), planes=32, wrap=0.7, top=3)
+    assert result.status == "ok"
+    on_table = [g for g in result.grasps if np.allclose(g.circle.center, ROW1.circle.center, atol=1e-6)
+                and abs(g.circle.radius - 22.5) < 1e-6 and abs(abs(g.circle.normal @ ROW1.circle.normal) - 1) < 1e-9]
+    assert on_table, "the disc's mid-plane circle is Table I row 1's"
+    model = ROW1.model
+    for g in result.grasps:
+        assert check_configuration(g.config, ROW1.robot, model, g.circle).residual < 1e-6
+        sec3 = circle_from_section(g.config, 2)
+        np.testing.assert_allclose(sec3.center, g.circle.center, atol=1e-6)
+        # independent re-check against the mesh: trimesh proximity on a denser backbone
+        pts = backbone_points(g.config, 64).reshape(-1, 3)
+        depth = 3.0 + trimesh.proximity.signed_distance(result.object.mesh, pts)
+        assert depth.max() <= 0.5 + 0.02
+
+
+def test_object_beyond_reach_is_infeasible():
+    far = make_object(trimesh.creation.box(extents=[20, 20, 20]), np.array([500.0, 0.0, 0.0]))
+    result = grasp_object(far, planes=16)
+    assert result.status == "infeasible" and result.report.out_of_reach == 16
+
+
+def _config_and_sphere(press_cm):
+    """A Table I row 1 grasp and a sphere touching section 2 at its middle,
+    the tube pressing ``press_cm`` into it."""
+    config = solve(ROW1).solutions[0].config
+    mid = backbone_points(config, 16)[1, 8]
+    centre_dir = mid - ROW1.circle.center
+    centre_dir /= np.linalg.norm(centre_dir)
+    # put the sphere beside the backbone, perpendicular to nothing in particular but away from section 3
+    tangent = backbone_points(config, 16)[1, 9] - backbone_points(config, 16)[1, 7]
+    side = np.cross(tangent, ROW1.circle.normal)
+    side /= np.linalg.norm(side)
+    radius = 5.0
+    centre = mid + side * (radius + 3.0 - press_cm)
+    sphere = trimesh.creation.icosphere(subdivisions=5, radius=radius)
+    sphere.apply_translation(centre)
+    return config, sphere
+
+
+def test_fcl_filter_rejects_a_configuration_through_the_object():
+    config, sphere = _config_and_sphere(press_cm=2.0)
+    report = check_contact(ObjectModel(sphere), config, 6.0, 0.5, 2)
+    assert not report.accepted
+    assert report.penetration[1] == pytest.approx(2.0, abs=0.05)
+
+
+def test_fcl_filter_keeps_a_touch_within_delta():
+    config, sphere = _config_and_sphere(press_cm=0.25)
+    report = check_contact(ObjectModel(sphere), config, 6.0, 0.5, 2)
+    assert report.accepted
+    assert 0.15 < report.penetration[1] < 0.5
+    assert report.contact_length > 0
+
+
+def test_distance_in_collision_is_a_depth_not_fcls_minus_one():
+    config, sphere = _config_and_sphere(press_cm=1.5)
+    model = ObjectModel(sphere)
+    section2 = backbone_points(config, 16)[1]
+    d = model.distance(section2, 3.0)
+    assert d == pytest.approx(-1.5, abs=0.05)  # FCL alone would say -1 for any overlap
+
+
+def test_grasp_cli_json_and_plot(tmp_path, capsys):
+    obj = tmp_path / "disc.toml"
+    axis = ROW1.circle.normal
+    rotvec = Rotation.align_vectors([axis], [[0.0, 0.0, 1.0]])[0].as_rotvec()
+    obj.write_text("[object]\nshape = \"cylinder\"\nradius = 20.0\nheight = 4.0\n"
+                   f"translation = {ROW1.circle.center.tolist()}\nrotation = {rotvec.tolist()}\n")
+    png = tmp_path / "grasp.png"
+    assert main(["grasp", str(obj), "--planes", "16", "--wrap", "0.7", "--top", "2", "--json", "-",
+                 "--plot", str(png)]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["status"] == "ok" and data["width"] == 6.0 and data["delta"] == 0.5
+    assert 1 <= len(data["grasps"]) <= 2
+    for g in data["grasps"]:
+        assert set(g) >= {"model", "circle", "config", "clearance"}
+    assert png.read_bytes()[:4] == b"\x89PNG"
+
+
+def _write(tmp_path, name, data):
+    path = tmp_path / name
+    path.write_bytes(data)
+    return str(path)
+
+
+@pytest.mark.parametrize("name, data", [
+    ("empty.stl", b""),
+    ("garbage.stl", b"\x00\x01 this is not a mesh \xff" * 3),
+    ("cloud.ply", b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                  b"property float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n"),
+])
+def test_bad_objects_exit_2(tmp_path, capsys, name, data):
+    assert main(["grasp", _write(tmp_path, name, data), "--planes", "4"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and err.count("\n") == 1, err
+
+
+def test_grasp_point_outside_the_mesh_is_an_error(tmp_path, capsys):
+    stl = tmp_path / "box.stl"
+    trimesh.creation.box(extents=[10, 10, 10]).export(stl)
+    assert main(["grasp", str(stl), "--grasp-point", "50", "0", "0"]) == 2
+    assert "outside the object's bounds" in capsys.readouterr().err
+
+
+def test_non_watertight_mesh_works_with_a_warning():
+    mesh = trimesh.creation.box(extents=[20, 20, 20])
+    mesh.update_faces(np.arange(len(mesh.faces) - 1))  # open it
+    with pytest.warns(UserWarning, match="not watertight"):
+        obj = make_object(mesh, np.array([30.0, 0.0, 40.0]))
+    assert obj.point_source == "centroid"
+    result = grasp_object(obj, planes=8)
+    assert result.status in ("ok", "infeasible")
+
+
+def test_batch_is_resumable(tmp_path, capsys):
+    folder = tmp_path / "objs"
+    folder.mkdir()
+    far = trimesh.creation.box(extents=[20, 20, 20])
+    far.apply_translation([500, 0, 0])
+    far.export(folder / "far.stl")
+    (folder / "bad.stl").write_bytes(b"")
+    out = tmp_path / "out.jsonl"
+    assert main(["batch", str(folder), "--out", str(out), "--planes", "4"]) == 0
+    lines = out.read_text().splitlines()
+    assert len(lines) == 2
+    records = {Path(json.loads(line)["file"]).name: json.loads(line) for line in lines}
+    assert records["far.stl"]["status"] == "infeasible" and records["bad.stl"]["status"] == "error"
+    assert main(["batch", str(folder), "--out", str(out), "--planes", "4"]) == 0
+    assert len(out.read_text().splitlines()) == 2  # nothing redone
