@@ -167,7 +167,7 @@ def _run_grasp(args: argparse.Namespace) -> int:
             obj = _load(args.mesh, args)
         for note in obj.warnings:
             print(f"warning: {note}", file=sys.stderr)
-        result = grasp_object(obj, **options)
+        result = grasp_object(obj, progress=sys.stderr.isatty() and args.json != "-", **options)
         if args.json:
             _write_json(result.to_json(), args.json)
         if args.plot:

@@ -3,7 +3,12 @@
 1. candidate object circles from cross-sections (:mod:`crosssections`);
 2. a fast screen per (circle, model): for Model 1 of a 3-section arm the
    closed-form :func:`exact.first_solution` (about 1 ms), for Model 2 the
-   co-spherical construction; other cases go straight to the solver;
+   co-spherical construction; other cases go straight to the solver.
+   Model 2 is over-determined (a generic circle has no exact solution), so
+   the Model-2 circles nearest to admitting one (smallest
+   :func:`exact.model2_measure`) get their cutting plane tilted locally
+   (Nelder-Mead on two tilt angles) until the measure is as small as the cut
+   allows, and are screened again;
 3. circles are ranked by the wrap angle their model can give (on-circle arc
    length over the radius, capped at one turn), and solved in that order with
    the chosen method and objective until ``top`` grasps survive the filter
@@ -26,7 +31,8 @@ import numpy as np
 
 from . import exact
 from .collision import ObjectModel, check_contact
-from .crosssections import Candidate, CutReport, candidate_circles
+from .circle import ObjectCircle, suitable_models
+from .crosssections import Candidate, CutReport, bounding_circle_of_cut, candidate_circles
 from .models import GraspModel, check_configuration, on_circle_lengths
 from .objects import GraspObject
 from .problem import Problem
@@ -145,6 +151,40 @@ def _screen(robot: Robot, candidate: Candidate, model_number: int) -> bool:
     return True
 
 
+def refine_model2(obj: GraspObject, robot: Robot, candidate: Candidate, wrap: float,
+                  max_tilt: float = 0.35) -> Candidate | None:
+    """Tilt a cutting plane (about the grasp point) to bring its circle as
+    close as it goes to admitting an exact Model-2 solution.
+
+    Returns the refined candidate when its Model-2 construction is then
+    accepted (within delta), else None.
+    """
+    from scipy.optimize import minimize
+
+    u, v = ObjectCircle(np.zeros(3), candidate.plane_normal, 1.0).basis()
+    grow = robot.width / 2 - robot.delta
+
+    def circle_at(tilt: np.ndarray) -> ObjectCircle | None:
+        if np.linalg.norm(tilt) > max_tilt:
+            return None
+        normal = candidate.plane_normal + tilt[0] * u + tilt[1] * v
+        normal /= np.linalg.norm(normal)
+        cut = bounding_circle_of_cut(obj.mesh, obj.point, normal)
+        return None if cut is None else ObjectCircle(cut[0], normal, cut[1] + grow)
+
+    def measure(tilt: np.ndarray) -> float:
+        circle = circle_at(tilt)
+        return 1.0 if circle is None else exact.model2_measure(circle)
+
+    best = minimize(measure, np.zeros(2), method="Nelder-Mead",
+                    options={"xatol": 1e-4, "fatol": 1e-7, "maxfev": 60, "initial_simplex": [[0, 0], [0.05, 0], [0, 0.05]]})
+    circle = circle_at(best.x)
+    if circle is None or 2 not in suitable_models(circle.radius, robot, wrap):
+        return None
+    refined = Candidate(circle.normal, circle.radius - grow, circle, (2,))
+    return refined if _screen(robot, refined, 2) else None
+
+
 def _solve_candidate(args: tuple) -> list[tuple[np.ndarray, float]]:
     """Solve one (circle, model); returns (config, residual) pairs (in a worker)."""
     robot, candidate, model_number, method, objective, starts, seed = args
@@ -158,7 +198,8 @@ def _solve_candidate(args: tuple) -> list[tuple[np.ndarray, float]]:
 
 def grasp_object(obj: GraspObject, robot: Robot | None = None, planes: int = 256, wrap: float = 1.0,
                  method: str = "nlp", objective: str = "max-wrap", top: int = 5, max_solves: int | None = None,
-                 workers: int = 1, starts: int = 4, seed: int = 0) -> GraspResult:
+                 workers: int = 1, starts: int = 4, seed: int = 0, refine: int = 4,
+                 progress: bool = False) -> GraspResult:
     """Ranked, verified, penetration-free grasps of an object.
 
     Parameters
@@ -178,6 +219,10 @@ def grasp_object(obj: GraspObject, robot: Robot | None = None, planes: int = 256
         Largest number of (circle, model) pairs solved (default ``4 * top``).
     workers : int
         Processes for the solves.
+    refine : int
+        Model-2 circles whose plane is tilted towards an exact solution.
+    progress : bool
+        Show a progress bar (tqdm, on stderr) over the screened circles.
     """
     started = time.perf_counter()
     robot = octarm() if robot is None else robot
@@ -186,7 +231,22 @@ def grasp_object(obj: GraspObject, robot: Robot | None = None, planes: int = 256
     for cand in candidates:
         for m in cand.models:
             pairs.append((cand, m))
-    screened = [(c, m) for c, m in pairs if _screen(robot, c, m)]
+    iterator = pairs
+    if progress:
+        from tqdm import tqdm
+
+        iterator = tqdm(pairs, desc=f"{obj.name}: screening circles", unit="circle", leave=False)
+    screened = [(c, m) for c, m in iterator if _screen(robot, c, m)]
+    refined = 0
+    if robot.n_sections == 3 and refine > 0:
+        passed = {id(c) for c, m in screened if m == 2}
+        failed = [c for c, m in pairs if m == 2 and id(c) not in passed]
+        failed.sort(key=lambda c: exact.model2_measure(c.circle))
+        for cand in failed[:refine]:
+            better = refine_model2(obj, robot, cand, wrap)
+            if better is not None:
+                screened.append((better, 2))
+                refined += 1
     screened.sort(key=lambda cm: -_wrap_angle(robot, GraspModel(cm[1], robot.n_sections), cm[0].circle.radius))
     budget = max_solves if max_solves is not None else 4 * top
     model_obj = ObjectModel(obj.mesh)
@@ -218,7 +278,8 @@ def grasp_object(obj: GraspObject, robot: Robot | None = None, planes: int = 256
     grasps.sort(key=lambda g: (-round(g.wrap_angle, 6), abs(g.clearance) if math.isfinite(g.clearance) else 1e9,
                                -g.contact_length))
     grasps = grasps[:top]
-    stats = {"pairs": len(pairs), "screened_feasible": len(screened), "solved": solved, "rejected_by_fcl": rejected}
+    stats = {"pairs": len(pairs), "screened_feasible": len(screened), "model2_refined": refined, "solved": solved,
+             "rejected_by_fcl": rejected}
     result = GraspResult("ok" if grasps else "infeasible", obj, robot, grasps, report, stats)
     result.seconds = time.perf_counter() - started
     return result

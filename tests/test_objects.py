@@ -183,3 +183,36 @@ def test_batch_is_resumable(tmp_path, capsys):
     assert records["far.stl"]["status"] == "infeasible" and records["bad.stl"]["status"] == "error"
     assert main(["batch", str(folder), "--out", str(out), "--planes", "4"]) == 0
     assert len(out.read_text().splitlines()) == 2  # nothing redone
+
+
+def test_model2_plane_refinement_finds_an_exact_model2_circle():
+    """A disc tilted by 0.06 rad off Table I row 3's plane: its own mid-plane
+    circle misses Model 2 by 0.049 (the paper's circle by 0.0105); tilting
+    the cutting plane recovers a circle that admits Model 2 (measure ~ 0)."""
+    row3 = load_problem(ROOT / "problems" / "table1-row3.toml")
+    axis = Rotation.from_rotvec([0.06, 0, 0]).apply(row3.circle.normal)
+    rotvec = Rotation.align_vectors([axis], [[0.0, 0.0, 1.0]])[0].as_rotvec()
+    disc = make_object(trimesh.creation.cylinder(radius=30.83 - 2.5, height=3.0, sections=128), row3.circle.center,
+                       rotvec, name="disc3")
+    from octgrasp_nlp.exact import model2_measure
+    from octgrasp_nlp.models import GraspModel
+
+    pole = candidate_circles(disc, octarm(), planes=16)[0][0]
+    assert model2_measure(pole.circle) > 0.04
+    result = grasp_object(disc, planes=16)
+    assert result.stats["model2_refined"] >= 1
+    model2 = [g for g in result.grasps if g.model.number == 2]
+    assert model2
+    for g in model2:
+        assert model2_measure(g.circle) < 1e-4
+        assert check_configuration(g.config, octarm(), GraspModel(2, 3), g.circle).accepted
+
+
+def test_paths_and_faceless_meshes_are_rejected():
+    from octgrasp_nlp.objects import _as_mesh
+
+    path = trimesh.load_path(np.array([[[0, 0, 0], [1, 0, 0]], [[1, 0, 0], [1, 1, 0]]], dtype=float))
+    with pytest.raises(InputError, match="path"):
+        _as_mesh(path, "p")
+    with pytest.raises(InputError, match="no faces"):
+        _as_mesh(trimesh.Trimesh(vertices=np.eye(3), faces=np.zeros((0, 3), int)), "m")
