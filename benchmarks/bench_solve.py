@@ -38,18 +38,29 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--skip-sweep", action="store_true", help="leave out the paper's sweep (about 3.5 s a run)")
     args = parser.parse_args()
-    print(f"# {platform.node()} {platform.machine()}, {os.cpu_count()} cores, python {platform.python_version()}; "
-          f"median of {args.repeat} warm runs")
-    print(f"{'problem':<12} {'method':<6} {'objective':<9} {'median_s':>9} {'sols':>5} {'fams':>5} "
-          f"{'seeded_ok':>10} {'seeded_ms':>9} {'random_ok':>10} {'random_ms':>9}")
+    print(
+        f"# {platform.node()} {platform.machine()}, {os.cpu_count()} cores, python {platform.python_version()}; "
+        f"median of {args.repeat} warm runs"
+    )
+    print(
+        f"{'problem':<12} {'method':<6} {'objective':<9} {'median_s':>9} {'sols':>5} {'fams':>5} "
+        f"{'seeded_ok':>10} {'seeded_ms':>9} {'random_ok':>10} {'random_ms':>9}"
+    )
     measured: dict[tuple[str, str, str], float] = {}
-    cases = [(row, method, "feasible") for row in ("table1-row1", "table1-row2") for method in ("nlp", "exact", "sweep")]
+    cases = [
+        (row, method, "feasible") for row in ("table1-row1", "table1-row2") for method in ("nlp", "exact", "sweep")
+    ]
     cases += [("table1-row1", "nlp", "max-wrap"), ("table1-row1", "nlp", "min-s1"), ("table1-row3", "nlp", "feasible")]
     for name, method, objective in cases:
         if method == "sweep" and args.skip_sweep:
             continue
         problem = load_problem(ROOT / "problems" / f"{name}.toml")
-        seconds, result = _median_time(lambda: solve(problem, method=method, objective=objective), args.repeat)
+        seconds, result = _median_time(
+            lambda problem=problem, method=method, objective=objective: solve(
+                problem, method=method, objective=objective
+            ),
+            args.repeat,
+        )
         measured[(name, method, objective)] = seconds
         st = result.stats
         cells = []
@@ -58,8 +69,10 @@ def main() -> None:
             ok = f"{st[f'{kind}_successes']}/{calls}" if calls else ""
             ms = st.get(f"{kind}_median_ms")
             cells += [f"{ok:>10}", f"{'' if ms is None else f'{ms:.2f}':>9}"]
-        print(f"{name:<12} {method:<6} {objective:<9} {seconds:>9.3f} {len(result.solutions):>5d} "
-              f"{result.families:>5d} " + " ".join(cells))
+        print(
+            f"{name:<12} {method:<6} {objective:<9} {seconds:>9.3f} {len(result.solutions):>5d} "
+            f"{result.families:>5d} " + " ".join(cells)
+        )
 
     row1 = load_problem(ROOT / "problems" / "table1-row1.toml")
     first_s, config = _median_time(lambda: first_solution(row1.robot, row1.circle), args.repeat)
@@ -70,10 +83,12 @@ def main() -> None:
     print("\ntargets (table1-row1, full enumeration):")
     nlp, exact_s = measured[("table1-row1", "nlp", "feasible")], measured[("table1-row1", "exact", "feasible")]
     sweep = measured.get(("table1-row1", "sweep", "feasible"))
-    rows = [("nlp <= 0.3 s", nlp <= 0.3, f"{nlp:.3f} s"),
-            ("exact <= 0.05 s", exact_s <= 0.05, f"{exact_s:.3f} s"),
-            ("first valid <= 10 ms", first_s <= 0.010, f"{1000 * first_s:.2f} ms"),
-            ("IPOPT median per seeded call <= 3 ms", seeded is not None and seeded <= 3, f"{seeded} ms")]
+    rows = [
+        ("nlp <= 0.3 s", nlp <= 0.3, f"{nlp:.3f} s"),
+        ("exact <= 0.05 s", exact_s <= 0.05, f"{exact_s:.3f} s"),
+        ("first valid <= 10 ms", first_s <= 0.010, f"{1000 * first_s:.2f} ms"),
+        ("IPOPT median per seeded call <= 3 ms", seeded is not None and seeded <= 3, f"{seeded} ms"),
+    ]
     if sweep is not None:
         rows.insert(1, ("nlp <= 0.2 x sweep", nlp <= 0.2 * sweep, f"{nlp / sweep:.3f} x"))
     for label, ok, value in rows:

@@ -28,11 +28,13 @@ def main() -> None:
         config = configs[draw]
         circle = circle_from_section(config, 2)
         rows = ", ".join("[" + ", ".join(f"{v:.6g}" for v in row) + "]" for row in config)
-        text = (f"# A Model-1 circle: section 3's circle of the valid OctArm configuration\n"
-                f"# [{rows}]\n# (draw {draw} of numpy.random.default_rng(7); benchmarks/make_random_problems.py)\n"
-                f"model = 1\n[circle]\ncenter = [{', '.join(f'{v:.6f}' for v in circle.center)}]\n"
-                f"normal = [{', '.join(f'{v:.6f}' for v in circle.normal)}]\nradius = {float(circle.radius):.6f}\n"
-                f"[robot]\npreset = \"octarm\"\n")
+        text = (
+            f"# A Model-1 circle: section 3's circle of the valid OctArm configuration\n"
+            f"# [{rows}]\n# (draw {draw} of numpy.random.default_rng(7); benchmarks/make_random_problems.py)\n"
+            f"model = 1\n[circle]\ncenter = [{', '.join(f'{v:.6f}' for v in circle.center)}]\n"
+            f"normal = [{', '.join(f'{v:.6f}' for v in circle.normal)}]\nradius = {float(circle.radius):.6f}\n"
+            f'[robot]\npreset = "octarm"\n'
+        )
         path = ROOT / "problems" / f"random-{number}.toml"
         path.write_text(text)
         print(f"wrote {path}")

@@ -19,8 +19,23 @@ from .robot import Robot, Section, octarm
 from .solve import Result, Solution, solve
 
 __all__ = [
-    "GraspModel", "InputError", "ObjectCircle", "Problem", "Result", "Robot", "Section", "Solution",
-    "backbone_points", "check_configuration", "circle_from_section", "frames_from_config", "load_problem",
-    "load_robot", "octarm", "problem_from_dict", "solve", "suitable_models",
+    "GraspModel",
+    "InputError",
+    "ObjectCircle",
+    "Problem",
+    "Result",
+    "Robot",
+    "Section",
+    "Solution",
+    "backbone_points",
+    "check_configuration",
+    "circle_from_section",
+    "frames_from_config",
+    "load_problem",
+    "load_robot",
+    "octarm",
+    "problem_from_dict",
+    "solve",
+    "suitable_models",
 ]
 __version__ = "0.1.0"

@@ -66,8 +66,10 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--seed", type=_count, default=0, help="seed of the Sobol starts (default 0)")
     c.add_argument("--json", metavar="PATH", help="write JSON to PATH, or - for stdout")
     c.add_argument("--plot", metavar="PNG", help="write the families map (k1, phi1) to PNG")
-    for name, helptext in (("grasp", "grasps of a 3-D object (mesh file or TOML [object])"),
-                           ("batch", "grasps of many objects, one JSON line each (resumable)")):
+    for name, helptext in (
+        ("grasp", "grasps of a 3-D object (mesh file or TOML [object])"),
+        ("batch", "grasps of many objects, one JSON line each (resumable)"),
+    ):
         g = sub.add_parser(name, help=helptext)
         if name == "grasp":
             g.add_argument("mesh", help="mesh file (STL, OBJ, PLY, GLB/GLTF ...) or TOML with an [object] table")
@@ -83,11 +85,17 @@ def build_parser() -> argparse.ArgumentParser:
         g.add_argument("--objective", default="max-wrap", help=f"one of {', '.join(OBJECTIVES)} (default max-wrap)")
         g.add_argument("--top", type=_count, default=5, help="grasps to report (default 5)")
         g.add_argument("--workers", type=_count, default=1, help="processes for the solves (default 1)")
-        g.add_argument("--grasp-point", type=_number, nargs=3, metavar=("X", "Y", "Z"),
-                       help="point the planes pass through, base frame, cm (default: centre of mass)")
+        g.add_argument(
+            "--grasp-point",
+            type=_number,
+            nargs=3,
+            metavar=("X", "Y", "Z"),
+            help="point the planes pass through, base frame, cm (default: centre of mass)",
+        )
         g.add_argument("--translate", type=_number, nargs=3, metavar=("X", "Y", "Z"), help="object translation, cm")
-        g.add_argument("--rotate", type=_number, nargs=3, metavar=("RX", "RY", "RZ"),
-                       help="object rotation vector, rad")
+        g.add_argument(
+            "--rotate", type=_number, nargs=3, metavar=("RX", "RY", "RZ"), help="object rotation vector, rad"
+        )
     return parser
 
 
@@ -105,8 +113,15 @@ def run(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     if args.command == "solve":
         problem = load_problem(args.problem, robot=args.robot)
-        result = solve(problem, method=args.method, objective=args.objective, pin_k1=args.pin_k1,
-                       pin_phi1=args.pin_phi1, starts=args.starts, seed=args.seed)
+        result = solve(
+            problem,
+            method=args.method,
+            objective=args.objective,
+            pin_k1=args.pin_k1,
+            pin_phi1=args.pin_phi1,
+            starts=args.starts,
+            seed=args.seed,
+        )
         if args.json:
             _write_json(result.to_json(), args.json)
         if args.json != "-":
@@ -140,8 +155,15 @@ def _grasp_options(args: argparse.Namespace) -> dict:
         raise InputError(f"--wrap must be in (0, 2], got {args.wrap}")
     if args.planes < 1:
         raise InputError("--planes must be at least 1")
-    return {"robot": load_robot(args.robot) if args.robot else None, "planes": args.planes, "wrap": args.wrap,
-            "method": args.method, "objective": args.objective, "top": args.top, "workers": max(1, args.workers)}
+    return {
+        "robot": load_robot(args.robot) if args.robot else None,
+        "planes": args.planes,
+        "wrap": args.wrap,
+        "method": args.method,
+        "objective": args.objective,
+        "top": args.top,
+        "workers": max(1, args.workers),
+    }
 
 
 def _load(path: str, args: argparse.Namespace):
@@ -152,7 +174,9 @@ def _load(path: str, args: argparse.Namespace):
     def vec(v):
         return None if v is None else np.array(v, dtype=float)
 
-    return load_object(path, translation=vec(args.translate), rotation=vec(args.rotate), grasp_point=vec(args.grasp_point))
+    return load_object(
+        path, translation=vec(args.translate), rotation=vec(args.rotate), grasp_point=vec(args.grasp_point)
+    )
 
 
 def _run_grasp(args: argparse.Namespace) -> int:

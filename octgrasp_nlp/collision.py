@@ -65,8 +65,11 @@ class ObjectModel:
             length = float(np.linalg.norm(b - a))
             if length < 1e-9:
                 continue
-            out.append(fcl.CollisionObject(fcl.Capsule(radius, length),
-                                           fcl.Transform(_rotation_to((b - a) / length), 0.5 * (a + b))))
+            out.append(
+                fcl.CollisionObject(
+                    fcl.Capsule(radius, length), fcl.Transform(_rotation_to((b - a) / length), 0.5 * (a + b))
+                )
+            )
         return out
 
     def collides(self, points: np.ndarray, radius: float) -> bool:
@@ -127,8 +130,14 @@ class ContactReport:
     accepted: bool
 
 
-def check_contact(model: ObjectModel, config: np.ndarray, width: float, delta: float, first_on_circle: int,
-                  per_section: int = SAMPLES_PER_SECTION) -> ContactReport:
+def check_contact(
+    model: ObjectModel,
+    config: np.ndarray,
+    width: float,
+    delta: float,
+    first_on_circle: int,
+    per_section: int = SAMPLES_PER_SECTION,
+) -> ContactReport:
     """Penetration filter and contact figures for one configuration.
 
     Parameters
@@ -150,9 +159,8 @@ def check_contact(model: ObjectModel, config: np.ndarray, width: float, delta: f
     before = [backbone[i] for i in range(first_on_circle)]
     if before:
         keep = int(np.floor(per_section * max(0.0, 1 - width / config[first_on_circle - 1, 1])))
-        before[-1] = before[-1][:keep + 1]
-    clearance = min((model.distance(section, radius) for section in before if len(section) > 1),
-                    default=float("nan"))
+        before[-1] = before[-1][: keep + 1]
+    clearance = min((model.distance(section, radius) for section in before if len(section) > 1), default=float("nan"))
     # contact: tube surface within delta of the object's surface
     near = np.abs(radius + signed) <= delta
     steps = np.linalg.norm(np.diff(backbone, axis=1), axis=-1)

@@ -57,22 +57,31 @@ class Comparison:
         methods: dict[str, Any] = {}
         for name, res in self.results.items():
             methods[name] = res.to_dict() if isinstance(res, Result) else {"status": "not-applicable", "reason": res}
-        return {"model": self.problem.model.number, "union_families": self.union,
-                "found": self.found, "missed": self.missed, "methods": methods}
+        return {
+            "model": self.problem.model.number,
+            "union_families": self.union,
+            "found": self.found,
+            "missed": self.missed,
+            "methods": methods,
+        }
 
     def to_json(self) -> str:
         return json.dumps(self.to_dict(), indent=2)
 
     def table(self) -> str:
-        lines = [f"{self.problem.name}: {self.problem.model.label}, {self.union} family(ies) in the union",
-                 f"{'method':<7} {'seconds':>8} {'solutions':>9} {'families':>8} {'max_residual_cm':>15}  found  missed"]
+        lines = [
+            f"{self.problem.name}: {self.problem.model.label}, {self.union} family(ies) in the union",
+            f"{'method':<7} {'seconds':>8} {'solutions':>9} {'families':>8} {'max_residual_cm':>15}  found  missed",
+        ]
         for name, res in self.results.items():
             if not isinstance(res, Result):
                 lines.append(f"{name:<7} {'':>8} {'':>9} {'':>8} {'':>15}  not applicable: {res}")
                 continue
             worst = max((s.check.residual for s in res.solutions), default=float("nan"))
-            lines.append(f"{name:<7} {res.seconds:>8.3f} {len(res.solutions):>9d} {res.families:>8d} {worst:>15.2e}  "
-                         f"{_ids(self.found.get(name, []))}  {_ids(self.missed.get(name, []))}")
+            lines.append(
+                f"{name:<7} {res.seconds:>8.3f} {len(res.solutions):>9d} {res.families:>8d} {worst:>15.2e}  "
+                f"{_ids(self.found.get(name, []))}  {_ids(self.missed.get(name, []))}"
+            )
         return "\n".join(lines)
 
 

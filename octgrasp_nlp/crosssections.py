@@ -72,7 +72,9 @@ class CutReport:
     suitable: dict[int, int] | None = None
 
 
-def bounding_circle_of_cut(mesh: trimesh.Trimesh, point: np.ndarray, normal: np.ndarray) -> tuple[np.ndarray, float] | None:
+def bounding_circle_of_cut(
+    mesh: trimesh.Trimesh, point: np.ndarray, normal: np.ndarray
+) -> tuple[np.ndarray, float] | None:
     """Minimum bounding circle of a plane's cut through a mesh.
 
     Parameters
@@ -97,7 +99,9 @@ def bounding_circle_of_cut(mesh: trimesh.Trimesh, point: np.ndarray, normal: np.
     return point + centre2[0] * u + centre2[1] * v, radius
 
 
-def candidate_circles(obj: GraspObject, robot: Robot, planes: int = 256, wrap: float = 1.0) -> tuple[list[Candidate], CutReport]:
+def candidate_circles(
+    obj: GraspObject, robot: Robot, planes: int = 256, wrap: float = 1.0
+) -> tuple[list[Candidate], CutReport]:
     """Object circles of ``planes`` cuts through the object's grasp point.
 
     Circles whose centre lies farther from the base than the arm's total

@@ -29,9 +29,9 @@ import numpy as np
 from scipy import ndimage
 
 from .circle import ObjectCircle
+from .families import neighbour_pairs
 from .kinematics import frames_from_config, sinc, wrap_angle
 from .models import GraspModel, on_circle_curvature, on_circle_lengths
-from .families import neighbour_pairs
 from .robot import Robot, Section
 
 
@@ -71,7 +71,9 @@ def sphere_tangency(p1: np.ndarray, t1: np.ndarray, circle: ObjectCircle) -> np.
     """
     d = circle.center - p1
     a = d @ circle.normal
-    return -2.0 * a * np.einsum("...i,...i->...", t1, d) - (circle.radius**2 - np.einsum("...i,...i->...", d, d)) * (t1 @ circle.normal)
+    return -2.0 * a * np.einsum("...i,...i->...", t1, d) - (circle.radius**2 - np.einsum("...i,...i->...", d, d)) * (
+        t1 @ circle.normal
+    )
 
 
 def _planar_tip(kappa1: np.ndarray, s1: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -111,7 +113,9 @@ def tangent_points(p1: np.ndarray, t1: np.ndarray, circle: ObjectCircle) -> tupl
     return pts, valid
 
 
-def arc_through(p1: np.ndarray, t1: np.ndarray, x1: np.ndarray, p2: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def arc_through(
+    p1: np.ndarray, t1: np.ndarray, x1: np.ndarray, p2: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The arc leaving p1 along t1 that passes through p2, as section-2
     variables relative to section 1's tip frame.
 
@@ -209,8 +213,9 @@ def _illinois(func, a: np.ndarray, b: np.ndarray, fa: np.ndarray, fb: np.ndarray
     return b
 
 
-def _pin_solutions(robot: Robot, circle: ObjectCircle, kappa1: np.ndarray, phi1: np.ndarray, s1_samples: int,
-                   iterations: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def _pin_solutions(
+    robot: Robot, circle: ObjectCircle, kappa1: np.ndarray, phi1: np.ndarray, s1_samples: int, iterations: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The work of :func:`solve_pins`, without bounds and without phi3
     (NaN), plus the points p1, p2 of each solution ((M, 2, 3), cm)."""
     if robot.n_sections != 3:
@@ -263,9 +268,15 @@ def _pin_solutions(robot: Robot, circle: ObjectCircle, kappa1: np.ndarray, phi1:
     return configs[keep], np.ascontiguousarray(pins[keep]), np.ascontiguousarray(branch[keep]), points[keep]
 
 
-def solve_pins(robot: Robot, circle: ObjectCircle, kappa1: np.ndarray, phi1: np.ndarray,
-               s1_samples: int = 64, iterations: int = 16,
-               in_bounds: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def solve_pins(
+    robot: Robot,
+    circle: ObjectCircle,
+    kappa1: np.ndarray,
+    phi1: np.ndarray,
+    s1_samples: int = 64,
+    iterations: int = 16,
+    in_bounds: bool = True,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Every Model-1 (general situation) configuration at each of N pins.
 
     Parameters
@@ -310,8 +321,15 @@ def solve_pins(robot: Robot, circle: ObjectCircle, kappa1: np.ndarray, phi1: np.
     return configs[inside], pins[inside], branch[inside]
 
 
-def solve_grid(robot: Robot, circle: ObjectCircle, kappa1: np.ndarray, phi1: np.ndarray,
-               s1_samples: int = 64, iterations: int = 16, periodic: bool = True) -> ExactSolutions:
+def solve_grid(
+    robot: Robot,
+    circle: ObjectCircle,
+    kappa1: np.ndarray,
+    phi1: np.ndarray,
+    s1_samples: int = 64,
+    iterations: int = 16,
+    periodic: bool = True,
+) -> ExactSolutions:
     """:func:`solve_pins` at every node of the product grid ``kappa1 x phi1``.
 
     Parameters
@@ -345,8 +363,9 @@ def bound_slack(configs: np.ndarray, robot: Robot) -> np.ndarray:
     (N, 3 n) float
         Per section: curvature slack, ``s - s_min``, ``s_max - s``.
     """
-    return np.concatenate([section_slack(sec, configs[:, i, 0], configs[:, i, 1])
-                           for i, sec in enumerate(robot.sections)], axis=-1)
+    return np.concatenate(
+        [section_slack(sec, configs[:, i, 0], configs[:, i, 1]) for i, sec in enumerate(robot.sections)], axis=-1
+    )
 
 
 def section_slack(section: Section, kappa: np.ndarray, s: np.ndarray) -> np.ndarray:
@@ -358,8 +377,7 @@ def section_slack(section: Section, kappa: np.ndarray, s: np.ndarray) -> np.ndar
     if section.full_turn:
         k_slack = np.maximum(k_slack, np.minimum(-kappa - k_lo, k_hi + kappa))
     s_width = max(section.length[1] - section.length[0], 1e-12)
-    return np.stack([k_slack / k_width, (s - section.length[0]) / s_width, (section.length[1] - s) / s_width],
-                    axis=-1)
+    return np.stack([k_slack / k_width, (s - section.length[0]) / s_width, (section.length[1] - s) / s_width], axis=-1)
 
 
 def feasible_interval(slack_a: np.ndarray, slack_b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -386,8 +404,14 @@ _COARSE_LINK_CM = 15.0
 _FINE_LINK_CM = 5.0
 
 
-def adaptive_map(robot: Robot, circle: ObjectCircle, coarse: tuple[int, int] = (41, 90), refine: int = 8,
-                 s1_samples: int = 64, s1_margin: float = 0.5) -> ExactSolutions:
+def adaptive_map(
+    robot: Robot,
+    circle: ObjectCircle,
+    coarse: tuple[int, int] = (41, 90),
+    refine: int = 8,
+    s1_samples: int = 64,
+    s1_margin: float = 0.5,
+) -> ExactSolutions:
     """Every Model-1 solution on a fine (k1, phi1) grid, evaluated only where needed.
 
     1. A coarse pass over the whole box finds every geometric solution,
@@ -435,8 +459,9 @@ def adaptive_map(robot: Robot, circle: ObjectCircle, coarse: tuple[int, int] = (
     nodes_c = np.stack(np.meshgrid(np.arange(len(kc)), np.arange(len(pc)), indexing="ij"), axis=-1).reshape(-1, 2)
     # The coarse pass looks far beyond s1's range: in steep families s1 moves
     # by tens of cm over one coarse phi1 step.
-    raw, pin, _, raw_pts = _pin_solutions(_wider_s1(robot, 3 * s1_margin), circle, kc[nodes_c[:, 0]],
-                                          pc[nodes_c[:, 1]], max(24, s1_samples), 16)
+    raw, pin, _, raw_pts = _pin_solutions(
+        _wider_s1(robot, 3 * s1_margin), circle, kc[nodes_c[:, 0]], pc[nodes_c[:, 1]], max(24, s1_samples), 16
+    )
     cells = nodes_c[pin]
     active = np.zeros(coarse, dtype=bool)
     if len(raw):
@@ -450,8 +475,9 @@ def adaptive_map(robot: Robot, circle: ObjectCircle, coarse: tuple[int, int] = (
             for end in (0, 1):
                 active[cells[crossing[:, end], 0], cells[crossing[:, end], 1]] = True
     if not active.any():
-        return ExactSolutions(np.zeros((0, 3, 3)), np.zeros((0, 2), int), np.zeros(0, int), kf, pf, periodic,
-                              np.zeros((0, 2), int))
+        return ExactSolutions(
+            np.zeros((0, 3, 3)), np.zeros((0, 2), int), np.zeros(0, int), kf, pf, periodic, np.zeros((0, 2), int)
+        )
     # Dilate by one coarse node (8-neighbourhood), wrapping around in phi1.
     pad = np.pad(active, ((0, 0), (1, 1)), mode="wrap" if periodic else "constant")
     active = ndimage.binary_dilation(pad, structure=np.ones((3, 3), bool))[:, 1:-1]
@@ -463,11 +489,14 @@ def adaptive_map(robot: Robot, circle: ObjectCircle, coarse: tuple[int, int] = (
         fj = fj % len(pf)
     ok = (fi >= 0) & (fi < len(kf)) & (fj >= 0) & (fj < len(pf))
     nodes = np.unique(np.stack([fi[ok], fj[ok]], axis=-1), axis=0)
-    raw, pin, branch, pts = _pin_solutions(wide, circle, kf[nodes[:, 0]], pf[nodes[:, 1]],
-                                           int(round(s1_samples * (1 + 2 * s1_margin))), 16)
+    raw, pin, branch, pts = _pin_solutions(
+        wide, circle, kf[nodes[:, 0]], pf[nodes[:, 1]], int(round(s1_samples * (1 + 2 * s1_margin))), 16
+    )
     empty_links = np.zeros((0, 2), int)
     if len(raw) == 0:
-        return ExactSolutions(np.zeros((0, 3, 3)), np.zeros((0, 2), int), np.zeros(0, int), kf, pf, periodic, empty_links)
+        return ExactSolutions(
+            np.zeros((0, 3, 3)), np.zeros((0, 2), int), np.zeros(0, int), kf, pf, periodic, empty_links
+        )
     cells = nodes[pin].reshape(-1, 2)
     fine_shape = (len(kf), len(pf))
     slack = bound_slack(raw, robot)
@@ -501,8 +530,9 @@ def adaptive_map(robot: Robot, circle: ObjectCircle, coarse: tuple[int, int] = (
     kept = raw[valid]
     if len(kept):
         kept[:, 2, 2] = _phi_onto_circle(kept, circle, kept[0, 2, 0])
-    return ExactSolutions(in_bounds_representation(kept, robot), cells[valid], branch[valid], kf, pf, periodic,
-                          index[links])
+    return ExactSolutions(
+        in_bounds_representation(kept, robot), cells[valid], branch[valid], kf, pf, periodic, index[links]
+    )
 
 
 def trig_coefficients(kappa1: np.ndarray, s1: np.ndarray, circle: ObjectCircle) -> tuple[np.ndarray, ...]:
@@ -567,24 +597,35 @@ def _candidates(circle: ObjectCircle, kappa1: np.ndarray, s1: np.ndarray) -> dic
     Returns a dict of arrays with leading shape (N, 4): ``phi1``, ``kappa2``
     (>= 0), ``s2``, ``phi2``, ``p1``, ``p2`` (cm), and ``exists``.
     """
-    phi1, exists = phi1_roots(kappa1, s1, circle)                       # (N, 2)
+    phi1, exists = phi1_roots(kappa1, s1, circle)  # (N, 2)
     k_b = np.broadcast_to(kappa1[:, None], phi1.shape)
     s_b = np.broadcast_to(s1[:, None], phi1.shape)
-    p1, t1, x1 = section1_tip(k_b, s_b, np.nan_to_num(phi1))            # (N, 2, 3)
-    tips, touch = tangent_points(p1, t1, circle)                         # (N, 2, 2, 3)
+    p1, t1, x1 = section1_tip(k_b, s_b, np.nan_to_num(phi1))  # (N, 2, 3)
+    tips, touch = tangent_points(p1, t1, circle)  # (N, 2, 2, 3)
     kappa2, s2, phi2 = arc_through(p1[:, :, None], t1[:, :, None], x1[:, :, None], tips)
     ok = (exists & touch)[:, :, None] & np.isfinite(kappa2) & np.isfinite(s2)
     shape = (len(kappa1), 4)
     return {
         "phi1": np.broadcast_to(phi1[:, :, None], ok.shape).reshape(shape),
-        "kappa2": kappa2.reshape(shape), "s2": s2.reshape(shape), "phi2": phi2.reshape(shape),
+        "kappa2": kappa2.reshape(shape),
+        "s2": s2.reshape(shape),
+        "phi2": phi2.reshape(shape),
         "p1": np.broadcast_to(p1[:, :, None, :], ok.shape + (3,)).reshape(shape + (3,)),
-        "p2": tips.reshape(shape + (3,)), "exists": ok.reshape(shape),
+        "p2": tips.reshape(shape + (3,)),
+        "exists": ok.reshape(shape),
     }
 
 
-def _assemble(robot: Robot, circle: ObjectCircle, kappa1: np.ndarray, s1: np.ndarray, phi1: np.ndarray,
-              kappa2: np.ndarray, s2: np.ndarray, phi2: np.ndarray) -> np.ndarray:
+def _assemble(
+    robot: Robot,
+    circle: ObjectCircle,
+    kappa1: np.ndarray,
+    s1: np.ndarray,
+    phi1: np.ndarray,
+    kappa2: np.ndarray,
+    s2: np.ndarray,
+    phi2: np.ndarray,
+) -> np.ndarray:
     """Full configurations (section 3 on C, at the paper's length) from
     sections 1 and 2, each in a representation inside the bounds."""
     model = GraspModel(1, 3)
@@ -623,8 +664,16 @@ def first_solution(robot: Robot, circle: ObjectCircle, sizes: tuple[int, ...] = 
         ok = cand["exists"] & np.all(slack >= 0, axis=-1)
         if ok.any():
             node, branch = np.argwhere(ok)[0]
-            config = _assemble(robot, circle, k1[[node]], s1[[node]], cand["phi1"][[node], branch],
-                               cand["kappa2"][[node], branch], cand["s2"][[node], branch], cand["phi2"][[node], branch])
+            config = _assemble(
+                robot,
+                circle,
+                k1[[node]],
+                s1[[node]],
+                cand["phi1"][[node], branch],
+                cand["kappa2"][[node], branch],
+                cand["s2"][[node], branch],
+                cand["phi2"][[node], branch],
+            )
             if np.all(np.isfinite(config)):
                 return config[0]
     return None
@@ -684,7 +733,7 @@ def in_bounds_representation(configs: np.ndarray, robot: Robot, tol: float = 1e-
         kappa, s, phi = out[:, i, 0], out[:, i, 1], out[:, i, 2]
         phi_flip = wrap_angle(phi + np.pi)
 
-        def ok(k: np.ndarray, p: np.ndarray) -> np.ndarray:
+        def ok(k: np.ndarray, p: np.ndarray, i: int = i) -> np.ndarray:
             return (k >= lo[i, 0] - tol) & (k <= hi[i, 0] + tol) & (p >= lo[i, 2] - tol) & (p <= hi[i, 2] + tol)
 
         keep_ok = ok(kappa, phi)
@@ -699,8 +748,9 @@ def in_bounds_representation(configs: np.ndarray, robot: Robot, tol: float = 1e-
     return out
 
 
-def default_grid(robot: Robot, k1_points: int = 121, phi1_points: int = 180,
-                 shapes_once: bool = True) -> tuple[np.ndarray, np.ndarray]:
+def default_grid(
+    robot: Robot, k1_points: int = 121, phi1_points: int = 180, shapes_once: bool = True
+) -> tuple[np.ndarray, np.ndarray]:
     """A (k1, phi1) grid that includes k1's bounds (thin families sit at
     k1's upper bound, design.md section 2) and is periodic in phi1.
 
@@ -752,7 +802,9 @@ def phi_into_plane(configs: np.ndarray, index: int, circle: ObjectCircle, kappa:
     x_axis = x_axis / np.linalg.norm(x_axis, axis=-1, keepdims=True)
     side = np.sign(kappa * np.einsum("ni,ni->n", x_axis, base - circle.center))
     x_axis = x_axis * np.where(side == 0, 1.0, side)[:, None]
-    return wrap_angle(np.arctan2(np.einsum("ni,ni->n", x_axis, tip[:, :, 1]), np.einsum("ni,ni->n", x_axis, tip[:, :, 0])))
+    return wrap_angle(
+        np.arctan2(np.einsum("ni,ni->n", x_axis, tip[:, :, 1]), np.einsum("ni,ni->n", x_axis, tip[:, :, 0]))
+    )
 
 
 def model2_measure(circle: ObjectCircle) -> float:

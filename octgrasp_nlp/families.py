@@ -54,8 +54,14 @@ UNIQUE_RATIO = 0.5
 STEEP_FACTOR = 8.0
 
 
-def neighbour_pairs(feats: np.ndarray, cells: np.ndarray, grid_shape: tuple[int, int], periodic_phi: bool,
-                    link_cm: float, all_branches: bool = False) -> np.ndarray:
+def neighbour_pairs(
+    feats: np.ndarray,
+    cells: np.ndarray,
+    grid_shape: tuple[int, int],
+    periodic_phi: bool,
+    link_cm: float,
+    all_branches: bool = False,
+) -> np.ndarray:
     """Links between solutions at neighbouring grid nodes.
 
     Each solution is linked to the nearest solution (by the largest distance
@@ -133,8 +139,9 @@ def components(n_nodes: int, pairs: np.ndarray) -> np.ndarray:
     return rank[raw]
 
 
-def link_families(configs: np.ndarray, cells: np.ndarray, grid_shape: tuple[int, int], periodic_phi: bool,
-                  link_cm: float) -> np.ndarray:
+def link_families(
+    configs: np.ndarray, cells: np.ndarray, grid_shape: tuple[int, int], periodic_phi: bool, link_cm: float
+) -> np.ndarray:
     """Family label of each grid solution.
 
     Parameters
@@ -195,7 +202,7 @@ def interior_member(cells: np.ndarray, grid_shape: tuple[int, int], periodic_phi
         inner = mask[:, 1:-1]
         width = inner.shape[1]
         depth = ndimage.distance_transform_edt(np.pad(np.tile(inner, (1, 3)), ((0, 0), (1, 1))))
-        depth = depth[:, 1 + width:1 + 2 * width]
+        depth = depth[:, 1 + width : 1 + 2 * width]
         depth = np.pad(depth, ((0, 0), (1, 1)))
     else:
         depth = ndimage.distance_transform_edt(mask)

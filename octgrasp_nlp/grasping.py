@@ -25,13 +25,13 @@ import math
 import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
-from typing import Any, Iterable
+from typing import Any
 
 import numpy as np
 
 from . import exact
-from .collision import ObjectModel, check_contact
 from .circle import ObjectCircle, suitable_models
+from .collision import ObjectModel, check_contact
 from .crosssections import Candidate, CutReport, bounding_circle_of_cut, candidate_circles
 from .models import GraspModel, check_configuration, on_circle_lengths
 from .objects import GraspObject
@@ -120,17 +120,23 @@ class GraspResult:
 
     def table(self) -> str:
         r = self.report
-        head = (f"{self.object.name}: {self.status}, {len(self.grasps)} grasp(s); {r.planes} planes, "
-                f"{r.empty} empty, {r.out_of_reach} out of reach, suitable per model "
-                f"{dict(sorted((r.suitable or {}).items()))}; {self.stats.get('solved', 0)} circles solved, "
-                f"{self.stats.get('rejected_by_fcl', 0)} configurations rejected by FCL; {self.seconds:.2f} s")
+        head = (
+            f"{self.object.name}: {self.status}, {len(self.grasps)} grasp(s); {r.planes} planes, "
+            f"{r.empty} empty, {r.out_of_reach} out of reach, suitable per model "
+            f"{dict(sorted((r.suitable or {}).items()))}; {self.stats.get('solved', 0)} circles solved, "
+            f"{self.stats.get('rejected_by_fcl', 0)} configurations rejected by FCL; {self.seconds:.2f} s"
+        )
         lines = [head]
         if self.grasps:
-            lines.append(f"{'#':>3} {'model':>5} {'radius':>7} {'wrap_rad':>8} {'clear_cm':>8} {'contact_cm':>10}  config")
+            lines.append(
+                f"{'#':>3} {'model':>5} {'radius':>7} {'wrap_rad':>8} {'clear_cm':>8} {'contact_cm':>10}  config"
+            )
         for i, g in enumerate(self.grasps):
             cfg = " / ".join(f"{k:.4f},{s:.1f},{p:+.2f}" for k, s, p in g.config)
-            lines.append(f"{i:>3} {g.model.number:>5} {g.circle.radius:>7.2f} {g.wrap_angle:>8.3f} "
-                         f"{g.clearance:>8.2f} {g.contact_length:>10.1f}  {cfg}")
+            lines.append(
+                f"{i:>3} {g.model.number:>5} {g.circle.radius:>7.2f} {g.wrap_angle:>8.3f} "
+                f"{g.clearance:>8.2f} {g.contact_length:>10.1f}  {cfg}"
+            )
         return "\n".join(lines)
 
 
@@ -146,13 +152,16 @@ def _screen(robot: Robot, candidate: Candidate, model_number: int) -> bool:
     if robot.n_sections == 3 and model_number == 1:
         return exact.first_solution(robot, candidate.circle) is not None
     if robot.n_sections == 3 and model_number == 2:
-        return any(check_configuration(c, robot, model, candidate.circle).accepted
-                   for c in exact.model2_candidates(robot, candidate.circle))
+        return any(
+            check_configuration(c, robot, model, candidate.circle).accepted
+            for c in exact.model2_candidates(robot, candidate.circle)
+        )
     return True
 
 
-def refine_model2(obj: GraspObject, robot: Robot, candidate: Candidate, wrap: float,
-                  max_tilt: float = 0.35) -> Candidate | None:
+def refine_model2(
+    obj: GraspObject, robot: Robot, candidate: Candidate, wrap: float, max_tilt: float = 0.35
+) -> Candidate | None:
     """Tilt a cutting plane (about the grasp point) to bring its circle as
     close as it goes to admitting an exact Model-2 solution.
 
@@ -176,8 +185,12 @@ def refine_model2(obj: GraspObject, robot: Robot, candidate: Candidate, wrap: fl
         circle = circle_at(tilt)
         return 1.0 if circle is None else exact.model2_measure(circle)
 
-    best = minimize(measure, np.zeros(2), method="Nelder-Mead",
-                    options={"xatol": 1e-4, "fatol": 1e-7, "maxfev": 60, "initial_simplex": [[0, 0], [0.05, 0], [0, 0.05]]})
+    best = minimize(
+        measure,
+        np.zeros(2),
+        method="Nelder-Mead",
+        options={"xatol": 1e-4, "fatol": 1e-7, "maxfev": 60, "initial_simplex": [[0, 0], [0.05, 0], [0, 0.05]]},
+    )
     circle = circle_at(best.x)
     if circle is None or 2 not in suitable_models(circle.radius, robot, wrap):
         return None
@@ -196,10 +209,21 @@ def _solve_candidate(args: tuple) -> list[tuple[np.ndarray, float]]:
     return [(s.config, s.check.residual) for s in result.solutions]
 
 
-def grasp_object(obj: GraspObject, robot: Robot | None = None, planes: int = 256, wrap: float = 1.0,
-                 method: str = "nlp", objective: str = "max-wrap", top: int = 5, max_solves: int | None = None,
-                 workers: int = 1, starts: int = 4, seed: int = 0, refine: int = 4,
-                 progress: bool = False) -> GraspResult:
+def grasp_object(
+    obj: GraspObject,
+    robot: Robot | None = None,
+    planes: int = 256,
+    wrap: float = 1.0,
+    method: str = "nlp",
+    objective: str = "max-wrap",
+    top: int = 5,
+    max_solves: int | None = None,
+    workers: int = 1,
+    starts: int = 4,
+    seed: int = 0,
+    refine: int = 4,
+    progress: bool = False,
+) -> GraspResult:
     """Ranked, verified, penetration-free grasps of an object.
 
     Parameters
@@ -272,14 +296,35 @@ def grasp_object(obj: GraspObject, robot: Robot | None = None, planes: int = 256
             if not contact.accepted:
                 rejected += 1
                 continue
-            grasps.append(Grasp(model, cand.circle, config, residual, _wrap_angle(robot, model, cand.circle.radius, config),
-                                contact.clearance, contact.contact_length, contact.penetration, cand.plane_normal))
+            grasps.append(
+                Grasp(
+                    model,
+                    cand.circle,
+                    config,
+                    residual,
+                    _wrap_angle(robot, model, cand.circle.radius, config),
+                    contact.clearance,
+                    contact.contact_length,
+                    contact.penetration,
+                    cand.plane_normal,
+                )
+            )
     # Rank: most wrap first, then the tighter approach (smaller clearance >= -delta), then more contact.
-    grasps.sort(key=lambda g: (-round(g.wrap_angle, 6), abs(g.clearance) if math.isfinite(g.clearance) else 1e9,
-                               -g.contact_length))
+    grasps.sort(
+        key=lambda g: (
+            -round(g.wrap_angle, 6),
+            abs(g.clearance) if math.isfinite(g.clearance) else 1e9,
+            -g.contact_length,
+        )
+    )
     grasps = grasps[:top]
-    stats = {"pairs": len(pairs), "screened_feasible": len(screened), "model2_refined": refined, "solved": solved,
-             "rejected_by_fcl": rejected}
+    stats = {
+        "pairs": len(pairs),
+        "screened_feasible": len(screened),
+        "model2_refined": refined,
+        "solved": solved,
+        "rejected_by_fcl": rejected,
+    }
     result = GraspResult("ok" if grasps else "infeasible", obj, robot, grasps, report, stats)
     result.seconds = time.perf_counter() - started
     return result

@@ -61,9 +61,7 @@ def sinc(x: Any) -> Any:
 
 
 def _matmul(a: tuple, b: tuple) -> tuple:
-    return tuple(
-        tuple(a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j] for j in range(3)) for i in range(3)
-    )
+    return tuple(tuple(a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j] for j in range(3)) for i in range(3))
 
 
 def _matvec(a: tuple, v: tuple) -> tuple:

@@ -68,7 +68,9 @@ class GraspModel:
         if not isinstance(self.number, int) or isinstance(self.number, bool):
             raise InputError(f"model must be an integer, got {self.number!r}")
         if not 1 <= self.number <= self.n_sections:
-            raise InputError(f"model must be in 1..{self.n_sections} for a {self.n_sections}-section arm, got {self.number}")
+            raise InputError(
+                f"model must be in 1..{self.n_sections} for a {self.n_sections}-section arm, got {self.number}"
+            )
         if self.special and (self.number != 1 or self.n_sections < 3):
             raise InputError("the special situation exists for Model 1 of an arm of 3 or more sections only")
 
@@ -136,7 +138,9 @@ def on_circle_curvature(robot: Robot, model: GraspModel, radius: float) -> float
     enough.
     """
     for kappa in (1.0 / radius, -1.0 / radius):
-        if all(robot.sections[i].kappa[0] - 1e-12 <= kappa <= robot.sections[i].kappa[1] + 1e-12 for i in model.on_circle):
+        if all(
+            robot.sections[i].kappa[0] - 1e-12 <= kappa <= robot.sections[i].kappa[1] + 1e-12 for i in model.on_circle
+        ):
             return kappa
     return None
 
@@ -145,8 +149,18 @@ def _dot(a: Any, b: Any) -> Any:
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
-def circle_conditions(base: Any, frame_x: Any, frame_y: Any, frame_z: Any, kappa: Any,
-                      center: Any, normal: Any, u: Any, v: Any, radius: Any) -> dict[str, Any]:
+def circle_conditions(
+    base: Any,
+    frame_x: Any,
+    frame_y: Any,
+    frame_z: Any,
+    kappa: Any,
+    center: Any,
+    normal: Any,
+    u: Any,
+    v: Any,
+    radius: Any,
+) -> dict[str, Any]:
     """The conditions for a section starting at ``base`` to lie on a circle.
 
     Backend-agnostic (numpy arrays with a trailing axis of 3, or CasADi
@@ -241,8 +255,9 @@ def check_configuration(config: np.ndarray, robot: Robot, model: GraspModel, cir
         return Check(robot.contains(config), math.inf, math.inf, math.inf, False)
     u, v = circle.basis()
     R = frames.section_frames[j]
-    cond = circle_conditions(frames.points[j], R[:, 0], R[:, 1], R[:, 2], kappa,
-                             circle.center, circle.normal, u, v, circle.radius)
+    cond = circle_conditions(
+        frames.points[j], R[:, 0], R[:, 1], R[:, 2], kappa, circle.center, circle.normal, u, v, circle.radius
+    )
     r = circle.radius
     junction = [abs(cond[k]) for k in ("plane", "radius", "phi")]
     junction.append(max(0.0, -cond["side"]))

@@ -52,8 +52,8 @@ DEFAULT_IPOPT_OPTIONS = {
     "ipopt.mu_init": 1e-6,
 }
 
-_APPROACH_WEIGHT = 1e-2   # max-wrap: weight of the tighter-approach tie-break
-_TIE_WEIGHT = 1e-6         # over-determined models: weight of the secondary objective
+_APPROACH_WEIGHT = 1e-2  # max-wrap: weight of the tighter-approach tie-break
+_TIE_WEIGHT = 1e-6  # over-determined models: weight of the secondary objective
 _APPROACH_FRACTIONS = (0.25, 0.5, 0.75)  # points of section j-1 whose distance to C is penalised
 
 
@@ -177,7 +177,9 @@ class GraspNLP:
             total += (h**2 + ((rho2 - radius**2) / (2 * radius)) ** 2) / radius**2
         return total / len(_APPROACH_FRACTIONS)
 
-    def bounds(self, circle: ObjectCircle, pins: dict[int, float] | None = None) -> tuple[np.ndarray, np.ndarray] | None:
+    def bounds(
+        self, circle: ObjectCircle, pins: dict[int, float] | None = None
+    ) -> tuple[np.ndarray, np.ndarray] | None:
         """Variable bounds for a circle: the robot's ranges, the on-circle
         sections' curvature fixed to +-1/r and their phi to 0 (after the
         first), their lengths fixed by the paper's rule unless the objective
@@ -216,8 +218,13 @@ class GraspNLP:
         kappa_on = on_circle_curvature(self.robot, self.model, circle.radius)
         return np.concatenate([circle.center, circle.normal, u, v, [circle.radius, kappa_on], np.ravel(x_ref)])
 
-    def solve(self, circle: ObjectCircle, start: np.ndarray, bounds: tuple[np.ndarray, np.ndarray],
-              x_ref: np.ndarray | None = None) -> Outcome:
+    def solve(
+        self,
+        circle: ObjectCircle,
+        start: np.ndarray,
+        bounds: tuple[np.ndarray, np.ndarray],
+        x_ref: np.ndarray | None = None,
+    ) -> Outcome:
         """One IPOPT call from ``start`` ((n, 3) or (3n,) float)."""
         lbx, ubx = bounds
         x0 = np.clip(np.ravel(start), lbx, ubx)

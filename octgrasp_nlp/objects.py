@@ -115,7 +115,9 @@ def load_mesh(path: str | Path) -> trimesh.Trimesh:
     try:
         loaded = trimesh.load(str(path))
     except Exception as exc:  # trimesh raises many kinds for unreadable files
-        raise InputError(f"cannot read {path} as a mesh: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}") from None
+        raise InputError(
+            f"cannot read {path} as a mesh: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}"
+        ) from None
     return _as_mesh(loaded, str(path))
 
 
@@ -123,11 +125,13 @@ def primitive(shape: str, table: Mapping[str, Any]) -> trimesh.Trimesh:
     """A primitive mesh in its own frame (axis along z, centred at 0)."""
     what = f"[object] {shape}"
     if shape == "cylinder":
-        return trimesh.creation.cylinder(radius=_positive(table, "radius", what),
-                                         height=_positive(table, "height", what), sections=96)
+        return trimesh.creation.cylinder(
+            radius=_positive(table, "radius", what), height=_positive(table, "height", what), sections=96
+        )
     if shape == "capsule":
-        return trimesh.creation.capsule(height=_positive(table, "height", what),
-                                        radius=_positive(table, "radius", what), count=[48, 48])
+        return trimesh.creation.capsule(
+            height=_positive(table, "height", what), radius=_positive(table, "radius", what), count=[48, 48]
+        )
     if shape == "sphere":
         return trimesh.creation.icosphere(subdivisions=4, radius=_positive(table, "radius", what))
     if shape == "box":
@@ -138,7 +142,9 @@ def primitive(shape: str, table: Mapping[str, Any]) -> trimesh.Trimesh:
     raise InputError(f"unknown object shape {shape!r} (known: {', '.join(PRIMITIVES + ('mesh',))})")
 
 
-def place(mesh: trimesh.Trimesh, translation: np.ndarray, rotation_vector: np.ndarray) -> tuple[trimesh.Trimesh, np.ndarray]:
+def place(
+    mesh: trimesh.Trimesh, translation: np.ndarray, rotation_vector: np.ndarray
+) -> tuple[trimesh.Trimesh, np.ndarray]:
     """The mesh moved into the base frame; returns it and the rotation matrix."""
     rotation = Rotation.from_rotvec(rotation_vector).as_matrix()
     transform = np.eye(4)
@@ -149,8 +155,13 @@ def place(mesh: trimesh.Trimesh, translation: np.ndarray, rotation_vector: np.nd
     return moved, rotation
 
 
-def make_object(mesh: trimesh.Trimesh, translation: np.ndarray | None = None, rotation: np.ndarray | None = None,
-                grasp_point: np.ndarray | None = None, name: str = "object") -> GraspObject:
+def make_object(
+    mesh: trimesh.Trimesh,
+    translation: np.ndarray | None = None,
+    rotation: np.ndarray | None = None,
+    grasp_point: np.ndarray | None = None,
+    name: str = "object",
+) -> GraspObject:
     """Pose a mesh and choose the point the planes pass through.
 
     Parameters
@@ -162,8 +173,9 @@ def make_object(mesh: trimesh.Trimesh, translation: np.ndarray | None = None, ro
     grasp_point : (3,) float, optional
         In the base frame; must lie within the (posed) mesh's bounding box.
     """
-    placed, rot = place(mesh, np.zeros(3) if translation is None else translation,
-                        np.zeros(3) if rotation is None else rotation)
+    placed, rot = place(
+        mesh, np.zeros(3) if translation is None else translation, np.zeros(3) if rotation is None else rotation
+    )
     notes = []
     if not placed.is_watertight:
         notes.append(f"{name} is not watertight: using the centroid of its surface, not a centre of mass")
@@ -171,8 +183,10 @@ def make_object(mesh: trimesh.Trimesh, translation: np.ndarray | None = None, ro
     if grasp_point is not None:
         lo, hi = placed.bounds
         if np.any(grasp_point < lo - 1e-9) or np.any(grasp_point > hi + 1e-9):
-            raise InputError(f"grasp point {grasp_point.tolist()} lies outside the object's bounds "
-                             f"{lo.round(3).tolist()} .. {hi.round(3).tolist()}")
+            raise InputError(
+                f"grasp point {grasp_point.tolist()} lies outside the object's bounds "
+                f"{lo.round(3).tolist()} .. {hi.round(3).tolist()}"
+            )
         point, source = np.asarray(grasp_point, float), "grasp point"
     elif placed.is_watertight and placed.is_volume:
         point, source = np.asarray(placed.center_mass, float), "centre of mass"
@@ -181,8 +195,12 @@ def make_object(mesh: trimesh.Trimesh, translation: np.ndarray | None = None, ro
     return GraspObject(placed, point, source, rot, name, notes)
 
 
-def load_object(path: str | Path, translation: np.ndarray | None = None, rotation: np.ndarray | None = None,
-                grasp_point: np.ndarray | None = None) -> GraspObject:
+def load_object(
+    path: str | Path,
+    translation: np.ndarray | None = None,
+    rotation: np.ndarray | None = None,
+    grasp_point: np.ndarray | None = None,
+) -> GraspObject:
     """An object from a mesh file or a TOML ``[object]`` file.
 
     Pose and grasp point given here override a TOML file's.
@@ -197,16 +215,25 @@ def load_object(path: str | Path, translation: np.ndarray | None = None, rotatio
     shape = table.get("shape")
     if shape == "mesh":
         if not isinstance(table.get("file"), str):
-            raise InputError("[object] shape = \"mesh\" needs file = \"...\"")
+            raise InputError('[object] shape = "mesh" needs file = "..."')
         mesh = load_mesh(path.parent / table["file"])
     elif isinstance(shape, str):
         mesh = primitive(shape, table)
     else:
         raise InputError(f"[object] needs shape = one of {', '.join(PRIMITIVES + ('mesh',))}")
-    t = translation if translation is not None else (_vector3(table["translation"], "object.translation")
-                                                      if "translation" in table else None)
-    r = rotation if rotation is not None else (_vector3(table["rotation"], "object.rotation")
-                                               if "rotation" in table else None)
-    g = grasp_point if grasp_point is not None else (_vector3(table["grasp_point"], "object.grasp_point")
-                                                      if "grasp_point" in table else None)
+    t = (
+        translation
+        if translation is not None
+        else (_vector3(table["translation"], "object.translation") if "translation" in table else None)
+    )
+    r = (
+        rotation
+        if rotation is not None
+        else (_vector3(table["rotation"], "object.rotation") if "rotation" in table else None)
+    )
+    g = (
+        grasp_point
+        if grasp_point is not None
+        else (_vector3(table["grasp_point"], "object.grasp_point") if "grasp_point" in table else None)
+    )
     return make_object(mesh, t, r, g, name=path.stem)

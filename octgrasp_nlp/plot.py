@@ -47,16 +47,29 @@ def plot_family_map(comparison: "Comparison", path: str | Path) -> Path:
         nodes, labels = comparison.map_nodes, comparison.map_labels
         for fam in range(int(labels.max()) + 1):
             mask = labels == fam
-            ax.scatter(nodes[mask, 0, 2], nodes[mask, 0, 0], s=4, color=cmap(fam % 10), alpha=0.35,
-                       label=f"family {fam} (map, {int(mask.sum())} nodes)")
+            ax.scatter(
+                nodes[mask, 0, 2],
+                nodes[mask, 0, 0],
+                s=4,
+                color=cmap(fam % 10),
+                alpha=0.35,
+                label=f"family {fam} (map, {int(mask.sum())} nodes)",
+            )
     for name, res in comparison.results.items():
         if not isinstance(res, Result) or not res.solutions:
             continue
         marker, size = _MARKERS.get(name, ("s", 30))
         pts = np.array([[s.config[0, 2], s.config[0, 0]] for s in res.solutions])
-        ax.scatter(pts[:, 0], pts[:, 1], marker=marker, s=size, facecolors="none" if marker != "x" else None,
-                   edgecolors="black" if marker != "x" else None, color="black" if marker == "x" else None,
-                   label=f"{name}: {len(res.solutions)} solution(s)")
+        ax.scatter(
+            pts[:, 0],
+            pts[:, 1],
+            marker=marker,
+            s=size,
+            facecolors="none" if marker != "x" else None,
+            edgecolors="black" if marker != "x" else None,
+            color="black" if marker == "x" else None,
+            label=f"{name}: {len(res.solutions)} solution(s)",
+        )
     k_hi = comparison.problem.robot.sections[0].kappa[1]
     ax.axhline(k_hi, color="grey", lw=0.8, ls="--")
     ax.set_xlabel("phi1 (rad)")
@@ -98,8 +111,11 @@ def plot_grasp(result, path: str | Path, index: int = 0, max_faces: int = 4000) 
     faces = mesh.faces
     if len(faces) > max_faces:
         faces = faces[np.random.default_rng(0).choice(len(faces), max_faces, replace=False)]
-    ax.add_collection3d(Poly3DCollection(mesh.vertices[faces], facecolor=(0.6, 0.6, 0.65, 0.35),
-                                         edgecolor=(0.3, 0.3, 0.3, 0.08), linewidth=0.2))
+    ax.add_collection3d(
+        Poly3DCollection(
+            mesh.vertices[faces], facecolor=(0.6, 0.6, 0.65, 0.35), edgecolor=(0.3, 0.3, 0.3, 0.08), linewidth=0.2
+        )
+    )
     points = [mesh.vertices, np.zeros((1, 3))]
     if result.grasps:
         grasp = result.grasps[min(index, len(result.grasps) - 1)]
@@ -110,11 +126,15 @@ def plot_grasp(result, path: str | Path, index: int = 0, max_faces: int = 4000) 
         ax.plot(*ring.T, color="tab:purple", lw=1, ls="--", label=f"object circle r = {circle.radius:.1f} cm")
         backbone = backbone_points(grasp.config, 48)
         # linewidth in points ~ tube diameter on screen: a rough, readable tube
-        for i, (section, colour) in enumerate(zip(backbone, ("black", "tab:red", "tab:green", "tab:blue", "tab:orange"))):
+        for i, (section, colour) in enumerate(
+            zip(backbone, ("black", "tab:red", "tab:green", "tab:blue", "tab:orange"))
+        ):
             ax.plot(*section.T, color=colour, lw=6, alpha=0.8, solid_capstyle="round", label=f"section {i + 1}")
         points.append(backbone.reshape(-1, 3))
-        title = (f"{result.object.name}: grasp {index} of {len(result.grasps)}, model {grasp.model.number}, "
-                 f"clearance {grasp.clearance:.2f} cm")
+        title = (
+            f"{result.object.name}: grasp {index} of {len(result.grasps)}, model {grasp.model.number}, "
+            f"clearance {grasp.clearance:.2f} cm"
+        )
     else:
         title = f"{result.object.name}: no grasp"
     allpts = np.concatenate(points)

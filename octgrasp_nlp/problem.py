@@ -106,7 +106,7 @@ def problem_from_dict(data: Mapping[str, Any], robot: Robot | None = None, name:
         raise InputError(f"model must be an integer 1, 2 or 3, got {model_number!r}")
     situation = data.get("situation", "general")
     if situation not in ("general", "special"):
-        raise InputError(f"situation must be \"general\" or \"special\", got {situation!r}")
+        raise InputError(f'situation must be "general" or "special", got {situation!r}')
     if "circle" not in data:
         raise InputError("missing table: [circle]")
     circle_raw = data["circle"]
@@ -130,7 +130,9 @@ def problem_from_dict(data: Mapping[str, Any], robot: Robot | None = None, name:
     if robot is None:
         robot = robot_from_dict(data["robot"]) if "robot" in data else octarm()
     model = GraspModel(model_number, robot.n_sections, special=(situation == "special"))
-    return Problem(robot=robot, model=model, circle=ObjectCircle(center, normal, float(radius)), name=str(data.get("name", name)))
+    return Problem(
+        robot=robot, model=model, circle=ObjectCircle(center, normal, float(radius)), name=str(data.get("name", name))
+    )
 
 
 def load_robot(path: str | Path) -> Robot:

@@ -19,9 +19,9 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
+from .families import shape_features
 from .kinematics import frames_from_config, wrap_angle
 from .problem import load_problem, problem_from_dict
-from .families import shape_features
 from .solve import Result, _map, _match_family, solve
 
 TABLE1 = {
@@ -92,19 +92,27 @@ def table2_markdown() -> str:
         lines.append(
             f"| {label} | {_fmt(want)} | {_fmt(best.config)} | {best.config[0, 1] - want[0, 1]:+.2f} | "
             f"{best.config[1, 1] - want[1, 1]:+.2f} | {np.linalg.norm(pts[1] - want_pts[1]):.2f} | "
-            f"{np.linalg.norm(pts[2] - want_pts[2]):.2f} | {best.check.residual:.1e} | {len(result.solutions)} | {'-' if fam is None else fam} |")
+            f"{np.linalg.norm(pts[2] - want_pts[2]):.2f} | {best.check.residual:.1e} | {len(result.solutions)} | "
+            f"{'-' if fam is None else fam} |"
+        )
     label, row, config = FIG14
     want = mapped(config)
     want[2, 2] = 0.0  # section 3 continues on section 2's circle
     result = solve(problem_from_dict(TABLE1[row], name="table1-row3"))
-    lines += ["", "Model 2 (Table I row 3, over-determined: least tangency violation, accepted within delta = 0.5 cm):", "",
-              "| row | paper (phi + pi) | ours | d k1 | d s1 | d phi1 | tangency rad | deviation cm |",
-              "|---|---|---|---|---|---|---|---|"]
+    lines += [
+        "",
+        "Model 2 (Table I row 3, over-determined: least tangency violation, accepted within delta = 0.5 cm):",
+        "",
+        "| row | paper (phi + pi) | ours | d k1 | d s1 | d phi1 | tangency rad | deviation cm |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     for sol in result.solutions:
         dphi = float(wrap_angle(sol.config[0, 2] - want[0, 2]))
-        lines.append(f"| {label} | {_fmt(want)} | {_fmt(sol.config)} | {sol.config[0, 0] - want[0, 0]:+.4f} | "
-                     f"{sol.config[0, 1] - want[0, 1]:+.2f} | {dphi:+.3f} | {sol.check.tangency:.4f} | "
-                     f"{sol.check.deviation:.3f} |")
+        lines.append(
+            f"| {label} | {_fmt(want)} | {_fmt(sol.config)} | {sol.config[0, 0] - want[0, 0]:+.4f} | "
+            f"{sol.config[0, 1] - want[0, 1]:+.2f} | {dphi:+.3f} | {sol.check.tangency:.4f} | "
+            f"{sol.check.deviation:.3f} |"
+        )
     return "\n".join(lines) + "\n"
 
 
@@ -144,8 +152,10 @@ def compare_markdown(out: Path, problems_dir: Path) -> str:
             found, missed = comparison.found.get(method, []), comparison.missed.get(method, [])
             recall[method][0] += len(found)
             recall[method][1] += comparison.union
-            lines.append(f"| {name} | {method} | {res.seconds:.3f} | {len(res.solutions)} | {res.families} | "
-                         f"{worst:.1e} | {_ids(found)} | {_ids(missed)} |")
+            lines.append(
+                f"| {name} | {method} | {res.seconds:.3f} | {len(res.solutions)} | {res.families} | "
+                f"{worst:.1e} | {_ids(found)} | {_ids(missed)} |"
+            )
     lines += ["", "Recall over these problems (families found / families in the unions):", ""]
     for method, (got, total) in recall.items():
         lines.append(f"- {method}: {got}/{total}")
@@ -187,11 +197,16 @@ def grasps_markdown(out: Path, problems_dir: Path) -> str:
         plot_grasp(result, out / f"grasp-{obj.name}.png")
         st, rep = result.stats, result.report
         best = result.grasps[0] if result.grasps else None
-        best_txt = (f"{best.model.number}, {best.circle.radius:.2f}, {best.wrap_angle:.3f}, {best.clearance:.2f}"
-                    if best else "none")
-        lines.append(f"| {obj.name} | {obj.point_source} | {wrap} | {rep.planes} | "
-                     f"{dict(sorted((rep.suitable or {}).items()))} | {st['screened_feasible']} | {st['solved']} | "
-                     f"{len(result.grasps)} | {st['rejected_by_fcl']} | {best_txt} | {result.seconds:.2f} |")
+        best_txt = (
+            f"{best.model.number}, {best.circle.radius:.2f}, {best.wrap_angle:.3f}, {best.clearance:.2f}"
+            if best
+            else "none"
+        )
+        lines.append(
+            f"| {obj.name} | {obj.point_source} | {wrap} | {rep.planes} | "
+            f"{dict(sorted((rep.suitable or {}).items()))} | {st['screened_feasible']} | {st['solved']} | "
+            f"{len(result.grasps)} | {st['rejected_by_fcl']} | {best_txt} | {result.seconds:.2f} |"
+        )
     lines += ["", "Pictures: " + ", ".join(f"`grasp-{Path(f).stem}.png`" for f, _ in GRASP_OBJECTS) + "."]
     return "\n".join(lines) + "\n"
 
@@ -203,8 +218,11 @@ def _ids(ids: list[int]) -> str:
 def main() -> None:
     parser = argparse.ArgumentParser(description="Regenerate results/.")
     parser.add_argument("--out", default="results", help="output folder (default results)")
-    parser.add_argument("--problems", default=str(Path(__file__).resolve().parents[1] / "problems"),
-                        help="folder of the problem files (default: the repository's problems/)")
+    parser.add_argument(
+        "--problems",
+        default=str(Path(__file__).resolve().parents[1] / "problems"),
+        help="folder of the problem files (default: the repository's problems/)",
+    )
     args = parser.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

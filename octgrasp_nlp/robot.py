@@ -15,7 +15,7 @@ is -0.0327 (a lost minus sign).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Mapping, Sequence
 
 import numpy as np
@@ -188,7 +188,7 @@ def robot_from_dict(table: Mapping[str, Any]) -> Robot:
         return Robot(sections=base.sections, width=width, delta=delta, name=base.name)
     sections_raw = table.get("sections")
     if not isinstance(sections_raw, list) or not sections_raw:
-        raise InputError("[robot] needs preset = \"octarm\" or a non-empty list of [[robot.sections]]")
+        raise InputError('[robot] needs preset = "octarm" or a non-empty list of [[robot.sections]]')
     sections = []
     for i, raw in enumerate(sections_raw, start=1):
         if not isinstance(raw, Mapping):

@@ -28,7 +28,7 @@ from . import exact, sweep
 from .errors import InputError
 from .families import components, interior_member, link_families, shape_features
 from .kinematics import flip_section, wrap_angle
-from .models import Check, GraspModel, check_configuration
+from .models import Check, check_configuration
 from .nlp import OBJECTIVES, cached_nlp
 from .problem import Problem
 
@@ -140,8 +140,10 @@ class Result:
     def table(self) -> str:
         """A readable table, one row per solution."""
         p = self.problem
-        head = (f"{p.name}: {p.model.label}, {self.method}, objective {self.objective}: {self.status}, "
-                f"{len(self.solutions)} solution(s) in {self.families} family(ies), {self.seconds:.3f} s")
+        head = (
+            f"{p.name}: {p.model.label}, {self.method}, objective {self.objective}: {self.status}, "
+            f"{len(self.solutions)} solution(s) in {self.families} family(ies), {self.seconds:.3f} s"
+        )
         if not self.solutions:
             return head
         n = p.robot.n_sections
@@ -234,9 +236,17 @@ class _Collector:
         return len(self.configs) - 1
 
 
-def solve(problem: Problem, method: str = "nlp", objective: str = "feasible", pin_k1: float | None = None,
-          pin_phi1: float | None = None, starts: int = 16, seed: int = 0,
-          grid: tuple[int, int] | None = None, sweep_step: float = 0.03) -> Result:
+def solve(
+    problem: Problem,
+    method: str = "nlp",
+    objective: str = "feasible",
+    pin_k1: float | None = None,
+    pin_phi1: float | None = None,
+    starts: int = 16,
+    seed: int = 0,
+    grid: tuple[int, int] | None = None,
+    sweep_step: float = 0.03,
+) -> Result:
     """Find the grasping configurations of a problem.
 
     Parameters
@@ -276,11 +286,12 @@ def solve(problem: Problem, method: str = "nlp", objective: str = "feasible", pi
         raise InputError(f"starts must be a non-negative integer, got {starts!r}")
     pins = _pins(problem, pin_k1, pin_phi1)
     if method == "exact" and not (_uses_map(problem) or _sweeps_model2(problem)):
-        raise InputError("method exact handles Models 1 (general situation) and 2 of a 3-section arm; "
-                         "use --method nlp")
+        raise InputError("method exact handles Models 1 (general situation) and 2 of a 3-section arm; use --method nlp")
     if method == "sweep" and not (_uses_map(problem) or _sweeps_model2(problem)):
-        raise InputError("method sweep (the paper's Algorithm 1) handles Models 1 (general situation) and 2 "
-                         "of a 3-section arm; use --method nlp")
+        raise InputError(
+            "method sweep (the paper's Algorithm 1) handles Models 1 (general situation) and 2 "
+            "of a 3-section arm; use --method nlp"
+        )
     started = time.perf_counter()
     if method == "exact":
         result = _solve_exact(problem, pins, grid)
@@ -292,7 +303,9 @@ def solve(problem: Problem, method: str = "nlp", objective: str = "feasible", pi
     return result
 
 
-def _map(problem: Problem, pins: dict[int, float], grid: tuple[int, int] | None) -> tuple[exact.ExactSolutions, np.ndarray]:
+def _map(
+    problem: Problem, pins: dict[int, float], grid: tuple[int, int] | None
+) -> tuple[exact.ExactSolutions, np.ndarray]:
     """Exact solutions on the family map (or at the pin) and their labels.
 
     Without pins the map is :func:`exact.adaptive_map` (a fine grid where
@@ -307,8 +320,9 @@ def _map(problem: Problem, pins: dict[int, float], grid: tuple[int, int] | None)
         kappa1 = np.array([pins[0]]) if 0 in pins else kg
         phi1 = np.array([pins[2]]) if 2 in pins else pg
         single = len(kappa1) * len(phi1) == 1
-        sol = exact.solve_grid(robot, problem.circle, kappa1, phi1, s1_samples=256 if single else 64,
-                               periodic=periodic and 2 not in pins)
+        sol = exact.solve_grid(
+            robot, problem.circle, kappa1, phi1, s1_samples=256 if single else 64, periodic=periodic and 2 not in pins
+        )
         if single:
             return sol, np.arange(len(sol.configs))
     elif grid is not None:
@@ -346,8 +360,13 @@ def _solve_exact(problem: Problem, pins: dict[int, float], grid: tuple[int, int]
     if _sweeps_model2(problem):
         for config in exact.model2_candidates(problem.robot, problem.circle):
             collector.add(config, len(collector.configs))
-        return _result(problem, "exact", "feasible", collector,
-                       {"model2_measure": exact.model2_measure(problem.circle), "family_method": "distinct"})
+        return _result(
+            problem,
+            "exact",
+            "feasible",
+            collector,
+            {"model2_measure": exact.model2_measure(problem.circle), "family_method": "distinct"},
+        )
     sol, labels = _map(problem, pins, grid)
     if _single_pin(sol):
         picks = [(i, int(labels[i])) for i in range(len(sol.configs))]
@@ -355,9 +374,12 @@ def _solve_exact(problem: Problem, pins: dict[int, float], grid: tuple[int, int]
         picks = _representatives(sol, labels, 1)
     for node, fam in picks:
         collector.add(sol.configs[node], fam)
-    stats = {"map_solutions": int(len(sol.configs)), "map_families": int(labels.max() + 1) if len(labels) else 0,
-             "grid": [int(len(sol.kappa1_grid)), int(len(sol.phi1_grid))],
-             "family_method": "pin" if _single_pin(sol) else "map"}
+    stats = {
+        "map_solutions": int(len(sol.configs)),
+        "map_families": int(labels.max() + 1) if len(labels) else 0,
+        "grid": [int(len(sol.kappa1_grid)), int(len(sol.phi1_grid))],
+        "family_method": "pin" if _single_pin(sol) else "map",
+    }
     return _result(problem, "exact", "feasible", collector, stats)
 
 
@@ -367,25 +389,38 @@ def _solve_sweep(problem: Problem, pins: dict[int, float], step: float) -> Resul
         candidates = sweep.solve_model2(problem.robot, problem.circle)
         for config in candidates:
             collector.add(config, len(collector.configs))
-        return _result(problem, "sweep", "feasible", collector, {"candidates": int(len(candidates)),
-                                                                  "family_method": "distinct"})
+        return _result(
+            problem, "sweep", "feasible", collector, {"candidates": int(len(candidates)), "family_method": "distinct"}
+        )
     kg, pg = sweep.sweep_grid(problem.robot, step)
-    found = sweep.solve_model1(problem.robot, problem.circle, np.array([pins[0]]) if 0 in pins else kg,
-                               np.array([pins[2]]) if 2 in pins else pg)
+    found = sweep.solve_model1(
+        problem.robot,
+        problem.circle,
+        np.array([pins[0]]) if 0 in pins else kg,
+        np.array([pins[2]]) if 2 in pins else pg,
+    )
     single = found.grid_shape == (1, 1)
-    labels = (np.arange(len(found.configs)) if single else
-              link_families(found.configs, found.cell, found.grid_shape, found.periodic and 2 not in pins,
-                            SWEEP_LINK_CM))
+    labels = (
+        np.arange(len(found.configs))
+        if single
+        else link_families(found.configs, found.cell, found.grid_shape, found.periodic and 2 not in pins, SWEEP_LINK_CM)
+    )
     for config, fam in zip(found.configs, labels):
         collector.add(config, int(fam))
-    stats = {"grid": list(found.grid_shape), "guesses": found.guesses, "newton_converged": found.converged,
-             "family_method": "pin" if single else "map"}
+    stats = {
+        "grid": list(found.grid_shape),
+        "guesses": found.guesses,
+        "newton_converged": found.converged,
+        "family_method": "pin" if single else "map",
+    }
     return _result(problem, "sweep", "feasible", collector, stats)
 
 
 def _result(problem: Problem, method: str, objective: str, collector: _Collector, stats: dict) -> Result:
-    solutions = [Solution(c, f, ch, o) for c, f, ch, o in
-                 zip(collector.configs, collector.families, collector.checks, collector.objectives)]
+    solutions = [
+        Solution(c, f, ch, o)
+        for c, f, ch, o in zip(collector.configs, collector.families, collector.checks, collector.objectives)
+    ]
     # Renumber families 0.. in order of first appearance, solutions by family.
     order = {f: i for i, f in enumerate(dict.fromkeys(s.family for s in sorted(solutions, key=lambda s: s.family)))}
     for s in solutions:
@@ -395,8 +430,9 @@ def _result(problem: Problem, method: str, objective: str, collector: _Collector
     return Result(status, problem, method, objective, 0.0, solutions, collector.rejected, stats)
 
 
-def _solve_nlp(problem: Problem, objective: str, pins: dict[int, float], starts: int, seed: int,
-               grid: tuple[int, int] | None) -> Result:
+def _solve_nlp(
+    problem: Problem, objective: str, pins: dict[int, float], starts: int, seed: int, grid: tuple[int, int] | None
+) -> Result:
     robot, model, circle = problem.robot, problem.model, problem.circle
     nlp = cached_nlp(robot, model, objective)
     bounds = nlp.bounds(circle, pins)
@@ -420,8 +456,11 @@ def _solve_nlp(problem: Problem, objective: str, pins: dict[int, float], starts:
         else:
             picks = _representatives(sol, labels, 1 if objective == "feasible" else 5)
         seeds += [(sol.configs[i], fam, True) for i, fam in picks]
-        stats.update(map_solutions=int(len(sol.configs)), map_families=int(labels.max() + 1) if len(labels) else 0,
-                     family_method="pin" if _single_pin(sol) else "map")
+        stats.update(
+            map_solutions=int(len(sol.configs)),
+            map_families=int(labels.max() + 1) if len(labels) else 0,
+            family_method="pin" if _single_pin(sol) else "map",
+        )
     else:
         stats["family_method"] = "distinct"
         if _sweeps_model2(problem):
@@ -451,7 +490,9 @@ def _solve_nlp(problem: Problem, objective: str, pins: dict[int, float], starts:
             continue
         # feasible: the first solution of a family is its interior member's
         # (seeds come first); other objectives: the lowest value.
-        better = objective != "feasible" and collector.objectives[kept] < collector.objectives[best.get(fam, kept)] - 1e-12
+        better = (
+            objective != "feasible" and collector.objectives[kept] < collector.objectives[best.get(fam, kept)] - 1e-12
+        )
         if fam not in best or better:
             best[fam] = kept
     if not (len(pins) == 2 or model.over_determined):
@@ -477,8 +518,9 @@ def _solve_nlp(problem: Problem, objective: str, pins: dict[int, float], starts:
     return _result(problem, "nlp", objective, collector, stats)
 
 
-def _match_family(config: np.ndarray, problem: Problem, map_feats: np.ndarray | None,
-                  map_labels: np.ndarray | None) -> int | None:
+def _match_family(
+    config: np.ndarray, problem: Problem, map_feats: np.ndarray | None, map_labels: np.ndarray | None
+) -> int | None:
     """Family of the nearest map solution, if it is within one link."""
     if map_feats is None or len(map_feats) == 0:
         return None
@@ -499,8 +541,10 @@ def _fit_representation(config: np.ndarray, bounds: tuple[np.ndarray, np.ndarray
     out = np.array(config, dtype=float).reshape(-1, 3)
     for i in range(out.shape[0]):
         flipped = flip_section(out, i)
-        def inside(c: np.ndarray) -> bool:
+
+        def inside(c: np.ndarray, i: int = i) -> bool:
             return bool(np.all(c[i, [0, 2]] >= lbx[i, [0, 2]] - tol) and np.all(c[i, [0, 2]] <= ubx[i, [0, 2]] + tol))
+
         if not inside(out) and inside(flipped):
             out = flipped
     return out

@@ -103,16 +103,17 @@ def _section1_circle(kappa1: np.ndarray, phi1: np.ndarray) -> dict[str, np.ndarr
     c, s = np.cos(phi1), np.sin(phi1)
     zero = np.zeros_like(c)
     x1 = np.stack([c, s, zero], axis=-1)
-    y1 = np.stack([-s, c, zero], axis=-1)          # eq. (6): y1 = R(z1, phi1) y0
+    y1 = np.stack([-s, c, zero], axis=-1)  # eq. (6): y1 = R(z1, phi1) y0
     radius = 1.0 / np.abs(kappa1)
-    center = -x1 / kappa1[..., None]               # eq. (7)
+    center = -x1 / kappa1[..., None]  # eq. (7)
     u1 = np.sign(kappa1)[..., None] * x1
     v1 = np.broadcast_to(np.array([0.0, 0.0, 1.0]), x1.shape)
     return {"center": center, "radius": radius, "u": u1, "v": v1, "y": y1, "x": x1}
 
 
-def _constraints(theta1: np.ndarray, theta3: np.ndarray, sec1: dict, circle: ObjectCircle,
-                 u3: np.ndarray, v3: np.ndarray) -> tuple[np.ndarray, np.ndarray, dict]:
+def _constraints(
+    theta1: np.ndarray, theta3: np.ndarray, sec1: dict, circle: ObjectCircle, u3: np.ndarray, v3: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, dict]:
     """Eqs. (14), (15), (4), (5), (8), (9)-(11) at (theta1, theta3).
 
     Returns the violation of Constraint 1 (eq. 8, divided by
@@ -120,18 +121,18 @@ def _constraints(theta1: np.ndarray, theta3: np.ndarray, sec1: dict, circle: Obj
     sin(alpha1) - sin(alpha2)), and the points and lines.
     """
     r1 = sec1["radius"][..., None]
-    p1 = sec1["center"] + r1 * (np.cos(theta1)[..., None] * sec1["u"] + np.sin(theta1)[..., None] * sec1["v"])   # (14)
-    p2 = circle.center + circle.radius * (np.cos(theta3)[..., None] * u3 + np.sin(theta3)[..., None] * v3)       # (15)
-    l12 = np.cross(sec1["y"], p1 - sec1["center"])                                                              # (4)
-    l23 = np.cross(circle.normal, p2 - circle.center)                                                           # (5)
+    p1 = sec1["center"] + r1 * (np.cos(theta1)[..., None] * sec1["u"] + np.sin(theta1)[..., None] * sec1["v"])  # (14)
+    p2 = circle.center + circle.radius * (np.cos(theta3)[..., None] * u3 + np.sin(theta3)[..., None] * v3)  # (15)
+    l12 = np.cross(sec1["y"], p1 - sec1["center"])  # (4)
+    l23 = np.cross(circle.normal, p2 - circle.center)  # (5)
     chord = p2 - p1
     n_chord = np.linalg.norm(chord, axis=-1)
     n12, n23 = np.linalg.norm(l12, axis=-1), np.linalg.norm(l23, axis=-1)
     with np.errstate(invalid="ignore", divide="ignore"):
-        eq8 = _dot(chord, np.cross(l12, l23)) / (n_chord * n12 * n23)                                          # (8)
-        sin_a1 = np.linalg.norm(np.cross(l12, chord), axis=-1) / (n12 * n_chord)                               # (9)
-        sin_a2 = np.linalg.norm(np.cross(l23, chord), axis=-1) / (n23 * n_chord)                               # (10)
-    return eq8, sin_a1 - sin_a2, {"p1": p1, "p2": p2, "l12": l12, "l23": l23}                                  # (11)
+        eq8 = _dot(chord, np.cross(l12, l23)) / (n_chord * n12 * n23)  # (8)
+        sin_a1 = np.linalg.norm(np.cross(l12, chord), axis=-1) / (n12 * n_chord)  # (9)
+        sin_a2 = np.linalg.norm(np.cross(l23, chord), axis=-1) / (n23 * n_chord)  # (10)
+    return eq8, sin_a1 - sin_a2, {"p1": p1, "p2": p2, "l12": l12, "l23": l23}  # (11)
 
 
 def _local_minima(values: np.ndarray) -> np.ndarray:
@@ -144,9 +145,16 @@ def _local_minima(values: np.ndarray) -> np.ndarray:
     return out
 
 
-def solve_model1(robot: Robot, circle: ObjectCircle, kappa1: np.ndarray | None = None, phi1: np.ndarray | None = None,
-                 step: float = 0.03, theta_points: int = 120, guess_tol: float = 0.1,
-                 newton_steps: int = 20) -> SweepSolutions:
+def solve_model1(
+    robot: Robot,
+    circle: ObjectCircle,
+    kappa1: np.ndarray | None = None,
+    phi1: np.ndarray | None = None,
+    step: float = 0.03,
+    theta_points: int = 120,
+    guess_tol: float = 0.1,
+    newton_steps: int = 20,
+) -> SweepSolutions:
     """Algorithm 1 for Model 1 (general situation) of a 3-section arm.
 
     Parameters
@@ -189,7 +197,7 @@ def solve_model1(robot: Robot, circle: ObjectCircle, kappa1: np.ndarray | None =
         eq8, eq11, geo = _constraints(t1, t3, sec1_grid, circle, u3, v3)
         chord = np.linalg.norm(geo["p2"] - geo["p1"], axis=-1)
         reach = np.linalg.norm(geo["p1"], axis=-1)
-        lengths_ok = (chord >= s2_lo) & (chord <= s2_hi) & (reach >= s1_lo) & (reach <= s1_hi)    # (16), (17)
+        lengths_ok = (chord >= s2_lo) & (chord <= s2_hi) & (reach >= s1_lo) & (reach <= s1_hi)  # (16), (17)
         violation = np.where(lengths_ok, np.hypot(eq8, eq11), np.inf)
         ip, i1, i3 = np.nonzero(_local_minima(violation) & (violation < guess_tol))
         n_guesses += len(ip)
@@ -215,8 +223,16 @@ def solve_model1(robot: Robot, circle: ObjectCircle, kappa1: np.ndarray | None =
         n_converged += int(ok.sum())
         if not ok.any():
             continue
-        configs = _configs_from_circles(np.mod(th1[ok], 2 * np.pi), {k: v[ok] for k, v in sec1_g.items()},
-                                        {k: v[ok] for k, v in geo.items()}, k1, phi1[ip[ok]], robot, circle, kappa3)
+        configs = _configs_from_circles(
+            np.mod(th1[ok], 2 * np.pi),
+            {k: v[ok] for k, v in sec1_g.items()},
+            {k: v[ok] for k, v in geo.items()},
+            k1,
+            phi1[ip[ok]],
+            robot,
+            circle,
+            kappa3,
+        )
         keep = np.all(np.isfinite(configs), axis=(-2, -1))
         found.append(configs[keep])
         cells.append(np.stack([np.full(int(keep.sum()), ik), ip[ok][keep]], axis=-1))
@@ -227,16 +243,24 @@ def solve_model1(robot: Robot, circle: ObjectCircle, kappa1: np.ndarray | None =
     return SweepSolutions(configs, cell, kappa1, phi1, n_guesses, n_converged, periodic)
 
 
-def _configs_from_circles(theta1: np.ndarray, sec1: dict, geo: dict, kappa1: float, phi1: np.ndarray,
-                          robot: Robot, circle: ObjectCircle, kappa3: float) -> np.ndarray:
+def _configs_from_circles(
+    theta1: np.ndarray,
+    sec1: dict,
+    geo: dict,
+    kappa1: float,
+    phi1: np.ndarray,
+    robot: Robot,
+    circle: ObjectCircle,
+    kappa3: float,
+) -> np.ndarray:
     """Section 2's circle by eq. (18) or the normal-line intersection, eq.
     (19), then the configuration (Section IV.B.2)."""
     p1, p2, l12, l23 = geo["p1"], geo["p2"], geo["l12"], geo["l23"]
     normal2 = np.cross(l12, l23)
     parallel = np.linalg.norm(normal2, axis=-1) < 1e-9 * np.linalg.norm(l12, axis=-1) * np.linalg.norm(l23, axis=-1)
-    centre = 0.5 * (p1 + p2)                                                   # (18)
+    centre = 0.5 * (p1 + p2)  # (18)
     m = _unit(np.where(parallel[:, None], np.array([1.0, 0.0, 0.0]), normal2))
-    d1, d2 = np.cross(m, l12), np.cross(m, l23)   # the normal lines l1 and l2 in section 2's plane
+    d1, d2 = np.cross(m, l12), np.cross(m, l23)  # the normal lines l1 and l2 in section 2's plane
     # p1 + a d1 = p2 + b d2 in the least-squares sense (normal equations, 2 x 2)
     g11, g12, g22 = _dot(d1, d1), -_dot(d1, d2), _dot(d2, d2)
     rhs1, rhs2 = _dot(d1, p2 - p1), -_dot(d2, p2 - p1)
@@ -246,7 +270,7 @@ def _configs_from_circles(theta1: np.ndarray, sec1: dict, geo: dict, kappa1: flo
     use_mid = parallel | ~np.isfinite(a)
     meet = p1 + np.where(use_mid, 0.0, a)[:, None] * d1
     centre = np.where(use_mid[:, None], centre, meet)
-    r2 = np.linalg.norm(p1 - centre, axis=-1)                                  # (19)
+    r2 = np.linalg.norm(p1 - centre, axis=-1)  # (19)
 
     r1 = sec1["radius"]
     s1 = r1 * theta1
@@ -257,8 +281,10 @@ def _configs_from_circles(theta1: np.ndarray, sec1: dict, geo: dict, kappa1: flo
     tip_x = np.stack([np.cos(angle1) * np.cos(phi1), np.cos(angle1) * np.sin(phi1), np.sin(angle1)], axis=-1)
     phi2 = np.arctan2(_dot(x2, sec1["y"]), _dot(x2, tip_x))
     axis = np.cross(p1 - centre, t1)
-    turned = np.arctan2(_dot(axis / np.linalg.norm(axis, axis=-1, keepdims=True), np.cross(p1 - centre, p2 - centre)),
-                        _dot(p1 - centre, p2 - centre))
+    turned = np.arctan2(
+        _dot(axis / np.linalg.norm(axis, axis=-1, keepdims=True), np.cross(p1 - centre, p2 - centre)),
+        _dot(p1 - centre, p2 - centre),
+    )
     s2 = r2 * np.mod(turned, 2 * np.pi)
     model = GraspModel(1, 3)
     configs = np.zeros((len(s1), 3, 3))
@@ -300,9 +326,9 @@ def solve_model2(robot: Robot, circle: ObjectCircle, theta_points: int = 720, ne
 
     def residuals(theta2: np.ndarray) -> np.ndarray:
         p1 = circle.center + circle.radius * (np.cos(theta2)[:, None] * u2 + np.sin(theta2)[:, None] * v2)  # (25)
-        l12 = np.cross(circle.normal, p1 - circle.center)                                                   # (20)
+        l12 = np.cross(circle.normal, p1 - circle.center)  # (20)
         n12, np1 = np.linalg.norm(l12, axis=-1), np.linalg.norm(p1, axis=-1)
-        a = _dot(p1, np.cross(l12, z1)) / (n12 * np1)                                                      # (21)
+        a = _dot(p1, np.cross(l12, z1)) / (n12 * np1)  # (21)
         b = (np.linalg.norm(np.cross(l12, p1), axis=-1) / n12 - np.linalg.norm(np.cross(z1, p1), axis=-1)) / np1  # (22)
         return np.stack([a, b], axis=-1)
 

@@ -54,18 +54,21 @@ def test_bad_problem_files_exit_2_with_one_line(name, tmp_path, capsys):
     assert err.startswith("error: ") and err.count("\n") == 1, err
 
 
-@pytest.mark.parametrize("args", [
-    ["solve", "does-not-exist.toml"],
-    ["solve", str(ROOT / "problems")],
-    ["solve", ROW1, "--method", "magic"],
-    ["solve", ROW1, "--objective", "prettiest"],
-    ["solve", ROW1, "--pin-k1", "0.5"],
-    ["solve", ROW1, "--pin-phi1", "4.0"],
-    ["solve", ROW1, "--pin-k1", "nan"],
-    ["solve", ROW1, "--starts", "-3"],
-    ["solve"],
-    ["fly"],
-])
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["solve", "does-not-exist.toml"],
+        ["solve", str(ROOT / "problems")],
+        ["solve", ROW1, "--method", "magic"],
+        ["solve", ROW1, "--objective", "prettiest"],
+        ["solve", ROW1, "--pin-k1", "0.5"],
+        ["solve", ROW1, "--pin-phi1", "4.0"],
+        ["solve", ROW1, "--pin-k1", "nan"],
+        ["solve", ROW1, "--starts", "-3"],
+        ["solve"],
+        ["fly"],
+    ],
+)
 def test_bad_arguments_exit_2_with_one_line(args, capsys):
     assert main(args) == 2
     err = capsys.readouterr().err
@@ -73,8 +76,9 @@ def test_bad_arguments_exit_2_with_one_line(args, capsys):
 
 
 def test_no_traceback_from_the_console_process(tmp_path):
-    proc = subprocess.run([sys.executable, "-m", "octgrasp_nlp", "solve", _bad(tmp_path, "model = = 1")],
-                          capture_output=True, text=True)
+    proc = subprocess.run(
+        [sys.executable, "-m", "octgrasp_nlp", "solve", _bad(tmp_path, "model = = 1")], capture_output=True, text=True
+    )
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr and proc.stderr.startswith("error: ")
 

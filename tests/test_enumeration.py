@@ -3,11 +3,10 @@
 import numpy as np
 import pytest
 
-from octgrasp_nlp import check_configuration, frames_from_config, problem_from_dict, solve
-from octgrasp_nlp.models import GraspModel
-from octgrasp_nlp.robot import octarm
-from octgrasp_nlp.kinematics import circle_from_section
 from helpers import table1_problem
+from octgrasp_nlp import check_configuration, frames_from_config, problem_from_dict, solve
+from octgrasp_nlp.kinematics import circle_from_section
+from octgrasp_nlp.robot import octarm
 
 
 @pytest.mark.parametrize("row", [1, 2])
@@ -51,8 +50,16 @@ def test_random_configurations_are_found_at_their_own_pins():
         if not 1 / abs(config[2, 0]) < 500:
             continue
         tried += 1
-        problem = problem_from_dict({"model": 1, "circle": {"center": circle.center.tolist(),
-                                     "normal": circle.normal.tolist(), "radius": float(circle.radius)}})
+        problem = problem_from_dict(
+            {
+                "model": 1,
+                "circle": {
+                    "center": circle.center.tolist(),
+                    "normal": circle.normal.tolist(),
+                    "radius": float(circle.radius),
+                },
+            }
+        )
         result = solve(problem, pin_k1=config[0, 0], pin_phi1=config[0, 2], starts=4)
         want = frames_from_config(config).points
         gaps = [np.max(np.linalg.norm(frames_from_config(s.config).points - want, axis=-1)) for s in result.solutions]

@@ -2,8 +2,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from octgrasp_nlp.kinematics import (backbone_points, casadi_chain, circle_from_section, flip_section,
-                                     frames_from_config)
+from octgrasp_nlp.kinematics import backbone_points, casadi_chain, circle_from_section, flip_section, frames_from_config
 
 
 def test_straight_section_goes_along_z():
@@ -38,6 +37,7 @@ def test_casadi_derivatives_continuous_through_zero_curvature():
     x = ca.SX.sym("x", 6)
     points, _, _ = casadi_chain(x, 2)
     jac = ca.Function("dp2", [x], [ca.jacobian(points[2], x)])
+
     def at(kappa):
         return np.array(jac([kappa, 30.0, 0.3, 0.02, 20.0, 1.0]))
 
@@ -54,7 +54,7 @@ def test_casadi_derivatives_continuous_through_zero_curvature():
     # d p_x / d kappa at kappa = 0 is -s^2/2 (cos phi) for section 1's tip.
     jac1 = ca.Function("dp1", [x], [ca.jacobian(points[1], x)])
     d = np.array(jac1([0.0, 30.0, 0.3, 0.0, 1.0, 0.0]))
-    assert d[0, 0] == pytest.approx(-30.0**2 / 2 * np.cos(0.3), rel=1e-9)
+    assert d[0, 0] == pytest.approx(-(30.0**2) / 2 * np.cos(0.3), rel=1e-9)
 
 
 def test_flip_identity_keeps_the_shape():
@@ -70,8 +70,12 @@ def test_numpy_and_casadi_agree():
     points, frames, tips = casadi_chain(x, 3)
     f = ca.Function("fk", [x], [ca.horzcat(*points), tips[3]])
     rng = np.random.default_rng(7)
-    configs = np.stack([np.column_stack([rng.uniform(-0.05, 0.05, 3), rng.uniform(10, 50, 3),
-                                         rng.uniform(-np.pi, np.pi, 3)]) for _ in range(25)])
+    configs = np.stack(
+        [
+            np.column_stack([rng.uniform(-0.05, 0.05, 3), rng.uniform(10, 50, 3), rng.uniform(-np.pi, np.pi, 3)])
+            for _ in range(25)
+        ]
+    )
     configs[0, 1, 0] = 0.0  # a straight middle section
     batch = frames_from_config(configs)  # vectorised over the 25
     for k, config in enumerate(configs):

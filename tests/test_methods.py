@@ -6,13 +6,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from helpers import TABLE2_MODEL1, mapped, table1_problem
 from octgrasp_nlp import frames_from_config, problem_from_dict, solve
 from octgrasp_nlp.cli import main
 from octgrasp_nlp.compare import compare
-from octgrasp_nlp.exact import model2_measure, sphere_tangency, section1_tip, tangent_points
+from octgrasp_nlp.exact import model2_measure, section1_tip, sphere_tangency, tangent_points
 from octgrasp_nlp.kinematics import circle_from_section
 from octgrasp_nlp.robot import octarm
-from helpers import TABLE2_MODEL1, mapped, table1_problem
 
 ROW1 = str(Path(__file__).resolve().parents[1] / "problems" / "table1-row1.toml")
 
@@ -22,8 +22,10 @@ def test_sweep_reproduces_table2_when_pinned(row, config):
     want = mapped(config)
     result = solve(table1_problem(row), method="sweep", pin_k1=want[0, 0], pin_phi1=want[0, 2])
     want_pts = frames_from_config(want).points
-    gaps = [np.max(np.linalg.norm(frames_from_config(s.config).points[1:3] - want_pts[1:3], axis=-1))
-            for s in result.solutions]
+    gaps = [
+        np.max(np.linalg.norm(frames_from_config(s.config).points[1:3] - want_pts[1:3], axis=-1))
+        for s in result.solutions
+    ]
     assert gaps and min(gaps) < 1.0
     best = result.solutions[int(np.argmin(gaps))]
     assert abs(best.config[0, 1] - want[0, 1]) < 0.5 and abs(best.config[1, 1] - want[1, 1]) < 0.5
@@ -37,8 +39,16 @@ def _random_pinned_problems(count, seed):
         config = robot.lower + (robot.upper - robot.lower) * rng.random((3, 3))
         config[2, 1] = 53.5
         circle = circle_from_section(config, 2)
-        problem = problem_from_dict({"model": 1, "circle": {"center": circle.center.tolist(),
-                                     "normal": circle.normal.tolist(), "radius": float(circle.radius)}})
+        problem = problem_from_dict(
+            {
+                "model": 1,
+                "circle": {
+                    "center": circle.center.tolist(),
+                    "normal": circle.normal.tolist(),
+                    "radius": float(circle.radius),
+                },
+            }
+        )
         out.append((config, problem))
     return out
 

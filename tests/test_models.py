@@ -13,15 +13,18 @@ def _circle_table(circle):
 def test_special_situation_recovers_a_tied_configuration():
     # sections 1 and 2 on one circle (k2 = k1, phi2 = 0), section 3 on its own
     config = np.array([[0.02, 30.0, 0.5], [0.02, 30.0, 0.0], [0.05, 53.5, 1.0]])
-    problem = problem_from_dict({"model": 1, "situation": "special",
-                                 "circle": _circle_table(circle_from_section(config, 2))})
+    problem = problem_from_dict(
+        {"model": 1, "situation": "special", "circle": _circle_table(circle_from_section(config, 2))}
+    )
     result = solve(problem)
     assert result.status == "ok"
     assert len(result.solutions) == 1  # the s1/s2 split of one arc is one shape
     sol = result.solutions[0]
     assert abs(sol.config[0, 0] - 0.02) < 1e-5 and abs(sol.config[0, 2] - 0.5) < 1e-4
     assert abs(sol.config[0, 1] + sol.config[1, 1] - 60.0) < 1e-3
-    np.testing.assert_allclose(frames_from_config(sol.config).points[3], frames_from_config(config).points[3], atol=1e-3)
+    np.testing.assert_allclose(
+        frames_from_config(sol.config).points[3], frames_from_config(config).points[3], atol=1e-3
+    )
 
 
 def test_model3_circle_through_the_base():
@@ -33,14 +36,17 @@ def test_model3_circle_through_the_base():
 
 
 def test_model3_circle_off_the_base_is_infeasible():
-    problem = problem_from_dict({"model": 3, "circle": {"center": [-50.0, 0.0, 10.0], "normal": [0.0, 1.0, 0.0],
-                                                        "radius": 50.0}})
+    problem = problem_from_dict(
+        {"model": 3, "circle": {"center": [-50.0, 0.0, 10.0], "normal": [0.0, 1.0, 0.0], "radius": 50.0}}
+    )
     assert solve(problem).status == "infeasible"
 
 
 def test_four_section_arm_model1_solutions_are_verified():
-    robot = {"sections": [{"kappa": [-0.03, 0.03], "length": [20.0, 35.0]}] * 3
-             + [{"kappa": [-0.06, 0.06], "length": [30.0, 50.0]}]}
+    robot = {
+        "sections": [{"kappa": [-0.03, 0.03], "length": [20.0, 35.0]}] * 3
+        + [{"kappa": [-0.06, 0.06], "length": [30.0, 50.0]}]
+    }
     config = np.array([[0.02, 30.0, 0.5], [0.01, 30.0, 1.0], [-0.02, 30.0, 2.0], [0.0444, 50.0, 1.0]])
     problem = problem_from_dict({"model": 1, "robot": robot, "circle": _circle_table(circle_from_section(config, 3))})
     result = solve(problem, starts=16)

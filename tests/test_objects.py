@@ -1,7 +1,7 @@
 """From objects to grasps: cross-sections, the FCL filter, grasp and batch."""
 
 import json
-import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -17,7 +17,6 @@ from octgrasp_nlp.grasping import grasp_object
 from octgrasp_nlp.kinematics import backbone_points, circle_from_section
 from octgrasp_nlp.objects import make_object
 from octgrasp_nlp.robot import octarm
-from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 ROW1 = load_problem(ROOT / "problems" / "table1-row1.toml")
@@ -26,8 +25,9 @@ ROW1 = load_problem(ROOT / "problems" / "table1-row1.toml")
 def _disc():
     """A disc whose mid cross-section, grown by w/2 - delta = 2.5 cm, is Table I row 1's circle."""
     rotvec = Rotation.align_vectors([ROW1.circle.normal], [[0.0, 0.0, 1.0]])[0].as_rotvec()
-    return make_object(trimesh.creation.cylinder(radius=20.0, height=4.0, sections=96), ROW1.circle.center, rotvec,
-                       name="disc")
+    return make_object(
+        trimesh.creation.cylinder(radius=20.0, height=4.0, sections=96), ROW1.circle.center, rotvec, name="disc"
+    )
 
 
 def test_hemisphere_normals_are_unit_upper_and_start_at_the_pole():
@@ -42,7 +42,11 @@ def test_hemisphere_normals_are_unit_upper_and_start_at_the_pole():
 def test_box_cross_sections_are_exact():
     a, b, c = 20.0, 26.0, 30.0
     box = trimesh.creation.box(extents=[a, b, c])
-    for normal, want in (([1, 0, 0], np.hypot(b, c) / 2), ([0, 1, 0], np.hypot(a, c) / 2), ([0, 0, 1], np.hypot(a, b) / 2)):
+    for normal, want in (
+        ([1, 0, 0], np.hypot(b, c) / 2),
+        ([0, 1, 0], np.hypot(a, c) / 2),
+        ([0, 0, 1], np.hypot(a, b) / 2),
+    ):
         centre, radius = bounding_circle_of_cut(box, np.zeros(3), np.array(normal, float))
         assert radius == pytest.approx(want, abs=1e-9)
         np.testing.assert_allclose(centre, 0.0, atol=1e-9)
@@ -55,8 +59,13 @@ def test_box_cross_sections_are_exact():
 def test_disc_grasps_wrap_section3_on_the_table1_circle():
     result = grasp_object(_disc(), planes=32, wrap=0.7, top=3)
     assert result.status == "ok"
-    on_table = [g for g in result.grasps if np.allclose(g.circle.center, ROW1.circle.center, atol=1e-6)
-                and abs(g.circle.radius - 22.5) < 1e-6 and abs(abs(g.circle.normal @ ROW1.circle.normal) - 1) < 1e-9]
+    on_table = [
+        g
+        for g in result.grasps
+        if np.allclose(g.circle.center, ROW1.circle.center, atol=1e-6)
+        and abs(g.circle.radius - 22.5) < 1e-6
+        and abs(abs(g.circle.normal @ ROW1.circle.normal) - 1) < 1e-9
+    ]
     assert on_table, "the disc's mid-plane circle is Table I row 1's"
     model = ROW1.model
     for g in result.grasps:
@@ -120,11 +129,15 @@ def test_grasp_cli_json_and_plot(tmp_path, capsys):
     obj = tmp_path / "disc.toml"
     axis = ROW1.circle.normal
     rotvec = Rotation.align_vectors([axis], [[0.0, 0.0, 1.0]])[0].as_rotvec()
-    obj.write_text("[object]\nshape = \"cylinder\"\nradius = 20.0\nheight = 4.0\n"
-                   f"translation = {ROW1.circle.center.tolist()}\nrotation = {rotvec.tolist()}\n")
+    obj.write_text(
+        '[object]\nshape = "cylinder"\nradius = 20.0\nheight = 4.0\n'
+        f"translation = {ROW1.circle.center.tolist()}\nrotation = {rotvec.tolist()}\n"
+    )
     png = tmp_path / "grasp.png"
-    assert main(["grasp", str(obj), "--planes", "16", "--wrap", "0.7", "--top", "2", "--json", "-",
-                 "--plot", str(png)]) == 0
+    assert (
+        main(["grasp", str(obj), "--planes", "16", "--wrap", "0.7", "--top", "2", "--json", "-", "--plot", str(png)])
+        == 0
+    )
     data = json.loads(capsys.readouterr().out)
     assert data["status"] == "ok" and data["width"] == 6.0 and data["delta"] == 0.5
     assert 1 <= len(data["grasps"]) <= 2
@@ -139,12 +152,18 @@ def _write(tmp_path, name, data):
     return str(path)
 
 
-@pytest.mark.parametrize("name, data", [
-    ("empty.stl", b""),
-    ("garbage.stl", b"\x00\x01 this is not a mesh \xff" * 3),
-    ("cloud.ply", b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-                  b"property float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n"),
-])
+@pytest.mark.parametrize(
+    "name, data",
+    [
+        ("empty.stl", b""),
+        ("garbage.stl", b"\x00\x01 this is not a mesh \xff" * 3),
+        (
+            "cloud.ply",
+            b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+            b"property float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n",
+        ),
+    ],
+)
 def test_bad_objects_exit_2(tmp_path, capsys, name, data):
     assert main(["grasp", _write(tmp_path, name, data), "--planes", "4"]) == 2
     err = capsys.readouterr().err
@@ -192,8 +211,12 @@ def test_model2_plane_refinement_finds_an_exact_model2_circle():
     row3 = load_problem(ROOT / "problems" / "table1-row3.toml")
     axis = Rotation.from_rotvec([0.06, 0, 0]).apply(row3.circle.normal)
     rotvec = Rotation.align_vectors([axis], [[0.0, 0.0, 1.0]])[0].as_rotvec()
-    disc = make_object(trimesh.creation.cylinder(radius=30.83 - 2.5, height=3.0, sections=128), row3.circle.center,
-                       rotvec, name="disc3")
+    disc = make_object(
+        trimesh.creation.cylinder(radius=30.83 - 2.5, height=3.0, sections=128),
+        row3.circle.center,
+        rotvec,
+        name="disc3",
+    )
     from octgrasp_nlp.exact import model2_measure
     from octgrasp_nlp.models import GraspModel
 

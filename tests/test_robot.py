@@ -14,12 +14,15 @@ def test_octarm_has_the_corrected_kappa2_range():
         assert arm.sections[1].kappa[0] <= kappa <= arm.sections[1].kappa[1]
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    ({"kappa": (0.1, -0.1), "length": (1.0, 2.0)}, "lo > hi"),
-    ({"kappa": (-0.1, 0.1), "length": (0.0, 2.0)}, "must be > 0"),
-    ({"kappa": (-0.1, math.nan), "length": (1.0, 2.0)}, "not finite"),
-    ({"kappa": (-0.1, 0.1), "length": (1.0, 2.0), "phi": (-4.0, 0.0)}, r"\[-pi, pi\]"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"kappa": (0.1, -0.1), "length": (1.0, 2.0)}, "lo > hi"),
+        ({"kappa": (-0.1, 0.1), "length": (0.0, 2.0)}, "must be > 0"),
+        ({"kappa": (-0.1, math.nan), "length": (1.0, 2.0)}, "not finite"),
+        ({"kappa": (-0.1, 0.1), "length": (1.0, 2.0), "phi": (-4.0, 0.0)}, r"\[-pi, pi\]"),
+    ],
+)
 def test_bad_sections_are_rejected(kwargs, match):
     with pytest.raises(InputError, match=match):
         Section(**kwargs)

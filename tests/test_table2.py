@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from octgrasp_nlp import frames_from_config, solve
 from helpers import FIG14, TABLE2_MODEL1, mapped, table1_problem
+from octgrasp_nlp import frames_from_config, solve
 
 
 @pytest.mark.parametrize("row, config", TABLE2_MODEL1)
@@ -16,8 +16,13 @@ def test_pinned_solve_recovers_table2_row(row, config):
     gaps = []
     for sol in result.solutions:
         got_points = frames_from_config(sol.config).points
-        gaps.append(max(abs(sol.config[0, 1] - want[0, 1]), abs(sol.config[1, 1] - want[1, 1]),
-                        *np.linalg.norm(got_points[1:3] - want_points[1:3], axis=-1)))
+        gaps.append(
+            max(
+                abs(sol.config[0, 1] - want[0, 1]),
+                abs(sol.config[1, 1] - want[1, 1]),
+                *np.linalg.norm(got_points[1:3] - want_points[1:3], axis=-1),
+            )
+        )
         assert sol.check.residual < 1e-6
     best = int(np.argmin(gaps))
     sol = result.solutions[best]
