@@ -11,7 +11,7 @@ with the wrap coefficient ``a`` say which grasping models it suits.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import shapely
@@ -69,7 +69,7 @@ class CutReport:
     empty: int = 0
     out_of_reach: int = 0
     unsuitable: int = 0
-    suitable: dict[int, int] | None = None
+    suitable: dict[int, int] = field(default_factory=dict)
 
 
 def bounding_circle_of_cut(
@@ -107,7 +107,7 @@ def candidate_circles(
     Circles whose centre lies farther from the base than the arm's total
     length plus their radius are skipped as out of reach.
     """
-    report = CutReport(planes=planes, suitable={})
+    report = CutReport(planes=planes)
     grow = robot.width / 2 - robot.delta
     out = []
     for normal in hemisphere_normals(planes) @ obj.rotation.T:

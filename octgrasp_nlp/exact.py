@@ -341,11 +341,11 @@ def solve_grid(
     """
     kappa1 = np.asarray(kappa1, dtype=float).reshape(-1)
     phi1 = np.asarray(phi1, dtype=float).reshape(-1)
-    ik, ip = np.meshgrid(np.arange(len(kappa1)), np.arange(len(phi1)), indexing="ij")
-    ik, ip = ik.reshape(-1), ip.reshape(-1)
+    grid_k, grid_p = np.meshgrid(np.arange(len(kappa1)), np.arange(len(phi1)), indexing="ij")
+    ik, ip = grid_k.reshape(-1), grid_p.reshape(-1)
     configs, pin, branch = solve_pins(robot, circle, kappa1[ik], phi1[ip], s1_samples, iterations)
-    cell = np.stack([ik[pin], ip[pin]], axis=-1).reshape(-1, 2)
-    return ExactSolutions(configs, cell, branch, kappa1, phi1, periodic)
+    cells = np.stack([ik[pin], ip[pin]], axis=-1).reshape(-1, 2)
+    return ExactSolutions(configs, cells, branch, kappa1, phi1, periodic)
 
 
 def bound_slack(configs: np.ndarray, robot: Robot) -> np.ndarray:
@@ -630,6 +630,7 @@ def _assemble(
     sections 1 and 2, each in a representation inside the bounds."""
     model = GraspModel(1, 3)
     kappa3 = on_circle_curvature(robot, model, circle.radius)
+    assert kappa3 is not None, "callers screen circles no on-circle curvature fits"
     configs = np.zeros((len(kappa1), 3, 3))
     configs[:, 0] = np.stack([kappa1, s1, phi1], axis=-1)
     configs[:, 1] = np.stack([kappa2, s2, phi2], axis=-1)

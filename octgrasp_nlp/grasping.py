@@ -110,7 +110,7 @@ class GraspResult:
             "empty_cuts": self.report.empty,
             "out_of_reach": self.report.out_of_reach,
             "unsuitable": self.report.unsuitable,
-            "suitable_per_model": {str(k): v for k, v in sorted((self.report.suitable or {}).items())},
+            "suitable_per_model": {str(k): v for k, v in sorted(self.report.suitable.items())},
             "stats": self.stats,
             "grasps": [g.to_dict() for g in self.grasps],
         }
@@ -123,7 +123,7 @@ class GraspResult:
         head = (
             f"{self.object.name}: {self.status}, {len(self.grasps)} grasp(s); {r.planes} planes, "
             f"{r.empty} empty, {r.out_of_reach} out of reach, suitable per model "
-            f"{dict(sorted((r.suitable or {}).items()))}; {self.stats.get('solved', 0)} circles solved, "
+            f"{dict(sorted(r.suitable.items()))}; {self.stats.get('solved', 0)} circles solved, "
             f"{self.stats.get('rejected_by_fcl', 0)} configurations rejected by FCL; {self.seconds:.2f} s"
         )
         lines = [head]

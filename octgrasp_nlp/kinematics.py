@@ -26,16 +26,13 @@ from typing import Any
 
 import numpy as np
 
-try:  # CasADi is a hard dependency, but keep numpy use importable without it.
-    import casadi as ca
-except ImportError:  # pragma: no cover
-    ca = None
+import casadi as ca
 
 _SINC_SERIES_BELOW = 1e-3  # |x| below which the Taylor series of sin(x)/x is used
 
 
 def _is_symbolic(*values: Any) -> bool:
-    return ca is not None and any(isinstance(v, (ca.SX, ca.MX, ca.DM)) for v in values)
+    return any(isinstance(v, (ca.SX, ca.MX, ca.DM)) for v in values)
 
 
 def _sin(x: Any) -> Any:

@@ -25,6 +25,7 @@ import math
 import time
 from dataclasses import dataclass, field
 from functools import lru_cache
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -141,7 +142,7 @@ class GraspNLP:
         for a, b in model.tied:
             add(x[3 * b] - x[3 * a], 0.0, 0.0)
         on = list(model.on_circle)
-        wrap = sum(x[3 * i + 1] for i in on)
+        wrap = ca.sum1(ca.vertcat(*[x[3 * i + 1] for i in on]))
         if self.objective == "max-wrap":
             add(wrap, -math.inf, 2 * math.pi * 1.0)  # scaled below: wrap / r <= 2 pi
             g[-1] = wrap / radius
@@ -157,7 +158,7 @@ class GraspNLP:
             if j >= 1:
                 secondary += _APPROACH_WEIGHT * self._approach(x, points, frames, center, normal, radius, j - 1)
         f = secondary if least is None else least + _TIE_WEIGHT * secondary
-        opts = dict(DEFAULT_IPOPT_OPTIONS)
+        opts: dict[str, Any] = dict(DEFAULT_IPOPT_OPTIONS)
         opts.update(self.ipopt_options)
         self._solver = ca.nlpsol("grasp", "ipopt", {"x": x, "p": params, "f": f, "g": ca.vertcat(*g)}, opts)
         self._lbg = np.array(lbg, dtype=float)
@@ -166,7 +167,7 @@ class GraspNLP:
     @staticmethod
     def _approach(x: ca.SX, points: list, frames: list, center: ca.SX, normal: ca.SX, radius: ca.SX, i: int) -> ca.SX:
         """Mean squared distance (over r^2) of points of section i to the circle."""
-        total = 0
+        total = ca.SX(0)
         for frac in _APPROACH_FRACTIONS:
             local = section_offset(x[3 * i], frac * x[3 * i + 1])
             point = points[i] + ca.mtimes(frames[i], ca.vertcat(*local))

@@ -43,10 +43,10 @@ def plot_family_map(comparison: "Comparison", path: str | Path) -> Path:
 
     fig, ax = plt.subplots(figsize=(8, 5.5))
     cmap = plt.get_cmap("tab10")
-    if comparison.map_nodes is not None and len(comparison.map_nodes):
-        nodes, labels = comparison.map_nodes, comparison.map_labels
+    if comparison.map_nodes is not None and comparison.map_labels is not None and len(comparison.map_nodes):
+        nodes, labels = comparison.map_nodes, np.asarray(comparison.map_labels)
         for fam in range(int(labels.max()) + 1):
-            mask = labels == fam
+            mask = np.asarray(labels == fam)
             ax.scatter(
                 nodes[mask, 0, 2],
                 nodes[mask, 0, 0],

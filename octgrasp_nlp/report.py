@@ -204,7 +204,7 @@ def grasps_markdown(out: Path, problems_dir: Path) -> str:
         )
         lines.append(
             f"| {obj.name} | {obj.point_source} | {wrap} | {rep.planes} | "
-            f"{dict(sorted((rep.suitable or {}).items()))} | {st['screened_feasible']} | {st['solved']} | "
+            f"{dict(sorted(rep.suitable.items()))} | {st['screened_feasible']} | {st['solved']} | "
             f"{len(result.grasps)} | {st['rejected_by_fcl']} | {best_txt} | {result.seconds:.2f} |"
         )
     lines += ["", "Pictures: " + ", ".join(f"`grasp-{Path(f).stem}.png`" for f, _ in GRASP_OBJECTS) + "."]

@@ -522,7 +522,7 @@ def _match_family(
     config: np.ndarray, problem: Problem, map_feats: np.ndarray | None, map_labels: np.ndarray | None
 ) -> int | None:
     """Family of the nearest map solution, if it is within one link."""
-    if map_feats is None or len(map_feats) == 0:
+    if map_feats is None or map_labels is None or len(map_feats) == 0:
         return None
     canon = _canonical(config, problem)
     if not np.all(np.isfinite(canon)):
