@@ -24,9 +24,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-import numpy as np
-
 import casadi as ca
+import numpy as np
 
 _SINC_SERIES_BELOW = 1e-3  # |x| below which the Taylor series of sin(x)/x is used
 
