@@ -859,3 +859,64 @@ def model2_candidates(robot: Robot, circle: ObjectCircle) -> np.ndarray:
     configs[:, 1, 2] = phi_into_plane(configs, 1, circle, kappa2)
     configs = in_bounds_representation(configs, robot)
     return configs[np.all(np.isfinite(configs), axis=(-2, -1))]
+
+
+def solve_after_prefix(
+    robot: Robot,
+    model: GraspModel,
+    circle: ObjectCircle,
+    prefix: np.ndarray,
+    kappa: float,
+    phi: float,
+    s_samples: int = 256,
+) -> np.ndarray:
+    """The co-spherical reduction for an n-section arm, behind a fixed prefix.
+
+    For a well-determined model whose first on-circle section is j >= 2,
+    fix sections 1 .. j-2 (``prefix``) and the curvature and phi of section
+    j-1: the object circle, seen from the prefix's tip frame, is then a
+    Model-1 problem of the 3-section arm (sections j-1, j, and the first
+    on-circle one), solved by :func:`solve_pins`; the other on-circle sections
+    continue the circle at the paper's lengths.
+
+    Parameters
+    ----------
+    prefix : (j - 2, 3) float
+        Rows of the sections before the two free ones (may be empty).
+    kappa, phi : float
+        Curvature (1/cm) and phi (rad) of section j - 1 (0-based j - 2).
+
+    Returns
+    -------
+    (M, n, 3) float
+        Every configuration at this pin, in representations inside the bounds.
+    """
+    j = model.first_on_circle
+    if model.over_determined or model.special or j < 2 or len(prefix) != j - 2:
+        raise ValueError("solve_after_prefix needs a well-determined model and a prefix of j - 2 sections")
+    kappa_on = on_circle_curvature(robot, model, circle.radius)
+    if kappa_on is None:
+        return np.zeros((0, robot.n_sections, 3))
+    if len(prefix):
+        frames = frames_from_config(np.asarray(prefix, dtype=float))
+        origin, frame = frames.points[-1], frames.tip_frames[-1]
+    else:
+        origin, frame = np.zeros(3), np.eye(3)
+    local = ObjectCircle(frame.T @ (circle.center - origin), frame.T @ circle.normal, circle.radius)
+    sub = Robot(robot.sections[j - 2 : j + 1], robot.width, robot.delta, robot.name)
+    found, _, _ = solve_pins(sub, local, np.array([kappa]), np.array([phi]), s_samples)
+    if len(found) == 0:
+        return np.zeros((0, robot.n_sections, 3))
+    lengths = on_circle_lengths(robot, model, circle.radius)
+    out = np.zeros((len(found), robot.n_sections, 3))
+    out[:, : j - 2] = prefix
+    out[:, j - 2 : j + 1] = found
+    # the sub-arm wrote its on-circle section with its own sign and length rule
+    sign = np.sign(found[:, 2, 0]) * np.sign(kappa_on)
+    out[:, j, 0] = kappa_on
+    out[:, j, 2] = np.where(sign < 0, wrap_angle(found[:, 2, 2] + np.pi), found[:, 2, 2])
+    for k, i in enumerate(model.on_circle):
+        out[:, i, 1] = lengths[k]
+        if k > 0:
+            out[:, i] = [kappa_on, lengths[k], 0.0]
+    return in_bounds_representation(out, robot)

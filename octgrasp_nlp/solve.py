@@ -83,7 +83,8 @@ class Result:
     Attributes
     ----------
     status : str
-        ``"ok"`` or ``"infeasible"``.
+        ``"ok"``, ``"infeasible"``, or ``"partial"`` when ``time_limit``
+        stopped the search (the solutions found so far are returned).
     problem : Problem
     method, objective : str
     seconds : float
@@ -113,14 +114,16 @@ class Result:
     def families(self) -> int:
         return len({s.family for s in self.solutions})
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self, timing: bool = True) -> dict[str, Any]:
+        """JSON-ready fields; ``timing=False`` leaves out wall times (``seconds``
+        and every ``*_ms`` count), so that equal seeds give equal bytes."""
         on = list(self.problem.model.on_circle)
         solutions = []
         for s in self.solutions:
             d = s.to_dict()
             d["wrap_cm"] = float(sum(s.config[i, 1] for i in on))
             solutions.append(d)
-        return {
+        out = {
             "status": self.status,
             "model": self.problem.model.number,
             "situation": "special" if self.problem.model.special else "general",
@@ -133,9 +136,10 @@ class Result:
             "solutions": solutions,
             "stats": self.stats,
         }
+        return out if timing else without_timing(out)
 
-    def to_json(self) -> str:
-        return json.dumps(self.to_dict(), indent=2)
+    def to_json(self, timing: bool = True) -> str:
+        return json.dumps(self.to_dict(timing), indent=2)
 
     def table(self) -> str:
         """A readable table, one row per solution."""
@@ -158,19 +162,39 @@ class Result:
         return "\n".join(lines)
 
 
-def _pins(problem: Problem, pin_k1: float | None, pin_phi1: float | None) -> dict[int, float]:
+def without_timing(data: Any) -> Any:
+    """A copy of JSON-ready data without wall times: keys ``seconds`` and
+    ``*_ms`` at any depth."""
+    if isinstance(data, dict):
+        return {k: without_timing(v) for k, v in data.items() if k != "seconds" and not k.endswith("_ms")}
+    if isinstance(data, list):
+        return [without_timing(v) for v in data]
+    return data
+
+
+def _pins(
+    problem: Problem, pin_k1: float | None, pin_phi1: float | None, more: dict[int, float] | None = None
+) -> dict[int, float]:
+    """Validated pins: flat variable index to value, each inside its range
+    and on a section before the object circle."""
+    requested: dict[int, float | None] = {0: pin_k1, 2: pin_phi1}
+    for index, value in (more or {}).items():
+        if isinstance(index, bool) or not isinstance(index, int) or not 0 <= index < 3 * problem.robot.n_sections:
+            raise InputError(f"pin index {index!r} is not a variable of a {problem.robot.n_sections}-section arm")
+        requested[index] = value
     pins: dict[int, float] = {}
-    first = problem.robot.sections[0]
-    for index, value, (lo, hi), name in ((0, pin_k1, first.kappa, "k1"), (2, pin_phi1, first.phi, "phi1")):
+    lower, upper = problem.robot.lower.reshape(-1), problem.robot.upper.reshape(-1)
+    for index, value in sorted(requested.items()):
         if value is None:
             continue
-        if not math.isfinite(value):
-            raise InputError(f"pin {name} must be finite, got {value}")
-        if not lo - 1e-12 <= value <= hi + 1e-12:
-            raise InputError(f"pin {name} = {value} is outside its range [{lo}, {hi}]")
+        name = f"{('k', 's', 'phi')[index % 3]}{index // 3 + 1}"
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise InputError(f"pin {name} must be a finite number, got {value!r}")
+        if not lower[index] - 1e-12 <= value <= upper[index] + 1e-12:
+            raise InputError(f"pin {name} = {value} is outside its range [{lower[index]}, {upper[index]}]")
+        if index // 3 >= problem.model.first_on_circle:
+            raise InputError(f"{problem.model.label} puts section {index // 3 + 1} on the circle: {name} cannot be pinned")
         pins[index] = float(value)
-    if pins and problem.model.first_on_circle == 0:
-        raise InputError(f"{problem.model.label} puts section 1 on the circle: k1 and phi1 cannot be pinned")
     return pins
 
 
@@ -186,6 +210,45 @@ def _canonical(configs: np.ndarray, problem: Problem) -> np.ndarray:
     """Write configurations with kappa >= 0 where the ranges allow it."""
     out = exact.in_bounds_representation(np.asarray(configs).reshape(-1, problem.robot.n_sections, 3), problem.robot)
     out[..., 2] = np.where(np.isfinite(out[..., 2]), wrap_angle(out[..., 2]), out[..., 2])
+    return out
+
+
+def _prefix_reducible(problem: Problem) -> bool:
+    """Whether :func:`exact.solve_after_prefix` applies: a well-determined
+    model with at least two free sections before the circle."""
+    model = problem.model
+    return not model.over_determined and not model.special and model.first_on_circle >= 2
+
+
+#: Prefixes sampled for exact seeds on arms without a family map.
+PREFIX_SAMPLES = 64
+
+
+def _prefix_seeds(
+    problem: Problem, bounds: tuple[np.ndarray, np.ndarray], pins: dict[int, float], seed: int
+) -> list[np.ndarray]:
+    """Exact configurations behind sampled prefixes.
+
+    The variables of the sections before the last two free ones, and the
+    curvature and phi of the first of those, are drawn from a Sobol sequence
+    inside their bounds (pinned ones kept); at each draw every root of the
+    reduced problem is solved exactly.  When the pins fix all of them, that
+    single draw is solved.
+    """
+    j = problem.model.first_on_circle
+    free_idx = list(range(3 * (j - 2))) + [3 * (j - 2), 3 * (j - 2) + 2]
+    lbx, ubx = bounds
+    if all(i in pins for i in free_idx):
+        draws = np.array([[pins[i] for i in free_idx]])
+    else:
+        m = int(math.ceil(math.log2(PREFIX_SAMPLES)))
+        unit = qmc.Sobol(d=len(free_idx), scramble=True, seed=seed + 1).random_base2(m)[:PREFIX_SAMPLES]
+        lo, hi = lbx[free_idx], ubx[free_idx]
+        draws = lo + unit * (hi - lo)
+    out: list[np.ndarray] = []
+    for draw in draws:
+        prefix = draw[:-2].reshape(j - 2, 3)
+        out += list(exact.solve_after_prefix(problem.robot, problem.model, problem.circle, prefix, draw[-2], draw[-1]))
     return out
 
 
@@ -246,6 +309,8 @@ def solve(
     seed: int = 0,
     grid: tuple[int, int] | None = None,
     sweep_step: float = 0.03,
+    time_limit: float | None = None,
+    pins: dict[int, float] | None = None,
 ) -> Result:
     """Find the grasping configurations of a problem.
 
@@ -269,6 +334,15 @@ def solve(
         Seed of the Sobol sequence.
     sweep_step : float
         The sweep's (k1, phi1) step as a fraction of each range (the paper: 3 %).
+    time_limit : float, optional
+        Seconds after which the NLP stops starting IPOPT calls and returns
+        what it has, with status ``"partial"`` (the exact map and the sweep
+        run to completion).
+    pins : dict, optional
+        More pinned variables, by flat index into ``[k1, s1, phi1, k2, ...]``
+        (for n-section arms: every variable before the last two free
+        sections, and the curvature and phi of the first of them, make the
+        problem square).
     grid : (int, int), optional
         (k1, phi1) points of a full product grid for the family map; by
         default an adaptive map of 481 x 720 nodes' resolution, evaluated
@@ -284,7 +358,11 @@ def solve(
         raise InputError(f"unknown objective {objective!r} (known: {', '.join(OBJECTIVES)})")
     if isinstance(starts, bool) or not isinstance(starts, int) or starts < 0:
         raise InputError(f"starts must be a non-negative integer, got {starts!r}")
-    pins = _pins(problem, pin_k1, pin_phi1)
+    if time_limit is not None and not (math.isfinite(time_limit) and time_limit > 0):
+        raise InputError(f"time limit must be a positive number of seconds, got {time_limit!r}")
+    pins = _pins(problem, pin_k1, pin_phi1, pins)
+    if method != "nlp" and set(pins) - {0, 2}:
+        raise InputError(f"method {method} takes pins on k1 and phi1 only; use --method nlp")
     if method == "exact" and not (_uses_map(problem) or _sweeps_model2(problem)):
         raise InputError("method exact handles Models 1 (general situation) and 2 of a 3-section arm; use --method nlp")
     if method == "sweep" and not (_uses_map(problem) or _sweeps_model2(problem)):
@@ -298,7 +376,8 @@ def solve(
     elif method == "sweep":
         result = _solve_sweep(problem, pins, sweep_step)
     else:
-        result = _solve_nlp(problem, objective, pins, starts, seed, grid)
+        deadline = None if time_limit is None else started + time_limit
+        result = _solve_nlp(problem, objective, pins, starts, seed, grid, deadline)
     result.seconds = time.perf_counter() - started
     return result
 
@@ -431,7 +510,13 @@ def _result(problem: Problem, method: str, objective: str, collector: _Collector
 
 
 def _solve_nlp(
-    problem: Problem, objective: str, pins: dict[int, float], starts: int, seed: int, grid: tuple[int, int] | None
+    problem: Problem,
+    objective: str,
+    pins: dict[int, float],
+    starts: int,
+    seed: int,
+    grid: tuple[int, int] | None,
+    deadline: float | None = None,
 ) -> Result:
     robot, model, circle = problem.robot, problem.model, problem.circle
     nlp = cached_nlp(robot, model, objective)
@@ -469,12 +554,20 @@ def _solve_nlp(
             closed = list(exact.model2_candidates(robot, circle)) + list(sweep.solve_model2(robot, circle))
             seeds += [(c, None, True) for c in closed]
             stats["model2_measure"] = exact.model2_measure(circle)
+        elif _prefix_reducible(problem):
+            exact_seeds = _prefix_seeds(problem, bounds, pins, seed)
+            seeds += [(c, None, True) for c in exact_seeds]
+            stats["prefix_seeds"] = len(exact_seeds)
     n_random = starts if seeds else max(starts, 64)
     seeds += [(x0.reshape(-1, 3), None, False) for x0 in _sobol_starts(problem, bounds, n_random, seed)]
 
     next_family = (int(map_labels.max()) + 1) if map_labels is not None and len(map_labels) else 0
     best: dict[int, int] = {}
+    stopped = False
     for start, fam, seeded in seeds:
+        if deadline is not None and time.perf_counter() > deadline:
+            stopped = True
+            break
         out = nlp.solve(circle, _fit_representation(start, bounds), bounds)
         calls[seeded].append(out.seconds)
         if not out.success:
@@ -515,7 +608,11 @@ def _solve_nlp(
         random_successes=successes[False],
         random_median_ms=round(1000 * float(np.median(calls[False])), 3) if calls[False] else None,
     )
-    return _result(problem, "nlp", objective, collector, stats)
+    result = _result(problem, "nlp", objective, collector, stats)
+    if stopped:
+        result.status = "partial"
+        result.stats["stopped_by_time_limit"] = True
+    return result
 
 
 def _match_family(

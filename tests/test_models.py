@@ -1,9 +1,21 @@
 """The other grasping models: special situation, Model 3, n-section arms."""
 
-import numpy as np
+from pathlib import Path
 
-from octgrasp_nlp import frames_from_config, problem_from_dict, solve
+import numpy as np
+import pytest
+
+from octgrasp_nlp import (
+    ObjectCircle,
+    Problem,
+    check_configuration,
+    frames_from_config,
+    load_robot,
+    problem_from_dict,
+    solve,
+)
 from octgrasp_nlp.kinematics import circle_from_section
+from octgrasp_nlp.models import GraspModel
 
 
 def _circle_table(circle):
@@ -55,3 +67,55 @@ def test_four_section_arm_model1_solutions_are_verified():
         assert sol.check.residual < 1e-6 and problem.robot.contains(sol.config)
         circle = circle_from_section(sol.config, 3)
         np.testing.assert_allclose(circle.center, problem.circle.center, atol=1e-6)
+
+
+ARMS = Path(__file__).resolve().parents[1] / "problems"
+
+
+def _generated(robot, model, rng):
+    """A random valid configuration following the model's on-circle rule,
+    and the problem of its own circle."""
+    from octgrasp_nlp.models import on_circle_curvature, on_circle_lengths
+
+    j = model.first_on_circle
+    while True:
+        config = robot.lower + (robot.upper - robot.lower) * rng.random((robot.n_sections, 3))
+        radius = 1 / abs(config[j, 0])
+        kappa_on = on_circle_curvature(robot, model, radius)
+        if kappa_on is None or radius > 200:
+            continue
+        config[j, 0] = kappa_on
+        for k, i in enumerate(model.on_circle):
+            config[i, 1] = on_circle_lengths(robot, model, radius)[k]
+            if k > 0:
+                config[i] = [kappa_on, config[i, 1], 0.0]
+        circle = circle_from_section(config, j)
+        return config, Problem(robot, model, ObjectCircle(circle.center, circle.normal, float(circle.radius)))
+
+
+@pytest.mark.parametrize("arm, model_number", [("arm4", 1), ("arm4", 2), ("arm5", 1), ("arm5", 3)])
+def test_n_section_arm_finds_random_configurations_at_their_own_pins(arm, model_number):
+    robot = load_robot(ARMS / f"{arm}.toml")
+    model = GraspModel(model_number, robot.n_sections)
+    rng = np.random.default_rng(model_number * 10 + robot.n_sections)
+    j = model.first_on_circle
+    for _ in range(3):
+        config, problem = _generated(robot, model, rng)
+        pin_idx = list(range(3 * (j - 2))) + [3 * (j - 2), 3 * (j - 2) + 2]
+        result = solve(problem, pins={i: float(config.reshape(-1)[i]) for i in pin_idx}, starts=4)
+        want = frames_from_config(config).points
+        assert any(np.max(np.abs(frames_from_config(s.config).points - want)) < 1e-6 for s in result.solutions)
+        for s in result.solutions:
+            assert s.check.residual < 1e-6 and robot.contains(s.config)
+
+
+@pytest.mark.parametrize("arm, model_number", [("arm4", 1), ("arm5", 2)])
+def test_n_section_arm_unpinned_solutions_are_verified(arm, model_number):
+    robot = load_robot(ARMS / f"{arm}.toml")
+    model = GraspModel(model_number, robot.n_sections)
+    _, problem = _generated(robot, model, np.random.default_rng(1))
+    result = solve(problem, starts=16)
+    assert result.status == "ok" and result.stats["family_method"] == "distinct"
+    for s in result.solutions:
+        check = check_configuration(s.config, robot, model, problem.circle)
+        assert check.accepted and check.residual < 1e-6
