@@ -11,14 +11,25 @@ Typical use::
 """
 
 from .circle import ObjectCircle, suitable_models
+from .compare import Comparison, compare
 from .errors import InputError
+from .grasping import Grasp, GraspResult, grasp, grasp_object
 from .kinematics import backbone_points, circle_from_section, frames_from_config
 from .models import GraspModel, check_configuration
+from .objects import GraspObject, load_object
 from .problem import Problem, load_problem, load_robot, problem_from_dict
 from .robot import Robot, Section, octarm
 from .solve import Result, Solution, solve
 
 __all__ = [
+    "Comparison",
+    "Grasp",
+    "GraspObject",
+    "GraspResult",
+    "compare",
+    "grasp",
+    "grasp_object",
+    "load_object",
     "GraspModel",
     "InputError",
     "ObjectCircle",

@@ -46,6 +46,16 @@ def _count(text: str) -> int:
     return value
 
 
+def _pin(text: str) -> tuple[int, float]:
+    index, sep, value = text.partition("=")
+    if not sep:
+        raise argparse.ArgumentTypeError(f"not INDEX=VALUE: {text!r}")
+    try:
+        return int(index), _number(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not INDEX=VALUE: {text!r}") from None
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="octgrasp", description="Grasping configurations of continuum arms (Li & Xiao), as an NLP.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -59,6 +69,15 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--starts", type=_count, default=16, help="Sobol starts besides the map's seeds (default 16)")
     s.add_argument("--seed", type=_count, default=0, help="seed of the Sobol starts (default 0)")
     s.add_argument("--json", metavar="PATH", help="write JSON to PATH, or - for stdout")
+    s.add_argument(
+        "--pin",
+        type=_pin,
+        action="append",
+        default=[],
+        metavar="INDEX=VALUE",
+        help="fix any variable before the circle, by flat index into [k1, s1, phi1, k2, ...] (repeatable)",
+    )
+    s.add_argument("--time-limit", type=_number, metavar="S", help="stop after S seconds with status partial")
     c = sub.add_parser("compare", help="every method on one problem, in one run")
     c.add_argument("problem", help="problem file (TOML)")
     c.add_argument("--robot", help="arm description (TOML) replacing the problem's [robot]")
@@ -85,6 +104,7 @@ def build_parser() -> argparse.ArgumentParser:
         g.add_argument("--objective", default="max-wrap", help=f"one of {', '.join(OBJECTIVES)} (default max-wrap)")
         g.add_argument("--top", type=_count, default=5, help="grasps to report (default 5)")
         g.add_argument("--workers", type=_count, default=1, help="processes for the solves (default 1)")
+        g.add_argument("--time-limit", type=_number, metavar="S", help="stop solving after S seconds (status partial)")
         g.add_argument(
             "--grasp-point",
             type=_number,
@@ -95,6 +115,12 @@ def build_parser() -> argparse.ArgumentParser:
         g.add_argument("--translate", type=_number, nargs=3, metavar=("X", "Y", "Z"), help="object translation, cm")
         g.add_argument(
             "--rotate", type=_number, nargs=3, metavar=("RX", "RY", "RZ"), help="object rotation vector, rad"
+        )
+    for command in sub.choices.values():
+        command.add_argument(
+            "--no-timing",
+            action="store_true",
+            help="leave wall times out of the JSON (equal seeds then give equal bytes)",
         )
     return parser
 
@@ -121,9 +147,11 @@ def run(argv: Sequence[str] | None = None) -> int:
             pin_phi1=args.pin_phi1,
             starts=args.starts,
             seed=args.seed,
+            time_limit=args.time_limit,
+            pins=dict(args.pin),
         )
         if args.json:
-            _write_json(result.to_json(), args.json)
+            _write_json(result.to_json(timing=not args.no_timing), args.json)
         if args.json != "-":
             print(result.table())
     elif args.command in ("grasp", "batch"):
@@ -134,7 +162,7 @@ def run(argv: Sequence[str] | None = None) -> int:
         problem = load_problem(args.problem, robot=args.robot)
         comparison = compare(problem, seed=args.seed, starts=args.starts)
         if args.json:
-            _write_json(comparison.to_json(), args.json)
+            _write_json(comparison.to_json(timing=not args.no_timing), args.json)
         if args.plot:
             from .plot import plot_family_map
 
@@ -163,6 +191,7 @@ def _grasp_options(args: argparse.Namespace) -> dict:
         "objective": args.objective,
         "top": args.top,
         "workers": max(1, args.workers),
+        "time_limit": args.time_limit,
     }
 
 
@@ -193,7 +222,7 @@ def _run_grasp(args: argparse.Namespace) -> int:
             print(f"warning: {note}", file=sys.stderr)
         result = grasp_object(obj, progress=sys.stderr.isatty() and args.json != "-", **options)
         if args.json:
-            _write_json(result.to_json(), args.json)
+            _write_json(result.to_json(timing=not args.no_timing), args.json)
         if args.plot:
             from .plot import plot_grasp
 
@@ -237,7 +266,7 @@ def _run_batch(args: argparse.Namespace, options: dict) -> int:
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore")
                     obj = _load(str(path), args)
-                record = grasp_object(obj, **options).to_dict()
+                record = grasp_object(obj, **options).to_dict(timing=not args.no_timing)
             except InputError as exc:  # one bad object does not stop the batch
                 record = {"status": "error", "error": str(exc)}
             record["file"] = str(path)

@@ -53,10 +53,12 @@ class Comparison:
     def missed(self) -> dict[str, list[int]]:
         return {m: sorted(set(range(self.union)) - set(ids)) for m, ids in self.found.items()}
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self, timing: bool = True) -> dict[str, Any]:
         methods: dict[str, Any] = {}
         for name, res in self.results.items():
-            methods[name] = res.to_dict() if isinstance(res, Result) else {"status": "not-applicable", "reason": res}
+            methods[name] = (
+                res.to_dict(timing) if isinstance(res, Result) else {"status": "not-applicable", "reason": res}
+            )
         return {
             "model": self.problem.model.number,
             "union_families": self.union,
@@ -65,8 +67,14 @@ class Comparison:
             "methods": methods,
         }
 
-    def to_json(self) -> str:
-        return json.dumps(self.to_dict(), indent=2)
+    def to_json(self, timing: bool = True) -> str:
+        return json.dumps(self.to_dict(timing), indent=2)
+
+    def plot(self, path: str) -> Any:
+        """Write the families map PNG (see :func:`plot.plot_family_map`)."""
+        from .plot import plot_family_map
+
+        return plot_family_map(self, path)
 
     def table(self) -> str:
         lines = [

@@ -37,7 +37,7 @@ from .models import GraspModel, check_configuration, on_circle_lengths
 from .objects import GraspObject
 from .problem import Problem
 from .robot import Robot, octarm
-from .solve import solve
+from .solve import solve, without_timing
 
 
 @dataclass
@@ -96,8 +96,8 @@ class GraspResult:
     stats: dict[str, Any] = field(default_factory=dict)
     seconds: float = 0.0
 
-    def to_dict(self) -> dict[str, Any]:
-        return {
+    def to_dict(self, timing: bool = True) -> dict[str, Any]:
+        out = {
             "status": self.status,
             "object": self.object.name,
             "width": self.robot.width,
@@ -114,9 +114,16 @@ class GraspResult:
             "stats": self.stats,
             "grasps": [g.to_dict() for g in self.grasps],
         }
+        return out if timing else without_timing(out)
 
-    def to_json(self) -> str:
-        return json.dumps(self.to_dict(), indent=2)
+    def to_json(self, timing: bool = True) -> str:
+        return json.dumps(self.to_dict(timing), indent=2)
+
+    def plot(self, path: str, index: int = 0) -> Any:
+        """Write a 3-D PNG of grasp ``index`` (see :func:`plot.plot_grasp`)."""
+        from .plot import plot_grasp
+
+        return plot_grasp(self, path, index)
 
     def table(self) -> str:
         r = self.report
@@ -209,6 +216,31 @@ def _solve_candidate(args: tuple) -> list[tuple[np.ndarray, float]]:
     return [(s.config, s.check.residual) for s in result.solutions]
 
 
+def grasp(target: Any, robot: Robot | None = None, grasp_point: Any = None, **options: Any) -> GraspResult:
+    """Grasps of a mesh: a path (mesh file or TOML ``[object]``), a
+    ``trimesh.Trimesh`` in the base frame (cm), or a :class:`objects.GraspObject`.
+
+    ``options`` go to :func:`grasp_object` (planes, wrap, method, objective,
+    top, workers, time_limit ...).
+    """
+    from pathlib import Path
+
+    import trimesh
+
+    from .objects import load_object, make_object
+
+    point = None if grasp_point is None else np.asarray(grasp_point, dtype=float)
+    if isinstance(target, GraspObject):
+        obj = target
+    elif isinstance(target, trimesh.Trimesh):
+        obj = make_object(target, grasp_point=point)
+    elif isinstance(target, (str, Path)):
+        obj = load_object(target, grasp_point=point)
+    else:
+        raise TypeError(f"grasp() takes a path, a trimesh.Trimesh or a GraspObject, not {type(target).__name__}")
+    return grasp_object(obj, robot=robot, **options)
+
+
 def grasp_object(
     obj: GraspObject,
     robot: Robot | None = None,
@@ -223,6 +255,7 @@ def grasp_object(
     seed: int = 0,
     refine: int = 4,
     progress: bool = False,
+    time_limit: float | None = None,
 ) -> GraspResult:
     """Ranked, verified, penetration-free grasps of an object.
 
@@ -247,6 +280,9 @@ def grasp_object(
         Model-2 circles whose plane is tilted towards an exact solution.
     progress : bool
         Show a progress bar (tqdm, on stderr) over the screened circles.
+    time_limit : float, optional
+        Seconds after which no further circle is solved; the grasps found so
+        far are returned with status ``"partial"``.
     """
     started = time.perf_counter()
     robot = octarm() if robot is None else robot
@@ -278,12 +314,17 @@ def grasp_object(
     rejected = solved = 0
     queue = screened[:budget]
     jobs = [(robot, c, m, method, objective, starts, seed) for c, m in queue]
+    stopped = False
     if workers > 1 and len(jobs) > 1:
         with ProcessPoolExecutor(max_workers=workers) as pool:
             outcomes = list(pool.map(_solve_candidate, jobs))
     else:
         outcomes = []
+        stopped = False
         for job in jobs:
+            if time_limit is not None and time.perf_counter() - started > time_limit:
+                stopped = True
+                break
             outcomes.append(_solve_candidate(job))
             ok_so_far = sum(1 for o in outcomes for _ in o)
             if ok_so_far >= 3 * top and len(outcomes) >= top:
@@ -325,6 +366,7 @@ def grasp_object(
         "solved": solved,
         "rejected_by_fcl": rejected,
     }
-    result = GraspResult("ok" if grasps else "infeasible", obj, robot, grasps, report, stats)
+    status = "partial" if stopped else ("ok" if grasps else "infeasible")
+    result = GraspResult(status, obj, robot, grasps, report, stats)
     result.seconds = time.perf_counter() - started
     return result

@@ -87,6 +87,54 @@ def plot_family_map(comparison: "Comparison", path: str | Path) -> Path:
     return path
 
 
+def plot_solutions(result, path: str | Path) -> Path:
+    """Write a 3-D PNG of a :class:`solve.Result`: the object circle and each
+    solution's backbone (one colour per solution, thicker for section 3)."""
+    from .kinematics import backbone_points
+
+    plt = _pyplot()
+    fig = plt.figure(figsize=(7.5, 6.5))
+    ax = fig.add_subplot(projection="3d")
+    circle = result.problem.circle
+    u, v = circle.basis()
+    t = np.linspace(0, 2 * np.pi, 200)
+    ring = circle.center + circle.radius * (np.cos(t)[:, None] * u + np.sin(t)[:, None] * v)
+    ax.plot(*ring.T, color="tab:purple", lw=1, ls="--", label=f"object circle r = {circle.radius:.1f} cm")
+    points = [ring, np.zeros((1, 3))]
+    cmap = plt.get_cmap("tab10")
+    for k, sol in enumerate(result.solutions):
+        backbone = backbone_points(sol.config, 32)
+        for i, section in enumerate(backbone):
+            ax.plot(
+                *section.T,
+                color=cmap(k % 10),
+                lw=2 + 2 * (i == len(backbone) - 1),
+                label=f"solution {k} (family {sol.family})" if i == 0 else None,
+            )
+        points.append(backbone.reshape(-1, 3))
+    allpts = np.concatenate(points)
+    centre, half = allpts.mean(axis=0), (allpts.max(axis=0) - allpts.min(axis=0)).max() / 2
+    ax.set_xlim(centre[0] - half, centre[0] + half)
+    ax.set_ylim(centre[1] - half, centre[1] + half)
+    ax.set_zlim(centre[2] - half, centre[2] + half)
+    ax.set_xlabel("x (cm)")
+    ax.set_ylabel("y (cm)")
+    ax.set_zlabel("z (cm)")
+    ax.set_title(
+        f"{result.problem.name}: {result.problem.model.label}, {len(result.solutions)} solution(s)", fontsize=9
+    )
+    ax.legend(fontsize=7, loc="upper left")
+    fig.tight_layout()
+    path = Path(path)
+    try:
+        fig.savefig(path, dpi=110)
+    except OSError as exc:
+        raise InputError(f"cannot write {path}: {exc.strerror}") from None
+    finally:
+        plt.close(fig)
+    return path
+
+
 def plot_grasp(result, path: str | Path, index: int = 0, max_faces: int = 4000) -> Path:
     """Write a 3-D PNG of an object, one grasp's object circle and the arm's
     tube coloured by section.

@@ -19,6 +19,7 @@ import json
 import math
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -141,6 +142,12 @@ class Result:
     def to_json(self, timing: bool = True) -> str:
         return json.dumps(self.to_dict(timing), indent=2)
 
+    def plot(self, path: str | Path) -> Path:
+        """Write a 3-D PNG of the solutions and the object circle."""
+        from .plot import plot_solutions
+
+        return plot_solutions(self, path)
+
     def table(self) -> str:
         """A readable table, one row per solution."""
         p = self.problem
@@ -184,16 +191,19 @@ def _pins(
         requested[index] = value
     pins: dict[int, float] = {}
     lower, upper = problem.robot.lower.reshape(-1), problem.robot.upper.reshape(-1)
-    for index, value in sorted(requested.items()):
-        if value is None:
+    for index, requested_value in sorted(requested.items()):
+        if requested_value is None:
             continue
+        value = requested_value
         name = f"{('k', 's', 'phi')[index % 3]}{index // 3 + 1}"
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
             raise InputError(f"pin {name} must be a finite number, got {value!r}")
         if not lower[index] - 1e-12 <= value <= upper[index] + 1e-12:
             raise InputError(f"pin {name} = {value} is outside its range [{lower[index]}, {upper[index]}]")
         if index // 3 >= problem.model.first_on_circle:
-            raise InputError(f"{problem.model.label} puts section {index // 3 + 1} on the circle: {name} cannot be pinned")
+            raise InputError(
+                f"{problem.model.label} puts section {index // 3 + 1} on the circle: {name} cannot be pinned"
+            )
         pins[index] = float(value)
     return pins
 
@@ -534,7 +544,8 @@ def _solve_nlp(
     map_feats = None
     map_labels = None
     if _uses_map(problem):
-        sol, labels = _map(problem, pins, grid)
+        # The map takes pins on k1 and phi1; other pins only bound the NLP.
+        sol, labels = _map(problem, {i: v for i, v in pins.items() if i in (0, 2)}, grid)
         map_feats, map_labels = shape_features(sol.configs), labels
         if _single_pin(sol):
             picks = [(i, int(labels[i])) for i in range(len(sol.configs))]
@@ -564,9 +575,16 @@ def _solve_nlp(
     next_family = (int(map_labels.max()) + 1) if map_labels is not None and len(map_labels) else 0
     best: dict[int, int] = {}
     stopped = False
-    for start, fam, seeded in seeds:
+    for number, (start, fam, seeded) in enumerate(seeds):
         if deadline is not None and time.perf_counter() > deadline:
             stopped = True
+            # Out of time: the closed-form seeds not yet polished are exact
+            # already (and re-checked on the way in): keep them.
+            for rest, rest_fam, rest_seeded in seeds[number:]:
+                if rest_seeded and rest_fam is not None and rest_fam not in best:
+                    kept = collector.add(rest, rest_fam)
+                    if kept is not None:
+                        best[rest_fam] = kept
             break
         out = nlp.solve(circle, _fit_representation(start, bounds), bounds)
         calls[seeded].append(out.seconds)
