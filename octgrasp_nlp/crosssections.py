@@ -95,7 +95,14 @@ def bounding_circle_of_cut(
     flat = np.stack([rel @ u, rel @ v], axis=-1)
     points = shapely.MultiPoint(flat)
     radius = float(shapely.minimum_bounding_radius(points))
-    centre2 = np.array(shapely.minimum_bounding_circle(points).centroid.coords[0]) if radius > 0 else flat[0]
+    disc = shapely.minimum_bounding_circle(points)
+    # The middle of the circle's bounding box is its centre; it stays defined
+    # when GEOS returns a degenerate shape (all points on a line, or one point).
+    centre2 = (
+        np.array([(disc.bounds[0] + disc.bounds[2]) / 2, (disc.bounds[1] + disc.bounds[3]) / 2])
+        if radius > 0 and not disc.is_empty
+        else flat[0]
+    )
     return point + centre2[0] * u + centre2[1] * v, radius
 
 

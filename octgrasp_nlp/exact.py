@@ -902,7 +902,10 @@ def solve_after_prefix(
         origin, frame = frames.points[-1], frames.tip_frames[-1]
     else:
         origin, frame = np.zeros(3), np.eye(3)
-    local = ObjectCircle(frame.T @ (circle.center - origin), frame.T @ circle.normal, circle.radius)
+    local_center, local_normal = frame.T @ (circle.center - origin), frame.T @ circle.normal
+    if not (np.all(np.isfinite(local_center)) and np.all(np.isfinite(local_normal))):
+        return np.zeros((0, robot.n_sections, 3))  # a prefix beyond floating point (absurd lengths)
+    local = ObjectCircle(local_center, local_normal, circle.radius)
     sub = Robot(robot.sections[j - 2 : j + 1], robot.width, robot.delta, robot.name)
     found, _, _ = solve_pins(sub, local, np.array([kappa]), np.array([phi]), s_samples)
     if len(found) == 0:

@@ -23,6 +23,12 @@ import numpy as np
 from .errors import InputError
 
 
+#: Limits of a plausible section (10 km long, 10 um radius of curvature):
+#: beyond them floating point, not the arm, decides the answers.
+MAX_LENGTH_CM = 1e6
+MAX_CURVATURE = 1e3
+
+
 @dataclass(frozen=True)
 class Section:
     """Ranges of one constant-curvature section.
@@ -51,6 +57,11 @@ class Section:
                 raise InputError(f"section {name} range [{lo}, {hi}] has lo > hi")
         if self.length[0] <= 0:
             raise InputError(f"section length range [{self.length[0]}, {self.length[1]}] must be > 0")
+        if self.length[1] > MAX_LENGTH_CM or max(abs(self.kappa[0]), abs(self.kappa[1])) > MAX_CURVATURE:
+            raise InputError(
+                f"section ranges kappa {list(self.kappa)}, length {list(self.length)} are beyond a physical arm "
+                f"(|kappa| <= {MAX_CURVATURE:g} 1/cm, length <= {MAX_LENGTH_CM:g} cm)"
+            )
         if self.phi[0] < -math.pi - 1e-9 or self.phi[1] > math.pi + 1e-9:
             raise InputError(f"section phi range [{self.phi[0]}, {self.phi[1]}] must lie in [-pi, pi]")
 

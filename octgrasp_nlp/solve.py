@@ -16,6 +16,7 @@ that fails is dropped and counted in ``rejected``.
 from __future__ import annotations
 
 import json
+import logging
 import math
 import time
 from dataclasses import dataclass, field
@@ -34,6 +35,8 @@ from .nlp import OBJECTIVES, cached_nlp
 from .problem import Problem
 
 METHODS = ("nlp", "exact", "sweep")
+
+_log = logging.getLogger("octgrasp_nlp")
 
 #: Largest end-point distance (cm) at which two solutions count as one shape.
 SAME_SHAPE_CM = 1e-3
@@ -289,10 +292,17 @@ class _Collector:
         canon = _canonical(config, self.problem)[0]
         if not np.all(np.isfinite(canon)):
             self.rejected += 1
+            _log.info("dropped a configuration with no representation inside the bounds")
             return None
         check = check_configuration(canon, self.problem.robot, self.problem.model, self.problem.circle)
         if not check.accepted:
             self.rejected += 1
+            _log.info(
+                "dropped a configuration that failed the re-check (residual %.3g cm, deviation %.3g cm, in bounds %s)",
+                check.residual,
+                check.deviation,
+                check.in_bounds,
+            )
             return None
         if self.configs:
             feats = shape_features(np.array(self.configs), self.skip)

@@ -298,7 +298,7 @@ def _configs_from_circles(
 
 def _distinct_per_cell(configs: np.ndarray, cell: np.ndarray, tol_cm: float = 1e-4) -> tuple[np.ndarray, np.ndarray]:
     """Drop repeats: several guesses of one pin converge to the same root."""
-    pts = frames_from_config(configs).points[:, 1:].reshape(len(configs), -1)
+    pts = frames_from_config(configs).points[:, 1:].reshape(len(configs), 3 * configs.shape[1])
     keep: list[int] = []
     for i in range(len(configs)):
         same = [j for j in keep if np.all(cell[j] == cell[i]) and np.max(np.abs(pts[j] - pts[i])) < tol_cm]
