@@ -14,37 +14,21 @@ from pathlib import Path
 
 import numpy as np
 
-from octgrasp_nlp import GraspModel, ObjectCircle, Problem, frames_from_config, load_robot, solve
-from octgrasp_nlp.kinematics import circle_from_section
-from octgrasp_nlp.models import on_circle_curvature, on_circle_lengths
+from octgrasp_nlp import GraspModel, frames_from_config, load_robot, solve
+from octgrasp_nlp.problem import random_problem
 
 ROOT = Path(__file__).resolve().parents[1] / "problems"
 
 
-def generated(robot, model, rng):
-    j = model.first_on_circle
-    while True:
-        config = robot.lower + (robot.upper - robot.lower) * rng.random((robot.n_sections, 3))
-        radius = 1 / abs(config[j, 0])
-        kappa_on = on_circle_curvature(robot, model, radius)
-        if kappa_on is None or radius > 200:
-            continue
-        config[j, 0] = kappa_on
-        for k, i in enumerate(model.on_circle):
-            config[i, 1] = on_circle_lengths(robot, model, radius)[k]
-            if k > 0:
-                config[i] = [kappa_on, config[i, 1], 0.0]
-        c = circle_from_section(config, j)
-        return config, Problem(robot, model, ObjectCircle(c.center, c.normal, float(c.radius)), name="generated")
-
-
 def main() -> None:
-    print(f"{'arm':<5} {'model':>5} {'radius':>7} {'median_s':>9} {'solutions':>9} {'families':>8} "
-          f"{'ipopt_ok':>9} {'pinned_s':>8} {'found_own':>9}")
+    print(
+        f"{'arm':<5} {'model':>5} {'radius':>7} {'median_s':>9} {'solutions':>9} {'families':>8} "
+        f"{'ipopt_ok':>9} {'pinned_s':>8} {'found_own':>9}"
+    )
     for arm, model_number in (("arm4", 1), ("arm4", 2), ("arm5", 1), ("arm5", 2), ("arm5", 3)):
         robot = load_robot(ROOT / f"{arm}.toml")
         model = GraspModel(model_number, robot.n_sections)
-        config, problem = generated(robot, model, np.random.default_rng(2026 + model_number))
+        config, problem = random_problem(robot, model, np.random.default_rng(2026 + model_number))
         solve(problem)
         times, result = [], None
         for _ in range(3):
@@ -59,9 +43,11 @@ def main() -> None:
         want = frames_from_config(config).points
         own = any(np.max(np.abs(frames_from_config(s.config).points - want)) < 1e-6 for s in pinned.solutions)
         st = result.stats
-        print(f"{arm:<5} {model_number:>5} {problem.circle.radius:>7.2f} {statistics.median(times):>9.3f} "
-              f"{len(result.solutions):>9d} {result.families:>8d} {st['ipopt_successes']:>4d}/{st['ipopt_calls']:<4d} "
-              f"{pinned_s:>8.3f} {str(own):>9}")
+        print(
+            f"{arm:<5} {model_number:>5} {problem.circle.radius:>7.2f} {statistics.median(times):>9.3f} "
+            f"{len(result.solutions):>9d} {result.families:>8d} {st['ipopt_successes']:>4d}/{st['ipopt_calls']:<4d} "
+            f"{pinned_s:>8.3f} {str(own):>9}"
+        )
 
 
 if __name__ == "__main__":

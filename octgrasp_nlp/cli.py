@@ -78,6 +78,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="fix any variable before the circle, by flat index into [k1, s1, phi1, k2, ...] (repeatable)",
     )
     s.add_argument("--time-limit", type=_number, metavar="S", help="stop after S seconds with status partial")
+    s.add_argument("--plot", metavar="PNG", help="write a 3-D picture of the solutions")
     c = sub.add_parser("compare", help="every method on one problem, in one run")
     c.add_argument("problem", help="problem file (TOML)")
     c.add_argument("--robot", help="arm description (TOML) replacing the problem's [robot]")
@@ -125,6 +126,17 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _emit(result, args: argparse.Namespace) -> None:
+    """The common tail of solve, compare and grasp: JSON (to a path or
+    stdout), a picture, and the table unless the JSON went to stdout."""
+    if args.json:
+        _write_json(result.to_json(timing=not args.no_timing), args.json)
+    if getattr(args, "plot", None):
+        result.plot(args.plot)
+    if args.json != "-":
+        print(result.table())
+
+
 def _write_json(text: str, target: str) -> None:
     if target == "-":
         sys.stdout.write(text + "\n")
@@ -150,25 +162,14 @@ def run(argv: Sequence[str] | None = None) -> int:
             time_limit=args.time_limit,
             pins=dict(args.pin),
         )
-        if args.json:
-            _write_json(result.to_json(timing=not args.no_timing), args.json)
-        if args.json != "-":
-            print(result.table())
+        _emit(result, args)
     elif args.command in ("grasp", "batch"):
         return _run_grasp(args)
     elif args.command == "compare":
         from .compare import compare
 
         problem = load_problem(args.problem, robot=args.robot)
-        comparison = compare(problem, seed=args.seed, starts=args.starts)
-        if args.json:
-            _write_json(comparison.to_json(timing=not args.no_timing), args.json)
-        if args.plot:
-            from .plot import plot_family_map
-
-            plot_family_map(comparison, args.plot)
-        if args.json != "-":
-            print(comparison.table())
+        _emit(compare(problem, seed=args.seed, starts=args.starts), args)
     return 0
 
 
@@ -220,15 +221,7 @@ def _run_grasp(args: argparse.Namespace) -> int:
             obj = _load(args.mesh, args)
         for note in obj.warnings:
             print(f"warning: {note}", file=sys.stderr)
-        result = grasp_object(obj, progress=sys.stderr.isatty() and args.json != "-", **options)
-        if args.json:
-            _write_json(result.to_json(timing=not args.no_timing), args.json)
-        if args.plot:
-            from .plot import plot_grasp
-
-            plot_grasp(result, args.plot)
-        if args.json != "-":
-            print(result.table())
+        _emit(grasp_object(obj, progress=sys.stderr.isatty() and args.json != "-", **options), args)
         return 0
     return _run_batch(args, options)
 

@@ -32,7 +32,7 @@ import trimesh
 from scipy.spatial.transform import Rotation
 
 from .errors import InputError
-from .problem import read_toml
+from .problem import read_toml, vector3
 
 PRIMITIVES = ("cylinder", "box", "sphere", "capsule")
 
@@ -62,18 +62,6 @@ class GraspObject:
     rotation: np.ndarray = field(default_factory=lambda: np.eye(3))
     name: str = "object"
     warnings: list[str] = field(default_factory=list)
-
-
-def _vector3(value: Any, what: str) -> np.ndarray:
-    if not isinstance(value, (list, tuple)) or len(value) != 3:
-        raise InputError(f"{what} must be a list of three numbers, got {value!r}")
-    for v in value:
-        if isinstance(v, bool) or not isinstance(v, (int, float)):
-            raise InputError(f"{what} must hold numbers, got {v!r}")
-    arr = np.array(value, dtype=float)
-    if not np.all(np.isfinite(arr)):
-        raise InputError(f"{what} must be finite, got {value!r}")
-    return arr
 
 
 def _positive(table: Mapping[str, Any], key: str, what: str) -> float:
@@ -135,7 +123,7 @@ def primitive(shape: str, table: Mapping[str, Any]) -> trimesh.Trimesh:
     if shape == "sphere":
         return trimesh.creation.icosphere(subdivisions=4, radius=_positive(table, "radius", what))
     if shape == "box":
-        extents = _vector3(table.get("extents"), f"{what}.extents") if "extents" in table else None
+        extents = vector3(table.get("extents"), f"{what}.extents") if "extents" in table else None
         if extents is None or np.any(extents <= 0):
             raise InputError(f"{what} needs extents = [x, y, z], all > 0")
         return trimesh.creation.box(extents=extents)
@@ -224,16 +212,16 @@ def load_object(
     t = (
         translation
         if translation is not None
-        else (_vector3(table["translation"], "object.translation") if "translation" in table else None)
+        else (vector3(table["translation"], "object.translation") if "translation" in table else None)
     )
     r = (
         rotation
         if rotation is not None
-        else (_vector3(table["rotation"], "object.rotation") if "rotation" in table else None)
+        else (vector3(table["rotation"], "object.rotation") if "rotation" in table else None)
     )
     g = (
         grasp_point
         if grasp_point is not None
-        else (_vector3(table["grasp_point"], "object.grasp_point") if "grasp_point" in table else None)
+        else (vector3(table["grasp_point"], "object.grasp_point") if "grasp_point" in table else None)
     )
     return make_object(mesh, t, r, g, name=path.stem)

@@ -28,6 +28,30 @@ def _pyplot():
     return plt
 
 
+def _equal_axes(ax, points: np.ndarray) -> None:
+    """One scale on the three axes of a 3-D plot, around ``points`` ((m, 3), cm)."""
+    centre, half = points.mean(axis=0), (points.max(axis=0) - points.min(axis=0)).max() / 2
+    ax.set_xlim(centre[0] - half, centre[0] + half)
+    ax.set_ylim(centre[1] - half, centre[1] + half)
+    ax.set_zlim(centre[2] - half, centre[2] + half)
+    ax.set_xlabel("x (cm)")
+    ax.set_ylabel("y (cm)")
+    ax.set_zlabel("z (cm)")
+
+
+def _save(plt, fig, path: str | Path) -> Path:
+    """Write a figure to PNG; an unwritable path is an InputError."""
+    fig.tight_layout()
+    path = Path(path)
+    try:
+        fig.savefig(path, dpi=110)
+    except OSError as exc:
+        raise InputError(f"cannot write {path}: {exc.strerror}") from None
+    finally:
+        plt.close(fig)
+    return path
+
+
 def plot_family_map(comparison: "Comparison", path: str | Path) -> Path:
     """Write a PNG of the (k1, phi1) plane: each family's region of the
     reference map coloured, each method's solutions marked.
@@ -76,15 +100,7 @@ def plot_family_map(comparison: "Comparison", path: str | Path) -> Path:
     ax.set_ylabel("k1 (1/cm)")
     ax.set_title(f"{comparison.problem.name}: families over (k1, phi1); dashed: k1 upper bound")
     ax.legend(fontsize=7, loc="best")
-    fig.tight_layout()
-    path = Path(path)
-    try:
-        fig.savefig(path, dpi=110)
-    except OSError as exc:
-        raise InputError(f"cannot write {path}: {exc.strerror}") from None
-    finally:
-        plt.close(fig)
-    return path
+    return _save(plt, fig, path)
 
 
 def plot_solutions(result, path: str | Path) -> Path:
@@ -112,27 +128,12 @@ def plot_solutions(result, path: str | Path) -> Path:
                 label=f"solution {k} (family {sol.family})" if i == 0 else None,
             )
         points.append(backbone.reshape(-1, 3))
-    allpts = np.concatenate(points)
-    centre, half = allpts.mean(axis=0), (allpts.max(axis=0) - allpts.min(axis=0)).max() / 2
-    ax.set_xlim(centre[0] - half, centre[0] + half)
-    ax.set_ylim(centre[1] - half, centre[1] + half)
-    ax.set_zlim(centre[2] - half, centre[2] + half)
-    ax.set_xlabel("x (cm)")
-    ax.set_ylabel("y (cm)")
-    ax.set_zlabel("z (cm)")
+    _equal_axes(ax, np.concatenate(points))
     ax.set_title(
         f"{result.problem.name}: {result.problem.model.label}, {len(result.solutions)} solution(s)", fontsize=9
     )
     ax.legend(fontsize=7, loc="upper left")
-    fig.tight_layout()
-    path = Path(path)
-    try:
-        fig.savefig(path, dpi=110)
-    except OSError as exc:
-        raise InputError(f"cannot write {path}: {exc.strerror}") from None
-    finally:
-        plt.close(fig)
-    return path
+    return _save(plt, fig, path)
 
 
 def plot_grasp(result, path: str | Path, index: int = 0, max_faces: int = 4000) -> Path:
@@ -185,23 +186,8 @@ def plot_grasp(result, path: str | Path, index: int = 0, max_faces: int = 4000) 
         )
     else:
         title = f"{result.object.name}: no grasp"
-    allpts = np.concatenate(points)
-    centre, half = allpts.mean(axis=0), (allpts.max(axis=0) - allpts.min(axis=0)).max() / 2
-    ax.set_xlim(centre[0] - half, centre[0] + half)
-    ax.set_ylim(centre[1] - half, centre[1] + half)
-    ax.set_zlim(centre[2] - half, centre[2] + half)
+    _equal_axes(ax, np.concatenate(points))
     ax.scatter([0], [0], [0], color="black", marker="s", s=30, label="arm base")
-    ax.set_xlabel("x (cm)")
-    ax.set_ylabel("y (cm)")
-    ax.set_zlabel("z (cm)")
     ax.set_title(title, fontsize=9)
     ax.legend(fontsize=7, loc="upper left")
-    fig.tight_layout()
-    path = Path(path)
-    try:
-        fig.savefig(path, dpi=110)
-    except OSError as exc:
-        raise InputError(f"cannot write {path}: {exc.strerror}") from None
-    finally:
-        plt.close(fig)
-    return path
+    return _save(plt, fig, path)

@@ -74,8 +74,9 @@ def read_toml(path: str | Path) -> dict[str, Any]:
         raise InputError(f"{path} is not valid TOML: {exc}") from None
 
 
-def _vector(value: Any, what: str) -> np.ndarray:
-    if not isinstance(value, list) or len(value) != 3:
+def vector3(value: Any, what: str) -> np.ndarray:
+    """A finite 3-vector from parsed TOML, or an InputError naming ``what``."""
+    if not isinstance(value, (list, tuple)) or len(value) != 3:
         raise InputError(f"{what} must be a list of three numbers, got {value!r}")
     for v in value:
         if isinstance(v, bool) or not isinstance(v, (int, float)):
@@ -118,8 +119,8 @@ def problem_from_dict(data: Mapping[str, Any], robot: Robot | None = None, name:
     extra = set(circle_raw) - {"center", "normal", "radius"}
     if extra:
         raise InputError(f"[circle] has unknown keys: {', '.join(sorted(extra))}")
-    center = _vector(circle_raw["center"], "circle.center")
-    normal = _vector(circle_raw["normal"], "circle.normal")
+    center = vector3(circle_raw["center"], "circle.center")
+    normal = vector3(circle_raw["normal"], "circle.normal")
     radius = circle_raw["radius"]
     if isinstance(radius, bool) or not isinstance(radius, (int, float)):
         raise InputError(f"circle.radius must be a number, got {radius!r}")
@@ -154,3 +155,48 @@ def load_problem(path: str | Path, robot: Robot | str | Path | None = None) -> P
     if robot is not None and not isinstance(robot, Robot):
         robot = load_robot(robot)
     return problem_from_dict(read_toml(path), robot=robot, name=Path(path).stem)
+
+
+def random_problem(
+    robot: Robot, model: GraspModel, rng: np.random.Generator, max_radius: float = 200.0
+) -> tuple[np.ndarray, Problem]:
+    """A random valid configuration and the problem of its own object circle.
+
+    The configuration is drawn uniformly inside the ranges, then made to
+    follow the model's rule (on-circle sections at the paper's lengths, the
+    later ones continuing the first); the circle is the first on-circle
+    section's.  For tests and benchmarks: the problem admits at least that
+    configuration.
+
+    Parameters
+    ----------
+    rng : numpy Generator
+    max_radius : float
+        Redraw while the circle is larger than this (cm): nearly straight
+        sections make huge circles.
+
+    Returns
+    -------
+    config : (n, 3) float
+    problem : Problem
+    """
+    from .kinematics import circle_from_section
+    from .models import on_circle_curvature, on_circle_lengths
+
+    j = model.first_on_circle
+    while True:
+        config = robot.lower + (robot.upper - robot.lower) * rng.random((robot.n_sections, 3))
+        if config[j, 0] == 0:
+            continue
+        radius = 1 / abs(config[j, 0])
+        kappa_on = on_circle_curvature(robot, model, radius)
+        if kappa_on is None or radius > max_radius:
+            continue
+        config[j, 0] = kappa_on
+        lengths = on_circle_lengths(robot, model, radius)
+        for k, i in enumerate(model.on_circle):
+            config[i, 1] = lengths[k]
+            if k > 0:
+                config[i] = [kappa_on, lengths[k], 0.0]
+        circle = circle_from_section(config, j)
+        return config, Problem(robot, model, ObjectCircle(circle.center, circle.normal, float(circle.radius)), "random")

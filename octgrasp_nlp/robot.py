@@ -22,7 +22,6 @@ import numpy as np
 
 from .errors import InputError
 
-
 #: Limits of a plausible section (10 km long, 10 um radius of curvature):
 #: beyond them floating point, not the arm, decides the answers.
 MAX_LENGTH_CM = 1e6

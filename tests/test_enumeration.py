@@ -4,8 +4,10 @@ import numpy as np
 import pytest
 
 from helpers import table1_problem
-from octgrasp_nlp import check_configuration, frames_from_config, problem_from_dict, solve
+from octgrasp_nlp import check_configuration, frames_from_config, solve
 from octgrasp_nlp.kinematics import circle_from_section
+from octgrasp_nlp.models import GraspModel
+from octgrasp_nlp.problem import random_problem
 from octgrasp_nlp.robot import octarm
 
 
@@ -33,33 +35,13 @@ def test_objectives_order_their_solutions():
     assert s1_min <= s1_feasible + 1e-9
 
 
-def _random_valid_config(rng, robot):
-    lo, hi = robot.lower, robot.upper
-    config = lo + (hi - lo) * rng.random((3, 3))
-    config[2, 1] = 53.5  # the paper's rule: section 3 at its maximum length
-    return config
-
-
 def test_random_configurations_are_found_at_their_own_pins():
     robot = octarm()
     rng = np.random.default_rng(11)
     found = tried = 0
     while tried < 8:
-        config = _random_valid_config(rng, robot)
-        circle = circle_from_section(config, 2)
-        if not 1 / abs(config[2, 0]) < 500:
-            continue
+        config, problem = random_problem(robot, GraspModel(1, 3), rng, max_radius=500.0)
         tried += 1
-        problem = problem_from_dict(
-            {
-                "model": 1,
-                "circle": {
-                    "center": circle.center.tolist(),
-                    "normal": circle.normal.tolist(),
-                    "radius": float(circle.radius),
-                },
-            }
-        )
         result = solve(problem, pin_k1=config[0, 0], pin_phi1=config[0, 2], starts=4)
         want = frames_from_config(config).points
         gaps = [np.max(np.linalg.norm(frames_from_config(s.config).points - want, axis=-1)) for s in result.solutions]

@@ -7,11 +7,12 @@ import numpy as np
 import pytest
 
 from helpers import TABLE2_MODEL1, mapped, table1_problem
-from octgrasp_nlp import frames_from_config, problem_from_dict, solve
+from octgrasp_nlp import frames_from_config, solve
 from octgrasp_nlp.cli import main
 from octgrasp_nlp.compare import compare
 from octgrasp_nlp.exact import model2_measure, section1_tip, sphere_tangency, tangent_points
-from octgrasp_nlp.kinematics import circle_from_section
+from octgrasp_nlp.models import GraspModel
+from octgrasp_nlp.problem import random_problem
 from octgrasp_nlp.robot import octarm
 
 ROW1 = str(Path(__file__).resolve().parents[1] / "problems" / "table1-row1.toml")
@@ -32,25 +33,8 @@ def test_sweep_reproduces_table2_when_pinned(row, config):
 
 
 def _random_pinned_problems(count, seed):
-    robot = octarm()
     rng = np.random.default_rng(seed)
-    out = []
-    while len(out) < count:
-        config = robot.lower + (robot.upper - robot.lower) * rng.random((3, 3))
-        config[2, 1] = 53.5
-        circle = circle_from_section(config, 2)
-        problem = problem_from_dict(
-            {
-                "model": 1,
-                "circle": {
-                    "center": circle.center.tolist(),
-                    "normal": circle.normal.tolist(),
-                    "radius": float(circle.radius),
-                },
-            }
-        )
-        out.append((config, problem))
-    return out
+    return [random_problem(octarm(), GraspModel(1, 3), rng, max_radius=np.inf) for _ in range(count)]
 
 
 def _points(solutions):

@@ -6,8 +6,6 @@ import numpy as np
 import pytest
 
 from octgrasp_nlp import (
-    ObjectCircle,
-    Problem,
     check_configuration,
     frames_from_config,
     load_robot,
@@ -16,6 +14,7 @@ from octgrasp_nlp import (
 )
 from octgrasp_nlp.kinematics import circle_from_section
 from octgrasp_nlp.models import GraspModel
+from octgrasp_nlp.problem import random_problem
 
 
 def _circle_table(circle):
@@ -72,27 +71,6 @@ def test_four_section_arm_model1_solutions_are_verified():
 ARMS = Path(__file__).resolve().parents[1] / "problems"
 
 
-def _generated(robot, model, rng):
-    """A random valid configuration following the model's on-circle rule,
-    and the problem of its own circle."""
-    from octgrasp_nlp.models import on_circle_curvature, on_circle_lengths
-
-    j = model.first_on_circle
-    while True:
-        config = robot.lower + (robot.upper - robot.lower) * rng.random((robot.n_sections, 3))
-        radius = 1 / abs(config[j, 0])
-        kappa_on = on_circle_curvature(robot, model, radius)
-        if kappa_on is None or radius > 200:
-            continue
-        config[j, 0] = kappa_on
-        for k, i in enumerate(model.on_circle):
-            config[i, 1] = on_circle_lengths(robot, model, radius)[k]
-            if k > 0:
-                config[i] = [kappa_on, config[i, 1], 0.0]
-        circle = circle_from_section(config, j)
-        return config, Problem(robot, model, ObjectCircle(circle.center, circle.normal, float(circle.radius)))
-
-
 @pytest.mark.parametrize("arm, model_number", [("arm4", 1), ("arm4", 2), ("arm5", 1), ("arm5", 3)])
 def test_n_section_arm_finds_random_configurations_at_their_own_pins(arm, model_number):
     robot = load_robot(ARMS / f"{arm}.toml")
@@ -100,7 +78,7 @@ def test_n_section_arm_finds_random_configurations_at_their_own_pins(arm, model_
     rng = np.random.default_rng(model_number * 10 + robot.n_sections)
     j = model.first_on_circle
     for _ in range(3):
-        config, problem = _generated(robot, model, rng)
+        config, problem = random_problem(robot, model, rng)
         pin_idx = list(range(3 * (j - 2))) + [3 * (j - 2), 3 * (j - 2) + 2]
         result = solve(problem, pins={i: float(config.reshape(-1)[i]) for i in pin_idx}, starts=4)
         want = frames_from_config(config).points
@@ -113,7 +91,7 @@ def test_n_section_arm_finds_random_configurations_at_their_own_pins(arm, model_
 def test_n_section_arm_unpinned_solutions_are_verified(arm, model_number):
     robot = load_robot(ARMS / f"{arm}.toml")
     model = GraspModel(model_number, robot.n_sections)
-    _, problem = _generated(robot, model, np.random.default_rng(1))
+    _, problem = random_problem(robot, model, np.random.default_rng(1))
     result = solve(problem, starts=16)
     assert result.status == "ok" and result.stats["family_method"] == "distinct"
     for s in result.solutions:
