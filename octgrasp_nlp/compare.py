@@ -1,7 +1,7 @@
 """Every method on one problem, side by side.
 
 Families are compared on one reference: for Model 1 of a 3-section arm, the
-exact method's fine (k1, phi1) map (:func:`exact.adaptive_map`); a method's
+exact method's fine (k1, phi1) map (:func:`familymap.adaptive_map`); a method's
 solution belongs to the map family of its nearest map node (within
 ``LINK_CM`` of section end points).  A solution near no map node opens a
 family of its own (so the exact map is not trusted blindly either).  For the

@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 from scipy.stats import qmc
 
-from . import exact, sweep
+from . import exact, familymap, sweep
 from .errors import InputError
 from .families import components, interior_member, link_families, shape_features
 from .kinematics import flip_section, wrap_angle
@@ -366,7 +366,7 @@ def solve(
     grid : (int, int), optional
         (k1, phi1) points of a full product grid for the family map; by
         default an adaptive map of 481 x 720 nodes' resolution, evaluated
-        only near solutions (:func:`exact.adaptive_map`).
+        only near solutions (:func:`familymap.adaptive_map`).
 
     Returns
     -------
@@ -407,7 +407,7 @@ def _map(
 ) -> tuple[exact.ExactSolutions, np.ndarray]:
     """Exact solutions on the family map (or at the pin) and their labels.
 
-    Without pins the map is :func:`exact.adaptive_map` (a fine grid where
+    Without pins the map is :func:`familymap.adaptive_map` (a fine grid where
     solutions are near); with ``grid`` given, the full product grid of that
     size.  At a single pin every root is its own family; with one of k1 and
     phi1 pinned, the other runs over a fine 1-D grid.
@@ -415,7 +415,7 @@ def _map(
     robot = problem.robot
     periodic = robot.sections[0].full_turn
     if pins:
-        kg, pg = exact.default_grid(robot, *(grid or (481, 720)), shapes_once=2 not in pins)
+        kg, pg = familymap.default_grid(robot, *(grid or (481, 720)), shapes_once=2 not in pins)
         kappa1 = np.array([pins[0]]) if 0 in pins else kg
         phi1 = np.array([pins[2]]) if 2 in pins else pg
         single = len(kappa1) * len(phi1) == 1
@@ -425,9 +425,9 @@ def _map(
         if single:
             return sol, np.arange(len(sol.configs))
     elif grid is not None:
-        sol = exact.solve_grid(robot, problem.circle, *exact.default_grid(robot, *grid), periodic=periodic)
+        sol = exact.solve_grid(robot, problem.circle, *familymap.default_grid(robot, *grid), periodic=periodic)
     else:
-        sol = exact.adaptive_map(robot, problem.circle)
+        sol = familymap.adaptive_map(robot, problem.circle)
     if sol.links is not None:
         labels = components(len(sol.configs), sol.links)
     else:

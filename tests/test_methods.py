@@ -64,6 +64,22 @@ def test_sphere_tangency_vanishes_exactly_at_valid_configurations():
         assert abs(sphere_tangency(p1, t1, problem.circle)) < 1e-9 * scale
 
 
+def test_trigonometric_form_of_the_sphere_condition():
+    """F = alpha + A cos(phi1) + B sin(phi1) (exact.trig_coefficients) is the
+    sphere condition of its definition, at random (k1, s1, phi1)."""
+    from octgrasp_nlp.exact import trig_coefficients
+
+    rng = np.random.default_rng(9)
+    for _, problem in _random_pinned_problems(5, seed=8):
+        k1, s1, phi1 = rng.uniform(-0.03, 0.03, 50), rng.uniform(20, 50, 50), rng.uniform(-np.pi, np.pi, 50)
+        p1, t1, _ = section1_tip(k1, s1, phi1)
+        alpha, a, b = trig_coefficients(k1, s1, problem.circle)
+        direct = sphere_tangency(p1, t1, problem.circle)
+        np.testing.assert_allclose(
+            alpha + a * np.cos(phi1) + b * np.sin(phi1), direct, atol=1e-9 * np.abs(direct).max()
+        )
+
+
 def test_tangent_points_touch_the_circle():
     problem = table1_problem(1)
     rng = np.random.default_rng(1)
