@@ -62,12 +62,15 @@ class Solution:
         The independent re-check (residual and deviation in cm, tangency in rad).
     objective : float
         The NLP's objective value (NaN for methods without one).
+    wrap_cm : float
+        Arm length on the object circle (the on-circle sections' lengths), cm.
     """
 
     config: np.ndarray
     family: int
     check: Check
     objective: float = math.nan
+    wrap_cm: float = math.nan
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -76,7 +79,7 @@ class Solution:
             "residual": self.check.residual,
             "tangency_rad": self.check.tangency,
             "deviation_cm": self.check.deviation,
-            "wrap_cm": None,
+            "wrap_cm": self.wrap_cm,
         }
 
 
@@ -121,12 +124,7 @@ class Result:
     def to_dict(self, timing: bool = True) -> dict[str, Any]:
         """JSON-ready fields; ``timing=False`` leaves out wall times (``seconds``
         and every ``*_ms`` count), so that equal seeds give equal bytes."""
-        on = list(self.problem.model.on_circle)
-        solutions = []
-        for s in self.solutions:
-            d = s.to_dict()
-            d["wrap_cm"] = float(sum(s.config[i, 1] for i in on))
-            solutions.append(d)
+        solutions = [s.to_dict() for s in self.solutions]
         out = {
             "status": self.status,
             "model": self.problem.model.number,
@@ -144,6 +142,9 @@ class Result:
 
     def to_json(self, timing: bool = True) -> str:
         return json.dumps(self.to_dict(timing), indent=2)
+
+    def __str__(self) -> str:
+        return self.table()
 
     def plot(self, path: str | Path) -> Path:
         """Write a 3-D PNG of the solutions and the object circle."""
@@ -516,8 +517,9 @@ def _solve_sweep(problem: Problem, pins: dict[int, float], step: float) -> Resul
 
 
 def _result(problem: Problem, method: str, objective: str, collector: _Collector, stats: dict) -> Result:
+    on = list(problem.model.on_circle)
     solutions = [
-        Solution(c, f, ch, o)
+        Solution(c, f, ch, o, float(sum(c[i, 1] for i in on)))
         for c, f, ch, o in zip(collector.configs, collector.families, collector.checks, collector.objectives)
     ]
     # Renumber families 0.. in order of first appearance, solutions by family.

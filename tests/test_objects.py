@@ -239,3 +239,10 @@ def test_paths_and_faceless_meshes_are_rejected():
         _as_mesh(path, "p")
     with pytest.raises(InputError, match="no faces"):
         _as_mesh(trimesh.Trimesh(vertices=np.eye(3), faces=np.zeros((0, 3), int)), "m")
+
+
+def test_workers_give_the_same_best_grasp():
+    one = grasp_object(_disc(), planes=16, wrap=0.7, top=2, workers=1)
+    two = grasp_object(_disc(), planes=16, wrap=0.7, top=2, workers=2)
+    assert one.status == two.status == "ok"
+    np.testing.assert_allclose(one.grasps[0].config, two.grasps[0].config, atol=1e-8)
