@@ -109,14 +109,18 @@ def neighbour_pairs(
         if total == 0:
             continue
         source = np.repeat(np.arange(n_nodes), counts)
-        within = np.arange(total) - np.repeat(np.cumsum(counts) - counts, counts)
+        group_start = np.cumsum(counts) - counts
+        within = np.arange(total) - np.repeat(group_start, counts)
         candidate = order[np.repeat(lo, counts) + within]
-        dist = np.max(np.linalg.norm(feats[candidate] - feats[source], axis=-1), axis=-1)
-        by_source = np.lexsort((dist, source))  # nearest candidate first within each source
-        starts = np.unique(source[by_source], return_index=True)[1]
+        diff = feats[candidate] - feats[source]
+        dist = np.sqrt(np.max(np.einsum("...i,...i->...", diff, diff), axis=-1))
+        # Sort by (source, distance) with one float key: sources are already
+        # grouped in ascending order, so each group keeps its place.
+        by_source = np.argsort(source + dist / (2.0 * float(dist.max()) + 1.0), kind="stable")
+        nonempty = counts > 0
+        starts, sizes = group_start[nonempty], counts[nonempty]
         first = by_source[starts]
-        has_second = np.append(np.diff(starts) > 1, len(by_source) - starts[-1] > 1)
-        second = np.where(has_second, dist[by_source[np.minimum(starts + 1, len(by_source) - 1)]], np.inf)
+        second = np.where(sizes > 1, dist[by_source[np.minimum(starts + 1, total - 1)]], np.inf)
         d1 = dist[first]
         unambiguous = all_branches & (d1 <= STEEP_FACTOR * link_cm) & (d1 <= UNIQUE_RATIO * second)
         keep = first[(d1 <= link_cm) | unambiguous]

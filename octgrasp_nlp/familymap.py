@@ -14,18 +14,21 @@ import math
 
 import numpy as np
 from scipy import ndimage
+from scipy.spatial import cKDTree
 
 from .circle import ObjectCircle
 from .exact import (
     ExactSolutions,
+    _candidates,
     _phi_onto_circle,
     _pin_solutions,
     bound_slack,
     in_bounds_representation,
     map_kappa1_range,
+    section_slack,
 )
-from .families import neighbour_pairs
-from .kinematics import wrap_angle
+from .families import components, neighbour_pairs
+from .kinematics import frames_from_config, wrap_angle
 from .robot import Robot, Section
 
 
@@ -210,3 +213,98 @@ def _wider_s1(robot: Robot, margin: float) -> Robot:
     ds = margin * (first.length[1] - first.length[0])
     wide = Section(kappa=first.kappa, length=(max(first.length[0] - ds, 1e-6), first.length[1] + ds), phi=first.phi)
     return Robot((wide,) + robot.sections[1:], robot.width, robot.delta, robot.name)
+
+
+_CROSS_PER_FAMILY = 256
+
+
+def merge_through_s1(
+    robot: Robot,
+    circle: ObjectCircle,
+    sol: ExactSolutions,
+    labels: np.ndarray,
+    k1_points: int = 121,
+    s1_points: int = 57,
+) -> np.ndarray:
+    """Merge map families that are one family seen over (k1, s1).
+
+    Where s1 changes fast with phi1, a family is a thin band in (k1, phi1)
+    that the grid breaks into pieces, while over (k1, s1) it is a broad
+    region: there phi1 follows in closed form (:func:`exact.phi1_roots`), so
+    a (k1, s1) grid samples it densely.  Its valid solutions are linked like
+    the map's (every branch present, nearest shape, :func:`families.neighbour_pairs`),
+    each map solution is joined to the nearest of them within ``_FINE_LINK_CM``,
+    and map families joined through them become one.  Families are only
+    merged, never added.
+
+    Parameters
+    ----------
+    sol : ExactSolutions
+        The (k1, phi1) map.
+    labels : (N,) int
+        Its family labels.
+
+    Returns
+    -------
+    (N,) int
+        Labels after merging, renumbered by decreasing size.
+    """
+    if len(labels) == 0 or labels.max() == 0 or robot.n_sections != 3:
+        return labels
+    # Over the map's own k1 span (and a tenth of the range beyond): the links
+    # that join its pieces run there.
+    k_lo, k_hi = map_kappa1_range(robot)
+    margin = 0.1 * (k_hi - k_lo)
+    span = np.abs(sol.configs[:, 0, 0])
+    lo, hi = max(k_lo, float(span.min()) - margin), min(k_hi, float(span.max()) + margin)
+    k1_points = max(3, int(round(k1_points * (hi - lo) / max(k_hi - k_lo, 1e-12))))
+    kg = np.linspace(lo, hi, k1_points)
+    sg = np.linspace(*robot.sections[0].length, s1_points)
+    ik, js = (a.reshape(-1) for a in np.meshgrid(np.arange(k1_points), np.arange(s1_points), indexing="ij"))
+    cand = _candidates(circle, kg[ik], sg[js])
+    node, branch = np.nonzero(cand["exists"])
+    if len(node) == 0:
+        return labels
+    cells = np.stack([ik[node], js[node]], axis=-1)
+    pts = np.stack([cand["p1"][node, branch], cand["p2"][node, branch]], axis=1)
+    valid = np.all(
+        section_slack(robot.sections[1], cand["kappa2"][node, branch], cand["s2"][node, branch]) >= 0, axis=-1
+    )
+    pairs = neighbour_pairs(pts, cells, (k1_points, s1_points), False, _FINE_LINK_CM, all_branches=True)
+    pairs = pairs[valid[pairs[:, 0]] & valid[pairs[:, 1]]]
+    valid_idx = np.nonzero(valid)[0]
+    if len(valid_idx) == 0:
+        return labels
+    # A family needs one link to be merged: try at most _CROSS_PER_FAMILY of its members.
+    members = np.concatenate(
+        [
+            idx[np.linspace(0, len(idx) - 1, min(len(idx), _CROSS_PER_FAMILY)).astype(int)]
+            for idx in (np.nonzero(labels == f)[0] for f in range(int(labels.max()) + 1))
+        ]
+    )
+    map_pts = frames_from_config(sol.configs[members]).points[:, 1:3]
+    tree = cKDTree(pts[valid_idx].reshape(len(valid_idx), 6))
+    # the largest point distance is at most the 6-D distance: a generous first cut, then the exact test
+    dist, nearest = tree.query(map_pts.reshape(len(members), 6), distance_upper_bound=2 * _FINE_LINK_CM)
+    hit = np.isfinite(dist)
+    cross_map = members[hit]
+    cross_s = valid_idx[nearest[hit]]
+    close = np.max(np.linalg.norm(pts[cross_s] - map_pts[hit], axis=-1), axis=-1) <= _FINE_LINK_CM
+    # one graph: map families (as their members' labels) and (k1, s1) solutions
+    n_fam = int(labels.max()) + 1
+    edges = [
+        np.stack([labels[cross_map[close]], n_fam + cross_s[close]], axis=-1),
+        n_fam + pairs,
+    ]
+    merged = components(n_fam + len(pts), np.concatenate(edges))[:n_fam]
+    return components_from_labels(merged[labels])
+
+
+def components_from_labels(labels: np.ndarray) -> np.ndarray:
+    """Renumber labels 0.. by decreasing group size (ties by first member)."""
+    uniq, inverse, counts = np.unique(labels, return_inverse=True, return_counts=True)
+    first = np.full(len(uniq), len(labels))
+    np.minimum.at(first, inverse, np.arange(len(labels)))
+    rank = np.empty(len(uniq), dtype=int)
+    rank[np.lexsort((first, -counts))] = np.arange(len(uniq))
+    return rank[inverse]

@@ -430,7 +430,7 @@ def _map(
     else:
         sol = familymap.adaptive_map(robot, problem.circle)
     if sol.links is not None:
-        labels = components(len(sol.configs), sol.links)
+        labels = familymap.merge_through_s1(robot, problem.circle, sol, components(len(sol.configs), sol.links))
     else:
         labels = link_families(sol.configs, sol.cell, sol.grid_shape, sol.periodic, LINK_CM)
     return sol, labels

@@ -118,3 +118,30 @@ def test_compare_model2_relates_all_methods():
     comparison = compare(table1_problem(3))
     assert comparison.union == 1
     assert all(ids == [0] for ids in comparison.found.values())
+
+
+def test_families_broken_on_the_phi1_grid_are_merged_through_s1():
+    """A family along which s1 moves fast with phi1 (draw 6 of rng(7)) falls
+    into many pieces on the (k1, phi1) grid; over (k1, s1) it is broad, and
+    the merge joins the pieces.  Table I's two families stay two."""
+    from octgrasp_nlp import ObjectCircle
+    from octgrasp_nlp.families import components
+    from octgrasp_nlp.familymap import adaptive_map, merge_through_s1
+    from octgrasp_nlp.kinematics import circle_from_section
+
+    robot = octarm()
+    rng = np.random.default_rng(7)
+    for _ in range(7):
+        config = robot.lower + (robot.upper - robot.lower) * rng.random((3, 3))
+        config[2, 1] = 53.5
+    c = circle_from_section(config, 2)
+    steep = ObjectCircle(c.center, c.normal, float(c.radius))
+    sol = adaptive_map(robot, steep)
+    pieces = components(len(sol.configs), sol.links)
+    merged = merge_through_s1(robot, steep, sol, pieces)
+    assert pieces.max() + 1 >= 8 and merged.max() + 1 <= 3
+    for row in (1, 2):
+        problem = table1_problem(row)
+        sol = adaptive_map(robot, problem.circle)
+        labels = components(len(sol.configs), sol.links)
+        assert labels.max() + 1 == 2 and merge_through_s1(robot, problem.circle, sol, labels).max() + 1 == 2
