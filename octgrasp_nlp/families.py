@@ -135,12 +135,17 @@ def components(n_nodes: int, pairs: np.ndarray) -> np.ndarray:
         return np.zeros(0, dtype=int)
     graph = sparse.coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n_nodes, n_nodes))
     _, raw = csgraph.connected_components(graph, directed=False)
-    counts = np.bincount(raw)
-    first = np.full(len(counts), n_nodes)
-    np.minimum.at(first, raw, np.arange(n_nodes))
-    rank = np.empty(len(counts), dtype=int)
-    rank[np.lexsort((first, -counts))] = np.arange(len(counts))
-    return rank[raw]
+    return ranked(raw)
+
+
+def ranked(labels: np.ndarray) -> np.ndarray:
+    """Labels renumbered 0.. by decreasing group size (ties: by first member)."""
+    uniq, inverse, counts = np.unique(labels, return_inverse=True, return_counts=True)
+    first = np.full(len(uniq), len(labels))
+    np.minimum.at(first, inverse, np.arange(len(labels)))
+    rank = np.empty(len(uniq), dtype=int)
+    rank[np.lexsort((first, -counts))] = np.arange(len(uniq))
+    return rank[inverse]
 
 
 def link_families(

@@ -27,7 +27,7 @@ from .exact import (
     map_kappa1_range,
     section_slack,
 )
-from .families import components, neighbour_pairs
+from .families import components, neighbour_pairs, ranked
 from .kinematics import frames_from_config, wrap_angle
 from .robot import Robot, Section
 
@@ -297,14 +297,4 @@ def merge_through_s1(
         n_fam + pairs,
     ]
     merged = components(n_fam + len(pts), np.concatenate(edges))[:n_fam]
-    return components_from_labels(merged[labels])
-
-
-def components_from_labels(labels: np.ndarray) -> np.ndarray:
-    """Renumber labels 0.. by decreasing group size (ties by first member)."""
-    uniq, inverse, counts = np.unique(labels, return_inverse=True, return_counts=True)
-    first = np.full(len(uniq), len(labels))
-    np.minimum.at(first, inverse, np.arange(len(labels)))
-    rank = np.empty(len(uniq), dtype=int)
-    rank[np.lexsort((first, -counts))] = np.arange(len(uniq))
-    return rank[inverse]
+    return ranked(merged[labels])

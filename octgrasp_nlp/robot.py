@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, Mapping, Sequence
+from typing import Any, Mapping
 
 import numpy as np
 
@@ -222,22 +222,3 @@ def robot_from_dict(table: Mapping[str, Any]) -> Robot:
             raise InputError(msg if msg.startswith("robot section") else f"robot section {i}: {msg}") from None
     name = table.get("name", "custom")
     return Robot(sections=tuple(sections), width=width, delta=delta, name=str(name))
-
-
-def configs_in_bounds(robot: Robot, configs: np.ndarray, tol: Sequence[float] = (1e-9, 1e-9, 1e-9)) -> np.ndarray:
-    """Vectorised bounds test.
-
-    Parameters
-    ----------
-    configs : (..., n, 3) float
-    tol : (3,) float
-        Slack for kappa (1/cm), s (cm) and phi (rad).
-
-    Returns
-    -------
-    inside : (...) bool
-    """
-    tol_arr = np.asarray(tol, dtype=float)
-    lo = robot.lower - tol_arr
-    hi = robot.upper + tol_arr
-    return np.all((configs >= lo) & (configs <= hi), axis=(-2, -1))
