@@ -234,6 +234,13 @@ def _prefix_reducible(problem: Problem) -> bool:
     return not model.over_determined and not model.special and model.first_on_circle >= 2
 
 
+def _prefix_indices(problem: Problem) -> list[int]:
+    """Flat indices of a full prefix: every variable of the sections before
+    the last two free ones, and the curvature and phi of the first of those."""
+    j = problem.model.first_on_circle
+    return list(range(3 * (j - 2))) + [3 * (j - 2), 3 * (j - 2) + 2]
+
+
 #: Prefixes sampled for exact seeds on arms without a family map.
 PREFIX_SAMPLES = 64
 
@@ -250,7 +257,7 @@ def _prefix_seeds(
     single draw is solved.
     """
     j = problem.model.first_on_circle
-    free_idx = list(range(3 * (j - 2))) + [3 * (j - 2), 3 * (j - 2) + 2]
+    free_idx = _prefix_indices(problem)
     lbx, ubx = bounds
     if all(i in pins for i in free_idx):
         draws = np.array([[pins[i] for i in free_idx]])
@@ -382,10 +389,16 @@ def solve(
     if time_limit is not None and not (math.isfinite(time_limit) and time_limit > 0):
         raise InputError(f"time limit must be a positive number of seconds, got {time_limit!r}")
     pins = _pins(problem, pin_k1, pin_phi1, pins)
-    if method != "nlp" and set(pins) - {0, 2}:
-        raise InputError(f"method {method} takes pins on k1 and phi1 only; use --method nlp")
-    if method == "exact" and not (_uses_map(problem) or _sweeps_model2(problem)):
-        raise InputError("method exact handles Models 1 (general situation) and 2 of a 3-section arm; use --method nlp")
+    prefix_pinned = _prefix_reducible(problem) and not _uses_map(problem) and set(_prefix_indices(problem)) <= set(pins)
+    if method == "sweep" and set(pins) - {0, 2}:
+        raise InputError("method sweep takes pins on k1 and phi1 only; use --method nlp")
+    if method == "exact" and set(pins) - {0, 2} and not prefix_pinned:
+        raise InputError("method exact takes pins on k1 and phi1, or every prefix variable of an n-section arm")
+    if method == "exact" and not (_uses_map(problem) or _sweeps_model2(problem) or prefix_pinned):
+        raise InputError(
+            "method exact handles Models 1 (general situation) and 2 of a 3-section arm, and other arms pinned "
+            "at a full prefix; use --method nlp"
+        )
     if method == "sweep" and not (_uses_map(problem) or _sweeps_model2(problem)):
         raise InputError(
             "method sweep (the paper's Algorithm 1) handles Models 1 (general situation) and 2 "
@@ -457,6 +470,15 @@ def _representatives(sol: exact.ExactSolutions, labels: np.ndarray, per_family: 
 
 def _solve_exact(problem: Problem, pins: dict[int, float], grid: tuple[int, int] | None) -> Result:
     collector = _Collector(problem)
+    if not _uses_map(problem) and _prefix_reducible(problem):
+        # n-section arm pinned at a full prefix: every root, by the reduction behind it
+        j = problem.model.first_on_circle
+        prefix = np.array([pins[i] for i in range(3 * (j - 2))]).reshape(j - 2, 3)
+        for config in exact.solve_after_prefix(
+            problem.robot, problem.model, problem.circle, prefix, pins[3 * (j - 2)], pins[3 * (j - 2) + 2]
+        ):
+            collector.add(config, len(collector.configs))
+        return _result(problem, "exact", "feasible", collector, {"family_method": "pin"})
     if _sweeps_model2(problem):
         for config in exact.model2_candidates(problem.robot, problem.circle):
             collector.add(config, len(collector.configs))

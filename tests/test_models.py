@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from octgrasp_nlp import (
+    InputError,
     check_configuration,
     frames_from_config,
     load_robot,
@@ -97,3 +98,18 @@ def test_n_section_arm_unpinned_solutions_are_verified(arm, model_number):
     for s in result.solutions:
         check = check_configuration(s.config, robot, model, problem.circle)
         assert check.accepted and check.residual < 1e-6
+
+
+def test_exact_method_at_a_full_prefix_of_a_five_section_arm():
+    robot = load_robot(ARMS / "arm5.toml")
+    model = GraspModel(2, robot.n_sections)
+    config, problem = random_problem(robot, model, np.random.default_rng(4))
+    j = model.first_on_circle
+    pins = {i: float(config.reshape(-1)[i]) for i in list(range(3 * (j - 2))) + [3 * (j - 2), 3 * (j - 2) + 2]}
+    exact_result = solve(problem, method="exact", pins=pins)
+    nlp_result = solve(problem, pins=pins, starts=4)
+    want = frames_from_config(config).points
+    assert any(np.max(np.abs(frames_from_config(s.config).points - want)) < 1e-6 for s in exact_result.solutions)
+    assert len(exact_result.solutions) == len(nlp_result.solutions)
+    with pytest.raises(InputError, match="full prefix"):
+        solve(problem, method="exact")
