@@ -36,7 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .circle import ObjectCircle
-from .kinematics import frames_from_config, sinc, wrap_angle
+from .kinematics import frames_from_config, section_offset, sinc, wrap_angle
 from .models import GraspModel, on_circle_curvature, on_circle_lengths
 from .robot import Robot, Section
 
@@ -55,12 +55,8 @@ def section1_tip(kappa1: np.ndarray, s1: np.ndarray, phi1: np.ndarray) -> tuple[
     p1, t1, x1 : (..., 3) float
         Tip in cm, unit tangent and unit x-axis of the tip frame.
     """
-    theta = kappa1 * s1
-    half = sinc(theta / 2.0)
-    radial = -(kappa1 * s1 * s1 / 2.0) * half * half
-    axial = s1 * sinc(theta)
+    radial, axial, st, ct = _planar_tip(kappa1, s1)
     c, s = np.cos(phi1), np.sin(phi1)
-    ct, st = np.cos(theta), np.sin(theta)
     p1 = np.stack(np.broadcast_arrays(radial * c, radial * s, axial), axis=-1)
     t1 = np.stack(np.broadcast_arrays(-st * c, -st * s, ct), axis=-1)
     x1 = np.stack(np.broadcast_arrays(ct * c, ct * s, st), axis=-1)
@@ -85,9 +81,9 @@ def sphere_tangency(p1: np.ndarray, t1: np.ndarray, circle: ObjectCircle) -> np.
 def _planar_tip(kappa1: np.ndarray, s1: np.ndarray) -> tuple[np.ndarray, ...]:
     """Section 1's tip and tangent in the plane of its frame (x, z components):
     ``radial, axial`` (cm) and ``sin(k s), cos(k s)``."""
+    radial, _, axial = section_offset(kappa1, s1)  # the kinematics' own sinc form, exact at k = 0
     theta = kappa1 * s1
-    half = sinc(theta / 2.0)
-    return -(kappa1 * s1 * s1 / 2.0) * half * half, s1 * sinc(theta), np.sin(theta), np.cos(theta)
+    return radial, axial, np.sin(theta), np.cos(theta)
 
 
 def tangent_points(p1: np.ndarray, t1: np.ndarray, circle: ObjectCircle) -> tuple[np.ndarray, np.ndarray]:

@@ -144,8 +144,7 @@ class GraspNLP:
         on = list(model.on_circle)
         wrap = ca.sum1(ca.vertcat(*[x[3 * i + 1] for i in on]))
         if self.objective == "max-wrap":
-            add(wrap, -math.inf, 2 * math.pi * 1.0)  # scaled below: wrap / r <= 2 pi
-            g[-1] = wrap / radius
+            add(wrap / radius, -math.inf, 2 * math.pi)  # at most one full turn (radius is a parameter)
 
         lower, upper = self.robot.lower.reshape(-1), self.robot.upper.reshape(-1)
         scale = np.maximum(upper - lower, 1e-9)
