@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import InputError
+from .representation import admits_curvature
 from .robot import Robot
 
 
@@ -108,6 +109,6 @@ def suitable_models(circle_radius: float, robot: Robot, wrap: float = 1.0) -> li
         on_circle = robot.sections[-k:]
         lo = sum(s.length[0] for s in on_circle)
         hi = sum(s.length[1] for s in on_circle)
-        if lo <= need <= hi and all(s.admits_curvature(1.0 / circle_radius) for s in on_circle):
+        if lo <= need <= hi and all(admits_curvature(s, 1.0 / circle_radius) for s in on_circle):
             models.append(k)
     return models

@@ -1,22 +1,23 @@
-"""The ``octgrasp`` command line: a thin layer over :func:`solve.solve`.
+"""The ``octgrasp`` command line: parse, call one API function, print.
 
 Bad input gives one ``error: ...`` line on stderr and exit code 2; a valid
-problem without a grasp is an answer (status "infeasible", exit 0).
+problem without a grasp is an answer (status "infeasible", exit 0).  The
+numerical modules are imported by the command that needs them, so that
+``octgrasp --help`` and argument errors answer at once.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
+import warnings
 from pathlib import Path
-from typing import Sequence
+from typing import Any, Sequence
 
-from .errors import InputError
-from .nlp import OBJECTIVES
-from .problem import load_problem
-from .solve import METHODS, solve
+from .errors import InputError, UnsupportedMethod
+from .options import METHODS, OBJECTIVES, GraspOptions
+from .version import VERSION
 
 
 class _Parser(argparse.ArgumentParser):
@@ -56,19 +57,21 @@ def _pin(text: str) -> tuple[int, float]:
         raise argparse.ArgumentTypeError(f"not INDEX=VALUE: {text!r}") from None
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="octgrasp", description="Grasping configurations of continuum arms (Li & Xiao), as an NLP.")
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+def _add_problem_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("problem", help="problem file (TOML)")
+    p.add_argument("--robot", help="arm description (TOML) replacing the problem's [robot]")
+    p.add_argument("--starts", type=_count, default=16, help="Sobol starts besides the map's seeds (default 16)")
+    p.add_argument("--seed", type=_count, default=0, help="seed of the Sobol starts (default 0)")
+    p.add_argument("--json", metavar="PATH", help="write JSON to PATH, or - for stdout")
+
+
+def _add_solve(sub: Any) -> None:
     s = sub.add_parser("solve", help="grasping configurations for one object circle")
-    s.add_argument("problem", help="problem file (TOML)")
+    _add_problem_arguments(s)
     s.add_argument("--method", default="nlp", help=f"one of {', '.join(METHODS)} (default nlp)")
     s.add_argument("--objective", default="feasible", help=f"one of {', '.join(OBJECTIVES)} (default feasible)")
     s.add_argument("--pin-k1", type=_number, help="fix section 1's curvature (1/cm)")
     s.add_argument("--pin-phi1", type=_number, help="fix section 1's orientation (rad)")
-    s.add_argument("--robot", help="arm description (TOML) replacing the problem's [robot]")
-    s.add_argument("--starts", type=_count, default=16, help="Sobol starts besides the map's seeds (default 16)")
-    s.add_argument("--seed", type=_count, default=0, help="seed of the Sobol starts (default 0)")
-    s.add_argument("--json", metavar="PATH", help="write JSON to PATH, or - for stdout")
     s.add_argument(
         "--pin",
         type=_pin,
@@ -79,44 +82,49 @@ def build_parser() -> argparse.ArgumentParser:
     )
     s.add_argument("--time-limit", type=_number, metavar="S", help="stop after S seconds with status partial")
     s.add_argument("--plot", metavar="PNG", help="write a 3-D picture of the solutions")
+
+
+def _add_compare(sub: Any) -> None:
     c = sub.add_parser("compare", help="every method on one problem, in one run")
-    c.add_argument("problem", help="problem file (TOML)")
-    c.add_argument("--robot", help="arm description (TOML) replacing the problem's [robot]")
-    c.add_argument("--starts", type=_count, default=16, help="the NLP's Sobol starts (default 16)")
-    c.add_argument("--seed", type=_count, default=0, help="seed of the Sobol starts (default 0)")
-    c.add_argument("--json", metavar="PATH", help="write JSON to PATH, or - for stdout")
+    _add_problem_arguments(c)
     c.add_argument("--plot", metavar="PNG", help="write the families map (k1, phi1) to PNG")
-    for name, helptext in (
-        ("grasp", "grasps of a 3-D object (mesh file or TOML [object])"),
-        ("batch", "grasps of many objects, one JSON line each (resumable)"),
-    ):
-        g = sub.add_parser(name, help=helptext)
-        if name == "grasp":
-            g.add_argument("mesh", help="mesh file (STL, OBJ, PLY, GLB/GLTF ...) or TOML with an [object] table")
-            g.add_argument("--json", metavar="PATH", help="write JSON to PATH, or - for stdout")
-            g.add_argument("--plot", metavar="PNG", help="write a 3-D picture of the best grasp")
-        else:
-            g.add_argument("objects", help="a folder of objects or a glob pattern")
-            g.add_argument("--out", required=True, metavar="JSONL", help="output file (lines already there are kept)")
-        g.add_argument("--robot", help="arm description (TOML); the OctArm by default")
-        g.add_argument("--planes", type=_count, default=256, help="cutting planes (default 256)")
-        g.add_argument("--wrap", type=_number, default=1.0, help="the paper's wrap coefficient a in (0, 2] (default 1)")
-        g.add_argument("--method", default="nlp", help=f"one of {', '.join(METHODS)} (default nlp)")
-        g.add_argument("--objective", default="max-wrap", help=f"one of {', '.join(OBJECTIVES)} (default max-wrap)")
-        g.add_argument("--top", type=_count, default=5, help="grasps to report (default 5)")
-        g.add_argument("--workers", type=_count, default=1, help="processes for the solves (default 1)")
-        g.add_argument("--time-limit", type=_number, metavar="S", help="stop solving after S seconds (status partial)")
-        g.add_argument(
-            "--grasp-point",
-            type=_number,
-            nargs=3,
-            metavar=("X", "Y", "Z"),
-            help="point the planes pass through, base frame, cm (default: centre of mass)",
-        )
-        g.add_argument("--translate", type=_number, nargs=3, metavar=("X", "Y", "Z"), help="object translation, cm")
-        g.add_argument(
-            "--rotate", type=_number, nargs=3, metavar=("RX", "RY", "RZ"), help="object rotation vector, rad"
-        )
+
+
+def _add_grasp_options(g: argparse.ArgumentParser) -> None:
+    g.add_argument("--robot", help="arm description (TOML); the OctArm by default")
+    g.add_argument("--planes", type=_count, default=256, help="cutting planes (default 256)")
+    g.add_argument("--wrap", type=_number, default=1.0, help="the paper's wrap coefficient a in (0, 2] (default 1)")
+    g.add_argument("--method", default="nlp", help=f"one of {', '.join(METHODS)} (default nlp)")
+    g.add_argument("--objective", default="max-wrap", help=f"one of {', '.join(OBJECTIVES)} (default max-wrap)")
+    g.add_argument("--top", type=_count, default=5, help="grasps to report (default 5)")
+    g.add_argument("--workers", type=_count, default=1, help="processes for the solves (default 1)")
+    g.add_argument("--time-limit", type=_number, metavar="S", help="stop solving after S seconds (status partial)")
+    g.add_argument(
+        "--grasp-point",
+        type=_number,
+        nargs=3,
+        metavar=("X", "Y", "Z"),
+        help="point the planes pass through, base frame, cm (default: centre of mass)",
+    )
+    g.add_argument("--translate", type=_number, nargs=3, metavar=("X", "Y", "Z"), help="object translation, cm")
+    g.add_argument("--rotate", type=_number, nargs=3, metavar=("RX", "RY", "RZ"), help="object rotation vector, rad")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="octgrasp", description="Grasping configurations of continuum arms (Li & Xiao), as an NLP.")
+    parser.add_argument("--version", action="version", version=f"octgrasp {VERSION}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    _add_solve(sub)
+    _add_compare(sub)
+    g = sub.add_parser("grasp", help="grasps of a 3-D object (mesh file or TOML [object])")
+    g.add_argument("mesh", help="mesh file (STL, OBJ, PLY, GLB/GLTF ...) or TOML with an [object] table")
+    g.add_argument("--json", metavar="PATH", help="write JSON to PATH, or - for stdout")
+    g.add_argument("--plot", metavar="PNG", help="write a 3-D picture of the best grasp")
+    _add_grasp_options(g)
+    b = sub.add_parser("batch", help="grasps of many objects, one JSON line each (resumable)")
+    b.add_argument("objects", help="a folder of objects or a glob pattern")
+    b.add_argument("--out", required=True, metavar="JSONL", help="output file (lines already there are kept)")
+    _add_grasp_options(b)
     for command in sub.choices.values():
         command.add_argument(
             "--no-timing",
@@ -124,17 +132,6 @@ def build_parser() -> argparse.ArgumentParser:
             help="leave wall times out of the JSON (equal seeds then give equal bytes)",
         )
     return parser
-
-
-def _emit(result, args: argparse.Namespace) -> None:
-    """The common tail of solve, compare and grasp: JSON (to a path or
-    stdout), a picture, and the table unless the JSON went to stdout."""
-    if args.json:
-        _write_json(result.to_json(timing=not args.no_timing), args.json)
-    if getattr(args, "plot", None):
-        result.plot(args.plot)
-    if args.json != "-":
-        print(result.table())
 
 
 def _write_json(text: str, target: str) -> None:
@@ -147,45 +144,52 @@ def _write_json(text: str, target: str) -> None:
         raise InputError(f"cannot write {target}: {exc.strerror}") from None
 
 
-def run(argv: Sequence[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
-    if args.command == "solve":
-        problem = load_problem(args.problem, robot=args.robot)
-        result = solve(
-            problem,
-            method=args.method,
-            objective=args.objective,
-            pin_k1=args.pin_k1,
-            pin_phi1=args.pin_phi1,
-            starts=args.starts,
-            seed=args.seed,
-            time_limit=args.time_limit,
-            pins=dict(args.pin),
-        )
-        _emit(result, args)
-    elif args.command in ("grasp", "batch"):
-        return _run_grasp(args)
-    elif args.command == "compare":
-        from .compare import compare
-
-        problem = load_problem(args.problem, robot=args.robot)
-        _emit(compare(problem, seed=args.seed, starts=args.starts), args)
-    return 0
+def _emit(result: Any, args: argparse.Namespace) -> None:
+    """The common tail of solve, compare and grasp: JSON (to a path or
+    stdout), a picture, and the table unless the JSON went to stdout."""
+    if args.json:
+        _write_json(result.to_json(timing=not args.no_timing), args.json)
+    if getattr(args, "plot", None):
+        result.plot(args.plot)
+    if args.json != "-":
+        print(result.table())
 
 
-def _grasp_options(args: argparse.Namespace) -> dict:
-    from .problem import load_robot
+# The commands import the numerical modules where they run: casadi, scipy
+# and trimesh cost about a second to import, which --help never needs.
 
-    if args.method not in METHODS:
-        raise InputError(f"unknown method {args.method!r} (known: {', '.join(METHODS)})")
-    if args.objective not in OBJECTIVES:
-        raise InputError(f"unknown objective {args.objective!r} (known: {', '.join(OBJECTIVES)})")
-    if not 0 < args.wrap <= 2:
-        raise InputError(f"--wrap must be in (0, 2], got {args.wrap}")
-    if args.planes < 1:
-        raise InputError("--planes must be at least 1")
-    return {
-        "robot": load_robot(args.robot) if args.robot else None,
+
+def _run_solve(args: argparse.Namespace) -> None:
+    from .problem import load_problem  # deferred: casadi (see above)
+    from .solver import solve  # deferred: casadi, scipy (see above)
+
+    problem = load_problem(args.problem, robot=args.robot)
+    result = solve(
+        problem,
+        method=args.method,
+        objective=args.objective,
+        pin_k1=args.pin_k1,
+        pin_phi1=args.pin_phi1,
+        starts=args.starts,
+        seed=args.seed,
+        time_limit=args.time_limit,
+        pins=dict(args.pin),
+    )
+    _emit(result, args)
+
+
+def _run_compare(args: argparse.Namespace) -> None:
+    from .comparison import compare  # deferred: casadi, scipy (see above)
+    from .problem import load_problem  # deferred: casadi (see above)
+
+    _emit(compare(load_problem(args.problem, robot=args.robot), seed=args.seed, starts=args.starts), args)
+
+
+def _grasp_settings(args: argparse.Namespace) -> dict[str, Any]:
+    """The grasp options and the robot, checked before any object is read."""
+    from .problem import load_robot  # deferred: casadi (see above)
+
+    settings = {
         "planes": args.planes,
         "wrap": args.wrap,
         "method": args.method,
@@ -194,85 +198,58 @@ def _grasp_options(args: argparse.Namespace) -> dict:
         "workers": max(1, args.workers),
         "time_limit": args.time_limit,
     }
+    GraspOptions(**settings)
+    settings["robot"] = load_robot(args.robot) if args.robot else None
+    return settings
 
 
-def _load(path: str, args: argparse.Namespace):
-    import numpy as np
+def _pose(args: argparse.Namespace) -> dict[str, Any]:
+    import numpy as np  # deferred: numpy (see above)
 
-    from .objects import load_object
-
-    def vec(v):
+    def vec(v: Any) -> Any:
         return None if v is None else np.array(v, dtype=float)
 
-    return load_object(
-        path, translation=vec(args.translate), rotation=vec(args.rotate), grasp_point=vec(args.grasp_point)
+    return {"translation": vec(args.translate), "rotation": vec(args.rotate), "grasp_point": vec(args.grasp_point)}
+
+
+def _run_grasp(args: argparse.Namespace) -> None:
+    from .grasping import grasp_object  # deferred: casadi, scipy, trimesh, fcl (see above)
+    from .objects import load_object  # deferred: trimesh (see above)
+
+    settings = _grasp_settings(args)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # a non-watertight mesh is reported in the result's warnings
+        obj = load_object(args.mesh, **_pose(args))
+    for note in obj.warnings:
+        print(f"warning: {note}", file=sys.stderr)
+    _emit(grasp_object(obj, progress=sys.stderr.isatty() and args.json != "-", **settings), args)
+
+
+def _run_batch(args: argparse.Namespace) -> None:
+    from .batch import grasp_batch  # deferred: casadi, scipy, trimesh, fcl (see above)
+
+    def report(record: dict[str, Any]) -> None:
+        print(f"{record['file']}: {record['status']}, {len(record.get('grasps', []))} grasp(s)")
+
+    grasp_batch(
+        args.objects, args.out, timing=not args.no_timing, on_record=report, **_pose(args), **_grasp_settings(args)
     )
 
 
-def _run_grasp(args: argparse.Namespace) -> int:
-    import warnings
-
-    from .grasping import grasp_object
-
-    options = _grasp_options(args)
-    if args.command == "grasp":
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # a non-watertight mesh is reported in the result's warnings
-            obj = _load(args.mesh, args)
-        for note in obj.warnings:
-            print(f"warning: {note}", file=sys.stderr)
-        _emit(grasp_object(obj, progress=sys.stderr.isatty() and args.json != "-", **options), args)
-        return 0
-    return _run_batch(args, options)
+COMMANDS = {"solve": _run_solve, "compare": _run_compare, "grasp": _run_grasp, "batch": _run_batch}
 
 
-def _run_batch(args: argparse.Namespace, options: dict) -> int:
-    import glob
-    import warnings
-
-    from .grasping import grasp_object
-
-    target = Path(args.objects)
-    if target.is_dir():
-        files = sorted(p for p in target.iterdir() if p.is_file() and not p.name.startswith("."))
-    else:
-        files = sorted(Path(p) for p in glob.glob(args.objects))
-    if not files:
-        raise InputError(f"no objects match {args.objects}")
-    out = Path(args.out)
-    done = set()
-    if out.exists():
-        for line in out.read_text().splitlines():
-            try:
-                done.add(json.loads(line)["file"])
-            except (ValueError, KeyError, TypeError):
-                continue  # a line cut short by an interrupted run is redone
-    try:
-        handle = out.open("a")
-    except OSError as exc:
-        raise InputError(f"cannot write {out}: {exc.strerror}") from None
-    with handle:
-        for path in files:
-            if str(path) in done:
-                continue
-            try:
-                with warnings.catch_warnings():
-                    warnings.simplefilter("ignore")
-                    obj = _load(str(path), args)
-                record = grasp_object(obj, **options).to_dict(timing=not args.no_timing)
-            except InputError as exc:  # one bad object does not stop the batch
-                record = {"status": "error", "error": str(exc)}
-            record["file"] = str(path)
-            handle.write(json.dumps(record) + "\n")
-            handle.flush()
-            print(f"{path}: {record['status']}, {len(record.get('grasps', []))} grasp(s)")
+def run(argv: Sequence[str] | None = None) -> int:
+    """Parse ``argv`` and run its command; returns the exit code."""
+    args = build_parser().parse_args(argv)
+    COMMANDS[args.command](args)
     return 0
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     try:
         return run(argv)
-    except InputError as exc:
+    except (InputError, UnsupportedMethod) as exc:
         print(f"error: {str(exc).splitlines()[0] if str(exc) else 'bad input'}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

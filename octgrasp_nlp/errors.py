@@ -1,4 +1,12 @@
-"""Exceptions raised for bad input."""
+"""Exceptions for the two ways a request can fail before any solving.
+
+:class:`InputError` is bad user input (a malformed file, an unknown name, a
+number out of range).  :class:`UnsupportedMethod` is a valid request that the
+chosen method cannot serve (the paper's sweep on Model 3, say); it is not a
+``ValueError``, so that code asking "does this method handle that?" can never
+mistake a bad input for an answer.  The CLI prints either after ``error:`` and
+exits with code 2.
+"""
 
 
 class InputError(ValueError):
@@ -7,3 +15,21 @@ class InputError(ValueError):
     The message is one line meant for the user; the CLI prints it after
     ``error:`` and exits with code 2.
     """
+
+
+class UnsupportedMethod(Exception):
+    """A method asked for a problem it does not handle.
+
+    Attributes
+    ----------
+    method : str
+        The method asked for.
+    supported : tuple of str
+        The methods that do handle the problem (never empty: ``nlp`` handles
+        every problem).
+    """
+
+    def __init__(self, message: str, method: str, supported: tuple[str, ...]) -> None:
+        super().__init__(message)
+        self.method = method
+        self.supported = supported

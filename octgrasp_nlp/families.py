@@ -17,6 +17,16 @@ from scipy.sparse import csgraph
 
 from .kinematics import frames_from_config
 
+#: Largest end-point distance (cm) at which two solutions count as one shape.
+SAME_SHAPE_CM = 1e-3
+#: Largest end-point distance (cm) between linked neighbours of a fine grid
+#: (the family map's), and between a solution and the map node it belongs to.
+LINK_CM = 5.0
+#: The same between neighbouring nodes of a coarse grid (the map's coarse
+#: pass, the sweep's 3 % grid), whose phi1 step (up to 0.19 rad) moves
+#: section ends by several cm.
+COARSE_LINK_CM = 15.0
+
 
 def shape_points(configs: np.ndarray, skip: tuple[int, ...] = ()) -> np.ndarray:
     """Representation-free description of shapes: the section end points.
@@ -39,10 +49,28 @@ def shape_points(configs: np.ndarray, skip: tuple[int, ...] = ()) -> np.ndarray:
     return points[:, keep]
 
 
-def shape_features(configs: np.ndarray, skip: tuple[int, ...] = ()) -> np.ndarray:
-    """:func:`shape_points` flattened to (N, 3 m)."""
-    points = shape_points(configs, skip)
-    return points.reshape(len(configs), points.shape[1] * 3)
+def nearest_shape(reference: np.ndarray, points: np.ndarray, limit_cm: float) -> int | None:
+    """The reference shape nearest to ``points``, if it is within ``limit_cm``.
+
+    Shapes are compared by the largest distance between corresponding end
+    points (:func:`shape_points`).
+
+    Parameters
+    ----------
+    reference : (N, m, 3) float
+    points : (m, 3) float
+    limit_cm : float
+
+    Returns
+    -------
+    int or None
+        Index into ``reference``.
+    """
+    if len(reference) == 0:
+        return None
+    dist = np.max(np.linalg.norm(reference - points, axis=-1), axis=-1)
+    nearest = int(np.argmin(dist))
+    return nearest if dist[nearest] <= limit_cm else None
 
 
 #: A link longer than ``link_cm`` is still made when the nearest candidate is
@@ -90,7 +118,6 @@ def neighbour_pairs(
     pairs : (L, 2) int
         Indices (a, b) of linked solutions.
     """
-    n_nodes = len(feats)
     K, P = grid_shape
     flat = cells[:, 0] * P + cells[:, 1]
     order = np.argsort(flat, kind="stable")
@@ -103,29 +130,43 @@ def neighbour_pairs(
         ok = (ni < K) & (nj >= 0) & (nj < P)
         target = ni * P + nj
         lo = np.searchsorted(sorted_flat, target, side="left")
-        hi = np.searchsorted(sorted_flat, target, side="right")
-        counts = np.where(ok, hi - lo, 0)
-        total = int(counts.sum())
-        if total == 0:
+        counts = np.where(ok, np.searchsorted(sorted_flat, target, side="right") - lo, 0)
+        if counts.sum() == 0:
             continue
-        source = np.repeat(np.arange(n_nodes), counts)
-        group_start = np.cumsum(counts) - counts
-        within = np.arange(total) - np.repeat(group_start, counts)
-        candidate = order[np.repeat(lo, counts) + within]
-        diff = feats[candidate] - feats[source]
-        dist = np.sqrt(np.max(np.einsum("...i,...i->...", diff, diff), axis=-1))
-        # Sort by (source, distance) with one float key: sources are already
-        # grouped in ascending order, so each group keeps its place.
-        by_source = np.argsort(source + dist / (2.0 * float(dist.max()) + 1.0), kind="stable")
-        nonempty = counts > 0
-        starts, sizes = group_start[nonempty], counts[nonempty]
-        first = by_source[starts]
-        second = np.where(sizes > 1, dist[by_source[np.minimum(starts + 1, total - 1)]], np.inf)
-        d1 = dist[first]
-        unambiguous = all_branches & (d1 <= STEEP_FACTOR * link_cm) & (d1 <= UNIQUE_RATIO * second)
-        keep = first[(d1 <= link_cm) | unambiguous]
+        source, candidate, d1, d2 = _nearest_two(feats, order, lo, counts)
+        unambiguous = all_branches & (d1 <= STEEP_FACTOR * link_cm) & (d1 <= UNIQUE_RATIO * d2)
+        keep = (d1 <= link_cm) | unambiguous
         pairs.append(np.stack([source[keep], candidate[keep]], axis=-1))
     return np.concatenate(pairs) if pairs else np.zeros((0, 2), dtype=int)
+
+
+def _nearest_two(
+    feats: np.ndarray, order: np.ndarray, lo: np.ndarray, counts: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """For each solution with candidates (``counts[i]`` of them, at
+    ``order[lo[i]:lo[i] + counts[i]]``), its nearest candidate and the
+    distances (cm) to the nearest and the second nearest (inf if none).
+
+    Returns
+    -------
+    source, nearest : (S,) int
+    first, second : (S,) float
+    """
+    total = int(counts.sum())
+    source = np.repeat(np.arange(len(feats)), counts)
+    group_start = np.cumsum(counts) - counts
+    within = np.arange(total) - np.repeat(group_start, counts)
+    candidate = order[np.repeat(lo, counts) + within]
+    diff = feats[candidate] - feats[source]
+    dist = np.sqrt(np.max(np.einsum("...i,...i->...", diff, diff), axis=-1))
+    # Sort by (source, distance) with one float key: sources are already
+    # grouped in ascending order, so each group keeps its place.
+    by_source = np.argsort(source + dist / (2.0 * float(dist.max()) + 1.0), kind="stable")
+    nonempty = counts > 0
+    starts, sizes = group_start[nonempty], counts[nonempty]
+    first = by_source[starts]
+    second = np.where(sizes > 1, dist[by_source[np.minimum(starts + 1, total - 1)]], np.inf)
+    return source[first], candidate[first], dist[first], second
 
 
 def components(n_nodes: int, pairs: np.ndarray) -> np.ndarray:

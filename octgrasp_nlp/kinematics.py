@@ -7,7 +7,7 @@ drift apart.  Vectors are written as 3-tuples of components and rotations as
 CasADi expression, and only ``+``, ``*``, ``sin``, ``cos`` and ``sinc`` are
 used on them.
 
-Conventions (design.md section 1):
+Conventions (the README's "Conventions"):
 
 - base frame: ``p0 = 0``, ``R0 = I``; ``z0`` is the arm's initial tangent;
 - section i: ``R_i = R_tip(i-1) Rz(phi_i)``;
@@ -253,29 +253,6 @@ def circle_from_section(config: np.ndarray, index: int, frames: Frames | None = 
         center = base - radius_signed[..., None] * x_axis
         radius = np.where(kappa != 0, np.abs(radius_signed), np.inf)
     return SectionCircle(center=center, normal=frames.section_frames[..., index, :, 1], radius=radius)
-
-
-def flip_section(config: np.ndarray, index: int) -> np.ndarray:
-    """The same shape with section ``index`` written as (-kappa, phi + pi).
-
-    Turning section i's frame by pi about its tangent also turns its tip
-    frame by pi, so the next section's phi is shifted by pi as well to keep
-    the rest of the arm unchanged.  Angles are wrapped to [-pi, pi).
-
-    Parameters
-    ----------
-    config : (n, 3) float
-
-    Returns
-    -------
-    (n, 3) float
-    """
-    out = np.array(config, dtype=float)
-    out[index, 0] = -out[index, 0]
-    out[index, 2] = wrap_angle(out[index, 2] + np.pi)
-    if index + 1 < out.shape[0]:
-        out[index + 1, 2] = wrap_angle(out[index + 1, 2] + np.pi)
-    return out
 
 
 def wrap_angle(angle: Any) -> Any:

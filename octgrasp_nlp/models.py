@@ -14,7 +14,7 @@ are five scalar conditions on the chain before the circle:
   two-parameter family (the paper's k1, phi1), and all five conditions are
   equalities;
 - over-determined (Model 2, Model 1's special situation, Model 3): too few
-  variables remain (design.md section 2), so the base point stays exactly on
+  variables remain (the README's "Over-determined models"), so the base point stays exactly on
   the circle with its plane turned in, and the *tangency* mismatch is
   minimised instead of being required to vanish.  A configuration is then
   accepted when its on-circle arc stays within the arm's compliance
@@ -34,8 +34,9 @@ from typing import Any
 import numpy as np
 
 from .circle import ObjectCircle
-from .errors import InputError
+from .errors import InputError, UnsupportedMethod
 from .kinematics import SectionCircle, backbone_points, circle_from_section, frames_from_config
+from .representation import shared_curvature
 from .robot import Robot
 
 #: An over-determined model's configuration is accepted when the backbone of
@@ -104,6 +105,18 @@ class GraspModel:
         return self.free_dof < 5
 
     @property
+    def prefix_variables(self) -> tuple[int, ...]:
+        """Flat indices into ``[k1, s1, phi1, k2, ...]`` of a full prefix: every
+        variable of the sections before the last two free ones, and the
+        curvature and phi of the first of those.  Pinned, they leave a
+        well-determined model with a finite set of solutions (the co-spherical
+        reduction behind the prefix, :mod:`prefix`)."""
+        j = self.first_on_circle
+        if j < 2:
+            return ()
+        return tuple(range(3 * (j - 2))) + (3 * (j - 2), 3 * (j - 2) + 2)
+
+    @property
     def label(self) -> str:
         return f"model {self.number}" + (" (special situation)" if self.special else "")
 
@@ -130,19 +143,11 @@ def on_circle_lengths(robot: Robot, model: GraspModel, radius: float) -> list[fl
 
 
 def on_circle_curvature(robot: Robot, model: GraspModel, radius: float) -> float | None:
-    """Signed curvature (1/cm) given to every on-circle section.
-
-    +1/r when every on-circle section admits it, else -1/r when they all
-    admit that; None when the circle is too tight (or too loose) for one of
-    them.  With a full phi range both signs give the same shapes, so one is
-    enough.
-    """
-    for kappa in (1.0 / radius, -1.0 / radius):
-        if all(
-            robot.sections[i].kappa[0] - 1e-12 <= kappa <= robot.sections[i].kappa[1] + 1e-12 for i in model.on_circle
-        ):
-            return kappa
-    return None
+    """Signed curvature (1/cm) given to every on-circle section: the one they
+    all admit for a circle of ``radius`` cm (+1/r preferred), or None when the
+    circle is too tight (or too loose) for one of them
+    (:func:`representation.shared_curvature`)."""
+    return shared_curvature([robot.sections[i] for i in model.on_circle], radius)
 
 
 def _dot(a: Any, b: Any) -> Any:
@@ -285,3 +290,93 @@ def _circle_mismatch(a: SectionCircle, b: SectionCircle) -> float:
         return 0.0 if not (np.isfinite(a.radius) or np.isfinite(b.radius)) else math.inf
     tilt = float(np.linalg.norm(np.cross(a.normal, b.normal)))
     return float(max(np.linalg.norm(a.center - b.center), abs(a.radius - b.radius), tilt * a.radius))
+
+
+# -- Which method handles which problem -------------------------------------------------------------------------
+#
+# A problem's *structure* says what closed-form machinery applies to it; the
+# table below says which methods handle each structure and which pins they
+# take there.  Every "can method X solve this?" question in the package is
+# answered here, never by trying and catching an error.
+
+#: Model 1, general situation, of a 3-section arm: the co-spherical reduction
+#: and its (k1, phi1) family map.
+COSPHERICAL = "cospherical"
+#: Model 2 of a 3-section arm: the co-spherical construction through the base
+#: line's tangent points (over-determined: least violation).
+MODEL2 = "model2"
+#: A well-determined model with two or more free sections before the circle
+#: on another arm: the reduction behind a pinned prefix.
+PREFIX = "prefix"
+#: Anything else (over-determined models, ties): the NLP alone.
+GENERAL = "general"
+
+#: method -> structure -> which pins the method takes there: ``"any"``,
+#: ``"k1-phi1"`` (section 1's curvature and phi only), ``"full-prefix"``
+#: (exactly the model's :attr:`GraspModel.prefix_variables`), ``"none"``.
+#: A structure missing from a method's row is not handled by it.
+METHOD_SUPPORT: dict[str, dict[str, str]] = {
+    "nlp": {COSPHERICAL: "any", MODEL2: "any", PREFIX: "any", GENERAL: "any"},
+    "exact": {COSPHERICAL: "k1-phi1", MODEL2: "none", PREFIX: "full-prefix"},
+    "sweep": {COSPHERICAL: "k1-phi1", MODEL2: "none"},
+}
+
+_PIN_POLICY_TEXT = {
+    "k1-phi1": "pins on k1 and phi1 only",
+    "full-prefix": "pins on exactly its full prefix (GraspModel.prefix_variables)",
+    "none": "no pins",
+}
+
+
+def structure(robot: Robot, model: GraspModel) -> str:
+    """The structure of (arm, model): one of :data:`COSPHERICAL`,
+    :data:`MODEL2`, :data:`PREFIX`, :data:`GENERAL`."""
+    if robot.n_sections == 3 and model.number == 1 and not model.special:
+        return COSPHERICAL
+    if robot.n_sections == 3 and model.number == 2:
+        return MODEL2
+    if not model.over_determined and not model.special and model.first_on_circle >= 2:
+        return PREFIX
+    return GENERAL
+
+
+def _pins_allowed(policy: str, model: GraspModel, pins: set[int]) -> bool:
+    if policy == "any":
+        return True
+    if policy == "k1-phi1":
+        return pins <= {0, 2}
+    if policy == "full-prefix":
+        return pins == set(model.prefix_variables)
+    return not pins
+
+
+def supported_methods(
+    robot: Robot, model: GraspModel, pins: set[int] | frozenset[int] = frozenset()
+) -> tuple[str, ...]:
+    """The methods that handle (arm, model) with these pinned flat indices,
+    in :data:`METHOD_SUPPORT`'s order (``nlp`` always among them)."""
+    kind = structure(robot, model)
+    return tuple(
+        method for method, row in METHOD_SUPPORT.items() if kind in row and _pins_allowed(row[kind], model, set(pins))
+    )
+
+
+def require_method(method: str, robot: Robot, model: GraspModel, pins: set[int] | frozenset[int] = frozenset()) -> None:
+    """Raise :class:`UnsupportedMethod` unless ``method`` handles the problem.
+
+    The message names what the method would need and the methods that do
+    handle it.  ``method`` must be a known method name (a key of
+    :data:`METHOD_SUPPORT`); unknown names are an input error, checked where
+    options are read.
+    """
+    supported = supported_methods(robot, model, pins)
+    if method in supported:
+        return
+    kind = structure(robot, model)
+    policy = METHOD_SUPPORT[method].get(kind)
+    where = f"{model.label} of a {robot.n_sections}-section arm"
+    if policy is None:
+        reason = f"method {method} does not handle {where}"
+    else:
+        reason = f"method {method} takes {_PIN_POLICY_TEXT[policy]} for {where}"
+    raise UnsupportedMethod(f"{reason}; supported here: {', '.join(supported)}", method, supported)

@@ -33,9 +33,8 @@ import numpy as np
 from .circle import ObjectCircle
 from .kinematics import casadi_chain, section_offset
 from .models import GraspModel, circle_conditions, on_circle_curvature, on_circle_lengths
+from .options import OBJECTIVES, check_choice
 from .robot import Robot
-
-OBJECTIVES = ("feasible", "max-wrap", "min-s1")
 
 #: Quiet IPOPT; tolerances tight enough for 1e-6 cm residuals.  Most starts
 #: are exact seeds, many of them at a bound (k1's upper bound): a small
@@ -104,8 +103,7 @@ class GraspNLP:
     ipopt_options: dict = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        if self.objective not in OBJECTIVES:
-            raise ValueError(f"unknown objective {self.objective!r}")
+        check_choice(self.objective, OBJECTIVES, "objective")
         n = self.robot.n_sections
         model = self.model
         j = model.first_on_circle

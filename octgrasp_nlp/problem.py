@@ -27,7 +27,8 @@ import numpy as np
 
 from .circle import ObjectCircle
 from .errors import InputError
-from .models import GraspModel
+from .kinematics import circle_from_section
+from .models import GraspModel, on_circle_curvature, on_circle_lengths
 from .robot import Robot, octarm, robot_from_dict
 
 if sys.version_info >= (3, 11):
@@ -180,9 +181,6 @@ def random_problem(
     config : (n, 3) float
     problem : Problem
     """
-    from .kinematics import circle_from_section
-    from .models import on_circle_curvature, on_circle_lengths
-
     j = model.first_on_circle
     while True:
         config = robot.lower + (robot.upper - robot.lower) * rng.random((robot.n_sections, 3))

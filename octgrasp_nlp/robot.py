@@ -70,12 +70,6 @@ class Section:
         (-kappa, phi + pi) are interchangeable."""
         return self.phi[1] - self.phi[0] >= 2 * math.pi - 1e-9
 
-    def admits_curvature(self, kappa_abs: float) -> bool:
-        """Whether a curvature of magnitude ``kappa_abs`` (1/cm) has some
-        representation (+kappa or -kappa) inside the range."""
-        lo, hi = self.kappa
-        return (lo - 1e-12 <= kappa_abs <= hi + 1e-12) or (lo - 1e-12 <= -kappa_abs <= hi + 1e-12)
-
 
 @dataclass(frozen=True)
 class Robot:

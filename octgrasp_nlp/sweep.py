@@ -22,9 +22,10 @@ each range (the paper's choice; k1's upper bound included):
 
 Model 2 (Section V): p1 on the object circle by theta2 (eq. 25), l12 by
 eq. (20), Constraint A (eq. 21) and Constraint B (eq. 22) solved for theta2
-in the least-squares sense (the model is over-determined, design.md section
-2: a generic circle satisfies both only approximately); section 1 is then
-the arc from the base along z1 through p1.
+in the least-squares sense (the model is over-determined, the README's
+"Over-determined models": a generic circle satisfies both only
+approximately); the configuration through that junction is
+:func:`model2.config_through_junction`, shared with the exact construction.
 """
 
 from __future__ import annotations
@@ -35,9 +36,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from .circle import ObjectCircle
-from .exact import _phi_onto_circle, in_bounds_representation, phi_into_plane, section1_through
+from .cospherical import phi_onto_circle
 from .kinematics import frames_from_config, wrap_angle
-from .models import GraspModel, on_circle_curvature, on_circle_lengths
+from .model2 import config_through_junction
+from .models import GraspModel, on_circle_curvature, on_circle_lengths, require_method
+from .representation import in_bounds_representation
 from .robot import Robot
 
 
@@ -145,6 +148,48 @@ def _local_minima(values: np.ndarray) -> np.ndarray:
     return out
 
 
+def _initial_guesses(
+    sec1: dict, circle: ObjectCircle, u3: np.ndarray, v3: np.ndarray, robot: Robot, theta: np.ndarray, tol: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Step 2 of Algorithm 1 at one k1 and every phi1: (theta1, theta3) grid
+    pairs meeting the length conditions (16), (17) whose violation of eqs.
+    (8), (11) is a local minimum below ``tol``; returns (phi1 index, theta1,
+    theta3), each (G,)."""
+    s1_lo, s1_hi = robot.sections[0].length
+    s2_lo, s2_hi = robot.sections[1].length
+    sec1_grid = {k: v[:, None, None] for k, v in sec1.items()}
+    eq8, eq11, geo = _constraints(theta[None, :, None], theta[None, None, :], sec1_grid, circle, u3, v3)
+    chord = np.linalg.norm(geo["p2"] - geo["p1"], axis=-1)
+    reach = np.linalg.norm(geo["p1"], axis=-1)
+    lengths_ok = (chord >= s2_lo) & (chord <= s2_hi) & (reach >= s1_lo) & (reach <= s1_hi)  # (16), (17)
+    violation = np.where(lengths_ok, np.hypot(eq8, eq11), np.inf)
+    ip, i1, i3 = np.nonzero(_local_minima(violation) & (violation < tol))
+    return ip, theta[i1].copy(), theta[i3].copy()
+
+
+def _newton(
+    th1: np.ndarray, th3: np.ndarray, sec1: dict, circle: ObjectCircle, u3: np.ndarray, v3: np.ndarray, steps: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
+    """Step 3: Newton's method on eqs. (8), (11) with a finite-difference
+    Jacobian (steps clipped to 0.2 rad); returns theta1, theta3, the
+    converged mask and the points and lines at the last iterate."""
+    h = 1e-7
+    for _ in range(steps):
+        f8, f11, _ = _constraints(th1, th3, sec1, circle, u3, v3)
+        a8, a11, _ = _constraints(th1 + h, th3, sec1, circle, u3, v3)
+        b8, b11, _ = _constraints(th1, th3 + h, sec1, circle, u3, v3)
+        j11, j12, j21, j22 = (a8 - f8) / h, (b8 - f8) / h, (a11 - f11) / h, (b11 - f11) / h
+        det = j11 * j22 - j12 * j21
+        with np.errstate(invalid="ignore", divide="ignore"):
+            d1 = (j22 * f8 - j12 * f11) / det
+            d3 = (-j21 * f8 + j11 * f11) / det
+        d1 = np.where(np.isfinite(d1), np.clip(d1, -0.2, 0.2), 0.0)
+        d3 = np.where(np.isfinite(d3), np.clip(d3, -0.2, 0.2), 0.0)
+        th1, th3 = th1 - d1, th3 - d3
+    f8, f11, geo = _constraints(th1, th3, sec1, circle, u3, v3)
+    return th1, th3, np.hypot(f8, f11) < 1e-10, geo
+
+
 def solve_model1(
     robot: Robot,
     circle: ObjectCircle,
@@ -165,61 +210,28 @@ def solve_model1(
     theta_points : int
         Grid points of theta1 and of theta3 over [0, 2 pi).
     guess_tol : float
-        Largest violation (of eqs. 8 and 11, both sines) of a grid pair kept
-        as an initial guess.
+        Largest violation (eqs. 8 and 11, sines) of a grid pair kept as a guess.
     newton_steps : int
     """
-    if robot.n_sections != 3:
-        raise NotImplementedError("the paper's sweep is written for 3-section arms")
-    model = GraspModel(1, 3)
+    model = GraspModel(1, robot.n_sections)
+    require_method("sweep", robot, model)
     kappa3 = on_circle_curvature(robot, model, circle.radius)
-    if kappa1 is None or phi1 is None:
-        kg, pg = sweep_grid(robot, step)
-        kappa1 = kg if kappa1 is None else kappa1
-        phi1 = pg if phi1 is None else phi1
-    kappa1, phi1 = np.asarray(kappa1, float).reshape(-1), np.asarray(phi1, float).reshape(-1)
+    kg, pg = sweep_grid(robot, step)
+    kappa1 = np.asarray(kg if kappa1 is None else kappa1, float).reshape(-1)
+    phi1 = np.asarray(pg if phi1 is None else phi1, float).reshape(-1)
     periodic = robot.sections[0].full_turn
-    empty = SweepSolutions(np.zeros((0, 3, 3)), np.zeros((0, 2), int), kappa1, phi1, 0, 0, periodic)
-    if kappa3 is None:
-        return empty
     u3, v3 = circle.basis()
-    s1_lo, s1_hi = robot.sections[0].length
-    s2_lo, s2_hi = robot.sections[1].length
     theta = 2 * np.pi * np.arange(theta_points) / theta_points
-    found, cells = [], []
+    found, cells = [np.zeros((0, 3, 3))], [np.zeros((0, 2), int)]
     n_guesses = n_converged = 0
     for ik, k1 in enumerate(kappa1):
-        if k1 == 0:
+        if k1 == 0 or kappa3 is None:
             continue
         sec1 = _section1_circle(np.full(len(phi1), k1), phi1)
-        sec1_grid = {k: v[:, None, None] for k, v in sec1.items()}
-        t1, t3 = theta[None, :, None], theta[None, None, :]
-        eq8, eq11, geo = _constraints(t1, t3, sec1_grid, circle, u3, v3)
-        chord = np.linalg.norm(geo["p2"] - geo["p1"], axis=-1)
-        reach = np.linalg.norm(geo["p1"], axis=-1)
-        lengths_ok = (chord >= s2_lo) & (chord <= s2_hi) & (reach >= s1_lo) & (reach <= s1_hi)  # (16), (17)
-        violation = np.where(lengths_ok, np.hypot(eq8, eq11), np.inf)
-        ip, i1, i3 = np.nonzero(_local_minima(violation) & (violation < guess_tol))
+        ip, th1, th3 = _initial_guesses(sec1, circle, u3, v3, robot, theta, guess_tol)
         n_guesses += len(ip)
-        if len(ip) == 0:
-            continue
         sec1_g = {k: v[ip] for k, v in sec1.items()}
-        th1, th3 = theta[i1].copy(), theta[i3].copy()
-        h = 1e-7
-        for _ in range(newton_steps):  # Newton's method on eqs. (8), (11), finite-difference Jacobian
-            f8, f11, _ = _constraints(th1, th3, sec1_g, circle, u3, v3)
-            a8, a11, _ = _constraints(th1 + h, th3, sec1_g, circle, u3, v3)
-            b8, b11, _ = _constraints(th1, th3 + h, sec1_g, circle, u3, v3)
-            j11, j12, j21, j22 = (a8 - f8) / h, (b8 - f8) / h, (a11 - f11) / h, (b11 - f11) / h
-            det = j11 * j22 - j12 * j21
-            with np.errstate(invalid="ignore", divide="ignore"):
-                d1 = (j22 * f8 - j12 * f11) / det
-                d3 = (-j21 * f8 + j11 * f11) / det
-            d1 = np.where(np.isfinite(d1), np.clip(d1, -0.2, 0.2), 0.0)
-            d3 = np.where(np.isfinite(d3), np.clip(d3, -0.2, 0.2), 0.0)
-            th1, th3 = th1 - d1, th3 - d3
-        f8, f11, geo = _constraints(th1, th3, sec1_g, circle, u3, v3)
-        ok = np.hypot(f8, f11) < 1e-10
+        th1, th3, ok, geo = _newton(th1, th3, sec1_g, circle, u3, v3, newton_steps)
         n_converged += int(ok.sum())
         if not ok.any():
             continue
@@ -236,10 +248,7 @@ def solve_model1(
         keep = np.all(np.isfinite(configs), axis=(-2, -1))
         found.append(configs[keep])
         cells.append(np.stack([np.full(int(keep.sum()), ik), ip[ok][keep]], axis=-1))
-    if not found:
-        return SweepSolutions(empty.configs, empty.cell, kappa1, phi1, n_guesses, n_converged, periodic)
-    configs, cell = np.concatenate(found), np.concatenate(cells)
-    configs, cell = _distinct_per_cell(configs, cell)
+    configs, cell = _distinct_per_cell(np.concatenate(found), np.concatenate(cells))
     return SweepSolutions(configs, cell, kappa1, phi1, n_guesses, n_converged, periodic)
 
 
@@ -292,7 +301,7 @@ def _configs_from_circles(
     configs[:, 1] = np.stack([1.0 / r2, s2, wrap_angle(phi2)], axis=-1)
     configs[:, 2, 0] = kappa3
     configs[:, 2, 1] = on_circle_lengths(robot, model, circle.radius)[0]
-    configs[:, 2, 2] = _phi_onto_circle(configs, circle, kappa3)
+    configs[:, 2, 2] = phi_onto_circle(configs, circle, kappa3)
     return in_bounds_representation(configs, robot)
 
 
@@ -315,9 +324,8 @@ def solve_model2(robot: Robot, circle: ObjectCircle, theta_points: int = 720, ne
     (M, 3, 3) float
         Candidate configurations (in bounds), the least-violation ones first.
     """
-    if robot.n_sections != 3:
-        raise NotImplementedError("the paper's sweep is written for 3-section arms")
-    model = GraspModel(2, 3)
+    model = GraspModel(2, robot.n_sections)
+    require_method("sweep", robot, model)
     kappa2 = on_circle_curvature(robot, model, circle.radius)
     if kappa2 is None:
         return np.zeros((0, 3, 3))
@@ -345,12 +353,4 @@ def solve_model2(robot: Robot, circle: ObjectCircle, theta_points: int = 720, ne
     order = np.argsort(np.sum(residuals(th) ** 2, axis=-1))
     th = th[order]
     p1 = circle.center + circle.radius * (np.cos(th)[:, None] * u2 + np.sin(th)[:, None] * v2)
-    configs = np.zeros((len(th), 3, 3))
-    configs[:, 0] = section1_through(p1)
-    lengths = on_circle_lengths(robot, model, circle.radius)
-    configs[:, 1, 0] = kappa2
-    configs[:, 1, 1] = lengths[0]
-    configs[:, 2] = [kappa2, lengths[1], 0.0]
-    configs[:, 1, 2] = phi_into_plane(configs, 1, circle, kappa2)
-    configs = in_bounds_representation(configs, robot)
-    return configs[np.all(np.isfinite(configs), axis=(-2, -1))]
+    return config_through_junction(robot, circle, p1)

@@ -2,7 +2,8 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from octgrasp_nlp.kinematics import backbone_points, casadi_chain, circle_from_section, flip_section, frames_from_config
+from octgrasp_nlp.kinematics import backbone_points, casadi_chain, circle_from_section, frames_from_config
+from octgrasp_nlp.representation import flip
 
 
 def test_straight_section_goes_along_z():
@@ -62,7 +63,7 @@ def test_flip_identity_keeps_the_shape():
     for _ in range(20):
         config = np.column_stack([rng.uniform(-0.05, 0.05, 3), rng.uniform(10, 50, 3), rng.uniform(-np.pi, np.pi, 3)])
         for i in range(3):
-            np.testing.assert_allclose(backbone_points(flip_section(config, i)), backbone_points(config), atol=1e-9)
+            np.testing.assert_allclose(backbone_points(flip(config, i)), backbone_points(config), atol=1e-9)
 
 
 def test_numpy_and_casadi_agree():

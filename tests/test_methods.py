@@ -9,8 +9,9 @@ import pytest
 from helpers import TABLE2_MODEL1, mapped, table1_problem
 from octgrasp_nlp import frames_from_config, solve
 from octgrasp_nlp.cli import main
-from octgrasp_nlp.compare import compare
-from octgrasp_nlp.exact import model2_measure, section1_tip, sphere_tangency, tangent_points
+from octgrasp_nlp.comparison import compare
+from octgrasp_nlp.cospherical import section1_tip, sphere_tangency, tangent_points
+from octgrasp_nlp.model2 import model2_measure
 from octgrasp_nlp.models import GraspModel
 from octgrasp_nlp.problem import random_problem
 from octgrasp_nlp.robot import octarm
@@ -67,7 +68,7 @@ def test_sphere_tangency_vanishes_exactly_at_valid_configurations():
 def test_trigonometric_form_of_the_sphere_condition():
     """F = alpha + A cos(phi1) + B sin(phi1) (exact.trig_coefficients) is the
     sphere condition of its definition, at random (k1, s1, phi1)."""
-    from octgrasp_nlp.exact import trig_coefficients
+    from octgrasp_nlp.cospherical import trig_coefficients
 
     rng = np.random.default_rng(9)
     for _, problem in _random_pinned_problems(5, seed=8):
@@ -125,9 +126,10 @@ def test_families_broken_on_the_phi1_grid_are_merged_through_s1():
     into many pieces on the (k1, phi1) grid; over (k1, s1) it is broad, and
     the merge joins the pieces.  Table I's two families stay two."""
     from octgrasp_nlp import ObjectCircle
+    from octgrasp_nlp.adaptivemap import adaptive_map
     from octgrasp_nlp.families import components
-    from octgrasp_nlp.familymap import adaptive_map, merge_through_s1
     from octgrasp_nlp.kinematics import circle_from_section
+    from octgrasp_nlp.s1merge import merge_through_s1
 
     robot = octarm()
     rng = np.random.default_rng(7)

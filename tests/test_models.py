@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from octgrasp_nlp import (
-    InputError,
+    UnsupportedMethod,
     check_configuration,
     frames_from_config,
     load_robot,
@@ -111,5 +111,5 @@ def test_exact_method_at_a_full_prefix_of_a_five_section_arm():
     want = frames_from_config(config).points
     assert any(np.max(np.abs(frames_from_config(s.config).points - want)) < 1e-6 for s in exact_result.solutions)
     assert len(exact_result.solutions) == len(nlp_result.solutions)
-    with pytest.raises(InputError, match="full prefix"):
+    with pytest.raises(UnsupportedMethod, match="full prefix.*supported here: nlp"):
         solve(problem, method="exact")

@@ -217,7 +217,7 @@ def test_model2_plane_refinement_finds_an_exact_model2_circle():
         rotvec,
         name="disc3",
     )
-    from octgrasp_nlp.exact import model2_measure
+    from octgrasp_nlp.model2 import model2_measure
     from octgrasp_nlp.models import GraspModel
 
     pole = candidate_circles(disc, octarm(), planes=16)[0][0]

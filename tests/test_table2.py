@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from helpers import FIG14, TABLE2_MODEL1, mapped, table1_problem
+from helpers import FIG14_CONFIG, TABLE2_MODEL1, mapped, table1_problem
 from octgrasp_nlp import frames_from_config, solve
 
 
@@ -33,7 +33,7 @@ def test_pinned_solve_recovers_table2_row(row, config):
 
 
 def test_model2_fig14_least_violation():
-    want = mapped(FIG14)
+    want = mapped(FIG14_CONFIG)
     result = solve(table1_problem(3))
     assert result.status == "ok"
     assert len(result.solutions) == 1

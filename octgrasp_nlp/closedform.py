@@ -1,0 +1,94 @@
+"""Model-1 solutions in closed form at given (k1, s1).
+
+F, the co-spherical condition of :mod:`cospherical`, is a first-order
+trigonometric polynomial in phi1, so at a given (k1, s1) its (at most two)
+phi1 roots are closed form, and at each the two tangent points give section
+2: up to four solutions per (k1, s1) pair, with no root finding at all.
+That gives the fastest first grasp (:func:`first_solution`, about 1 ms) and
+a dense sampling of families steep in phi1 (:mod:`s1merge`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .circle import ObjectCircle
+from .cospherical import arc_through, phi1_roots, phi_onto_circle, section1_tip, tangent_points
+from .models import COSPHERICAL, GraspModel, on_circle_curvature, on_circle_lengths, structure
+from .representation import in_bounds_representation, section_slack, shapes_once_kappa_range
+from .robot import Robot
+
+
+def candidates(circle: ObjectCircle, kappa1: np.ndarray, s1: np.ndarray) -> dict[str, np.ndarray]:
+    """Every geometric Model-1 solution at given (k1, s1) pairs: two phi1
+    roots, two tangent points each.
+
+    Parameters
+    ----------
+    kappa1, s1 : (N,) float
+
+    Returns
+    -------
+    dict of arrays with leading shape (N, 4)
+        ``phi1``, ``kappa2`` (>= 0), ``s2``, ``phi2``, ``p1``, ``p2`` (cm,
+        trailing axis 3), and ``exists`` (bool).
+    """
+    phi1, exists = phi1_roots(kappa1, s1, circle)  # (N, 2)
+    k_b = np.broadcast_to(kappa1[:, None], phi1.shape)
+    s_b = np.broadcast_to(s1[:, None], phi1.shape)
+    p1, t1, x1 = section1_tip(k_b, s_b, np.nan_to_num(phi1))  # (N, 2, 3)
+    tips, touch = tangent_points(p1, t1, circle)  # (N, 2, 2, 3)
+    kappa2, s2, phi2 = arc_through(p1[:, :, None], t1[:, :, None], x1[:, :, None], tips)
+    ok = (exists & touch)[:, :, None] & np.isfinite(kappa2) & np.isfinite(s2)
+    shape = (len(kappa1), 4)
+    return {
+        "phi1": np.broadcast_to(phi1[:, :, None], ok.shape).reshape(shape),
+        "kappa2": kappa2.reshape(shape),
+        "s2": s2.reshape(shape),
+        "phi2": phi2.reshape(shape),
+        "p1": np.broadcast_to(p1[:, :, None, :], ok.shape + (3,)).reshape(shape + (3,)),
+        "p2": tips.reshape(shape + (3,)),
+        "exists": ok.reshape(shape),
+    }
+
+
+def first_solution(robot: Robot, circle: ObjectCircle, sizes: tuple[int, ...] = (9, 33, 65)) -> np.ndarray | None:
+    """One valid Model-1 configuration, as fast as possible (about 1 ms).
+
+    Closed-form candidates (:func:`phi1_roots`, tangent points) on ever finer
+    (k1, s1) grids, k1 from its upper bound down (where Table I's solutions
+    sit), stopping at the first grid that holds a configuration inside every
+    range.
+
+    Returns
+    -------
+    (3, 3) float or None
+        None also for arms the reduction does not cover (not 3 sections).
+    """
+    model = GraspModel(1, robot.n_sections)
+    if structure(robot, model) != COSPHERICAL:
+        return None
+    kappa3 = on_circle_curvature(robot, model, circle.radius)
+    if kappa3 is None:
+        return None
+    k_lo, k_hi = shapes_once_kappa_range(robot.sections[0])
+    for size in sizes:
+        kg = np.linspace(k_hi, k_lo, size)
+        sg = np.linspace(*robot.sections[0].length, size)
+        k1, s1 = (a.reshape(-1) for a in np.meshgrid(kg, sg, indexing="ij"))
+        cand = candidates(circle, k1, s1)
+        # sections 1 and 3 lie inside their ranges by construction
+        slack = section_slack(robot.sections[1], cand["kappa2"], cand["s2"])
+        ok = cand["exists"] & np.all(slack >= 0, axis=-1)
+        if not ok.any():
+            continue
+        node, branch = np.argwhere(ok)[0]
+        config = np.zeros((1, 3, 3))
+        config[0, 0] = [k1[node], s1[node], cand["phi1"][node, branch]]
+        config[0, 1] = [cand["kappa2"][node, branch], cand["s2"][node, branch], cand["phi2"][node, branch]]
+        config[0, 2, :2] = [kappa3, on_circle_lengths(robot, model, circle.radius)[0]]
+        config[0, 2, 2] = phi_onto_circle(config, circle, kappa3)[0]
+        config = in_bounds_representation(config, robot)
+        if np.all(np.isfinite(config)):
+            return config[0]
+    return None
