@@ -1,0 +1,237 @@
+"""Minimum enclosing circles: GEOS's circle checked, Welzl's fallback, both against brute force.
+
+The reference is independent of the module: every pair's diameter circle and
+every triple's circumcircle of the points, the smallest one that contains them
+all. Every returned circle must contain every point, and its radius must match
+the reference to 1e-9 relative.
+"""
+
+import dataclasses
+import functools
+import itertools
+import logging
+from pathlib import Path
+
+import numpy as np
+import pytest
+import shapely
+import trimesh
+
+from octgrasp_nlp import mincircle
+from octgrasp_nlp.circle import ObjectCircle
+from octgrasp_nlp.crosssections import hemisphere_normals
+from octgrasp_nlp.mincircle import enclosing_radius_error, minimum_enclosing_circle
+
+COUNTEREXAMPLE = Path(__file__).parent / "data" / "mec-counterexample.csv"
+
+
+@functools.lru_cache(maxsize=None)
+def _triples(n: int) -> np.ndarray:
+    return np.array(list(itertools.combinations(range(n), 3)), dtype=np.intp).reshape(-1, 3)
+
+
+def brute_force_radius(points: np.ndarray) -> float:
+    """Minimum enclosing radius, cm, over all diameter circles and circumcircles (O(N^4))."""
+    pts = np.unique(np.asarray(points, dtype=float), axis=0)
+    n = len(pts)
+    if n == 1:
+        return 0.0
+    i, j = np.triu_indices(n, 1)
+    centres = [(pts[i] + pts[j]) / 2]
+    radii = [np.linalg.norm(pts[i] - pts[j], axis=1) / 2]
+    if n >= 3:
+        t = _triples(n)
+        a, b, c = pts[t[:, 0]], pts[t[:, 1]] - pts[t[:, 0]], pts[t[:, 2]] - pts[t[:, 0]]
+        det = 2 * (b[:, 0] * c[:, 1] - b[:, 1] * c[:, 0])
+        ok = det != 0
+        a, b, c, det = a[ok], b[ok], c[ok], det[ok]
+        b2, c2 = (b * b).sum(axis=1), (c * c).sum(axis=1)
+        offset = np.stack([c[:, 1] * b2 - b[:, 1] * c2, b[:, 0] * c2 - c[:, 0] * b2], axis=-1) / det[:, None]
+        centres.append(a + offset)
+        radii.append(np.linalg.norm(offset, axis=1))
+    centre, radius = np.concatenate(centres), np.concatenate(radii)
+    # No circle smaller than half the set's diameter can contain it: skip those.
+    floor = 1e-13 * (1 + np.abs(pts).max())
+    keep = radius >= radius[: len(i)].max() * (1 - 1e-9) - floor
+    centre, radius = centre[keep], radius[keep]
+    order = np.argsort(radius)
+    for start in range(0, len(order), 1024):
+        rows = order[start : start + 1024]
+        far = np.linalg.norm(pts[None] - centre[rows, None], axis=-1).max(axis=1)
+        # A tolerance wider than the rounding of circumcentres of nearly cocircular points.
+        fits = far <= radius[rows] * (1 + 1e-10) + floor
+        if fits.any():
+            return float(far[np.argmax(fits)])
+    raise AssertionError("no candidate circle contains every point")
+
+
+def assert_minimum(points: np.ndarray, circle: mincircle.EnclosingCircle) -> None:
+    """Every point inside (to rounding), radius equal to the brute-force one to 1e-9."""
+    scale = 1 + np.abs(points).max()
+    far = np.linalg.norm(points - circle.centre, axis=1).max()
+    assert far <= circle.radius * (1 + 1e-12) + 1e-15 * scale, (far, circle)
+    assert circle.radius == pytest.approx(brute_force_radius(points), rel=1e-9, abs=1e-13 * scale)
+
+
+def random_sets(rng: np.random.Generator, count: int):
+    """Point sets (N from 1 to 60, cm) of several kinds: random, with exact and
+    near duplicates, collinear, cocircular, on a grid, far from the origin."""
+    for index in range(count):
+        n = int(rng.integers(1, 61))
+        kind = index % 9
+        if kind == 0:
+            points = rng.uniform(-20, 20, (n, 2))
+        elif kind == 1:
+            points = rng.normal(size=(n, 2)) * 7
+        elif kind == 2:  # exact duplicates, as segment end points come
+            points = rng.uniform(-20, 20, (max(1, n // 3), 2))[rng.integers(0, max(1, n // 3), n)]
+        elif kind == 3:  # collinear
+            points = rng.uniform(-1, 1, (n, 1)) * 15 * rng.normal(size=2) + rng.normal(size=2)
+        elif kind == 4:  # cocircular, random angles (often in less than a half circle)
+            angle = rng.uniform(0, 2 * np.pi, n)
+            points = 12.5 * np.stack([np.cos(angle), np.sin(angle)], axis=-1) + rng.normal(size=2)
+        elif kind == 5:  # a regular polygon: every point on the circle
+            angle = 2 * np.pi * np.arange(n) / n
+            points = 9 * np.stack([np.cos(angle), np.sin(angle)], axis=-1)
+        elif kind == 6:  # integer grid: many ties
+            points = rng.integers(-3, 4, (n, 2)).astype(float)
+        elif kind == 7:  # near duplicates (1e-15 cm apart), which GEOS mishandles
+            points = rng.uniform(-20, 20, (n // 2 + 1, 2))
+            points = np.concatenate([points, points + rng.normal(size=points.shape) * 1e-15])
+        else:  # a micrometre-sized set 10 m from the origin
+            points = rng.uniform(-1, 1, (n, 2)) * 1e-4 + 1e3
+        yield points
+
+
+def cylinder_cuts(sections: int) -> list[np.ndarray]:
+    """Cuts of a cylinder (radius 18.68 cm, height 40 cm) by 256 planes through its
+    centre, as ``crosssections.bounding_circle_of_cut`` makes them: segment end
+    points (each shared point twice) in the plane's basis, cm."""
+    mesh = trimesh.creation.cylinder(radius=18.68, height=40.0, sections=sections)
+    cuts = []
+    for normal in hemisphere_normals(256):
+        segments = trimesh.intersections.mesh_plane(mesh, plane_normal=normal, plane_origin=np.zeros(3))
+        u, v = ObjectCircle(np.zeros(3), normal, 1.0).basis()
+        rel = segments.reshape(-1, 3)
+        cuts.append(np.stack([rel @ u, rel @ v], axis=-1))
+    return cuts
+
+
+def geos_alone_is_wrong(points: np.ndarray) -> bool:
+    """Whether shapely's own circle (as crosssections used it) leaves a point outside."""
+    multi = shapely.MultiPoint(points)
+    radius = shapely.minimum_bounding_radius(multi)
+    xmin, ymin, xmax, ymax = shapely.minimum_bounding_circle(multi).bounds
+    dist = np.linalg.norm(points - [(xmin + xmax) / 2, (ymin + ymax) / 2], axis=1)
+    return bool(np.any(dist > radius * (1 + 1e-9) + 1e-12))
+
+
+def test_counterexample_csv_gives_the_exact_circle(caplog):
+    points = np.loadtxt(COUNTEREXAMPLE, delimiter=",", skiprows=1)
+    assert points.shape == (84, 2)
+    with caplog.at_level(logging.INFO, logger="octgrasp_nlp"):
+        circle = minimum_enclosing_circle(points)
+    assert circle.radius == pytest.approx(18.99695, abs=1e-4)
+    np.testing.assert_allclose(circle.centre, [-0.242, 0.788], atol=1e-3)
+    assert_minimum(points, circle)
+    assert enclosing_radius_error(points, circle.centre, circle.radius) <= 0.0
+    if circle.method == "welzl":  # GEOS still wrong here: the fallback says so, with the numbers
+        (record,) = [r for r in caplog.records if r.name == "octgrasp_nlp"]
+        assert "GEOS minimum bounding circle rejected" in record.getMessage()
+        assert f"{circle.radius:.6f} cm" in record.getMessage()
+    assert minimum_enclosing_circle(points, use_geos=False).radius == pytest.approx(circle.radius, rel=1e-12)
+
+
+def test_random_sets_match_brute_force_on_both_paths():
+    rng = np.random.default_rng(20240611)
+    for points in random_sets(rng, 270):
+        for use_geos in (True, False):
+            assert_minimum(points, minimum_enclosing_circle(points, use_geos=use_geos))
+
+
+def test_cylinder_cuts_are_exact_where_geos_alone_is_wrong():
+    # 8 sections: 28-36 points a cut, and GEOS alone is wrong on 10 of the 256 cuts
+    # (shapely 2.2.0 / GEOS 3.14.1), up to 6.3 cm outside its circle.
+    geos_wrong = 0
+    for points in cylinder_cuts(sections=8):
+        circle = minimum_enclosing_circle(points)
+        assert_minimum(points, circle)
+        assert minimum_enclosing_circle(points, use_geos=False).radius == pytest.approx(circle.radius, rel=1e-12)
+        if geos_alone_is_wrong(points):
+            geos_wrong += 1
+            assert circle.method == "welzl"
+    # Not an assertion on GEOS: where it is right, the test still checks every cut.
+    print(f"GEOS alone wrong on {geos_wrong} of 256 cylinder cuts")
+
+
+@pytest.mark.parametrize("use_geos", [True, False])
+def test_degenerate_sets(use_geos):
+    one = minimum_enclosing_circle([[3.0, -4.0]], use_geos=use_geos)
+    assert one.radius == 0.0 and one.centre.tolist() == [3.0, -4.0]
+    same = minimum_enclosing_circle(np.tile([[1.5, 2.5]], (7, 1)), use_geos=use_geos)
+    assert same.radius == 0.0 and same.centre.tolist() == [1.5, 2.5]
+    two = minimum_enclosing_circle([[0.0, 0.0], [6.0, 8.0], [0.0, 0.0]], use_geos=use_geos)
+    assert two.radius == pytest.approx(5.0, rel=1e-15)
+    np.testing.assert_allclose(two.centre, [3.0, 4.0], rtol=1e-15)
+    line = np.outer(np.linspace(-2.0, 7.0, 25), [0.6, 0.8]) + [1.0, 1.0]
+    collinear = minimum_enclosing_circle(np.concatenate([line, line[::3]]), use_geos=use_geos)
+    assert collinear.radius == pytest.approx(4.5, rel=1e-12)
+    np.testing.assert_allclose(collinear.centre, [1.0 + 2.5 * 0.6, 1.0 + 2.5 * 0.8], rtol=1e-12)
+    square = minimum_enclosing_circle([[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0], [1.0, 1.0]], use_geos=use_geos)
+    assert square.radius == pytest.approx(np.sqrt(2.0), rel=1e-15)
+
+
+@pytest.mark.parametrize(
+    "fake",
+    [
+        lambda multi: shapely.Point(0.0, 0.0).buffer(1.0),  # far too small
+        lambda multi: shapely.Point(0.5, 0.0).buffer(50.0),  # holds all, not minimal
+        lambda multi: shapely.Polygon(),  # empty, as for points 1e-15 apart
+    ],
+)
+def test_a_wrong_geos_circle_is_replaced_and_logged(monkeypatch, caplog, fake):
+    points = np.array([[-10.0, 0.0], [10.0, 0.0], [0.0, 3.0], [1.0, -2.0]])
+    monkeypatch.setattr(mincircle.shapely, "minimum_bounding_circle", fake)
+    with caplog.at_level(logging.INFO, logger="octgrasp_nlp"):
+        circle = minimum_enclosing_circle(points)
+    assert circle.method == "welzl"
+    assert circle.radius == pytest.approx(10.0, rel=1e-15)
+    np.testing.assert_allclose(circle.centre, [0.0, 0.0], atol=1e-15)
+    assert any("GEOS minimum bounding circle rejected" in r.getMessage() for r in caplog.records)
+
+
+def test_bad_input_is_a_value_error():
+    with pytest.raises(ValueError, match="at least one point"):
+        minimum_enclosing_circle(np.zeros((0, 2)))
+    with pytest.raises(ValueError, match=r"\(N, 2\)"):
+        minimum_enclosing_circle(np.zeros(2))
+    with pytest.raises(ValueError, match=r"\(N, 2\)"):
+        minimum_enclosing_circle(np.zeros((4, 3)))
+    with pytest.raises(ValueError, match="finite"):
+        minimum_enclosing_circle([[0.0, 1.0], [np.nan, 2.0]])
+    with pytest.raises(ValueError, match="finite"):
+        minimum_enclosing_circle([[0.0, 1.0], [np.inf, 2.0]])
+
+
+def test_result_is_frozen_and_read_only():
+    circle = minimum_enclosing_circle([[0.0, 0.0], [2.0, 0.0]])
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        circle.radius = 2.0  # type: ignore[misc]
+    with pytest.raises(ValueError):
+        circle.centre[0] = 5.0
+    assert isinstance(circle.radius, float)
+
+
+def test_enclosing_radius_error_is_the_farthest_excess_cm():
+    square = np.array([[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0]])
+    assert enclosing_radius_error(square, np.zeros(2), 1.0) == pytest.approx(np.sqrt(2.0) - 1.0)
+    assert enclosing_radius_error(square, np.zeros(2), 2.0) == pytest.approx(np.sqrt(2.0) - 2.0)
+
+
+def test_enclosing_circle_validates_its_fields():
+    with pytest.raises(ValueError, match="2-vector"):
+        mincircle.EnclosingCircle(np.zeros(3), 1.0, "welzl")
+    with pytest.raises(ValueError, match=">= 0"):
+        mincircle.EnclosingCircle(np.zeros(2), -1.0, "welzl")
+    with pytest.raises(ValueError, match="method"):
+        mincircle.EnclosingCircle(np.zeros(2), 1.0, "exact")  # type: ignore[arg-type]
