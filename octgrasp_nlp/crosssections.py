@@ -2,10 +2,11 @@
 
 Planes through the object's grasp point, with normals spread evenly over a
 hemisphere of the object's frame, cut the mesh; each cut's vertices get their
-exact minimum bounding circle (GEOS's, through shapely: trimesh's
-``minimum_nsphere`` is not always minimal, trimesh issue #358), grown by
-``w/2 - delta`` into the object circle; the paper's size conditions (1)-(3)
-with the wrap coefficient ``a`` say which grasping models it suits.
+minimum bounding circle, exact and verified (:mod:`mincircle`: trimesh's
+``minimum_nsphere`` is not always minimal, trimesh issue #358, and GEOS's
+circle leaves points outside on some cuts), grown by ``w/2 - delta`` into
+the object circle; the paper's size conditions (1)-(3) with the wrap
+coefficient ``a`` say which grasping models it suits.
 """
 
 from __future__ import annotations
@@ -14,10 +15,10 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-import shapely
 import trimesh
 
 from .circle import ObjectCircle, suitable_models
+from .mincircle import minimum_enclosing_circle
 from .objects import GraspObject
 from .robot import Robot
 
@@ -93,17 +94,10 @@ def bounding_circle_of_cut(
     u, v = circle.basis()
     rel = segments.reshape(-1, 3) - point
     flat = np.stack([rel @ u, rel @ v], axis=-1)
-    points = shapely.MultiPoint(flat)
-    radius = float(shapely.minimum_bounding_radius(points))
-    disc = shapely.minimum_bounding_circle(points)
-    # The middle of the circle's bounding box is its centre; it stays defined
-    # when GEOS returns a degenerate shape (all points on a line, or one point).
-    centre2 = (
-        np.array([(disc.bounds[0] + disc.bounds[2]) / 2, (disc.bounds[1] + disc.bounds[3]) / 2])
-        if radius > 0 and not disc.is_empty
-        else flat[0]
-    )
-    return point + centre2[0] * u + centre2[1] * v, radius
+    # Welzl's exact circle, verified; GEOS is skipped: on cuts it is sometimes
+    # wrong and, with thousands of hull points, 50 times slower (mincircle).
+    found = minimum_enclosing_circle(flat, use_geos=False)
+    return point + found.centre[0] * u + found.centre[1] * v, found.radius
 
 
 def candidate_circles(
