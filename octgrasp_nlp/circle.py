@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import InputError
+from .options import WRAP_RULES
 from .representation import admits_curvature
 from .robot import Robot
 
@@ -81,12 +82,16 @@ class ObjectCircle:
         return {"center": self.center.tolist(), "normal": self.normal.tolist(), "radius": self.radius}
 
 
-def suitable_models(circle_radius: float, robot: Robot, wrap: float = 1.0) -> list[int]:
+def suitable_models(circle_radius: float, robot: Robot, wrap: float = 0.7, rule: str = "at-least") -> list[int]:
     """Models whose size condition (paper, eqs. 1-3) the circle meets.
 
     Model k puts the last k sections on the circle; it suits the circle when
-    ``sum(s_min) <= a pi r <= sum(s_max)`` over those sections, and their
-    curvature ranges admit ``1/r``.
+    their curvature ranges admit ``1/r`` and their lengths meet the size
+    condition of ``rule`` (:data:`WRAP_RULES`): by default the sections can
+    wrap at least ``a pi r`` (``sum(s_max) >= a pi r``) without overlapping
+    themselves at their shortest (``sum(s_min) <= 2 pi r``); the paper reads
+    it as the two-sided ``sum(s_min) <= a pi r <= sum(s_max)``, under which a
+    small a suits nothing.
 
     Parameters
     ----------
@@ -95,6 +100,8 @@ def suitable_models(circle_radius: float, robot: Robot, wrap: float = 1.0) -> li
     robot : Robot
     wrap : float
         The coefficient ``a`` in (0, 2]: how much of the circle must be wrapped.
+    rule : str
+        One of :data:`WRAP_RULES`.
 
     Returns
     -------
@@ -103,12 +110,39 @@ def suitable_models(circle_radius: float, robot: Robot, wrap: float = 1.0) -> li
     """
     if not (0 < wrap <= 2):
         raise InputError(f"wrap coefficient a must be in (0, 2], got {wrap}")
+    if rule not in WRAP_RULES:
+        raise InputError(f"unknown wrap rule {rule!r} (known: {', '.join(WRAP_RULES)})")
     need = wrap * math.pi * circle_radius
     models = []
     for k in range(1, robot.n_sections + 1):
         on_circle = robot.sections[-k:]
         lo = sum(s.length[0] for s in on_circle)
         hi = sum(s.length[1] for s in on_circle)
-        if lo <= need <= hi and all(admits_curvature(s, 1.0 / circle_radius) for s in on_circle):
+        fits = (lo <= need <= hi) if rule == "paper" else (need <= hi and lo <= 2 * math.pi * circle_radius)
+        if fits and all(admits_curvature(s, 1.0 / circle_radius) for s in on_circle):
             models.append(k)
     return models
+
+
+def model_radius_range(
+    robot: Robot, model_number: int, wrap: float = 1.0, rule: str = "at-least"
+) -> tuple[float, float]:
+    """The circle radii (cm) that Model ``model_number`` suits
+    (:func:`suitable_models`'s conditions solved for r); (inf, -inf) when none.
+
+    The curvature condition needs ``1/r`` within every on-circle section's
+    reach (either sign); the length conditions bound ``a pi r`` (and, for
+    ``at-least``, ``2 pi r``) by the sections' total lengths.
+    """
+    on_circle = robot.sections[-model_number:]
+    lo = sum(s.length[0] for s in on_circle)
+    hi = sum(s.length[1] for s in on_circle)
+    tightest = min(max(s.kappa[1], -s.kappa[0]) for s in on_circle)  # largest |kappa| every section admits
+    loosest = max(min(abs(s.kappa[0]), abs(s.kappa[1])) if s.kappa[0] > 0 or s.kappa[1] < 0 else 0.0 for s in on_circle)
+    r_lo = 1.0 / tightest if tightest > 0 else math.inf
+    r_hi = 1.0 / loosest if loosest > 0 else math.inf
+    if rule == "paper":
+        r_lo, r_hi = max(r_lo, lo / (wrap * math.pi)), min(r_hi, hi / (wrap * math.pi))
+    else:
+        r_lo, r_hi = max(r_lo, lo / (2 * math.pi)), min(r_hi, hi / (wrap * math.pi))
+    return (r_lo, r_hi) if r_lo <= r_hi else (math.inf, -math.inf)

@@ -92,13 +92,24 @@ def _add_compare(sub: Any) -> None:
 
 def _add_grasp_options(g: argparse.ArgumentParser) -> None:
     g.add_argument("--robot", help="arm description (TOML); the OctArm by default")
-    g.add_argument("--planes", type=_count, default=256, help="cutting planes (default 256)")
-    g.add_argument("--wrap", type=_number, default=1.0, help="the paper's wrap coefficient a in (0, 2] (default 1)")
+    g.add_argument("--planes", type=_count, default=256, help="spiral cutting planes besides the principal axes' (256)")
+    g.add_argument("--wrap", type=_number, default=0.7, help="wrap at least a*pi*r, a in (0, 2] (default 0.7)")
+    g.add_argument(
+        "--wrap-rule", default="at-least", help="at-least (default) or paper (sum s_min <= a pi r <= sum s_max)"
+    )
     g.add_argument("--method", default="nlp", help=f"one of {', '.join(METHODS)} (default nlp)")
     g.add_argument("--objective", default="max-wrap", help=f"one of {', '.join(OBJECTIVES)} (default max-wrap)")
-    g.add_argument("--top", type=_count, default=5, help="grasps to report (default 5)")
-    g.add_argument("--workers", type=_count, default=1, help="processes for the solves (default 1)")
-    g.add_argument("--time-limit", type=_number, metavar="S", help="stop solving after S seconds (status partial)")
+    g.add_argument("--top", type=_count, default=5, help="grasps to report: the first of the ranking (default 5)")
+    g.add_argument(
+        "--max-solves", type=_count, metavar="N", help="search at most N (circle, model) pairs (status partial)"
+    )
+    g.add_argument("--friction", type=_number, default=0.5, metavar="MU", help="friction coefficient mu (default 0.5)")
+    g.add_argument(
+        "--gravity", type=_number, nargs=3, default=(0.0, 0.0, -1.0), metavar=("GX", "GY", "GZ"),
+        help="direction of the object's weight, base frame (default 0 0 -1)",
+    )  # fmt: skip
+    g.add_argument("--workers", type=_count, default=1, help="processes for the search (default 1)")
+    g.add_argument("--time-limit", type=_number, metavar="S", help="stop searching after S seconds (status partial)")
     g.add_argument(
         "--grasp-point",
         type=_number,
@@ -192,9 +203,13 @@ def _grasp_settings(args: argparse.Namespace) -> dict[str, Any]:
     settings = {
         "planes": args.planes,
         "wrap": args.wrap,
+        "wrap_rule": args.wrap_rule,
         "method": args.method,
         "objective": args.objective,
         "top": args.top,
+        "max_solves": args.max_solves,
+        "friction": args.friction,
+        "gravity": tuple(args.gravity),
         "workers": max(1, args.workers),
         "time_limit": args.time_limit,
     }

@@ -8,26 +8,41 @@ exactly delta into the object is not rejected for the chords' sake.  The
 object is an FCL BVH of its mesh.
 
 A grasp is rejected when some section sinks into the object deeper than
-``delta`` (the tight wrap may press by delta, no more; paper Section VI).
-That test is one FCL collision query with capsules shrunk to ``w/2 -
-delta``: they touch the object exactly when the full tube sinks deeper than
-delta.  FCL's distance query is only used where it is reliable: between
-separated shapes (in collision FCL returns -1 for a BVH, not a depth).  The
-depth itself, when needed, comes from signed distances of the backbone
-samples to the mesh (trimesh: exact for a watertight mesh).
+``delta`` (the tight wrap may press by delta, no more; paper Section VI):
+when a capsule shrunk to ``w/2 - delta`` touches the object's surface.  The
+chain starts at the base and ends on the object circle, both outside the
+object (the circle lies in its cut's plane beyond the cut's bounding
+circle), so a tube that enters the object crosses its surface: unsigned
+distances decide, and no inside/outside test is needed.
+
+The test is exact and cheap: FCL distances from every backbone sample to
+the mesh (a few microseconds each, any mesh size) settle most capsules at
+once: one sample nearer than the shrunk radius means a collision; a capsule
+whose two end distances ``d_a, d_b`` leave ``(d_a + d_b - L) / 2`` (the
+distance function is 1-Lipschitz along the chord of length L) at least the
+shrunk radius is clear; only the capsules in between get an FCL collision
+query.  A k-d tree of surface samples gives upper bounds on the distances of
+many configurations at once (a sample nearer than the shrunk radius proves a
+collision), to discard members of a family before any exact query.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import fcl
 import numpy as np
 import trimesh
+from scipy.spatial import cKDTree
 
 from .kinematics import backbone_points
 
 SAMPLES_PER_SECTION = 32
+#: Surface samples of the k-d tree behind the bounds: about one per
+#: ``SURFACE_SPACING_CM`` squared of area, within these counts.
+SURFACE_SPACING_CM = 0.5
+SURFACE_SAMPLES = (2_000, 60_000)
 
 
 def _rotation_to(direction: np.ndarray) -> np.ndarray:
@@ -42,7 +57,7 @@ def _rotation_to(direction: np.ndarray) -> np.ndarray:
 
 
 class ObjectModel:
-    """A mesh ready for repeated queries: FCL BVH plus trimesh proximity.
+    """A mesh ready for repeated queries: an FCL BVH and surface samples.
 
     Parameters
     ----------
@@ -57,6 +72,57 @@ class ObjectModel:
         bvh.addSubModel(np.asarray(mesh.vertices, dtype=float), np.asarray(mesh.faces, dtype=np.int32))
         bvh.endModel()
         self.object = fcl.CollisionObject(bvh, fcl.Transform())
+        self._probe = fcl.CollisionObject(fcl.Sphere(1e-9), fcl.Transform())
+        self._request = fcl.DistanceRequest(enable_nearest_points=True)
+
+    @cached_property
+    def _tree(self) -> cKDTree:
+        lo, hi = SURFACE_SAMPLES
+        count = int(np.clip(self.mesh.area / SURFACE_SPACING_CM**2, lo, hi))
+        samples, _ = trimesh.sample.sample_surface(self.mesh, count, seed=0)
+        return cKDTree(np.concatenate([samples, self.mesh.vertices]))
+
+    def distances(
+        self, points: np.ndarray, limits: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray, int | None]:
+        """Exact distances of points to the surface and the nearest surface points.
+
+        Parameters
+        ----------
+        points : (M, 3) float, cm
+        limits : (M,) float, optional
+            Stop at the first point nearer than its limit (cm): the points are
+            then queried in the order their k-d bounds suggest (most likely
+            first), and those not reached are left NaN.
+
+        Returns
+        -------
+        distance : (M,) float, cm (unsigned)
+        nearest : (M, 3) float, cm
+        stopped : int or None
+            Index of the point that stopped the queries, if one did.
+        """
+        points = np.asarray(points, dtype=float).reshape(-1, 3)
+        distance, nearest = np.full(len(points), np.nan), np.full((len(points), 3), np.nan)
+        order = range(len(points)) if limits is None else np.argsort(self.distance_bounds(points) - limits)
+        for k in order:
+            self._probe.setTranslation(points[k])
+            result = fcl.DistanceResult()
+            distance[k] = max(fcl.distance(self.object, self._probe, self._request, result) + 1e-9, 0.0)
+            nearest[k] = result.nearest_points[0]
+            if limits is not None and distance[k] < limits[k]:
+                return distance, nearest, int(k)
+        return distance, nearest, None
+
+    def distance_bounds(self, points: np.ndarray) -> np.ndarray:
+        """Upper bounds on the distances of points to the surface (to the
+        nearest surface sample), cm; ``points`` (..., 3), vectorised."""
+        points = np.asarray(points, dtype=float)
+        # An approximate nearest sample (within twice the nearest's distance)
+        # is still a sample on the surface: its distance is as valid a bound,
+        # and the query is much cheaper.
+        bound, _ = self._tree.query(points.reshape(-1, 3), eps=1.0)
+        return bound.reshape(points.shape[:-1])
 
     def capsules(self, points: np.ndarray, radius: float) -> list[fcl.CollisionObject]:
         """FCL capsules between consecutive points ((m, 3), cm)."""
@@ -73,35 +139,27 @@ class ObjectModel:
         return out
 
     def collides(self, points: np.ndarray, radius: float) -> bool:
-        """Whether a tube of ``radius`` around the polyline touches the object."""
+        """Whether a tube of ``radius`` around the polyline ((m, 3), cm) touches the object."""
         request = fcl.CollisionRequest()
-        for capsule in self.capsules(points, radius):
-            if fcl.collide(self.object, capsule, request, fcl.CollisionResult()):
-                return True
-        return False
+        return any(fcl.collide(self.object, c, request, fcl.CollisionResult()) for c in self.capsules(points, radius))
 
-    def distance(self, points: np.ndarray, radius: float) -> float:
-        """Smallest distance (cm) from a tube around the polyline to the
-        object; negative (a depth from signed distances) when they overlap."""
-        request = fcl.DistanceRequest()
-        best = np.inf
-        for capsule in self.capsules(points, radius):
-            d = fcl.distance(self.object, capsule, request, fcl.DistanceResult())
-            if d < 0:
-                return -self.depth(points, radius)
-            best = min(best, d)
-        return float(best)
+    def tube_touches(self, points: np.ndarray, distance: np.ndarray, radius: float) -> bool:
+        """:meth:`collides`, settled from the samples' exact distances where they suffice.
 
-    def signed_distance(self, points: np.ndarray) -> np.ndarray:
-        """Signed distance of points to the surface, cm, positive inside
-        (trimesh's convention)."""
-        return trimesh.proximity.signed_distance(self.mesh, np.asarray(points, dtype=float))
-
-    def depth(self, points: np.ndarray, radius: float) -> float:
-        """How deep a tube of ``radius`` around the points sinks into the
-        object: ``max(radius + signed distance)`` over the points, cm (<= 0:
-        clear)."""
-        return float(np.max(radius + self.signed_distance(points)))
+        Parameters
+        ----------
+        points : (m, 3) float
+            The polyline, cm.
+        distance : (m,) float
+            Its points' distances to the surface (:meth:`distances`), cm.
+        radius : float
+            The tube's radius, cm.
+        """
+        if np.any(distance < radius):
+            return True
+        length = np.linalg.norm(np.diff(points, axis=0), axis=-1)
+        unsure = np.nonzero((distance[:-1] + distance[1:] - length) / 2 < radius)[0]
+        return any(self.collides(points[i : i + 2], radius) for i in unsure)
 
 
 @dataclass(frozen=True)
@@ -111,23 +169,35 @@ class ContactReport:
     Attributes
     ----------
     penetration : (n,) float
-        Depth of each section's tube into the object, cm (<= 0: clear).
+        Depth of each section's tube into the object at its backbone samples,
+        cm (<= 0: clear).
     clearance : float
         Smallest distance of the tube of the sections before the circle (1-2
-        for the OctArm's Model 1) to the object, cm, the last arm width
-        before the junction left out (it meets the circle there); negative
-        when they press into it.
+        for the OctArm's Model 1) to the object at their samples, cm, the last
+        arm width before the junction left out (it meets the circle there);
+        negative when they press into it; NaN when no section precedes the circle.
     contact_length : float
         Backbone length whose tube surface is within ``delta`` of the
         object's surface (pressing or almost touching), cm.
     accepted : bool
         No section deeper than ``delta``.
+    contact_points : (k, 3) float
+        The object's surface points nearest to the backbone samples in contact, cm.
+    contact_normals : (k, 3) float
+        Unit outward normals of the object there (towards the arm's axis).
     """
 
     penetration: np.ndarray
     clearance: float
     contact_length: float
     accepted: bool
+    contact_points: np.ndarray
+    contact_normals: np.ndarray
+
+
+def _sagitta(config: np.ndarray, per_section: int) -> np.ndarray:
+    """(n,) float: how far each section's chords cut inside its arc, cm."""
+    return (config[:, 1] / per_section) ** 2 * np.abs(config[:, 0]) / 8
 
 
 def check_contact(
@@ -137,32 +207,48 @@ def check_contact(
     delta: float,
     first_on_circle: int,
     per_section: int = SAMPLES_PER_SECTION,
+    complete: bool = True,
 ) -> ContactReport:
     """Penetration filter and contact figures for one configuration.
 
     Parameters
     ----------
     config : (n, 3) float
+    width, delta : float
+        The arm's diameter and compliance, cm.
     first_on_circle : int
         Index of the first section on the object circle (sections before it
         give the clearance).
+    complete : bool
+        False: stop at the first sample that proves the configuration sinks
+        deeper than delta (the search's fast rejection); the report's
+        figures are then NaN where not measured.
     """
-    backbone = backbone_points(config, per_section)
+    backbone = backbone_points(config, per_section)  # (n, m, 3)
     radius = width / 2
-    # One FCL query per section with the shrunken tube decides acceptance.
-    sagitta = (config[:, 1] / per_section) ** 2 * np.abs(config[:, 0]) / 8
-    deep = [model.collides(section, radius - delta - sag) for section, sag in zip(backbone, sagitta)]
-    signed = model.signed_distance(backbone.reshape(-1, 3)).reshape(backbone.shape[:2])
-    penetration = np.max(radius + signed, axis=1)
+    # One shrunk tube per section decides acceptance.
+    shrunk = radius - delta - _sagitta(config, per_section)
+    limits = None if complete else np.repeat(shrunk, backbone.shape[1])
+    distance, nearest, stopped = model.distances(backbone.reshape(-1, 3), limits)
+    distance = distance.reshape(backbone.shape[:2])
+    with np.errstate(invalid="ignore"):
+        penetration = radius - np.min(distance, axis=1)
+    if stopped is not None:
+        empty = np.zeros((0, 3))
+        return ContactReport(penetration, float("nan"), float("nan"), False, empty, empty)
+    deep = any(model.tube_touches(section, d, r) for section, d, r in zip(backbone, distance, shrunk))
     # Clearance of the sections before the circle, leaving out the last
     # arm width of the one that ends on it (it meets the circle there).
-    before = [backbone[i] for i in range(first_on_circle)]
+    before = [distance[i] for i in range(first_on_circle)]
     if before:
         keep = int(np.floor(per_section * max(0.0, 1 - width / config[first_on_circle - 1, 1])))
         before[-1] = before[-1][: keep + 1]
-    clearance = min((model.distance(section, radius) for section in before if len(section) > 1), default=float("nan"))
-    # contact: tube surface within delta of the object's surface
-    near = np.abs(radius + signed) <= delta
+    clearance = min((float(np.min(d)) - radius for d in before if len(d) > 1), default=float("nan"))
+    near = np.abs(radius - distance) <= delta  # tube surface within delta of the object's
     steps = np.linalg.norm(np.diff(backbone, axis=1), axis=-1)
     contact = float(np.sum(steps * (near[:, 1:] | near[:, :-1])))
-    return ContactReport(penetration, float(clearance), contact, not any(deep))
+    points = backbone.reshape(-1, 3)[near.reshape(-1)]
+    surface = nearest.reshape(-1, 3)[near.reshape(-1)]
+    normals = points - surface
+    normals /= np.maximum(np.linalg.norm(normals, axis=-1, keepdims=True), 1e-12)
+    return ContactReport(penetration, clearance, contact, not deep, surface, normals)

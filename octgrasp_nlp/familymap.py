@@ -91,8 +91,21 @@ class FamilyMap:
         return shape_points(self.nodes.configs)
 
 
+#: The adaptive map's (coarse grid, refinement) for a solve, and the grasp
+#: search's: the same coarse pass (it is what finds every family: a 21 x 45
+#: one missed families on 3 of 32 circles of a bottle), refined less (81 x
+#: 180 fine nodes: members to try, not a census).
+SOLVE_RESOLUTION = ((41, 90), 8)
+SEARCH_RESOLUTION = ((41, 90), 2)
+
+
 def family_map(
-    robot: Robot, circle: ObjectCircle, pins: dict[int, float] | None = None, grid: tuple[int, int] | None = None
+    robot: Robot,
+    circle: ObjectCircle,
+    pins: dict[int, float] | None = None,
+    grid: tuple[int, int] | None = None,
+    resolution: tuple[tuple[int, int], int] = SOLVE_RESOLUTION,
+    merge: bool = True,
 ) -> FamilyMap:
     """The family map of a Model-1 problem of a 3-section arm.
 
@@ -107,6 +120,11 @@ def family_map(
         Flat variable index to value; only 0 (k1) and 2 (phi1) are used.
     grid : (int, int), optional
         (k1, phi1) points of a product grid.
+    resolution : ((int, int), int)
+        The adaptive map's coarse grid and refinement (:func:`adaptivemap.adaptive_map`).
+    merge : bool
+        Merge families broken on the grid through (k1, s1) (:mod:`s1merge`);
+        the grasp search, which only picks members per family, skips it.
     """
     pins = {i: v for i, v in (pins or {}).items() if i in (0, 2)}
     periodic = robot.sections[0].full_turn
@@ -120,9 +138,10 @@ def family_map(
     elif grid is not None:
         sol = product_map(robot, circle, default_grid(robot, *grid), periodic=periodic)
     else:
-        sol = adaptive_map(robot, circle)
+        sol = adaptive_map(robot, circle, coarse=resolution[0], refine=resolution[1])
     if sol.links is not None:
-        labels = merge_through_s1(robot, circle, sol, components(len(sol.configs), sol.links))
+        labels = components(len(sol.configs), sol.links)
+        labels = merge_through_s1(robot, circle, sol, labels) if merge else labels
     else:
         labels = link_families(sol.configs, sol.cell, sol.grid_shape, sol.periodic, LINK_CM)
     return FamilyMap(sol, labels)

@@ -1,223 +1,200 @@
-"""From an object to ranked grasps (the paper's whole pipeline).
+"""From an object to ranked grasps (the paper's whole pipeline, searched completely).
 
-1. candidate object circles from cross-sections (:mod:`crosssections`);
-2. a fast screen per (circle, model) (:mod:`screening`);
-3. circles are ranked by the wrap angle their model can give (on-circle arc
-   length over the radius, capped at one turn), and solved in that order with
-   the chosen method and objective until ``top`` grasps survive the filter
-   (at most ``max_solves`` solves);
-4. every configuration is filtered by FCL (:mod:`collision`): rejected when a
-   section sinks into the object deeper than delta; the survivors carry their
-   clearance and contact length.
+1. cutting planes through the grasp point (:mod:`planes`: the principal axes'
+   and a spiral) and their object circles (:mod:`crosssections`), the
+   models each suits by size (:func:`circle.suitable_models`);
+2. a fast screen per (circle, model) and refined planes (:mod:`screening`);
+3. every screened pair searched (:mod:`search`): each family's members are
+   tried against the object with FCL, and the best penetration-free member
+   of each family, with its grasp quality, is kept;
+4. all grasps ranked (:func:`grasps.rank_key`: epsilon, load margin, wrap,
+   contact), the first ``top`` returned.
+
+The answer is a function of the object, the robot and the options alone:
+the pairs are searched in a fixed order, each independently (in this
+process or in ``workers`` processes: only the wall time changes), and the
+ranking is a total order.  ``max_solves`` or ``time_limit`` may cut the
+search short: the status is then ``partial``, with the counts of what was
+and was not searched.  ``infeasible`` means the whole search found nothing,
+and ``reason`` names the stage that eliminated everything, with numbers.
 """
 
 from __future__ import annotations
 
-import json
 import math
 import time
-from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, field
+from collections import Counter
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 import trimesh
 
-from .circle import ObjectCircle
-from .collision import ObjectModel, check_contact
+from .circle import model_radius_range
+from .collision import ObjectModel
 from .crosssections import Candidate, CutReport, candidate_circles
-from .models import GraspModel, on_circle_lengths, supported_methods
+from .families import nearest_shape, shape_points
+from .grasps import Grasp, GraspResult, rank_key
+from .models import GraspModel
 from .objects import GraspObject, load_object, make_object
 from .options import GraspOptions
-from .plot import plot_grasp
-from .problem import Problem
-from .results import without_timing
 from .robot import Robot, octarm
-from .screening import screened_pairs
-from .solver import solve
+from .screening import deadline_clock, screened_pairs
+from .search import CircleSearch, SearchSettings, SearchTarget, search_circle, wrap_angle
+
+__all__ = ["Grasp", "GraspResult", "grasp", "grasp_object"]
+
+#: Grasps whose section end points all lie this close (cm) to a better
+#: grasp's are one grasp found twice (on two planes' nearly equal circles).
+DISTINCT_CM = 1.0
+
+# The search state of a worker process, set once by _start_worker.
+_WORKER: dict[str, Any] = {}
 
 
-@dataclass
-class Grasp:
-    """One verified grasp of an object.
-
-    Attributes
-    ----------
-    model : GraspModel
-    circle : ObjectCircle
-    config : (n, 3) float
-    residual : float
-        Model conditions, cm (numpy re-check).
-    wrap_angle : float
-        On-circle arc length over the circle's radius, rad.
-    clearance, contact_length : float
-        cm (see :class:`collision.ContactReport`).
-    penetration : (n,) float
-        Depth of each section into the object, cm.
-    plane_normal : (3,) float
-    """
-
-    model: GraspModel
-    circle: ObjectCircle
-    config: np.ndarray
-    residual: float
-    wrap_angle: float
-    clearance: float
-    contact_length: float
-    penetration: np.ndarray
-    plane_normal: np.ndarray
-
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "model": self.model.number,
-            "circle": self.circle.to_dict(),
-            "config": [[float(v) for v in row] for row in self.config],
-            "residual": self.residual,
-            "wrap_angle_rad": self.wrap_angle,
-            "clearance": self.clearance,
-            "contact_length_cm": self.contact_length,
-            "penetration_cm": [float(p) for p in self.penetration],
-            "plane_normal": [float(v) for v in self.plane_normal],
-        }
+def _start_worker(robot: Robot, mesh: trimesh.Trimesh, settings: SearchSettings) -> None:
+    """Pool initializer: build the object's collision model once per process."""
+    _WORKER["target"] = SearchTarget.of(robot, ObjectModel(mesh))
+    _WORKER["settings"] = settings
 
 
-@dataclass
-class GraspResult:
-    """Grasps of one object, ranked, and what the scan counted."""
+def _search_in_worker(job: tuple[int, Candidate, int]) -> tuple[int, CircleSearch]:
+    index, candidate, model_number = job
+    return index, search_circle(_WORKER["target"], candidate, model_number, _WORKER["settings"])
 
-    status: str
-    object: GraspObject
-    robot: Robot
-    grasps: list[Grasp]
-    report: CutReport
-    stats: dict[str, Any] = field(default_factory=dict)
-    seconds: float = 0.0
 
-    def to_dict(self, timing: bool = True) -> dict[str, Any]:
-        out = {
-            "status": self.status,
-            "object": self.object.name,
-            "width": self.robot.width,
-            "delta": self.robot.delta,
-            "point": [float(v) for v in self.object.point],
-            "point_source": self.object.point_source,
-            "warnings": self.object.warnings,
-            "seconds": round(self.seconds, 4),
-            "planes": self.report.planes,
-            "empty_cuts": self.report.empty,
-            "out_of_reach": self.report.out_of_reach,
-            "unsuitable": self.report.unsuitable,
-            "suitable_per_model": {str(k): v for k, v in sorted(self.report.suitable.items())},
-            "stats": self.stats,
-            "grasps": [g.to_dict() for g in self.grasps],
-        }
-        return out if timing else without_timing(out)
+def _search_all(
+    obj: GraspObject,
+    robot: Robot,
+    jobs: list[tuple[int, Candidate, int]],
+    settings: SearchSettings,
+    workers: int,
+    expired: Callable[[], bool],
+) -> tuple[list[CircleSearch], bool]:
+    """Search the pairs (in job order; a pool when ``workers > 1``); stop
+    starting jobs once ``expired()``.  Returns the searches done, in job
+    order, and whether the time limit stopped it."""
+    done: dict[int, CircleSearch] = {}
+    if workers <= 1 or len(jobs) <= 1:
+        target = SearchTarget.of(robot, ObjectModel(obj.mesh))
+        for index, candidate, model_number in jobs:
+            if expired():
+                return [done[i] for i in sorted(done)], True
+            done[index] = search_circle(target, candidate, model_number, settings)
+        return [done[i] for i in sorted(done)], False
+    stopped = False
+    with ProcessPoolExecutor(workers, initializer=_start_worker, initargs=(robot, obj.mesh, settings)) as pool:
+        pending = {pool.submit(_search_in_worker, job) for job in jobs}
+        while pending:
+            finished, pending = wait(pending, timeout=0.1, return_when=FIRST_COMPLETED)
+            for future in finished:
+                index, found = future.result()
+                done[index] = found
+            if expired() and pending:
+                stopped = True
+                for future in pending:
+                    future.cancel()
+                break
+    # Only a prefix of the job order counts, so that a partial answer is one
+    # a serial search could have given too.
+    prefix = 0
+    while prefix in done:
+        prefix += 1
+    return [done[i] for i in range(prefix)], stopped or prefix < len(jobs)
 
-    def to_json(self, timing: bool = True) -> str:
-        return json.dumps(self.to_dict(timing), indent=2)
 
-    def plot(self, path: str | Path, index: int = 0) -> Path:
-        """Write a 3-D PNG of grasp ``index`` (0 = best; see :func:`plot.plot_grasp`)."""
-        if not self.grasps:
-            return plot_grasp(self.object.mesh, None, None, f"{self.object.name}: no grasp", path)
-        index = min(index, len(self.grasps) - 1)
-        grasp = self.grasps[index]
-        title = (
-            f"{self.object.name}: grasp {index} of {len(self.grasps)}, model {grasp.model.number}, "
-            f"clearance {grasp.clearance:.2f} cm"
+def _job_order(pairs: list[tuple[Candidate, int]], robot: Robot) -> list[tuple[Candidate, int]]:
+    """The search order (it matters only when the search is cut short): the
+    best-fitting circles first, then the most wrap, then plane and model."""
+    return sorted(
+        pairs,
+        key=lambda cm: (
+            -round(cm[0].fit, 9),
+            -round(wrap_angle(robot, GraspModel(cm[1], robot.n_sections), cm[0].circle.radius), 9),
+            cm[0].plane,
+            cm[1],
+        ),
+    )
+
+
+def _distinct(ranked: list[Grasp]) -> list[Grasp]:
+    """The ranked grasps without repeats: a grasp whose section end points
+    all lie within :data:`DISTINCT_CM` of a better one's is the same grasp
+    found again on a neighbouring plane's circle, and is dropped."""
+    kept: list[Grasp] = []
+    kept_points: list[np.ndarray] = []
+    for grasp in ranked:
+        points = shape_points(grasp.config[None])[0]
+        if nearest_shape(np.array(kept_points), points, DISTINCT_CM) is None if kept_points else True:
+            kept.append(grasp)
+            kept_points.append(points)
+    return kept
+
+
+def _reason(
+    robot: Robot,
+    report: CutReport,
+    options: GraspOptions,
+    screened: int,
+    searches: list[CircleSearch],
+) -> str:
+    """Why the whole search found nothing: the stage that eliminated
+    everything, in words with numbers."""
+    cut = report.planes - report.empty
+    if cut == 0:
+        return f"none of the {report.planes} planes through the grasp point cuts the object"
+    if report.out_of_reach == cut:
+        near, far = report.distance_range or (math.nan, math.nan)
+        return (
+            f"every cut's circle is out of reach: their centres lie {near:.1f}-{far:.1f} cm "
+            f"from the arm's base, which reaches {robot.reach:.1f} cm"
         )
-        return plot_grasp(self.object.mesh, grasp.circle, grasp.config, title, path)
-
-    def table(self) -> str:
-        r = self.report
-        head = (
-            f"{self.object.name}: {self.status}, {len(self.grasps)} grasp(s); {r.planes} planes, "
-            f"{r.empty} empty, {r.out_of_reach} out of reach, suitable per model "
-            f"{dict(sorted(r.suitable.items()))}; {self.stats.get('solved', 0)} circles solved, "
-            f"{self.stats.get('rejected_by_fcl', 0)} configurations rejected by FCL; {self.seconds:.2f} s"
+    if not report.suitable:
+        grow = robot.width / 2 - robot.delta
+        lo, hi = report.radius_range or (math.nan, math.nan)
+        ranges = []
+        for k in range(1, robot.n_sections + 1):
+            r_lo, r_hi = model_radius_range(robot, k, options.wrap, options.wrap_rule)
+            if r_lo <= r_hi:
+                ranges.append(f"Model {k} {r_lo:.1f}-{r_hi:.1f} cm")
+        wraps = "; ".join(ranges) if ranges else "no circle at all"
+        return (
+            f"every cut's bounding circle is {lo:.1f}-{hi:.1f} cm ({lo + grow:.1f}-{hi + grow:.1f} cm grown by "
+            f"w/2 - delta = {grow:.1f} cm); with wrap a = {options.wrap:g} the arm wraps circles of {wraps}"
         )
-        lines = [head]
-        if self.grasps:
-            lines.append(
-                f"{'#':>3} {'model':>5} {'radius':>7} {'wrap_rad':>8} {'clear_cm':>8} {'contact_cm':>10}  config"
-            )
-        for i, g in enumerate(self.grasps):
-            cfg = " / ".join(f"{k:.4f},{s:.1f},{p:+.2f}" for k, s, p in g.config)
-            lines.append(
-                f"{i:>3} {g.model.number:>5} {g.circle.radius:>7.2f} {g.wrap_angle:>8.3f} "
-                f"{g.clearance:>8.2f} {g.contact_length:>10.1f}  {cfg}"
-            )
-        return "\n".join(lines)
+    pairs = sum(report.suitable.values())
+    if screened == 0:
+        return f"no configuration of the arm reaches any of the {pairs} suitable (circle, model) pairs"
+    tried = sum(s.tried for s in searches)
+    if tried == 0:
+        return f"the solver found no configuration on the {len(searches)} screened circles"
+    sections = Counter[int]()
+    for s in searches:
+        sections.update(s.penetrating)
+    worst = sorted(i for i, _ in sorted(sections.items(), key=lambda item: (-item[1], item[0]))[:2])
+    which = f"sections {worst[0]} and {worst[1]}" if len(worst) == 2 else f"section {worst[0]}" if worst else "the arm"
+    return (
+        f"{tried} configurations on {len(searches)} circle(s) all penetrate the object deeper than "
+        f"delta = {robot.delta:g} cm, most often with {which}"
+    )
 
 
-def _wrap_angle(robot: Robot, model: GraspModel, radius: float, config: np.ndarray | None = None) -> float:
-    """On-circle arc length over the radius (capped at one turn), rad: of a
-    configuration, or the most the model's sections can give."""
-    on = list(model.on_circle)
-    length = sum(config[i, 1] for i in on) if config is not None else sum(on_circle_lengths(robot, model, radius))
-    return min(length, 2 * math.pi * radius) / radius
-
-
-def _solve_candidate(args: tuple) -> list[tuple[np.ndarray, float]]:
-    """Solve one (circle, model); returns (config, residual) pairs (in a worker)."""
-    robot, candidate, model_number, method, objective, starts, seed = args
-    model = GraspModel(model_number, robot.n_sections)
-    problem = Problem(robot, model, candidate.circle, name="circle")
-    # the chosen method where it handles the circle's model, else the NLP
-    method = method if method in supported_methods(robot, model) else "nlp"
-    result = solve(problem, method=method, objective=objective, starts=starts, seed=seed)
-    return [(s.config, s.check.residual) for s in result.solutions]
-
-
-def _solve_all(
-    jobs: list[tuple], options: GraspOptions, started: float
-) -> tuple[list[list[tuple[np.ndarray, float]]], bool]:
-    """Solve the queued (circle, model) jobs: in a pool, or one after the
-    other until enough candidates for the ranking or out of time.
-    Returns the outcomes (in job order) and whether the time limit stopped it."""
-    if options.workers > 1 and len(jobs) > 1:
-        with ProcessPoolExecutor(max_workers=options.workers) as pool:
-            return list(pool.map(_solve_candidate, jobs)), False
-    outcomes: list[list[tuple[np.ndarray, float]]] = []
-    for job in jobs:
-        if options.time_limit is not None and time.perf_counter() - started > options.time_limit:
-            return outcomes, True
-        outcomes.append(_solve_candidate(job))
-        if sum(len(o) for o in outcomes) >= 3 * options.top and len(outcomes) >= options.top:
-            break  # enough candidates for the ranking
-    return outcomes, False
-
-
-def _filtered(
-    robot: Robot, model_obj: ObjectModel, queue: list[tuple[Candidate, int]], outcomes: list
-) -> tuple[list[Grasp], int]:
-    """The penetration filter over every solved configuration: the grasps
-    that pass and the count of those rejected."""
-    grasps: list[Grasp] = []
-    rejected = 0
-    for (cand, m), found in zip(queue, outcomes):
-        model = GraspModel(m, robot.n_sections)
-        for config, residual in found:
-            contact = check_contact(model_obj, config, robot.width, robot.delta, model.first_on_circle)
-            if not contact.accepted:
-                rejected += 1
-                continue
-            wrap = _wrap_angle(robot, model, cand.circle.radius, config)
-            grasps.append(
-                Grasp(
-                    model,
-                    cand.circle,
-                    config,
-                    residual,
-                    wrap,
-                    contact.clearance,
-                    contact.contact_length,
-                    contact.penetration,
-                    cand.plane_normal,
-                )
-            )
-    return grasps, rejected
+def _stats(report: CutReport, pairs: int, screened: int, refined: int, searches: list[CircleSearch]) -> dict:
+    """The counts of every stage, for the result's ``stats``."""
+    return {
+        "pairs": pairs,
+        "screened": screened,
+        "refined": refined,
+        "searched": len(searches),
+        "not_searched": screened - len(searches),
+        "families": sum(s.families for s in searches),
+        "configurations_tried": sum(s.tried for s in searches),
+        "discarded_by_bounds": sum(s.discarded for s in searches),
+        "fcl_checks": sum(s.checked for s in searches),
+        "free_members": sum(s.free for s in searches),
+        "grasps_found": sum(len(s.grasps) for s in searches),
+    }
 
 
 def grasp_object(obj: GraspObject, robot: Robot | None = None, progress: bool = False, **settings: Any) -> GraspResult:
@@ -231,8 +208,9 @@ def grasp_object(obj: GraspObject, robot: Robot | None = None, progress: bool = 
     progress : bool
         Show a progress bar (tqdm, on stderr) over the screened circles.
     **settings
-        The fields of :class:`options.GraspOptions` (planes, wrap, method,
-        objective, top, max_solves, workers, starts, seed, refine, time_limit).
+        The fields of :class:`options.GraspOptions` (planes, wrap, wrap_rule,
+        method, objective, top, max_solves, workers, starts, seed, refine,
+        friction, gravity, time_limit).
 
     Returns
     -------
@@ -240,32 +218,23 @@ def grasp_object(obj: GraspObject, robot: Robot | None = None, progress: bool = 
     """
     options = GraspOptions(**settings)
     started = time.perf_counter()
+    expired = deadline_clock(options.time_limit)
     robot = octarm() if robot is None else robot
-    candidates, report = candidate_circles(obj, robot, options.planes, options.wrap)
-    screened, total, refined = screened_pairs(obj, robot, candidates, options.wrap, options.refine, progress)
-    screened.sort(key=lambda cm: -_wrap_angle(robot, GraspModel(cm[1], robot.n_sections), cm[0].circle.radius))
-    budget = options.max_solves if options.max_solves is not None else 4 * options.top
-    queue = screened[:budget]
-    jobs = [(robot, c, m, options.method, options.objective, options.starts, options.seed) for c, m in queue]
-    outcomes, stopped = _solve_all(jobs, options, started)
-    grasps, rejected = _filtered(robot, ObjectModel(obj.mesh), queue, outcomes)
-    # Rank: most wrap first, then the tighter approach (smaller clearance >= -delta), then more contact.
-    grasps.sort(
-        key=lambda g: (
-            -round(g.wrap_angle, 6),
-            abs(g.clearance) if math.isfinite(g.clearance) else 1e9,
-            -g.contact_length,
-        )
+    candidates, report = candidate_circles(obj, robot, options.planes, options.wrap, options.wrap_rule)
+    pairs, total, refined, stopped = screened_pairs(obj, robot, candidates, options, progress, expired)
+    queue = _job_order(pairs, robot)
+    limit = len(queue) if options.max_solves is None else options.max_solves
+    jobs = [(i, c, m) for i, (c, m) in enumerate(queue[:limit])]
+    search = SearchSettings(
+        options.method, options.objective, options.starts, options.seed, options.friction, options.gravity
     )
-    stats = {
-        "pairs": total,
-        "screened_feasible": len(screened),
-        "model2_refined": refined,
-        "solved": len(outcomes),
-        "rejected_by_fcl": rejected,
-    }
-    status = "partial" if stopped else ("ok" if grasps else "infeasible")
-    result = GraspResult(status, obj, robot, grasps[: options.top], report, stats)
+    searches, cut_short = _search_all(obj, robot, jobs, search, options.workers, expired)
+    grasps = _distinct(sorted((g for s in searches for g in s.grasps), key=rank_key))
+    partial = stopped or cut_short or len(searches) < len(queue)
+    status = "partial" if partial else ("ok" if grasps else "infeasible")
+    reason = None if grasps or partial else _reason(robot, report, options, len(pairs), searches)
+    stats = _stats(report, total, len(pairs), refined, searches)
+    result = GraspResult(status, obj, robot, grasps[: options.top], report, stats, reason=reason)
     result.seconds = time.perf_counter() - started
     return result
 

@@ -139,11 +139,27 @@ class Frames:
 
 
 def _as_array3(vec: tuple, shape: tuple) -> np.ndarray:
-    return np.stack([np.broadcast_to(np.asarray(v, dtype=float), shape) for v in vec], axis=-1)
+    """A 3-tuple of components (arrays of ``shape`` or scalars) as (shape..., 3)."""
+    return _as_arrays(list(vec), shape).reshape(shape + (3,))
 
 
-def _as_matrix(mat: tuple, shape: tuple) -> np.ndarray:
-    return np.stack([_as_array3(row, shape) for row in mat], axis=-2)
+def _as_arrays(components: list, shape: tuple) -> np.ndarray:
+    """Components (arrays of ``shape`` or scalars) stacked on a last axis, in
+    one broadcast: the per-component broadcasts cost more than the
+    kinematics itself for a single configuration."""
+    stacked = np.empty(shape + (len(components),))
+    for k, c in enumerate(components):
+        stacked[..., k] = c
+    return stacked
+
+
+def _flat(items: list) -> list:
+    """The components of a list of 3-tuples (vectors) or 3x3 tuples (matrices), in order."""
+    out: list = []
+    for item in items:
+        for part in item:
+            out.extend(part if isinstance(part, tuple) else (part,))
+    return out
 
 
 def frames_from_config(config: np.ndarray) -> Frames:
@@ -169,9 +185,9 @@ def frames_from_config(config: np.ndarray) -> Frames:
         [config[..., i, 2] for i in range(n)],
     )
     return Frames(
-        points=np.stack([_as_array3(p, shape) for p in points], axis=-2),
-        section_frames=np.stack([_as_matrix(m, shape) for m in section_frames], axis=-3),
-        tip_frames=np.stack([_as_matrix(m, shape) for m in tip_frames], axis=-3),
+        points=_as_arrays(_flat(points), shape).reshape(shape + (n + 1, 3)),
+        section_frames=_as_arrays(_flat(section_frames), shape).reshape(shape + (n, 3, 3)),
+        tip_frames=_as_arrays(_flat(tip_frames), shape).reshape(shape + (n + 1, 3, 3)),
     )
 
 
@@ -195,23 +211,23 @@ def backbone_points(config: np.ndarray, per_section: int = 16) -> np.ndarray:
 
     Parameters
     ----------
-    config : (n, 3) float
+    config : (B..., n, 3) float
+        One configuration or a batch of them.
     per_section : int
         Samples per section, its base excluded and its tip included.
 
     Returns
     -------
-    points : (n, per_section + 1, 3) float
+    points : (B..., n, per_section + 1, 3) float
         Row i holds section i from its base ``p_{i-1}`` to its tip ``p_i`` in cm.
     """
     config = np.asarray(config, dtype=float)
     frames = frames_from_config(config)
     fractions = np.linspace(0.0, 1.0, per_section + 1)
-    out = np.empty((config.shape[0], per_section + 1, 3))
-    for i, (kappa, s, _phi) in enumerate(config):
-        local = _as_array3(section_offset(kappa, fractions * s), fractions.shape)  # (m, 3)
-        out[i] = frames.points[i] + local @ frames.section_frames[i].T
-    return out
+    kappa, s = config[..., 0, None], config[..., 1, None]  # (B..., n, 1)
+    local = _as_array3(section_offset(kappa, fractions * s), kappa.shape[:-1] + fractions.shape)  # (B..., n, m, 3)
+    turned = np.einsum("...nij,...nmj->...nmi", frames.section_frames, local)
+    return frames.points[..., :-1, None, :] + turned
 
 
 @dataclass(frozen=True)

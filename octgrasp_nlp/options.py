@@ -86,6 +86,13 @@ class SolveOptions:
             raise InputError(f"sweep step must be a fraction in (0, 1], got {self.sweep_step!r}")
 
 
+#: How the wrap coefficient a is read (:func:`circle.suitable_models`):
+#: ``at-least`` (the on-circle sections can wrap at least a pi r, and at
+#: their shortest at most one turn) or ``paper`` (the paper's eqs. 1-3:
+#: sum(s_min) <= a pi r <= sum(s_max)).
+WRAP_RULES = ("at-least", "paper")
+
+
 @dataclass(frozen=True)
 class GraspOptions:
     """How :func:`grasping.grasp_object` searches an object for grasps.
@@ -93,28 +100,41 @@ class GraspOptions:
     Attributes
     ----------
     planes : int
-        Cutting planes through the grasp point (>= 1).
+        Spiral cutting planes through the grasp point (>= 1), besides the
+        planes normal to the object's principal axes.
     wrap : float
-        The paper's wrap coefficient a in (0, 2].
+        The wrap coefficient a in (0, 2]: the on-circle sections must be able
+        to wrap at least ``a pi r`` (0.7 by default: Table I's circles and the
+        example objects suit Model 1 or 2; the paper's a = 1 asks section 3
+        alone to cover half of a 22.5 cm circle, which its 53.5 cm cannot).
+    wrap_rule : str
+        ``at-least`` or the paper's two-sided ``paper`` reading.
     method, objective : str
         Passed to :func:`solver.solve` for each circle (a circle whose model
         the method does not handle is solved with nlp).
     top : int
-        Grasps to return.
+        Grasps to return: the first ``top`` of the ranking.
     max_solves : int or None
-        Largest number of (circle, model) pairs solved (default ``4 * top``).
+        Largest number of (circle, model) pairs searched; None: every
+        screened pair (the complete search).
     workers : int
-        Processes for the solves (>= 1).
+        Processes for the search (>= 1); only the wall time depends on it.
     starts, seed : int
         The NLP's Sobol starts per circle and their seed.
     refine : int
-        Model-2 circles whose plane is tilted towards an exact solution.
+        Circles whose plane is refined (tilted) per model: Model 1 towards
+        the best fit of the cut, Model 2 towards an exact solution.
+    friction : float
+        Coulomb friction coefficient mu of the contacts (>= 0).
+    gravity : (3,) float
+        Direction of gravity (the load of the load margin), base frame.
     time_limit : float or None
-        Seconds after which no further circle is solved (status ``partial``).
+        Seconds after which the search stops (status ``partial``).
     """
 
     planes: int = 256
-    wrap: float = 1.0
+    wrap: float = 0.7
+    wrap_rule: str = "at-least"
     method: str = "nlp"
     objective: str = "max-wrap"
     top: int = 5
@@ -123,11 +143,14 @@ class GraspOptions:
     starts: int = 4
     seed: int = 0
     refine: int = 4
+    friction: float = 0.5
+    gravity: tuple[float, float, float] = (0.0, 0.0, -1.0)
     time_limit: float | None = None
 
     def __post_init__(self) -> None:
         check_choice(self.method, METHODS, "method")
         check_choice(self.objective, OBJECTIVES, "objective")
+        check_choice(self.wrap_rule, WRAP_RULES, "wrap rule")
         check_count(self.planes, "planes", 1)
         if isinstance(self.wrap, bool) or not isinstance(self.wrap, (int, float)) or not 0 < self.wrap <= 2:
             raise InputError(f"wrap must be in (0, 2], got {self.wrap!r}")
@@ -138,4 +161,16 @@ class GraspOptions:
         check_count(self.starts, "starts")
         check_count(self.seed, "seed")
         check_count(self.refine, "refine")
+        if isinstance(self.friction, bool) or not isinstance(self.friction, (int, float)):
+            raise InputError(f"friction must be a number, got {self.friction!r}")
+        if not (math.isfinite(self.friction) and 0 <= self.friction <= 10):
+            raise InputError(f"friction must be in [0, 10], got {self.friction!r}")
+        try:
+            gravity = tuple(float(g) for g in self.gravity)
+        except (TypeError, ValueError):
+            raise InputError(f"gravity must be three numbers, got {self.gravity!r}") from None
+        norm = math.sqrt(sum(g * g for g in gravity))
+        if len(gravity) != 3 or not all(math.isfinite(g) for g in gravity) or norm == 0:
+            raise InputError(f"gravity must be a non-zero finite 3-vector, got {self.gravity!r}")
+        object.__setattr__(self, "gravity", tuple(g / norm for g in gravity))
         object.__setattr__(self, "time_limit", check_seconds(self.time_limit))

@@ -165,6 +165,7 @@ def plot_grasp(
     title: str,
     path: str | Path,
     max_faces: int = 4000,
+    contacts: np.ndarray | None = None,
 ) -> Path:
     """Write a 3-D PNG of an object, a grasp's object circle and the arm's
     tube coloured by section.
@@ -181,6 +182,8 @@ def plot_grasp(
     path : str or Path
     max_faces : int
         Faces drawn at most (a large mesh is subsampled for the picture only).
+    contacts : (k, 3) float, optional
+        Contact points on the object, cm, drawn as yellow dots.
     """
     # Deferred with matplotlib itself (see _pyplot).
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
@@ -207,6 +210,8 @@ def plot_grasp(
         ):
             ax.plot(*section.T, color=colour, lw=6, alpha=0.8, solid_capstyle="round", label=f"section {i + 1}")
         points.append(backbone.reshape(-1, 3))
+    if contacts is not None and len(contacts):
+        ax.scatter(*np.asarray(contacts).T, color="gold", edgecolors="black", s=14, label=f"{len(contacts)} contacts")
     _equal_axes(ax, np.concatenate(points))
     ax.scatter([0], [0], [0], color="black", marker="s", s=30, label="arm base")
     ax.set_title(title, fontsize=9)

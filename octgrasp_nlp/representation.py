@@ -103,6 +103,9 @@ def in_bounds_representation(configs: np.ndarray, robot: Robot, tol: float = 1e-
     lo, hi = robot.lower, robot.upper
     bad = np.zeros(len(out), dtype=bool)
     for i in range(robot.n_sections):
+        # an angle outside its range may still be inside once wrapped (-pi - 0.004 is pi - 0.004)
+        outside = (out[:, i, 2] < lo[i, 2] - tol) | (out[:, i, 2] > hi[i, 2] + tol)
+        out[outside, i, 2] = wrap_angle(out[outside, i, 2])
         kappa, s, phi = out[:, i, 0], out[:, i, 1], out[:, i, 2]
 
         def ok(k: np.ndarray, p: np.ndarray, i: int = i) -> np.ndarray:

@@ -1,15 +1,22 @@
-"""Cheap evidence that a (circle, model) pair admits a grasp, before solving.
+"""Cheap evidence that a (circle, model) pair admits a grasp, and planes refined.
 
-For Model 1 of a 3-section arm the closed-form
-:func:`cospherical.first_solution` (about 1 ms); for Model 2 the co-spherical
-construction, accepted within the compliance delta.  Model 2 is
-over-determined (a generic circle has no exact solution), so the Model-2
-circles nearest to admitting one (smallest :func:`model2.model2_measure`) get
-their cutting plane tilted locally (Nelder-Mead on two tilt angles) until the
-measure is as small as the cut allows, and are screened again.
+The screen: for Model 1 of a 3-section arm the closed-form
+:func:`closedform.first_solution` (about 1 ms); for Model 2 the co-spherical
+construction, accepted within the compliance delta; other pairs pass (the
+search decides).
+
+Refinement tilts a cutting plane about the grasp point (Nelder-Mead on two
+tilt angles): a Model-1 circle's towards the best fit of its cut
+(:func:`planes.plane_fit`: a circle that hugs the cut, the natural cross
+section of a disc or a bottle), a Model-2 circle's towards admitting an
+exact solution (the smallest :func:`model2.model2_measure`: Model 2 is
+over-determined, a generic circle has none).
 """
 
 from __future__ import annotations
+
+import time
+from typing import Callable
 
 import numpy as np
 from scipy.optimize import minimize
@@ -17,11 +24,15 @@ from tqdm import tqdm
 
 from .circle import ObjectCircle, suitable_models
 from .closedform import first_solution
-from .crosssections import Candidate, bounding_circle_of_cut
+from .crosssections import Candidate, circle_of_points, cut_points
 from .model2 import model2_candidates, model2_measure
 from .models import COSPHERICAL, MODEL2, GraspModel, check_configuration, structure
 from .objects import GraspObject
+from .options import GraspOptions
 from .robot import Robot
+
+#: Largest tilt of a refined plane's normal, rad (about).
+MAX_TILT = 0.35
 
 
 def screen(robot: Robot, candidate: Candidate, model_number: int) -> bool:
@@ -39,63 +50,116 @@ def screen(robot: Robot, candidate: Candidate, model_number: int) -> bool:
     return True
 
 
-def refine_model2(
-    obj: GraspObject, robot: Robot, candidate: Candidate, wrap: float, max_tilt: float = 0.35
-) -> Candidate | None:
-    """Tilt a cutting plane (about the grasp point) to bring its circle as
-    close as it goes to admitting an exact Model-2 solution.
+def _tilted(obj: GraspObject, robot: Robot, candidate: Candidate, tilt: np.ndarray) -> Candidate | None:
+    """The candidate of the plane tilted by ``tilt`` (2 angles, rad), no models set."""
+    if np.linalg.norm(tilt) > MAX_TILT:
+        return None
+    u, v = ObjectCircle(np.zeros(3), candidate.plane_normal, 1.0).basis()
+    normal = candidate.plane_normal + tilt[0] * u + tilt[1] * v
+    normal = normal / np.linalg.norm(normal)
+    rel = cut_points(obj.mesh, obj.point, normal[None])[0]
+    if len(rel) == 0:
+        return None
+    centre, radius, fit = circle_of_points(obj.point, normal, rel)
+    circle = ObjectCircle(centre, normal, radius + robot.width / 2 - robot.delta)
+    return Candidate(normal, radius, circle, (), fit, candidate.plane)
 
-    Parameters
-    ----------
-    max_tilt : float
-        Largest tilt of the plane's normal, rad (approximately).
+
+def refine(
+    obj: GraspObject, robot: Robot, candidate: Candidate, model_number: int, options: GraspOptions, plane: int
+) -> Candidate | None:
+    """Tilt a candidate's plane to improve its circle for ``model_number``:
+    the cut's fit (Model 1) or the Model-2 measure (Model 2).
 
     Returns
     -------
     Candidate or None
-        The refined candidate when its Model-2 construction is then accepted
-        (within delta), else None.
+        The refined candidate (numbered ``plane``) when it suits the model
+        and passes the screen, else None.
     """
-    u, v = ObjectCircle(np.zeros(3), candidate.plane_normal, 1.0).basis()
-    grow = robot.width / 2 - robot.delta
 
-    def circle_at(tilt: np.ndarray) -> ObjectCircle | None:
-        if np.linalg.norm(tilt) > max_tilt:
-            return None
-        normal = candidate.plane_normal + tilt[0] * u + tilt[1] * v
-        normal /= np.linalg.norm(normal)
-        cut = bounding_circle_of_cut(obj.mesh, obj.point, normal)
-        return None if cut is None else ObjectCircle(cut[0], normal, cut[1] + grow)
-
-    def measure(tilt: np.ndarray) -> float:
-        circle = circle_at(tilt)
-        return 1.0 if circle is None else model2_measure(circle)
+    def score(tilt: np.ndarray) -> float:
+        tilted = _tilted(obj, robot, candidate, tilt)
+        if tilted is None:
+            return 2.0
+        return -tilted.fit if model_number == 1 else model2_measure(tilted.circle)
 
     best = minimize(
-        measure,
+        score,
         np.zeros(2),
         method="Nelder-Mead",
         options={"xatol": 1e-4, "fatol": 1e-7, "maxfev": 60, "initial_simplex": [[0, 0], [0.05, 0], [0, 0.05]]},
     )
-    circle = circle_at(best.x)
-    if circle is None or 2 not in suitable_models(circle.radius, robot, wrap):
+    tilted = _tilted(obj, robot, candidate, best.x)
+    if tilted is None or score(best.x) >= score(np.zeros(2)) - 1e-9:
         return None
-    refined = Candidate(circle.normal, circle.radius - grow, circle, (2,))
-    return refined if screen(robot, refined, 2) else None
+    models = tuple(suitable_models(tilted.circle.radius, robot, options.wrap, options.wrap_rule))
+    if model_number not in models:
+        return None
+    refined = Candidate(tilted.plane_normal, tilted.bounding_radius, tilted.circle, (model_number,), tilted.fit, plane)
+    return refined if screen(robot, refined, model_number) else None
+
+
+def _refined(
+    obj: GraspObject,
+    robot: Robot,
+    pairs: list[tuple[Candidate, int]],
+    passed: list,
+    options: GraspOptions,
+    next_plane: int,
+) -> list[tuple[Candidate, int]]:
+    """Refined circles: per model the ``options.refine`` best candidates (by
+    fit for Model 1, the Model-2 measure for the Model-2 circles the screen
+    failed), each tilted once."""
+    out: list[tuple[Candidate, int]] = []
+    model2_ok = {id(c) for c, m in passed if m == 2}
+    for model_number in (1, 2):
+        if model_number > robot.n_sections:
+            continue
+        kind = structure(robot, GraspModel(model_number, robot.n_sections))
+        if model_number == 1 and kind == COSPHERICAL:
+            pool = sorted((c for c, m in pairs if m == 1), key=lambda c: (-c.fit, c.plane))
+        elif model_number == 2 and kind == MODEL2:
+            failed = (c for c, m in pairs if m == 2 and id(c) not in model2_ok)
+            pool = sorted(failed, key=lambda c: (model2_measure(c.circle), c.plane))
+        else:
+            continue
+        for cand in pool[: options.refine]:
+            better = refine(obj, robot, cand, model_number, options, next_plane + len(out))
+            known = [c.circle for c, _ in pairs] + [c.circle for c, _ in out]
+            if better is not None and not any(_same_circle(better.circle, other) for other in known):
+                out.append((better, model_number))
+    return out
+
+
+def _same_circle(a: ObjectCircle, b: ObjectCircle, tol_cm: float = 1e-6) -> bool:
+    """Whether two circles are one: centres and radii within ``tol_cm``,
+    planes parallel to ``tol_cm`` over the radius."""
+    tilt = float(np.linalg.norm(np.cross(a.normal, b.normal)))
+    return bool(
+        np.linalg.norm(a.center - b.center) <= tol_cm
+        and abs(a.radius - b.radius) <= tol_cm
+        and tilt * a.radius <= tol_cm
+    )
 
 
 def screened_pairs(
-    obj: GraspObject, robot: Robot, candidates: list[Candidate], wrap: float, refine: int, progress: bool = False
-) -> tuple[list[tuple[Candidate, int]], int, int]:
+    obj: GraspObject,
+    robot: Robot,
+    candidates: list[Candidate],
+    options: GraspOptions,
+    progress: bool = False,
+    expired: Callable[[], bool] = lambda: False,
+) -> tuple[list[tuple[Candidate, int]], int, int, bool]:
     """Every (circle, model) pair of the candidates that passes the screen,
-    plus refined Model-2 circles.
+    plus refined circles.
 
     Parameters
     ----------
-    refine : int
-        Failed Model-2 circles (smallest measure first) whose plane is tilted.
     progress : bool
         Show a tqdm bar on stderr.
+    expired : callable
+        True once the time limit has passed: the screen stops there.
 
     Returns
     -------
@@ -103,18 +167,26 @@ def screened_pairs(
     total : int
         Pairs before the screen.
     refined : int
-        Refined Model-2 circles that passed.
+        Refined circles that passed.
+    stopped : bool
+        Whether the time limit stopped the screen.
     """
     pairs = [(cand, m) for cand in candidates for m in cand.models]
     iterator = tqdm(pairs, desc=f"{obj.name}: screening circles", unit="circle", leave=False) if progress else pairs
-    passed = [(c, m) for c, m in iterator if screen(robot, c, m)]
-    refined = 0
-    if refine > 0 and structure(robot, GraspModel(min(2, robot.n_sections), robot.n_sections)) == MODEL2:
-        ok_ids = {id(c) for c, m in passed if m == 2}
-        failed = sorted((c for c, m in pairs if m == 2 and id(c) not in ok_ids), key=lambda c: model2_measure(c.circle))
-        for cand in failed[:refine]:
-            better = refine_model2(obj, robot, cand, wrap)
-            if better is not None:
-                passed.append((better, 2))
-                refined += 1
-    return passed, len(pairs), refined
+    passed: list[tuple[Candidate, int]] = []
+    for cand, m in iterator:
+        if expired():
+            return passed, len(pairs), 0, True
+        if screen(robot, cand, m):
+            passed.append((cand, m))
+    next_plane = 1 + max((c.plane for c in candidates), default=-1)
+    extra = _refined(obj, robot, pairs, passed, options, next_plane) if options.refine > 0 else []
+    return passed + extra, len(pairs), len(extra), False
+
+
+def deadline_clock(time_limit: float | None) -> Callable[[], bool]:
+    """A function telling whether ``time_limit`` seconds have passed since now."""
+    if time_limit is None:
+        return lambda: False
+    end = time.perf_counter() + time_limit
+    return lambda: time.perf_counter() > end

@@ -11,11 +11,12 @@ from scipy.spatial.transform import Rotation
 from octgrasp_nlp import check_configuration, load_problem, solve
 from octgrasp_nlp.cli import main
 from octgrasp_nlp.collision import ObjectModel, check_contact
-from octgrasp_nlp.crosssections import bounding_circle_of_cut, candidate_circles, hemisphere_normals
+from octgrasp_nlp.crosssections import bounding_circle_of_cut, candidate_circles
 from octgrasp_nlp.errors import InputError
 from octgrasp_nlp.grasping import grasp_object
 from octgrasp_nlp.kinematics import backbone_points, circle_from_section
 from octgrasp_nlp.objects import make_object
+from octgrasp_nlp.planes import hemisphere_normals
 from octgrasp_nlp.robot import octarm
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -81,7 +82,7 @@ def test_disc_grasps_wrap_section3_on_the_table1_circle():
 def test_object_beyond_reach_is_infeasible():
     far = make_object(trimesh.creation.box(extents=[20, 20, 20]), np.array([500.0, 0.0, 0.0]))
     result = grasp_object(far, planes=16)
-    assert result.status == "infeasible" and result.report.out_of_reach == 16
+    assert result.status == "infeasible" and result.report.out_of_reach == result.report.planes >= 16
 
 
 def _config_and_sphere(press_cm):
@@ -117,12 +118,12 @@ def test_fcl_filter_keeps_a_touch_within_delta():
     assert report.contact_length > 0
 
 
-def test_distance_in_collision_is_a_depth_not_fcls_minus_one():
+def test_clearance_in_collision_is_a_depth_not_fcls_minus_one():
     config, sphere = _config_and_sphere(press_cm=1.5)
-    model = ObjectModel(sphere)
-    section2 = backbone_points(config, 16)[1]
-    d = model.distance(section2, 3.0)
-    assert d == pytest.approx(-1.5, abs=0.05)  # FCL alone would say -1 for any overlap
+    report = check_contact(ObjectModel(sphere), config, 6.0, 0.5, 2)
+    # FCL's own distance query would say -1 for any overlap with a BVH
+    assert report.clearance == pytest.approx(-1.5, abs=0.05)
+    assert report.penetration[1] == pytest.approx(1.5, abs=0.05) and not report.accepted
 
 
 def test_grasp_cli_json_and_plot(tmp_path, capsys):
@@ -223,7 +224,7 @@ def test_model2_plane_refinement_finds_an_exact_model2_circle():
     pole = candidate_circles(disc, octarm(), planes=16)[0][0]
     assert model2_measure(pole.circle) > 0.04
     result = grasp_object(disc, planes=16)
-    assert result.stats["model2_refined"] >= 1
+    assert result.stats["refined"] >= 1
     model2 = [g for g in result.grasps if g.model.number == 2]
     assert model2
     for g in model2:

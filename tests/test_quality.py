@@ -4,7 +4,6 @@ import json
 import math
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,19 +11,10 @@ from scipy.optimize import linprog
 from scipy.spatial import ConvexHull
 from scipy.spatial.transform import Rotation
 
-from octgrasp_nlp import quality
-from octgrasp_nlp.quality import (
-    GraspQuality,
-    capstan_ratio,
-    characteristic_length,
-    epsilon_volume,
-    even_indices,
-    friction_edges,
-    grasp_quality,
-    load_margin,
-    primitive_wrenches,
-    tangents_from_points,
-)
+from octgrasp_nlp import wrenchspace
+from octgrasp_nlp.quality import GraspQuality, capstan_ratio, even_indices, grasp_quality
+from octgrasp_nlp.wrenches import characteristic_length, friction_edges, primitive_wrenches, tangents_from_points
+from octgrasp_nlp.wrenchspace import epsilon_volume, load_margin
 
 RADIUS = 22.5  # cm, Table I's object circles
 
@@ -113,16 +103,17 @@ def test_epsilon_and_volume_of_the_cross_polytope():
     # conv(+-e_i): facets sum |x_i| = 1 at distance 1/sqrt(6); volume 2^6 / 6!.
     wrenches = np.vstack([np.eye(6), -np.eye(6)])
     epsilon, volume = epsilon_volume(wrenches)
-    assert epsilon == pytest.approx(1 / math.sqrt(6), rel=1e-12)
-    assert volume == pytest.approx(64 / 720, rel=1e-12)
+    # qhull's joggled input (QJ) moves the facets by ~1e-10 of the set's size
+    assert epsilon == pytest.approx(1 / math.sqrt(6), rel=1e-9)
+    assert volume == pytest.approx(64 / 720, rel=1e-9)
 
 
 def test_epsilon_of_a_shifted_cube():
     corners = np.array(np.meshgrid(*[[-1.0, 1.0]] * 6)).reshape(6, -1).T  # [-1, 1]^6, volume 64
     shift = np.array([0.3, -0.1, 0, 0, 0, 0])
     epsilon, volume = epsilon_volume(corners + shift)
-    assert epsilon == pytest.approx(0.7, rel=1e-12)  # nearest facet x_1 = 1.3
-    assert volume == pytest.approx(64.0, rel=1e-12)
+    assert epsilon == pytest.approx(0.7, rel=1e-9)  # nearest facet x_1 = 1.3 (joggled: see above)
+    assert volume == pytest.approx(64.0, rel=1e-9)
     assert epsilon_volume(corners + [1.2, 0, 0, 0, 0, 0]) == (0.0, pytest.approx(64.0))  # origin outside
 
 
@@ -273,23 +264,23 @@ def test_no_contacts_gives_all_zeros():
 
 def test_qhull_failure_falls_back_then_gives_zeros(monkeypatch):
     wrenches = np.vstack([np.eye(6), -np.eye(6)])
-    real = quality.ConvexHull
+    real = wrenchspace.ConvexHull
     tried = []
 
-    def exact_fails(points, qhull_options):
+    def joggle_fails(points, qhull_options):
         tried.append(qhull_options)
-        if "QJ" not in qhull_options:
+        if "QJ" in qhull_options:
             raise RuntimeError("QH6271 qhull topology error")
         return real(points, qhull_options=qhull_options)
 
-    monkeypatch.setattr(quality, "ConvexHull", exact_fails)
-    assert epsilon_volume(wrenches)[0] == pytest.approx(1 / math.sqrt(6), rel=1e-6)  # joggled
-    assert tried == ["Qx Q12", "QJ"]
+    monkeypatch.setattr(wrenchspace, "ConvexHull", joggle_fails)
+    assert epsilon_volume(wrenches)[0] == pytest.approx(1 / math.sqrt(6), rel=1e-6)  # exact merges
+    assert tried == ["QJ", "Qx Q12"]
 
     def always_fails(points, qhull_options):
         raise RuntimeError("QH6154 qhull precision error")
 
-    monkeypatch.setattr(quality, "ConvexHull", always_fails)
+    monkeypatch.setattr(wrenchspace, "ConvexHull", always_fails)
     assert epsilon_volume(wrenches) == (0.0, 0.0)
 
 
@@ -347,7 +338,7 @@ def test_load_margin_solver_failure_is_zero_and_logged(monkeypatch, caplog):
     class Failed:
         status, message, x = 4, "numerical difficulties", None
 
-    monkeypatch.setattr(quality, "linprog", lambda *args, **kwargs: Failed())
+    monkeypatch.setattr(wrenchspace, "linprog", lambda *args, **kwargs: Failed())
     points, normals, centre = SQUEEZE
     with caplog.at_level("WARNING", logger="octgrasp_nlp"):
         assert load_margin(points, normals, centre, 0.5) == 0.0
@@ -434,17 +425,13 @@ def test_other_functions_reject_bad_input():
         capstan_ratio(1.0, 1000.0)
 
 
-def test_module_needs_only_numpy_and_scipy():
-    # Loaded from its file, outside the package: no FCL, trimesh or CasADi.
-    path = Path(quality.__file__)
+def test_quality_needs_only_numpy_and_scipy():
+    # The quality modules import no FCL, trimesh or CasADi (the package namespace is lazy).
     code = (
-        "import importlib.util, sys\n"
-        f"spec = importlib.util.spec_from_file_location('quality', {str(path)!r})\n"
-        "module = importlib.util.module_from_spec(spec)\n"
-        "sys.modules['quality'] = module  # dataclasses look their module up\n"
-        "spec.loader.exec_module(module)\n"
-        "assert not {'fcl', 'trimesh', 'casadi', 'octgrasp_nlp'} & set(sys.modules), sorted(sys.modules)\n"
-        "print(module.capstan_ratio(0.5, 2.0))\n"
+        "import sys\n"
+        "from octgrasp_nlp.quality import capstan_ratio\n"
+        "assert not {'fcl', 'trimesh', 'casadi'} & set(sys.modules), sorted(sys.modules)\n"
+        "print(capstan_ratio(0.5, 2.0))\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert float(out) == pytest.approx(math.exp(1.0))

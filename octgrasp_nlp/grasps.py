@@ -1,0 +1,210 @@
+"""Grasps of an object and their ranking: value types with their output.
+
+A :class:`Grasp` is a verified, penetration-free configuration on one of
+the object's circles, with its contact figures and its grasp quality
+(:mod:`quality`); a :class:`GraspResult` is the ranked answer for an object
+with what the search counted.  Grasps are ranked by :func:`rank_key`: the
+Ferrari-Canny epsilon first, the load margin between grasps that are not
+force-closed, then the wrap angle and the contact length, and last the
+plane, model and family indices, so that the order is total and the same
+however the search was run.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .circle import ObjectCircle
+from .crosssections import CutReport
+from .models import GraspModel
+from .objects import GraspObject
+from .plot import plot_grasp
+from .quality import GraspQuality
+from .results import without_timing
+from .robot import Robot
+
+
+def _finite_or_none(value: float) -> float | None:
+    """JSON has no NaN: a figure that does not exist (the clearance of a
+    model with no section before the circle) is written as null."""
+    return float(value) if math.isfinite(value) else None
+
+
+@dataclass
+class Grasp:
+    """One verified grasp of an object.
+
+    Attributes
+    ----------
+    model : GraspModel
+    circle : ObjectCircle
+    config : (n, 3) float
+    residual : float
+        Model conditions, cm (numpy re-check).
+    wrap_angle : float
+        On-circle arc length over the circle's radius, rad.
+    clearance, contact_length : float
+        cm (see :class:`collision.ContactReport`).
+    penetration : (n,) float
+        Depth of each section into the object, cm.
+    plane_normal : (3,) float
+    quality : GraspQuality
+    family : int
+        The configuration's family on its circle.
+    plane : int
+        Index of the cutting plane (:class:`crosssections.Candidate`).
+    contact_points : (k, 3) float
+        Where the arm touches the object, cm (for pictures).
+    """
+
+    model: GraspModel
+    circle: ObjectCircle
+    config: np.ndarray
+    residual: float
+    wrap_angle: float
+    clearance: float
+    contact_length: float
+    penetration: np.ndarray
+    plane_normal: np.ndarray
+    quality: GraspQuality
+    family: int = 0
+    plane: int = 0
+    contact_points: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "model": self.model.number,
+            "circle": self.circle.to_dict(),
+            "config": [[float(v) for v in row] for row in self.config],
+            "residual": self.residual,
+            "wrap_angle_rad": self.wrap_angle,
+            "clearance": _finite_or_none(self.clearance),
+            "contact_length_cm": self.contact_length,
+            "penetration_cm": [float(p) for p in self.penetration],
+            "plane_normal": [float(v) for v in self.plane_normal],
+            "plane": self.plane,
+            "family": self.family,
+            "quality": self.quality.to_dict(),
+        }
+
+
+def rank_key(grasp: Grasp) -> tuple:
+    """The ranking's sort key (smaller first): epsilon, then load margin
+    (it only matters where epsilon ties at 0: no force closure), wrap angle
+    and contact length, all descending; then plane, model, family and the
+    configuration itself, so that no two grasps tie.  Figures are rounded to
+    1e-9 so that round-off cannot reorder equal grasps."""
+    q = grasp.quality
+    return (
+        -round(q.epsilon, 9),
+        -round(q.load_margin, 9),
+        -round(grasp.wrap_angle, 9),
+        -round(grasp.contact_length, 9),
+        grasp.plane,
+        grasp.model.number,
+        grasp.family,
+        tuple(np.round(grasp.config, 9).ravel()),
+    )
+
+
+@dataclass
+class GraspResult:
+    """Grasps of one object, ranked, and what the search counted.
+
+    Attributes
+    ----------
+    status : str
+        ``"ok"``; ``"infeasible"`` when the whole search found nothing (then
+        ``reason`` says which stage eliminated everything); ``"partial"``
+        when ``max_solves`` or the time limit cut it short.
+    object : GraspObject
+    robot : Robot
+    grasps : list of Grasp
+        Best first (:func:`rank_key`).
+    report : CutReport
+    stats : dict
+        Counts of each stage (planes, pairs, screened, searched, families,
+        free members, ...).
+    seconds : float
+    reason : str or None
+        Why nothing was found, in words with numbers; None otherwise.
+    """
+
+    status: str
+    object: GraspObject
+    robot: Robot
+    grasps: list[Grasp]
+    report: CutReport
+    stats: dict[str, Any] = field(default_factory=dict)
+    seconds: float = 0.0
+    reason: str | None = None
+
+    def to_dict(self, timing: bool = True) -> dict[str, Any]:
+        out = {
+            "status": self.status,
+            "reason": self.reason,
+            "object": self.object.name,
+            "width": self.robot.width,
+            "delta": self.robot.delta,
+            "point": [float(v) for v in self.object.point],
+            "point_source": self.object.point_source,
+            "warnings": self.object.warnings,
+            "seconds": round(self.seconds, 4),
+            "planes": self.report.planes,
+            "empty_cuts": self.report.empty,
+            "out_of_reach": self.report.out_of_reach,
+            "unsuitable": self.report.unsuitable,
+            "suitable_per_model": {str(k): v for k, v in sorted(self.report.suitable.items())},
+            "stats": self.stats,
+            "grasps": [g.to_dict() for g in self.grasps],
+        }
+        return out if timing else without_timing(out)
+
+    def to_json(self, timing: bool = True) -> str:
+        return json.dumps(self.to_dict(timing), indent=2, allow_nan=False)
+
+    def plot(self, path: str | Path, index: int = 0) -> Path:
+        """Write a 3-D PNG of grasp ``index`` (0 = best; see :func:`plot.plot_grasp`)."""
+        if not self.grasps:
+            return plot_grasp(self.object.mesh, None, None, f"{self.object.name}: no grasp", path)
+        index = min(index, len(self.grasps) - 1)
+        grasp = self.grasps[index]
+        q = grasp.quality
+        title = (
+            f"{self.object.name}: grasp {index} of {len(self.grasps)}, model {grasp.model.number}, "
+            f"epsilon {q.epsilon:.3f}, {q.contact_points} contacts"
+        )
+        return plot_grasp(self.object.mesh, grasp.circle, grasp.config, title, path, contacts=grasp.contact_points)
+
+    def table(self) -> str:
+        """The result as a table: a head line (the reason when infeasible),
+        then one row per grasp."""
+        r = self.report
+        head = (
+            f"{self.object.name}: {self.status}, {len(self.grasps)} grasp(s); {r.planes} planes, "
+            f"suitable per model {dict(sorted(r.suitable.items()))}; "
+            f"{self.stats.get('searched', 0)} of {self.stats.get('screened', 0)} screened circles searched, "
+            f"{self.stats.get('free_members', 0)} penetration-free members; {self.seconds:.2f} s"
+        )
+        lines = [f"{self.object.name}: {self.status}: {self.reason}" if self.reason else head]
+        if self.reason:
+            lines.append(head)
+        if self.grasps:
+            lines.append(
+                f"{'#':>3} {'model':>5} {'radius':>7} {'wrap_rad':>8} {'epsilon':>8} {'load':>6} "
+                f"{'contact_cm':>10} {'clear_cm':>8}  config"
+            )
+        for i, g in enumerate(self.grasps):
+            cfg = " / ".join(f"{k:.4f},{s:.1f},{p:+.2f}" for k, s, p in g.config)
+            lines.append(
+                f"{i:>3} {g.model.number:>5} {g.circle.radius:>7.2f} {g.wrap_angle:>8.3f} "
+                f"{g.quality.epsilon:>8.4f} {g.quality.load_margin:>6.3f} {g.contact_length:>10.1f} "
+                f"{g.clearance:>8.2f}  {cfg}"
+            )
+        return "\n".join(lines)

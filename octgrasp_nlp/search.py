@@ -1,0 +1,285 @@
+"""The search of one object circle for penetration-free grasps.
+
+For a (circle, model) pair the solver gives the configurations: for Model 1
+of a 3-section arm every exact member of the family map (tens to hundreds
+per family, at the search's resolution), otherwise :func:`solver.solve`'s
+solutions.  In each family every member is tried against the object: the
+k-d bounds of :class:`collision.ObjectModel` discard those that surely sink
+deeper than delta, the rest are checked exactly (FCL, stopping at the first
+sample that proves a penetration) in order of their estimated contact,
+until a few free ones are found.  The free member with the most contact is
+the family's grasp (with the NLP, polished once by IPOPT under the
+objective, kept when still free and in more contact); its contact set gives
+its grasp quality (:mod:`quality`).  So a family is rejected only when none
+of its members is free.  Everything here is a
+pure function of its inputs: the same circle gives the same answer in any
+process.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .collision import SAMPLES_PER_SECTION, ContactReport, ObjectModel, check_contact
+from .crosssections import Candidate
+from .familymap import SEARCH_RESOLUTION, family_map
+from .grasps import Grasp
+from .kinematics import backbone_points
+from .models import COSPHERICAL, GraspModel, check_configuration, on_circle_lengths, structure, supported_methods
+from .nlp import cached_nlp
+from .problem import Problem
+from .quality import grasp_quality
+from .representation import fit_to_bounds
+from .robot import Robot
+from .solver import solve
+from .wrenches import characteristic_length
+
+#: Bound samples per section for the k-d screen of many members (a subset of
+#: the exact check's samples, so that a bound below the shrunk radius proves
+#: the exact check would fail).
+SCREEN_SAMPLES = 8
+
+
+@dataclass(frozen=True)
+class SearchTarget:
+    """What every circle's search needs of the object, built once per process.
+
+    Attributes
+    ----------
+    robot : Robot
+    object_model : ObjectModel
+    centre : (3,) float
+        The object's centre of mass (or its surface centroid), cm: the wrench
+        space's reference point.
+    length : float
+        Characteristic length of the torques, cm (GraspIt's: the largest
+        distance from ``centre`` to a vertex).
+    """
+
+    robot: Robot
+    object_model: ObjectModel
+    centre: np.ndarray
+    length: float
+
+    @staticmethod
+    def of(robot: Robot, object_model: ObjectModel) -> SearchTarget:
+        mesh = object_model.mesh
+        centre = np.asarray(mesh.center_mass if mesh.is_watertight and mesh.is_volume else mesh.centroid, dtype=float)
+        return SearchTarget(robot, object_model, centre, characteristic_length(mesh.vertices, centre))
+
+
+@dataclass(frozen=True)
+class SearchSettings:
+    """How each circle is searched.
+
+    Attributes
+    ----------
+    method, objective : str
+        :func:`solver.solve`'s (a circle whose model the method does not
+        handle is solved with nlp).
+    starts, seed : int
+        The NLP's Sobol starts and their seed.
+    friction : float
+        Coulomb friction coefficient mu of the contacts.
+    gravity : (3,) float
+        Direction of the load (the object's weight) for the load margin.
+    free_per_family : int
+        Free members sought per family before the search moves on.
+    """
+
+    method: str = "nlp"
+    objective: str = "max-wrap"
+    starts: int = 4
+    seed: int = 0
+    friction: float = 0.5
+    gravity: tuple[float, float, float] = (0.0, 0.0, -1.0)
+    free_per_family: int = 3
+
+
+@dataclass
+class CircleSearch:
+    """What the search of one (circle, model) pair found.
+
+    Attributes
+    ----------
+    plane, model : int
+    families : int
+        Families of configurations on the circle.
+    tried : int
+        Configurations tried against the object.
+    discarded : int
+        Of those, surely penetrating by the k-d bounds (no exact check).
+    checked : int
+        Exact (FCL) checks made.
+    free : int
+        Penetration-free configurations found.
+    penetrating : Counter
+        Section (1-based) -> configurations that sank deeper than delta there.
+    grasps : list of Grasp
+        The best grasp of each family with a free member.
+    """
+
+    plane: int
+    model: int
+    families: int = 0
+    tried: int = 0
+    discarded: int = 0
+    checked: int = 0
+    free: int = 0
+    penetrating: Counter = field(default_factory=Counter)
+    grasps: list[Grasp] = field(default_factory=list)
+
+
+def wrap_angle(robot: Robot, model: GraspModel, radius: float, config: np.ndarray | None = None) -> float:
+    """On-circle arc length over the radius (capped at one turn), rad: of a
+    configuration, or the most the model's sections can give."""
+    on = list(model.on_circle)
+    length = sum(config[i, 1] for i in on) if config is not None else sum(on_circle_lengths(robot, model, radius))
+    return min(length, 2 * math.pi * radius) / radius
+
+
+def _members(problem: Problem, settings: SearchSettings) -> tuple[list[tuple[np.ndarray, int]], int]:
+    """The configurations to try, with their families, and the family count."""
+    robot, model = problem.robot, problem.model
+    method = settings.method if settings.method in supported_methods(robot, model) else "nlp"
+    if structure(robot, model) == COSPHERICAL and method != "sweep":
+        fmap = family_map(robot, problem.circle, resolution=SEARCH_RESOLUTION, merge=False)
+        return [(config, int(fam)) for config, fam in zip(fmap.nodes.configs, fmap.labels)], fmap.n_families
+    result = solve(problem, method=method, objective=settings.objective, starts=settings.starts, seed=settings.seed)
+    return [(s.config, s.family) for s in result.solutions], result.families
+
+
+def _screen_order(target: SearchTarget, configs: np.ndarray, first_on_circle: int) -> tuple[np.ndarray, np.ndarray]:
+    """The k-d screen of configurations ((K, n, 3)): the sections of each
+    that surely sink deeper than delta ((K, n) bool), and the order to check
+    the others in (most estimated contact first, then most estimated clearance)."""
+    robot = target.robot
+    radius = robot.width / 2
+    points = backbone_points(configs, SCREEN_SAMPLES)  # (K, n, m, 3)
+    bound = target.object_model.distance_bounds(points)  # (K, n, m): upper bounds on the distances
+    shrunk = radius - robot.delta - (configs[..., 1] / SAMPLES_PER_SECTION) ** 2 * np.abs(configs[..., 0]) / 8
+    sinks = np.any(bound < shrunk[..., None], axis=2)
+    surely = np.any(sinks, axis=1)
+    contact = np.sum(np.abs(bound - radius) <= robot.delta, axis=(1, 2))
+    before = bound[:, :first_on_circle].reshape(len(configs), -1)
+    clearance = before.min(axis=1) if before.shape[1] else np.zeros(len(configs))
+    order = np.lexsort((np.arange(len(configs)), -clearance, -contact))
+    return sinks, order[~surely[order]]
+
+
+@dataclass(frozen=True)
+class _Free:
+    """A penetration-free configuration and its contact report."""
+
+    config: np.ndarray
+    contact: ContactReport
+
+    @property
+    def proxy(self) -> tuple:
+        """Which free member of a family to keep, before its quality is
+        known: most contact length, then most contact points, then the
+        configuration (a total order)."""
+        c = self.contact
+        return (-round(c.contact_length, 9), -len(c.contact_points), tuple(np.round(self.config, 9).ravel()))
+
+
+def _free(target: SearchTarget, model: GraspModel, config: np.ndarray) -> tuple[_Free | None, np.ndarray]:
+    """The configuration with its contact report if it is free (else None),
+    and each section's penetration (cm)."""
+    robot = target.robot
+    contact = check_contact(
+        target.object_model, config, robot.width, robot.delta, model.first_on_circle, complete=False
+    )
+    return (_Free(np.asarray(config, dtype=float), contact) if contact.accepted else None), contact.penetration
+
+
+def _grasp(
+    target: SearchTarget, candidate: Candidate, model: GraspModel, free: _Free, family: int, settings: SearchSettings
+) -> Grasp:
+    """The grasp of a free configuration, with its quality."""
+    robot, contact = target.robot, free.contact
+    wrap = wrap_angle(robot, model, candidate.circle.radius, free.config)
+    quality = grasp_quality(
+        contact.contact_points,
+        contact.contact_normals,
+        target.centre,
+        mu=settings.friction,
+        length=target.length,
+        gravity=settings.gravity,
+        wrap_angle=wrap,
+        contact_length_cm=contact.contact_length,
+    )
+    residual = check_configuration(free.config, robot, model, candidate.circle).residual
+    return Grasp(
+        model,
+        candidate.circle,
+        free.config,
+        residual,
+        wrap,
+        contact.clearance,
+        contact.contact_length,
+        contact.penetration,
+        candidate.plane_normal,
+        quality,
+        family,
+        candidate.plane,
+        contact.contact_points,
+    )
+
+
+def _polished(
+    target: SearchTarget, candidate: Candidate, model: GraspModel, free: _Free, objective: str
+) -> _Free | None:
+    """The free configuration polished by one IPOPT call under the
+    objective, if the answer is verified and free."""
+    nlp = cached_nlp(target.robot, model, objective)
+    bounds = nlp.bounds(candidate.circle)
+    if bounds is None:
+        return None
+    out = nlp.solve(candidate.circle, fit_to_bounds(free.config, *bounds), bounds)
+    if not out.success or not check_configuration(out.config, target.robot, model, candidate.circle).accepted:
+        return None
+    return _free(target, model, out.config)[0]
+
+
+def search_circle(
+    target: SearchTarget, candidate: Candidate, model_number: int, settings: SearchSettings
+) -> CircleSearch:
+    """Search one (circle, model) pair (see the module docstring)."""
+    robot = target.robot
+    model = GraspModel(model_number, robot.n_sections)
+    problem = Problem(robot, model, candidate.circle, name="circle")
+    members, families = _members(problem, settings)
+    found = CircleSearch(candidate.plane, model_number, families=families, tried=len(members))
+    by_family: dict[int, list[np.ndarray]] = {}
+    for config, fam in members:
+        by_family.setdefault(fam, []).append(config)
+    for fam in sorted(by_family):
+        configs = np.array(by_family[fam])
+        sinks, order = _screen_order(target, configs, model.first_on_circle)
+        found.discarded += int(np.any(sinks, axis=1).sum())
+        found.penetrating.update(int(i) + 1 for i in np.nonzero(sinks)[1])
+        free: list[_Free] = []
+        for index in order:
+            member, penetration = _free(target, model, configs[index])
+            found.checked += 1
+            if member is None:
+                found.penetrating.update(int(i) + 1 for i in np.nonzero(np.nan_to_num(penetration) > robot.delta)[0])
+                continue
+            free.append(member)
+            if len(free) >= settings.free_per_family:
+                break
+        found.free += len(free)
+        if not free:
+            continue
+        best = min(free, key=lambda f: f.proxy)
+        if settings.method == "nlp" and settings.objective != "feasible":
+            polished = _polished(target, candidate, model, best, settings.objective)
+            if polished is not None and polished.proxy < best.proxy:
+                best = polished
+        found.grasps.append(_grasp(target, candidate, model, best, fam, settings))
+    return found

@@ -1,0 +1,181 @@
+"""The grasp search: complete, deterministic, collision inside the search, planes that fit, quality ranking."""
+
+import json
+import warnings
+
+import numpy as np
+import pytest
+import trimesh
+from scipy.spatial.transform import Rotation
+
+from helpers import TABLE1, table1_problem
+from octgrasp_nlp import ObjectCircle, grasp_object, octarm, suitable_models
+from octgrasp_nlp.cli import main
+from octgrasp_nlp.collision import ObjectModel, check_contact
+from octgrasp_nlp.crosssections import Candidate, candidate_circles
+from octgrasp_nlp.familymap import SEARCH_RESOLUTION, family_map
+from octgrasp_nlp.grasps import rank_key
+from octgrasp_nlp.kinematics import backbone_points, circle_from_section
+from octgrasp_nlp.objects import make_object
+from octgrasp_nlp.planes import principal_axes
+from octgrasp_nlp.search import SearchSettings, SearchTarget, search_circle
+
+ROW1 = table1_problem(1)
+
+
+def _posed(mesh, axis, centre):
+    """``mesh`` (axis along z) turned so that its axis is ``axis`` and moved to ``centre``."""
+    rotvec = Rotation.align_vectors([axis], [[0.0, 0.0, 1.0]])[0].as_rotvec()
+    return mesh, np.asarray(centre, float), rotvec
+
+
+def _disc_on(circle, tilt=(0.0, 0.0, 0.0), name="disc"):
+    """A 4 cm thick disc whose mid-plane cut, grown by 2.5 cm, is ``circle``, its axis turned by ``tilt``."""
+    axis = Rotation.from_rotvec(tilt).apply(circle.normal)
+    rotvec = Rotation.align_vectors([axis], [[0.0, 0.0, 1.0]])[0].as_rotvec()
+    mesh = trimesh.creation.cylinder(radius=circle.radius - 2.5, height=4.0, sections=128)
+    return make_object(mesh, circle.center, rotvec, name=name)
+
+
+def test_workers_change_only_the_wall_time(tmp_path):
+    one, two = tmp_path / "one.json", tmp_path / "two.json"
+    mug = "problems/objects/mug.toml"
+    assert main(["grasp", mug, "--planes", "24", "--no-timing", "--json", str(one), "--workers", "1"]) == 0
+    assert main(["grasp", mug, "--planes", "24", "--no-timing", "--json", str(two), "--workers", "2"]) == 0
+    assert one.read_bytes() == two.read_bytes()
+    assert json.loads(one.read_text())["grasps"]
+
+
+def test_top_k_is_the_first_k_of_the_same_ranking():
+    disc = _disc_on(ROW1.circle)
+    few, many = grasp_object(disc, planes=12, top=2), grasp_object(disc, planes=12, top=8)
+    assert len(many.grasps) > 2
+    assert [g.to_dict() for g in few.grasps] == [g.to_dict() for g in many.grasps[:2]]
+    keys = [rank_key(g) for g in many.grasps]
+    assert keys == sorted(keys)  # ranked by epsilon, then load margin, wrap, contact
+    eps = [g.quality.epsilon for g in many.grasps]
+    assert eps == sorted(eps, reverse=True)
+
+
+def test_a_cut_short_search_is_partial_with_counts():
+    disc = _disc_on(ROW1.circle)
+    full = grasp_object(disc, planes=12)
+    cut = grasp_object(disc, planes=12, max_solves=2)
+    assert full.status == "ok" and full.stats["not_searched"] == 0
+    assert cut.status == "partial" and cut.stats["searched"] == 2
+    assert cut.stats["not_searched"] == full.stats["screened"] - 2 > 0
+    timed = grasp_object(disc, planes=12, time_limit=1e-3)
+    assert timed.status == "partial" and timed.reason is None
+
+
+def test_infeasible_says_which_stage_eliminated_everything():
+    small = make_object(trimesh.creation.icosphere(radius=6.0), np.array([40.0, 30.0, 60.0]), name="small")
+    result = grasp_object(small, planes=16)
+    assert result.status == "infeasible"
+    assert result.reason.startswith("every cut's bounding circle is 6.0-6.0 cm")
+    assert "Model 1 12.4-24.3 cm" in result.reason
+    far = make_object(trimesh.creation.box(extents=[30, 30, 30]), np.array([500.0, 0.0, 0.0]), name="far")
+    assert "out of reach" in grasp_object(far, planes=8).reason
+    # A block between the base and Table I's disc: every configuration drives sections 1-2 through it.
+    block = trimesh.creation.box(extents=[40, 40, 20])
+    block.apply_translation([20, 17, 25])
+    walled = make_object(trimesh.util.concatenate([_disc_on(ROW1.circle).mesh, block]), grasp_point=ROW1.circle.center)
+    result = grasp_object(walled, planes=8)
+    assert result.status == "infeasible" and result.stats["free_members"] == 0 < result.stats["searched"]
+    assert result.reason.endswith(
+        "all penetrate the object deeper than delta = 0.5 cm, most often with sections 1 and 2"
+    )
+    tried = result.stats["configurations_tried"]
+    assert result.reason.startswith(f"{tried} configurations on {result.stats['searched']} circle(s)")
+    assert result.table().splitlines()[0].endswith(result.reason)
+
+
+def test_a_family_is_searched_beyond_its_interior_member():
+    """An obstacle on the interior member of a family of Table I row 1's circle:
+    that member penetrates, another member of the same family is free."""
+    circle = ROW1.circle
+    disc = _disc_on(circle)
+    fmap = family_map(ROW1.robot, circle, resolution=SEARCH_RESOLUTION, merge=False)
+    node, family = fmap.representatives(1)[0]
+    interior = fmap.nodes.configs[node]
+    # a bead on section 2's middle: 57 of the family's 64 members touch it, 7 pass by
+    ball = trimesh.creation.icosphere(subdivisions=3, radius=0.5)
+    ball.apply_translation(backbone_points(interior, 16)[1, 8])
+    mesh = trimesh.util.concatenate([disc.mesh, ball])
+    model = ObjectModel(mesh)
+    assert not check_contact(model, interior, 6.0, 0.5, 2).accepted
+    candidate = Candidate(circle.normal, circle.radius - 2.5, circle, (1,), 1.0, 0)
+    found = search_circle(SearchTarget.of(octarm(), model), candidate, 1, SearchSettings())
+    same_family = [g for g in found.grasps if fmap.family_of(g.config) == family]
+    assert same_family, "the family still has penetration-free members"
+    for g in same_family:
+        report = check_contact(model, g.config, 6.0, 0.5, 2)
+        assert report.accepted and np.max(report.penetration) <= 0.5 + 1e-9
+        assert g.quality.contact_points == len(report.contact_points)
+
+
+@pytest.mark.parametrize("tilt", [(0.1, 0.05, 0.0), (-0.2, 0.1, 0.1), (-0.4, 0.3, 0.2)])
+def test_a_tilted_disc_is_cut_at_its_natural_cross_section(tilt):
+    """Planes normal to the principal axes: the disc's mid-plane is among the
+    cuts whatever its pose (9 degrees from the nearest spiral plane at
+    worst), and the best grasp wraps its rim (tilts whose rim circle the
+    arm can reach: some tilts put it beyond every configuration)."""
+    circle = ObjectCircle(ROW1.circle.center, ROW1.circle.normal, 22.5)
+    disc = _disc_on(circle, tilt)
+    axis = Rotation.from_rotvec(tilt).apply(circle.normal)
+    axes = principal_axes(disc.mesh, disc.point)
+    assert max(abs(axes @ axis)) == pytest.approx(1.0, abs=1e-9)
+    cands, _ = candidate_circles(disc, octarm(), planes=16)
+    natural = [c for c in cands if abs(abs(c.plane_normal @ axis) - 1) < 1e-9]
+    assert natural and natural[0].bounding_radius == pytest.approx(20.0, rel=1e-3)
+    result = grasp_object(disc, planes=16, top=3)
+    assert result.status == "ok"
+    best = result.grasps[0]
+    assert abs(abs(best.circle.normal @ axis) - 1) < 1e-6 and best.circle.radius == pytest.approx(22.5, rel=1e-3)
+    assert best.quality.force_closure
+
+
+def test_a_tall_cylinder_posed_at_a_tilt_is_grasped_round_its_axis():
+    axis = Rotation.from_rotvec([0.5, -0.3, 0.0]).apply([0.0, 0.0, 1.0])
+    rotvec = Rotation.align_vectors([axis], [[0.0, 0.0, 1.0]])[0].as_rotvec()
+    tall = make_object(
+        trimesh.creation.cylinder(radius=11.0, height=60.0, sections=96), np.array([40, 35, 60.0]), rotvec
+    )
+    result = grasp_object(tall, planes=16, top=3)
+    assert result.status == "ok"
+    best = result.grasps[0]
+    assert abs(abs(best.circle.normal @ axis) - 1) < 1e-6 and best.circle.radius == pytest.approx(13.5, rel=1e-3)
+    assert best.quality.force_closure
+
+
+def test_grasps_are_verified_and_penetration_free():
+    result = grasp_object(_disc_on(ROW1.circle), planes=8, top=4)
+    model = ObjectModel(result.object.mesh)
+    for g in result.grasps:
+        report = check_contact(model, g.config, 6.0, 0.5, g.model.first_on_circle)
+        assert report.accepted and g.residual < 1e-6
+        c = circle_from_section(g.config, 2)
+        np.testing.assert_allclose(c.center, g.circle.center, atol=1e-6)
+        # independent of FCL: trimesh's signed distance of a dense backbone
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            depth = 3.0 + trimesh.proximity.signed_distance(
+                result.object.mesh, backbone_points(g.config, 64).reshape(-1, 3)
+            )
+        assert depth.max() <= 0.5 + 0.02
+
+
+def test_wrap_is_at_least_by_default_and_the_papers_reading_on_request():
+    arm = octarm()
+    # Table I row 1: section 3 (53.5 cm) wraps 0.757 pi of the 22.5 cm circle
+    assert 1 in suitable_models(22.5, arm, wrap=0.3) and 1 in suitable_models(22.5, arm, wrap=0.75)
+    assert 1 not in suitable_models(22.5, arm, wrap=0.76)
+    # the paper's two-sided reading: a small a suits nothing, as the issue found
+    assert 1 not in suitable_models(22.5, arm, wrap=0.3, rule="paper")
+    assert 1 in suitable_models(22.5, arm, wrap=0.7, rule="paper")
+    # the default a = 0.7 suits Table I's circles
+    for row, model in ((1, 1), (2, 1), (3, 2)):
+        assert model in suitable_models(TABLE1[row]["circle"]["radius"], arm)
+    for a in (0.3, 0.5):
+        assert grasp_object(_disc_on(ROW1.circle), planes=8, wrap=a).status == "ok"
+    assert grasp_object(_disc_on(ROW1.circle), planes=8, wrap=1.0, wrap_rule="paper").status == "infeasible"
