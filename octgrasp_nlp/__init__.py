@@ -51,9 +51,11 @@ _EXPORTS = {
     "load_problem": "problem",
     "load_robot": "problem",
     "octarm": "robot",
+    "placement_warnings": "placement",
     "problem_from_dict": "problem",
     "solve": "solver",
     "suitable_models": "circle",
+    "wrappable_radii": "circle",
 }
 
 __all__ = [
@@ -85,9 +87,11 @@ __all__ = [
     "load_problem",
     "load_robot",
     "octarm",
+    "placement_warnings",
     "problem_from_dict",
     "solve",
     "suitable_models",
+    "wrappable_radii",
     "__version__",
 ]
 
@@ -107,7 +111,7 @@ def __dir__() -> list[str]:
 
 if TYPE_CHECKING:  # what the lazy names are, for type checkers and IDEs
     from .batch import grasp_batch
-    from .circle import ObjectCircle, suitable_models
+    from .circle import ObjectCircle, suitable_models, wrappable_radii
     from .comparison import compare
     from .errors import InputError, UnsupportedMethod
     from .grasping import Grasp, GraspResult, grasp, grasp_object
@@ -115,6 +119,7 @@ if TYPE_CHECKING:  # what the lazy names are, for type checkers and IDEs
     from .models import Check, GraspModel, check_configuration
     from .objects import GraspObject, load_object
     from .options import GraspOptions, SolveOptions
+    from .placement import placement_warnings
     from .problem import Problem, load_problem, load_robot, problem_from_dict
     from .results import Comparison, Result, Solution
     from .robot import Robot, Section, octarm

@@ -18,7 +18,7 @@ import numpy as np
 
 from .errors import InputError
 from .grasping import grasp_object
-from .objects import load_object
+from .objects import check_units, load_object
 from .options import GraspOptions
 from .robot import Robot
 
@@ -57,6 +57,8 @@ def grasp_batch(
     grasp_point: np.ndarray | None = None,
     timing: bool = True,
     on_record: Callable[[dict[str, Any]], None] | None = None,
+    units: str | None = None,
+    at: np.ndarray | None = None,
     **settings: Any,
 ) -> list[dict[str, Any]]:
     """Grasp every object of a folder or glob, appending JSON lines to ``out``.
@@ -68,12 +70,14 @@ def grasp_batch(
     out : str or Path
         The JSONL output; objects already recorded there are skipped.
     robot : Robot, optional
-    translation, rotation, grasp_point : (3,) float, optional
-        Pose (cm, rotation vector in rad) and grasp point applied to every object.
+    translation, rotation, grasp_point, at : (3,) float, optional
+        Pose (cm, rotation vector in rad), grasp point or ``at`` (cm) for every object.
     timing : bool
         Keep wall times in the records.
     on_record : callable, optional
         Called with each record once it is written (progress).
+    units : {"mm", "cm", "m"}, optional
+        Of every mesh's coordinates (default: each file's, else cm).
     **settings
         :class:`options.GraspOptions` fields.
 
@@ -83,6 +87,7 @@ def grasp_batch(
         The records written by this run.
     """
     GraspOptions(**settings)  # bad options fail before any object is read
+    check_units("cm" if units is None else units)
     files, out = batch_files(objects), Path(out)
     done = recorded_files(out)
     try:
@@ -97,7 +102,7 @@ def grasp_batch(
             try:
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore")
-                    obj = load_object(path, translation, rotation, grasp_point)
+                    obj = load_object(path, translation, rotation, grasp_point, units, at)
                 record = grasp_object(obj, robot=robot, **settings).to_dict(timing=timing)
             except InputError as exc:  # one bad object does not stop the batch
                 record = {"status": "error", "error": str(exc)}

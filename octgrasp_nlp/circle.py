@@ -14,7 +14,7 @@ import numpy as np
 
 from .errors import InputError
 from .representation import admits_curvature
-from .robot import Robot
+from .robot import Robot, Section
 
 
 @dataclass(frozen=True)
@@ -112,3 +112,83 @@ def suitable_models(circle_radius: float, robot: Robot, wrap: float = 1.0) -> li
         if lo <= need <= hi and all(admits_curvature(s, 1.0 / circle_radius) for s in on_circle):
             models.append(k)
     return models
+
+
+def _radius_intervals(section: Section) -> list[tuple[float, float]]:
+    """Radii (cm, ``inf`` for a straight section) whose curvature ``1/r``
+    the section admits with one sign or the other, as closed intervals."""
+    lo, hi = section.kappa
+    out = []
+    for a, b in ((max(lo, 0.0), hi), (max(-hi, 0.0), -lo)):  # |kappa| reachable as +kappa, as -kappa
+        if b >= a and b > 0:
+            out.append((1.0 / b, math.inf if a == 0 else 1.0 / a))
+    return out
+
+
+def model_radii(robot: Robot, wrap: float = 1.0) -> dict[int, tuple[float, float]]:
+    """The grown object-circle radii each model suits, as :func:`suitable_models` decides.
+
+    Model k needs ``sum(s_min) <= a pi r <= sum(s_max)`` over its last k sections and a
+    curvature ``1/r`` that each of them admits.
+
+    Parameters
+    ----------
+    robot : Robot
+    wrap : float
+        The coefficient ``a`` in (0, 2].
+
+    Returns
+    -------
+    dict
+        Model number to ``(r_lo, r_hi)`` in cm, the hull of the radii it suits (models that suit
+        none are left out).  For the OctArm at a = 1: Model 1 (12.38, 17.03), Model 2 (26.39,
+        31.04), Model 3 (43.86, 44.40).
+    """
+    if not (0 < wrap <= 2):
+        raise InputError(f"wrap coefficient a must be in (0, 2], got {wrap}")
+    out = {}
+    for k in range(1, robot.n_sections + 1):
+        on_circle = robot.sections[-k:]
+        allowed = [
+            (
+                sum(s.length[0] for s in on_circle) / (wrap * math.pi),
+                sum(s.length[1] for s in on_circle) / (wrap * math.pi),
+            )
+        ]
+        for section in on_circle:  # intersect with each section's curvature radii
+            allowed = [
+                (max(a, c), min(b, d))
+                for a, b in allowed
+                for c, d in _radius_intervals(section)
+                if max(a, c) <= min(b, d)
+            ]
+        if allowed:
+            out[k] = (min(a for a, _ in allowed), max(b for _, b in allowed))
+    return out
+
+
+def wrappable_radii(robot: Robot, wrap: float = 1.0) -> tuple[float, float]:
+    """The smallest and largest object-circle radius (cm, grown by ``w/2 - delta``) that some
+    grasping model suits at wrap coefficient ``a``.
+
+    The smallest is set by the last section's largest curvature (OctArm: ``1 / 0.0808 = 12.38``
+    cm, section 3 alone) or by its minimum length; the largest by the whole arm's length, which
+    must cover ``a pi r`` (OctArm at a = 1: ``139.5 / pi = 44.40`` cm).  Between them some radii
+    may suit no model (OctArm at a = 1: 17.03 to 26.39 and 31.04 to 43.86 cm; see
+    :func:`model_radii`).  An object whose every cut is smaller (or larger) cannot be grasped.
+
+    Parameters
+    ----------
+    robot : Robot
+    wrap : float
+        The coefficient ``a`` in (0, 2].
+
+    Returns
+    -------
+    (r_min, r_max) : tuple of float
+        cm; ``(nan, nan)`` when no model suits any radius.
+    """
+    ranges = model_radii(robot, wrap)
+    if not ranges:
+        return math.nan, math.nan
+    return min(lo for lo, _ in ranges.values()), max(hi for _, hi in ranges.values())

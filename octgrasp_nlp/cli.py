@@ -19,6 +19,10 @@ from .errors import InputError, UnsupportedMethod
 from .options import METHODS, OBJECTIVES, GraspOptions
 from .version import VERSION
 
+#: The ``--units`` choices (objects.UNITS; repeated here so that --help imports no numpy).
+UNIT_CHOICES = ("mm", "cm", "m")
+SCENE_HELP = "write a 3-D scene of {what}: PATH.glb (glTF) or PATH.html (opens offline in a browser)"
+
 
 class _Parser(argparse.ArgumentParser):
     """argparse that reports a usage error as one line and exit code 2."""
@@ -82,6 +86,7 @@ def _add_solve(sub: Any) -> None:
     )
     s.add_argument("--time-limit", type=_number, metavar="S", help="stop after S seconds with status partial")
     s.add_argument("--plot", metavar="PNG", help="write a 3-D picture of the solutions")
+    s.add_argument("--scene", metavar="PATH", help=SCENE_HELP.format(what="the first solution and its circle"))
 
 
 def _add_compare(sub: Any) -> None:
@@ -104,9 +109,21 @@ def _add_grasp_options(g: argparse.ArgumentParser) -> None:
         type=_number,
         nargs=3,
         metavar=("X", "Y", "Z"),
-        help="point the planes pass through, base frame, cm (default: centre of mass)",
+        help="point the planes pass through, base frame, cm (default: centre of mass; with --at: "
+        "of the object rotated but not yet moved)",
     )
-    g.add_argument("--translate", type=_number, nargs=3, metavar=("X", "Y", "Z"), help="object translation, cm")
+    g.add_argument(
+        "--units", choices=UNIT_CHOICES, help="unit of the mesh's coordinates (default: the file's, else cm)"
+    )
+    pose = g.add_mutually_exclusive_group()
+    pose.add_argument("--translate", type=_number, nargs=3, metavar=("X", "Y", "Z"), help="object translation, cm")
+    pose.add_argument(
+        "--at",
+        type=_number,
+        nargs=3,
+        metavar=("X", "Y", "Z"),
+        help="put the object's grasp point here, cm (instead of --translate; for the OctArm: --at 30 37.5 60)",
+    )
     g.add_argument("--rotate", type=_number, nargs=3, metavar=("RX", "RY", "RZ"), help="object rotation vector, rad")
 
 
@@ -120,6 +137,7 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("mesh", help="mesh file (STL, OBJ, PLY, GLB/GLTF ...) or TOML with an [object] table")
     g.add_argument("--json", metavar="PATH", help="write JSON to PATH, or - for stdout")
     g.add_argument("--plot", metavar="PNG", help="write a 3-D picture of the best grasp")
+    g.add_argument("--scene", metavar="PATH", help=SCENE_HELP.format(what="the best grasp, the object and its circle"))
     _add_grasp_options(g)
     b = sub.add_parser("batch", help="grasps of many objects, one JSON line each (resumable)")
     b.add_argument("objects", help="a folder of objects or a glob pattern")
@@ -151,6 +169,8 @@ def _emit(result: Any, args: argparse.Namespace) -> None:
         _write_json(result.to_json(timing=not args.no_timing), args.json)
     if getattr(args, "plot", None):
         result.plot(args.plot)
+    if getattr(args, "scene", None):
+        result.scene(args.scene)
     if args.json != "-":
         print(result.table())
 
@@ -159,11 +179,38 @@ def _emit(result: Any, args: argparse.Namespace) -> None:
 # and trimesh cost about a second to import, which --help never needs.
 
 
-def _run_solve(args: argparse.Namespace) -> None:
+def _check_scene_path(args: argparse.Namespace) -> None:
+    """A ``--scene`` path of the wrong kind is refused before any solving."""
+    if getattr(args, "scene", None):
+        from .scene import SUFFIXES  # deferred: trimesh (see above)
+
+        if Path(args.scene).suffix.lower() not in SUFFIXES:
+            raise InputError(f"--scene {args.scene}: the file must end in {' or '.join(SUFFIXES)}")
+
+
+def _load_problem(args: argparse.Namespace) -> Any:
+    """The problem file; a mesh or object file given instead points to ``grasp``."""
     from .problem import load_problem  # deferred: casadi (see above)
+
+    try:
+        return load_problem(args.problem, robot=args.robot)
+    except InputError:
+        from .objects import object_kind  # deferred: trimesh, only for this hint
+
+        kind = object_kind(args.problem)
+        if kind is not None:
+            what = "a mesh" if kind == "mesh" else "an object file ([object] table)"
+            raise InputError(
+                f"{args.problem} is {what}, not a problem file: use octgrasp grasp {args.problem}"
+            ) from None
+        raise
+
+
+def _run_solve(args: argparse.Namespace) -> None:
     from .solver import solve  # deferred: casadi, scipy (see above)
 
-    problem = load_problem(args.problem, robot=args.robot)
+    _check_scene_path(args)
+    problem = _load_problem(args)
     result = solve(
         problem,
         method=args.method,
@@ -180,9 +227,8 @@ def _run_solve(args: argparse.Namespace) -> None:
 
 def _run_compare(args: argparse.Namespace) -> None:
     from .comparison import compare  # deferred: casadi, scipy (see above)
-    from .problem import load_problem  # deferred: casadi (see above)
 
-    _emit(compare(load_problem(args.problem, robot=args.robot), seed=args.seed, starts=args.starts), args)
+    _emit(compare(_load_problem(args), seed=args.seed, starts=args.starts), args)
 
 
 def _grasp_settings(args: argparse.Namespace) -> dict[str, Any]:
@@ -209,18 +255,27 @@ def _pose(args: argparse.Namespace) -> dict[str, Any]:
     def vec(v: Any) -> Any:
         return None if v is None else np.array(v, dtype=float)
 
-    return {"translation": vec(args.translate), "rotation": vec(args.rotate), "grasp_point": vec(args.grasp_point)}
+    return {
+        "translation": vec(args.translate),
+        "rotation": vec(args.rotate),
+        "grasp_point": vec(args.grasp_point),
+        "units": args.units,
+        "at": vec(args.at),
+    }
 
 
 def _run_grasp(args: argparse.Namespace) -> None:
     from .grasping import grasp_object  # deferred: casadi, scipy, trimesh, fcl (see above)
     from .objects import load_object  # deferred: trimesh (see above)
+    from .placement import placement_warnings  # deferred: trimesh (see above)
 
+    _check_scene_path(args)
     settings = _grasp_settings(args)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # a non-watertight mesh is reported in the result's warnings
         obj = load_object(args.mesh, **_pose(args))
-    for note in obj.warnings:
+    # said now, before the search; grasp_object puts the same lines in the result's warnings
+    for note in obj.warnings + placement_warnings(obj, settings["robot"], args.wrap):
         print(f"warning: {note}", file=sys.stderr)
     _emit(grasp_object(obj, progress=sys.stderr.isatty() and args.json != "-", **settings), args)
 
@@ -230,6 +285,8 @@ def _run_batch(args: argparse.Namespace) -> None:
 
     def report(record: dict[str, Any]) -> None:
         print(f"{record['file']}: {record['status']}, {len(record.get('grasps', []))} grasp(s)")
+        for note in record.get("warnings", []):
+            print(f"warning: {record['file']}: {note}", file=sys.stderr)
 
     grasp_batch(
         args.objects, args.out, timing=not args.no_timing, on_record=report, **_pose(args), **_grasp_settings(args)
@@ -240,8 +297,14 @@ COMMANDS = {"solve": _run_solve, "compare": _run_compare, "grasp": _run_grasp, "
 
 
 def run(argv: Sequence[str] | None = None) -> int:
-    """Parse ``argv`` and run its command; returns the exit code."""
-    args = build_parser().parse_args(argv)
+    """Parse ``argv`` and run its command; returns the exit code.  No arguments at all: the
+    usage on stderr and exit code 2, as Unix tools do."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser()
+    if not argv:
+        sys.stderr.write(parser.format_help())
+        return 2
+    args = parser.parse_args(argv)
     COMMANDS[args.command](args)
     return 0
 

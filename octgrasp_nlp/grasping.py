@@ -17,7 +17,7 @@ import json
 import math
 import time
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -30,10 +30,12 @@ from .crosssections import Candidate, CutReport, candidate_circles
 from .models import GraspModel, on_circle_lengths, supported_methods
 from .objects import GraspObject, load_object, make_object
 from .options import GraspOptions
+from .placement import placement_warnings
 from .plot import plot_grasp
 from .problem import Problem
 from .results import without_timing
 from .robot import Robot, octarm
+from .scene import write_scene
 from .screening import screened_pairs
 from .solver import solve
 
@@ -117,8 +119,9 @@ class GraspResult:
     def to_json(self, timing: bool = True) -> str:
         return json.dumps(self.to_dict(timing), indent=2)
 
-    def plot(self, path: str | Path, index: int = 0) -> Path:
-        """Write a 3-D PNG of grasp ``index`` (0 = best; see :func:`plot.plot_grasp`)."""
+    def plot(self, path: str | Path, index: int = 0, contacts: np.ndarray | None = None) -> Path:
+        """Write a PNG of grasp ``index`` (0 = best) in two views (:func:`plot.plot_grasp`);
+        ``contacts`` ((k, 3), cm) are drawn when given.  No grasp: the object and the base."""
         if not self.grasps:
             return plot_grasp(self.object.mesh, None, None, f"{self.object.name}: no grasp", path)
         index = min(index, len(self.grasps) - 1)
@@ -127,7 +130,22 @@ class GraspResult:
             f"{self.object.name}: grasp {index} of {len(self.grasps)}, model {grasp.model.number}, "
             f"clearance {grasp.clearance:.2f} cm"
         )
-        return plot_grasp(self.object.mesh, grasp.circle, grasp.config, title, path)
+        return plot_grasp(self.object.mesh, grasp.circle, grasp.config, title, path, contacts=contacts)
+
+    def scene(self, path: str | Path, index: int = 0, contacts: np.ndarray | None = None) -> Path:
+        """Write grasp ``index`` (0 = best) as a 3-D scene, ``.glb`` or ``.html``
+        (:func:`scene.write_scene`): the object, the arm's tube per section, the object
+        circle and ``contacts`` ((k, 3), cm) if given.  No grasp: the object and the base."""
+        grasp = self.grasps[min(index, len(self.grasps) - 1)] if self.grasps else None
+        return write_scene(
+            path,
+            self.object.mesh,
+            None if grasp is None else grasp.config,
+            self.robot,
+            None if grasp is None else grasp.circle,
+            contacts=contacts,
+            name=self.object.name,
+        )
 
     def table(self) -> str:
         r = self.report
@@ -241,6 +259,8 @@ def grasp_object(obj: GraspObject, robot: Robot | None = None, progress: bool = 
     options = GraspOptions(**settings)
     started = time.perf_counter()
     robot = octarm() if robot is None else robot
+    notes = [w for w in placement_warnings(obj, robot, options.wrap) if w not in obj.warnings]
+    obj = replace(obj, warnings=obj.warnings + notes)  # the caller's object is left as it was
     candidates, report = candidate_circles(obj, robot, options.planes, options.wrap)
     screened, total, refined = screened_pairs(obj, robot, candidates, options.wrap, options.refine, progress)
     screened.sort(key=lambda cm: -_wrap_angle(robot, GraspModel(cm[1], robot.n_sections), cm[0].circle.radius))
@@ -270,20 +290,31 @@ def grasp_object(obj: GraspObject, robot: Robot | None = None, progress: bool = 
     return result
 
 
-def grasp(target: Any, robot: Robot | None = None, grasp_point: Any = None, **settings: Any) -> GraspResult:
+def grasp(
+    target: Any,
+    robot: Robot | None = None,
+    grasp_point: Any = None,
+    units: str | None = None,
+    at: Any = None,
+    **settings: Any,
+) -> GraspResult:
     """Grasps of a mesh: a path (mesh file or TOML ``[object]``), a
-    ``trimesh.Trimesh`` in the base frame (cm), or a :class:`objects.GraspObject`.
+    ``trimesh.Trimesh`` in the base frame, or a :class:`objects.GraspObject`.
 
+    ``units`` (``"mm"``, ``"cm"``, ``"m"``; default the file's, else cm) scale a
+    path's or a mesh's coordinates before ``at`` (cm) puts its grasp point there
+    (:func:`objects.load_object`); a GraspObject is taken as it is.
     ``settings`` go to :func:`grasp_object` (planes, wrap, method, objective,
     top, workers, time_limit ...); a bad one is an InputError.
     """
     point = None if grasp_point is None else np.asarray(grasp_point, dtype=float)
+    place_at = None if at is None else np.asarray(at, dtype=float)
     if isinstance(target, GraspObject):
         obj = target
     elif isinstance(target, trimesh.Trimesh):
-        obj = make_object(target, grasp_point=point)
+        obj = make_object(target, grasp_point=point, at=place_at, units=units or "cm")
     elif isinstance(target, (str, Path)):
-        obj = load_object(target, grasp_point=point)
+        obj = load_object(target, grasp_point=point, units=units, at=place_at)
     else:
         raise TypeError(f"grasp() takes a path, a trimesh.Trimesh or a GraspObject, not {type(target).__name__}")
     return grasp_object(obj, robot=robot, **settings)

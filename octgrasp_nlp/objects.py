@@ -1,8 +1,9 @@
-"""Objects to grasp: meshes from files or primitives, with a pose.
+"""Objects to grasp: meshes from files or primitives, with a unit and a pose.
 
-Units are cm, in the arm's base frame.  A mesh file (STL, OBJ, PLY, GLB/GLTF,
-anything trimesh reads) is loaded as one mesh (a scene's geometry merged);
-a TOML file with an ``[object]`` table builds a primitive::
+Geometry is in cm, in the arm's base frame.  A mesh file (STL, OBJ, PLY, GLB/GLTF,
+anything trimesh reads) is loaded as one mesh (a scene's geometry merged), its
+coordinates read in ``units`` (``mm``, ``cm`` or ``m``; cm by default); a TOML
+file with an ``[object]`` table builds a primitive::
 
     [object]
     shape = "cylinder"          # cylinder | box | sphere | capsule | mesh
@@ -10,17 +11,22 @@ a TOML file with an ``[object]`` table builds a primitive::
     height = 4.0                # cylinder, capsule (the straight part)
     # extents = [10.0, 20.0, 30.0]   # box
     # file = "mug.stl"               # mesh (relative to the TOML file)
-    translation = [45.0, 37.5, 60.0]
+    # units = "m"                    # of radius, height, extents and the file's vertices
+    translation = [45.0, 37.5, 60.0]   # cm, always
     rotation = [0.0, 0.0, 0.0]  # rotation vector (axis times angle, rad), object to base frame
-    grasp_point = [45.0, 37.5, 60.0]   # optional, base frame: replaces the centre of mass
+    # at = [45.0, 37.5, 60.0]        # instead of translation: where the grasp point goes (cm)
+    grasp_point = [45.0, 37.5, 60.0]   # optional, base frame (cm): replaces the centre of mass
 
-The point the cutting planes pass through is the grasp point when given, else
-the centre of mass of a watertight mesh, else the centroid of its surface
-(:attr:`GraspObject.point_source` says which).
+Unknown keys, and keys of another shape, are rejected with the known ones named.
+The unit scales the mesh before the pose: translation, ``at`` and grasp points
+stay in cm.  The point the cutting planes pass through is the grasp point when
+given, else the centre of mass of a watertight mesh, else the centroid of its
+surface (:attr:`GraspObject.point_source` says which).
 """
 
 from __future__ import annotations
 
+import difflib
 import math
 import warnings
 from dataclasses import dataclass, field
@@ -35,6 +41,18 @@ from .errors import InputError
 from .problem import read_toml, vector3
 
 PRIMITIVES = ("cylinder", "box", "sphere", "capsule")
+#: Length units of meshes and primitive sizes: the power of ten that turns one into cm.
+UNITS = {"mm": -1, "cm": 0, "m": 2}
+UNIT_NAMES = {"mm": "millimetres", "cm": "centimetres", "m": "metres"}
+#: Keys of an ``[object]`` table: its size keys per shape, then the keys every shape takes.
+SHAPE_KEYS = {
+    "cylinder": ("radius", "height"),
+    "capsule": ("radius", "height"),
+    "sphere": ("radius",),
+    "box": ("extents",),
+    "mesh": ("file",),
+}
+POSE_KEYS = ("units", "translation", "rotation", "at", "grasp_point")
 
 
 @dataclass
@@ -54,6 +72,8 @@ class GraspObject:
         object's frame).
     name : str
     warnings : list of str
+    units : str
+        The unit the mesh's own coordinates were read in (``mm``, ``cm``, ``m``).
     """
 
     mesh: trimesh.Trimesh
@@ -62,15 +82,52 @@ class GraspObject:
     rotation: np.ndarray = field(default_factory=lambda: np.eye(3))
     name: str = "object"
     warnings: list[str] = field(default_factory=list)
+    units: str = "cm"
 
 
-def _positive(table: Mapping[str, Any], key: str, what: str) -> float:
+def check_units(units: Any) -> str:
+    """``units`` if it is one of :data:`UNITS`, else an InputError naming them."""
+    if not isinstance(units, str) or units not in UNITS:
+        raise InputError(f"unknown units {units!r} (known: {', '.join(UNITS)})")
+    return units
+
+
+def to_cm(values: Any, units: str) -> np.ndarray:
+    """Lengths in ``units`` as cm, by shifting their decimal point.
+
+    Each value's shortest decimal form gets its exponent moved (``0.453`` m is read as
+    ``45.3`` cm, the very float that ``45.3`` parses to), rather than multiplied by 100,
+    which would round: so a mesh written in m or mm gives the same numbers, and the same
+    grasps, as the same mesh written in cm.  About 1 us per value.
+
+    Parameters
+    ----------
+    values : array_like of float
+    units : {"mm", "cm", "m"}
+
+    Returns
+    -------
+    ndarray of float, the shape of ``values``, cm.
+    """
+    arr = np.asarray(values, dtype=float)
+    shift = UNITS[check_units(units)]
+    if shift == 0:
+        return arr.copy()
+
+    def moved(x: float) -> float:
+        mantissa, _, exponent = repr(x).partition("e")
+        return float(f"{mantissa}e{int(exponent or 0) + shift}")
+
+    return np.array([moved(x) for x in arr.ravel().tolist()], dtype=float).reshape(arr.shape)
+
+
+def _positive(table: Mapping[str, Any], key: str, what: str, units: str = "cm") -> float:
     if key not in table:
         raise InputError(f"{what} needs {key}")
     value = table[key]
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
         raise InputError(f"{what}.{key} must be a positive number, got {value!r}")
-    return float(value)
+    return float(to_cm(float(value), units))
 
 
 def _as_mesh(loaded: Any, source: str) -> trimesh.Trimesh:
@@ -93,9 +150,10 @@ def _as_mesh(loaded: Any, source: str) -> trimesh.Trimesh:
     return loaded
 
 
-def load_mesh(path: str | Path) -> trimesh.Trimesh:
-    """Load a mesh file (cm) as one mesh."""
+def load_mesh(path: str | Path, units: str = "cm") -> trimesh.Trimesh:
+    """Load a mesh file as one mesh, its coordinates read in ``units`` and returned in cm."""
     path = Path(path)
+    check_units(units)
     if not path.is_file():
         raise InputError(f"no such file: {path}")
     if path.stat().st_size == 0:
@@ -106,28 +164,39 @@ def load_mesh(path: str | Path) -> trimesh.Trimesh:
         raise InputError(
             f"cannot read {path} as a mesh: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}"
         ) from None
-    return _as_mesh(loaded, str(path))
+    return in_cm(_as_mesh(loaded, str(path)), units)
 
 
-def primitive(shape: str, table: Mapping[str, Any]) -> trimesh.Trimesh:
-    """A primitive mesh in its own frame (axis along z, centred at 0)."""
+def in_cm(mesh: trimesh.Trimesh, units: str) -> trimesh.Trimesh:
+    """The mesh with its vertices read in ``units`` turned into cm (:func:`to_cm`); the mesh
+    itself when they already are."""
+    if check_units(units) == "cm":
+        return mesh
+    return trimesh.Trimesh(vertices=to_cm(mesh.vertices, units), faces=mesh.faces, process=False)
+
+
+def primitive(shape: str, table: Mapping[str, Any], units: str = "cm") -> trimesh.Trimesh:
+    """A primitive mesh in its own frame (axis along z, centred at 0), cm; its sizes in
+    ``table`` are read in ``units``."""
     what = f"[object] {shape}"
     if shape == "cylinder":
         return trimesh.creation.cylinder(
-            radius=_positive(table, "radius", what), height=_positive(table, "height", what), sections=96
+            radius=_positive(table, "radius", what, units), height=_positive(table, "height", what, units), sections=96
         )
     if shape == "capsule":
         return trimesh.creation.capsule(
-            height=_positive(table, "height", what), radius=_positive(table, "radius", what), count=[48, 48]
+            height=_positive(table, "height", what, units),
+            radius=_positive(table, "radius", what, units),
+            count=[48, 48],
         )
     if shape == "sphere":
-        return trimesh.creation.icosphere(subdivisions=4, radius=_positive(table, "radius", what))
+        return trimesh.creation.icosphere(subdivisions=4, radius=_positive(table, "radius", what, units))
     if shape == "box":
         extents = vector3(table.get("extents"), f"{what}.extents") if "extents" in table else None
         if extents is None or np.any(extents <= 0):
             raise InputError(f"{what} needs extents = [x, y, z], all > 0")
-        return trimesh.creation.box(extents=extents)
-    raise InputError(f"unknown object shape {shape!r} (known: {', '.join(PRIMITIVES + ('mesh',))})")
+        return trimesh.creation.box(extents=to_cm(extents, units))
+    raise InputError(f"unknown object shape {shape!r} (known: {', '.join(SHAPE_KEYS)})")
 
 
 def place(
@@ -143,31 +212,9 @@ def place(
     return moved, rotation
 
 
-def make_object(
-    mesh: trimesh.Trimesh,
-    translation: np.ndarray | None = None,
-    rotation: np.ndarray | None = None,
-    grasp_point: np.ndarray | None = None,
-    name: str = "object",
-) -> GraspObject:
-    """Pose a mesh and choose the point the planes pass through.
-
-    Parameters
-    ----------
-    mesh : trimesh.Trimesh
-        In its own frame, cm.
-    translation, rotation : (3,) float, optional
-        Object pose: translation (cm) and rotation vector (rad).
-    grasp_point : (3,) float, optional
-        In the base frame; must lie within the (posed) mesh's bounding box.
-    """
-    placed, rot = place(
-        mesh, np.zeros(3) if translation is None else translation, np.zeros(3) if rotation is None else rotation
-    )
-    notes = []
-    if not placed.is_watertight:
-        notes.append(f"{name} is not watertight: using the centroid of its surface, not a centre of mass")
-        warnings.warn(notes[-1], stacklevel=2)
+def _cutting_point(placed: trimesh.Trimesh, grasp_point: np.ndarray | None) -> tuple[np.ndarray, str]:
+    """The planes' point: the grasp point (checked against the bounds), else the centre of mass
+    of a closed mesh, else its surface centroid; and which it is."""
     if grasp_point is not None:
         lo, hi = placed.bounds
         if np.any(grasp_point < lo - 1e-9) or np.any(grasp_point > hi + 1e-9):
@@ -175,12 +222,111 @@ def make_object(
                 f"grasp point {grasp_point.tolist()} lies outside the object's bounds "
                 f"{lo.round(3).tolist()} .. {hi.round(3).tolist()}"
             )
-        point, source = np.asarray(grasp_point, float), "grasp point"
-    elif placed.is_watertight and placed.is_volume:
-        point, source = np.asarray(placed.center_mass, float), "centre of mass"
-    else:
-        point, source = np.asarray(placed.centroid, float), "centroid"
-    return GraspObject(placed, point, source, rot, name, notes)
+        return np.asarray(grasp_point, float), "grasp point"
+    if placed.is_watertight and placed.is_volume:
+        return np.asarray(placed.center_mass, float), "centre of mass"
+    return np.asarray(placed.centroid, float), "centroid"
+
+
+def make_object(
+    mesh: trimesh.Trimesh,
+    translation: np.ndarray | None = None,
+    rotation: np.ndarray | None = None,
+    grasp_point: np.ndarray | None = None,
+    name: str = "object",
+    at: np.ndarray | None = None,
+    units: str = "cm",
+) -> GraspObject:
+    """Pose a mesh and choose the point the planes pass through.
+
+    Parameters
+    ----------
+    mesh : trimesh.Trimesh
+        In its own frame, in ``units``.
+    translation, rotation : (3,) float, optional
+        Object pose: translation (cm) and rotation vector (rad).
+    grasp_point : (3,) float, optional
+        cm, in the base frame of the posed object (with ``at``: of the object rotated but not
+        yet moved); must lie within the posed mesh's bounding box.
+    name : str
+    at : (3,) float, optional
+        Instead of ``translation``: move the rotated object so that its grasp point (given, or
+        the centre of mass) lands here, cm.
+    units : {"mm", "cm", "m"}
+        Of the mesh's coordinates (scaled to cm before the pose).
+    """
+    if translation is not None and at is not None:
+        raise InputError("give the object's translation or at (where its grasp point goes), not both")
+    placed, rot = place(
+        in_cm(mesh, units),
+        np.zeros(3) if translation is None else translation,
+        np.zeros(3) if rotation is None else rotation,
+    )
+    notes = []
+    if not placed.is_watertight:
+        notes.append(f"{name} is not watertight: using the centroid of its surface, not a centre of mass")
+        warnings.warn(notes[-1], stacklevel=2)
+    point, source = _cutting_point(placed, grasp_point)
+    if at is not None:
+        target = vector3(list(np.asarray(at, dtype=float).reshape(-1)), "at")
+        placed.apply_translation(target - point)
+        point = target
+    return GraspObject(placed, point, source, rot, name, notes, units)
+
+
+def _unknown_keys(given: Any, known: tuple[str, ...], where: str) -> None:
+    """An InputError naming the keys of ``given`` not in ``known``, the known ones, and for each
+    the shape it belongs to or the known key it most likely meant."""
+    unknown = sorted(set(given) - set(known))
+    if not unknown:
+        return
+    hints = []
+    for key in unknown:
+        shapes = [shape for shape, keys in SHAPE_KEYS.items() if key in keys]
+        close = difflib.get_close_matches(key, known, n=1, cutoff=0.6)
+        if shapes:
+            hints.append(f"{key} is a key of shape {' or '.join(shapes)}")
+        elif close:
+            hints.append(f"did you mean {close[0]}?" if len(unknown) == 1 else f"{key}: did you mean {close[0]}?")
+    keys = f"key{'s' if len(unknown) > 1 else ''} {', '.join(unknown)}"
+    raise InputError(f"unknown {keys} in {where} (known: {', '.join(known)}){''.join('; ' + h for h in hints)}")
+
+
+def object_table(data: Mapping[str, Any], path: Path) -> tuple[str, Mapping[str, Any]]:
+    """The shape and ``[object]`` table of a parsed object file, every key checked."""
+    if "object" not in data and {"model", "circle"} & set(data):
+        raise InputError(f"{path} is a problem file (model, [circle]), not an object: use octgrasp solve {path}")
+    _unknown_keys(data, ("object",), f"{path}'s top level")
+    table = data.get("object")
+    if not isinstance(table, Mapping):
+        raise InputError(f"{path} has no [object] table")
+    shape = table.get("shape")
+    if not isinstance(shape, str) or shape not in SHAPE_KEYS:
+        got = "" if shape is None else f", got {shape!r}"
+        raise InputError(f"[object] needs shape = one of {', '.join(SHAPE_KEYS)}{got}")
+    _unknown_keys(table, ("shape", *SHAPE_KEYS[shape], *POSE_KEYS), f'[object] (shape = "{shape}")')
+    if "translation" in table and "at" in table:
+        raise InputError("[object] gives translation and at: give one (at places the grasp point)")
+    return shape, table
+
+
+def _file_vector(table: Mapping[str, Any], key: str) -> np.ndarray | None:
+    return vector3(table[key], f"object.{key}") if key in table else None
+
+
+def _file_grasp_point(
+    table: Mapping[str, Any], translation: np.ndarray | None, rotation: np.ndarray | None, at: np.ndarray | None
+) -> np.ndarray | None:
+    """The file's grasp point for the final pose: it moves with the object when the caller's
+    translation, rotation or ``at`` replace the file's (see :func:`make_object` for ``at``)."""
+    given = _file_vector(table, "grasp_point")
+    if given is None:
+        return None
+    file_t, file_r = _file_vector(table, "translation"), _file_vector(table, "rotation")
+    own = Rotation.from_rotvec(np.zeros(3) if file_r is None else file_r)
+    local = own.inv().apply(given - (np.zeros(3) if file_t is None else file_t))
+    posed = Rotation.from_rotvec(np.zeros(3) if rotation is None else rotation).apply(local)
+    return posed if at is not None else posed + (np.zeros(3) if translation is None else translation)
 
 
 def load_object(
@@ -188,40 +334,61 @@ def load_object(
     translation: np.ndarray | None = None,
     rotation: np.ndarray | None = None,
     grasp_point: np.ndarray | None = None,
+    units: str | None = None,
+    at: np.ndarray | None = None,
 ) -> GraspObject:
     """An object from a mesh file or a TOML ``[object]`` file.
 
-    Pose and grasp point given here override a TOML file's.
+    Parameters
+    ----------
+    path : str or Path
+    translation, rotation : (3,) float, optional
+        Pose (cm; rotation vector, rad); they replace a TOML file's.
+    grasp_point : (3,) float, optional
+        cm, base frame (see :func:`make_object`); replaces a TOML file's.
+    units : {"mm", "cm", "m"}, optional
+        Of the mesh's coordinates or the primitive's sizes; default the file's ``units``, else cm.
+    at : (3,) float, optional
+        Instead of a translation: where the grasp point goes, cm (replaces the file's
+        translation or ``at``).
+
+    Raises
+    ------
+    InputError
+        A missing or unreadable file, a bad value, an unknown key (the known ones are named),
+        or both a translation and ``at``.
     """
     path = Path(path)
+    if translation is not None and at is not None:
+        raise InputError("give the object's translation or at (where its grasp point goes), not both")
     if path.suffix.lower() != ".toml":
-        return make_object(load_mesh(path), translation, rotation, grasp_point, name=path.stem)
-    data = read_toml(path)
-    table = data.get("object")
-    if not isinstance(table, Mapping):
-        raise InputError(f"{path} has no [object] table")
-    shape = table.get("shape")
+        return make_object(load_mesh(path), translation, rotation, grasp_point, path.stem, at, units or "cm")
+    shape, table = object_table(read_toml(path), path)
+    unit = check_units(units if units is not None else table.get("units", "cm"))
+    own_pose = translation is None and at is None and rotation is None
+    if translation is None and at is None:
+        translation, at = _file_vector(table, "translation"), _file_vector(table, "at")
+    rotation = rotation if rotation is not None else _file_vector(table, "rotation")
+    point = grasp_point
+    if point is None:  # the file's, as written for its own pose, else moved with the object
+        point = _file_vector(table, "grasp_point") if own_pose else _file_grasp_point(table, translation, rotation, at)
     if shape == "mesh":
         if not isinstance(table.get("file"), str):
             raise InputError('[object] shape = "mesh" needs file = "..."')
-        mesh = load_mesh(path.parent / table["file"])
-    elif isinstance(shape, str):
-        mesh = primitive(shape, table)
-    else:
-        raise InputError(f"[object] needs shape = one of {', '.join(PRIMITIVES + ('mesh',))}")
-    t = (
-        translation
-        if translation is not None
-        else (vector3(table["translation"], "object.translation") if "translation" in table else None)
-    )
-    r = (
-        rotation
-        if rotation is not None
-        else (vector3(table["rotation"], "object.rotation") if "rotation" in table else None)
-    )
-    g = (
-        grasp_point
-        if grasp_point is not None
-        else (vector3(table["grasp_point"], "object.grasp_point") if "grasp_point" in table else None)
-    )
-    return make_object(mesh, t, r, g, name=path.stem)
+        return make_object(load_mesh(path.parent / table["file"]), translation, rotation, point, path.stem, at, unit)
+    obj = make_object(primitive(shape, table, unit), translation, rotation, point, path.stem, at)
+    obj.units = unit  # the sizes were read in it (the primitive is built in cm)
+    return obj
+
+
+def object_kind(path: str | Path) -> str | None:
+    """``"mesh"`` for a file whose suffix trimesh reads, ``"object"`` for a TOML file with an
+    ``[object]`` table, None otherwise (for the CLI's hint that such files go to ``grasp``)."""
+    path = Path(path)
+    suffix = path.suffix.lower().lstrip(".")
+    if suffix != "toml":
+        return "mesh" if suffix in trimesh.available_formats() else None
+    try:
+        return "object" if isinstance(read_toml(path).get("object"), Mapping) else None
+    except InputError:
+        return None

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from .models import Check
-from .plot import plot_family_map, plot_solutions
+from .plot import plot_family_map, plot_solutions, plot_violation
 from .problem import Problem
 
 
@@ -134,6 +134,15 @@ class Result:
         configs = [s.config for s in self.solutions]
         return plot_solutions(self.problem.circle, configs, [s.family for s in self.solutions], title, path)
 
+    def scene(self, path: str | Path, index: int = 0) -> Path:
+        """Write solution ``index`` (0 = the first) and the object circle as a 3-D scene,
+        ``.glb`` or ``.html`` (:func:`scene.write_scene`; no mesh: a problem has only its
+        circle).  No solution: the circle and the arm's base alone."""
+        from .scene import write_scene  # deferred: trimesh, which solving never needs
+
+        config = self.solutions[min(index, len(self.solutions) - 1)].config if self.solutions else None
+        return write_scene(path, None, config, self.problem.robot, self.problem.circle, name=self.problem.name)
+
     def table(self) -> str:
         """A readable table, one row per solution."""
         p = self.problem
@@ -208,7 +217,16 @@ class Comparison:
         return json.dumps(self.to_dict(timing), indent=2)
 
     def plot(self, path: str | Path) -> Path:
-        """Write the families map PNG (see :func:`plot.plot_family_map`)."""
+        """Write a PNG: the families map where there is one (Model 1 of a 3-section arm,
+        :func:`plot.plot_family_map`), else each method's configurations with their
+        tangency mismatch and deviation (:func:`plot.plot_violation`)."""
+        if self.map_nodes is None:
+            found = {
+                name: [(s.config, s.check.tangency, s.check.deviation) for s in res.solutions]
+                for name, res in self.results.items()
+                if isinstance(res, Result)
+            }
+            return plot_violation(self.problem, found, path)
         marks = {
             name: np.array([[s.config[0, 2], s.config[0, 0]] for s in res.solutions])
             for name, res in self.results.items()

@@ -144,7 +144,7 @@ def _check_kinds(mesh: Any, circle: Any, per_section: int, sides: int) -> None:
 
 def grasp_scene(
     mesh: trimesh.Trimesh | None,
-    config: np.ndarray,
+    config: np.ndarray | None,
     robot: Robot,
     circle: ObjectCircle | None = None,
     contacts: np.ndarray | None = None,
@@ -158,8 +158,9 @@ def grasp_scene(
     ----------
     mesh : trimesh.Trimesh or None
         The object in the arm's base frame, cm (copied, not modified); None: a circle only.
-    config : (n, 3) float
-        Rows ``(kappa [1/cm], s [cm], phi [rad])``, one per section of ``robot``.
+    config : (n, 3) float or None
+        Rows ``(kappa [1/cm], s [cm], phi [rad])``, one per section of ``robot``; None: no arm
+        (the object, its circle and the base alone: where the object sits).
     robot : Robot
         Its ``width`` (cm) is the tubes' diameter.
     circle : ObjectCircle, optional
@@ -177,7 +178,7 @@ def grasp_scene(
         Geometry named as in the module docstring, each mesh's ``metadata["label"]`` its legend
         line; ``metadata["view"]``: the page's first camera direction (:func:`default_view`).
     """
-    config = _check_config(config, robot)
+    config = None if config is None else _check_config(config, robot)
     _check_kinds(mesh, circle, per_section, sides)
     points = None if contacts is None else _check_points(contacts)
     name = name if name is not None else str(mesh.metadata.get("name", "object")) if mesh is not None else "object"
@@ -191,8 +192,9 @@ def grasp_scene(
     if mesh is not None:
         copy = trimesh.Trimesh(vertices=np.array(mesh.vertices), faces=np.array(mesh.faces), process=False)
         add(copy, "object", OBJECT_COLOUR, name)
-    for i, tube in enumerate(section_tubes(config, robot.width / 2.0, per_section, sides)):
-        kappa, s, phi = config[i]
+    rows = np.zeros((0, 3)) if config is None else config
+    tubes = [] if config is None else section_tubes(config, robot.width / 2.0, per_section, sides)
+    for i, (tube, (kappa, s, phi)) in enumerate(zip(tubes, rows)):
         label = f"section {i + 1}: kappa {kappa:.4f} 1/cm, s {s:.2f} cm, phi {phi:.3f} rad"
         add(tube, f"section-{i + 1}", section_colour(i), label)
     if circle is not None:
@@ -200,11 +202,18 @@ def grasp_scene(
     if points is not None and len(points):
         add(spheres(points, robot.width / 6.0), "contacts", CONTACT_COLOUR, f"{len(points)} contact point(s)")
     add(_base_plate(robot.width), "base", BASE_COLOUR, "arm base (z0 = initial tangent)")
-    shown = [backbone_points(config, 16).reshape(-1, 3)]
+    scene.metadata["view"] = _first_view(scene, config, circle)
+    return scene
+
+
+def _first_view(scene: trimesh.Scene, config: np.ndarray | None, circle: ObjectCircle | None) -> tuple[float, float]:
+    """:func:`default_view` of the arm and the circle, or of the object when there is no arm."""
+    shown = [np.zeros((1, 3)) if config is None else backbone_points(config, 16).reshape(-1, 3)]
+    if config is None and "object" in scene.geometry:
+        shown.append(np.asarray(scene.geometry["object"].vertices))
     if circle is not None:
         shown.append(scene.geometry["object-circle"].vertices)
-    scene.metadata["view"] = default_view(np.concatenate(shown), None if circle is None else circle.normal)
-    return scene
+    return default_view(np.concatenate(shown), None if circle is None else circle.normal)
 
 
 def _rgba_of(geometry: trimesh.Trimesh) -> list[int]:
