@@ -15,7 +15,7 @@ import trimesh
 from scipy.spatial.transform import Rotation
 
 from octgrasp_nlp import InputError, load_object, load_problem, octarm, solve, suitable_models
-from octgrasp_nlp.circle import ObjectCircle, model_radii, wrappable_radii
+from octgrasp_nlp.circle import model_radii, wrappable_radii
 from octgrasp_nlp.cli import main
 from octgrasp_nlp.grasping import grasp_object
 from octgrasp_nlp.objects import make_object, to_cm
@@ -105,6 +105,15 @@ def test_at_puts_the_grasp_point_there():
     assert moved.point.tolist() == [50.0, 30.0, 55.0] and moved.point_source == "grasp point"
     shift = moved.mesh.vertices - as_written.mesh.vertices
     np.testing.assert_allclose(shift, np.broadcast_to([5.0, -7.5, -5.0], shift.shape), atol=1e-9)
+    # ... and with a translation that replaces the file's: the handle's centre is 20.5 cm off the body's
+    assert load_object(mug, translation=np.zeros(3)).point.tolist() == [20.5, 0.0, 0.0]
+    # a grasp point given with at is a point of the object rotated but not yet moved: (0, 5, 0) of
+    # a 30 x 20 x 40 cm box (turned by 90 degrees about z) goes to (40, 0, 60)
+    quarter = np.array([0.0, 0.0, np.pi / 2])
+    handle = make_object(
+        box, rotation=quarter, grasp_point=np.array([0.0, 5.0, 0.0]), at=np.array([40.0, 0, 60]), units="m"
+    )
+    np.testing.assert_allclose(handle.mesh.bounds, [[25.0, -15.0, 40.0], [55.0, 5.0, 80.0]], atol=1e-9)
     with pytest.raises(InputError, match="translation or at"):
         load_object(mug, translation=np.zeros(3), at=np.zeros(3))
 
@@ -300,8 +309,6 @@ def test_scene_without_a_grasp_shows_where_the_object_sits(tmp_path):
     row1 = solve(load_problem(ROW1))
     row1.solutions = []
     assert set(trimesh.load(row1.scene(tmp_path / "none.glb")).geometry) == {"object-circle", "base"}
-    far_circle = ObjectCircle([900.0, 0.0, 0.0], [0.0, 0.0, 1.0], 20.0)
-    assert far_circle.radius == 20.0
 
 
 def test_bare_octgrasp_prints_the_usage_on_stderr():
