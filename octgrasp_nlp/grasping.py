@@ -121,9 +121,11 @@ class GraspResult:
 
     def plot(self, path: str | Path, index: int = 0, contacts: np.ndarray | None = None) -> Path:
         """Write a PNG of grasp ``index`` (0 = best) in two views (:func:`plot.plot_grasp`);
-        ``contacts`` ((k, 3), cm) are drawn when given.  No grasp: the object and the base."""
+        ``contacts`` ((k, 3), cm) are drawn when given.  No grasp: the object, the base and,
+        for scale, the arm held straight up."""
         if not self.grasps:
-            return plot_grasp(self.object.mesh, None, None, f"{self.object.name}: no grasp", path)
+            title = f"{self.object.name}: no grasp"
+            return plot_grasp(self.object.mesh, None, None, title, path, reach=self.robot.reach)
         index = min(index, len(self.grasps) - 1)
         grasp = self.grasps[index]
         title = (

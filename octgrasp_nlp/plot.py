@@ -160,6 +160,7 @@ def grasp_figure(
     title: str,
     contacts: np.ndarray | None = None,
     max_faces: int = 4000,
+    reach: float | None = None,
 ) -> Any:
     """The figure of :func:`plot_grasp` (matplotlib ``Figure``, two 3-D axes)."""
     # Deferred with matplotlib itself (see _pyplot).
@@ -173,6 +174,8 @@ def grasp_figure(
     points += [] if circle is None else [_ring(circle)]
     points += [] if backbone is None else [backbone]
     points += [] if contacts is None else [np.asarray(contacts)]
+    straight = None if reach is None or config is not None else np.array([[0.0, 0.0, 0.0], [0.0, 0.0, reach]])
+    points += [] if straight is None else [straight]
 
     def draw(ax: Any) -> None:
         face, edge = (0.6, 0.6, 0.65, 0.35), (0.3, 0.3, 0.3, 0.08)
@@ -182,6 +185,8 @@ def grasp_figure(
         for i, section in enumerate([] if backbone is None else backbone):
             colour = SECTION_COLOURS[i % len(SECTION_COLOURS)]
             ax.plot(*section.T, color=colour, lw=6, alpha=0.8, solid_capstyle="round", label=f"section {i + 1}")
+        if straight is not None:  # the arm's size, for scale
+            ax.plot(*straight.T, color="grey", ls=":", lw=1.5, label=f"the arm held straight up ({reach:g} cm)")
         _draw_common(ax, circle, contacts)
 
     return _two_views(title, points, circle, draw)
@@ -195,6 +200,7 @@ def plot_grasp(
     path: str | Path,
     max_faces: int = 4000,
     contacts: np.ndarray | None = None,
+    reach: float | None = None,
 ) -> Path:
     """Write a PNG of an object, a grasp's object circle, the arm coloured by section, its
     base and contact points, in two views (see the module docstring).
@@ -213,8 +219,10 @@ def plot_grasp(
         Faces drawn at most (a large mesh is subsampled for the picture only).
     contacts : (k, 3) float, optional
         Contact points, cm.
+    reach : float, optional
+        Without a configuration: the arm's length (cm), drawn straight up from the base for scale.
     """
-    return _save(_pyplot(), grasp_figure(mesh, circle, config, title, contacts, max_faces), path)
+    return _save(_pyplot(), grasp_figure(mesh, circle, config, title, contacts, max_faces, reach), path)
 
 
 def solutions_figure(circle: ObjectCircle, configs: Sequence[np.ndarray], families: Sequence[int], title: str) -> Any:

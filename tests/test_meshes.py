@@ -333,3 +333,13 @@ def test_batch_takes_units_and_at(tmp_path, capsys):
     assert main([*args, "--rotate", *TILT, *FAST]) == 0
     (record,) = [json.loads(line) for line in out.read_text().splitlines()]
     assert record["status"] == "ok" and record["point"] == [45.0, 37.5, 60.0] and record["warnings"] == []
+
+
+def test_the_picture_without_a_grasp_shows_the_arms_size():
+    """A metre mesh read as cm is a dot beside the arm held straight up."""
+    fig = grasp_figure(_bottle(), None, None, "no grasp", reach=octarm().reach)
+    views = [ax for ax in fig.axes if ax.name == "3d"]
+    assert [ax.get_title() for ax in views] == ["oblique view", "view from above (+z)"]
+    for ax in views:
+        assert ax.get_zlim()[1] >= 139.5 and ax.get_zlim()[0] <= -0.15
+    assert "the arm held straight up (139.5 cm)" in {t.get_text() for t in fig.legends[0].get_texts()}
