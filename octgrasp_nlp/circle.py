@@ -15,7 +15,7 @@ import numpy as np
 from .errors import InputError
 from .options import WRAP_RULES
 from .representation import admits_curvature
-from .robot import Robot
+from .robot import Robot, Section
 
 
 @dataclass(frozen=True)
@@ -124,25 +124,79 @@ def suitable_models(circle_radius: float, robot: Robot, wrap: float = 0.7, rule:
     return models
 
 
-def model_radius_range(
-    robot: Robot, model_number: int, wrap: float = 1.0, rule: str = "at-least"
-) -> tuple[float, float]:
-    """The circle radii (cm) that Model ``model_number`` suits
-    (:func:`suitable_models`'s conditions solved for r); (inf, -inf) when none.
+def _radius_intervals(section: Section) -> list[tuple[float, float]]:
+    """Radii (cm, ``inf`` for a straight section) whose curvature ``1/r``
+    the section admits with one sign or the other, as closed intervals."""
+    lo, hi = section.kappa
+    out = []
+    for a, b in ((max(lo, 0.0), hi), (max(-hi, 0.0), -lo)):  # |kappa| reachable as +kappa, as -kappa
+        if b >= a and b > 0:
+            out.append((1.0 / b, math.inf if a == 0 else 1.0 / a))
+    return out
 
-    The curvature condition needs ``1/r`` within every on-circle section's
-    reach (either sign); the length conditions bound ``a pi r`` (and, for
-    ``at-least``, ``2 pi r``) by the sections' total lengths.
+
+def model_radii(robot: Robot, wrap: float = 0.7, rule: str = "at-least") -> dict[int, tuple[float, float]]:
+    """The grown object-circle radii each model suits, as :func:`suitable_models` decides.
+
+    The length condition, solved for r (``at-least``: ``sum(s_min) / 2 pi <=
+    r <= sum(s_max) / a pi``; ``paper``: ``sum(s_min) / a pi <= r <=
+    sum(s_max) / a pi``), intersected with the radii whose curvature every
+    on-circle section admits.
+
+    Parameters
+    ----------
+    robot : Robot
+    wrap : float
+        The coefficient ``a`` in (0, 2].
+    rule : str
+        One of :data:`options.WRAP_RULES`.
+
+    Returns
+    -------
+    dict
+        Model number to ``(r_lo, r_hi)`` in cm, the hull of the radii it suits (models that suit
+        none are left out).  For the OctArm at the default a = 0.7: Model 1 (12.38, 24.33), Model 2
+        (26.39, 44.34), Model 3 (43.86, 63.43); the paper's rule at a = 1: (12.38, 17.03),
+        (26.39, 31.04), (43.86, 44.40).
     """
-    on_circle = robot.sections[-model_number:]
-    lo = sum(s.length[0] for s in on_circle)
-    hi = sum(s.length[1] for s in on_circle)
-    tightest = min(max(s.kappa[1], -s.kappa[0]) for s in on_circle)  # largest |kappa| every section admits
-    loosest = max(min(abs(s.kappa[0]), abs(s.kappa[1])) if s.kappa[0] > 0 or s.kappa[1] < 0 else 0.0 for s in on_circle)
-    r_lo = 1.0 / tightest if tightest > 0 else math.inf
-    r_hi = 1.0 / loosest if loosest > 0 else math.inf
-    if rule == "paper":
-        r_lo, r_hi = max(r_lo, lo / (wrap * math.pi)), min(r_hi, hi / (wrap * math.pi))
-    else:
-        r_lo, r_hi = max(r_lo, lo / (2 * math.pi)), min(r_hi, hi / (wrap * math.pi))
-    return (r_lo, r_hi) if r_lo <= r_hi else (math.inf, -math.inf)
+    if not (0 < wrap <= 2):
+        raise InputError(f"wrap coefficient a must be in (0, 2], got {wrap}")
+    if rule not in WRAP_RULES:
+        raise InputError(f"unknown wrap rule {rule!r} (known: {', '.join(WRAP_RULES)})")
+    out = {}
+    for k in range(1, robot.n_sections + 1):
+        on_circle = robot.sections[-k:]
+        shortest, longest = sum(s.length[0] for s in on_circle), sum(s.length[1] for s in on_circle)
+        low = shortest / (wrap * math.pi) if rule == "paper" else shortest / (2 * math.pi)
+        allowed = [(low, longest / (wrap * math.pi))]
+        for section in on_circle:  # intersect with each section's curvature radii
+            allowed = [
+                (max(a, c), min(b, d))
+                for a, b in allowed
+                for c, d in _radius_intervals(section)
+                if max(a, c) <= min(b, d)
+            ]
+        if allowed:
+            out[k] = (min(a for a, _ in allowed), max(b for _, b in allowed))
+    return out
+
+
+def wrappable_radii(robot: Robot, wrap: float = 0.7, rule: str = "at-least") -> tuple[float, float]:
+    """The smallest and largest object-circle radius (cm, grown by ``w/2 - delta``) that some
+    grasping model suits at wrap coefficient ``a``.
+
+    The smallest is set by the last section's largest curvature (OctArm: ``1 / 0.0808 = 12.38``
+    cm, section 3 alone) or by its minimum length; the largest by the whole arm's length, which
+    must cover ``a pi r`` (OctArm at a = 0.7: ``139.5 / 0.7 pi = 63.43`` cm).  Between them some
+    radii may suit no model (OctArm at a = 0.7: 24.33 to 26.39 cm; see :func:`model_radii`).  An
+    object whose every cut is smaller (or larger) cannot be grasped.
+
+    Returns
+    -------
+    (r_min, r_max) : tuple of float
+        cm; ``(nan, nan)`` when no model suits any radius.
+    """
+    ranges = model_radii(robot, wrap, rule)
+    if not ranges:
+        return math.nan, math.nan
+    return min(lo for lo, _ in ranges.values()), max(hi for _, hi in ranges.values())

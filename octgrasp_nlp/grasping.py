@@ -25,13 +25,14 @@ import math
 import time
 from collections import Counter
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from dataclasses import replace
 from pathlib import Path
 from typing import Any, Callable
 
 import numpy as np
 import trimesh
 
-from .circle import model_radius_range
+from .circle import model_radii
 from .collision import ObjectModel
 from .crosssections import Candidate, CutReport, candidate_circles
 from .families import nearest_shape, shape_points
@@ -39,6 +40,7 @@ from .grasps import Grasp, GraspResult, rank_key
 from .models import GraspModel
 from .objects import GraspObject, load_object, make_object
 from .options import GraspOptions
+from .placement import placement_warnings
 from .robot import Robot, octarm
 from .screening import deadline_clock, screened_pairs
 from .search import CircleSearch, SearchSettings, SearchTarget, search_circle, wrap_angle
@@ -153,12 +155,8 @@ def _reason(
     if not report.suitable:
         grow = robot.width / 2 - robot.delta
         lo, hi = report.radius_range or (math.nan, math.nan)
-        ranges = []
-        for k in range(1, robot.n_sections + 1):
-            r_lo, r_hi = model_radius_range(robot, k, options.wrap, options.wrap_rule)
-            if r_lo <= r_hi:
-                ranges.append(f"Model {k} {r_lo:.1f}-{r_hi:.1f} cm")
-        wraps = "; ".join(ranges) if ranges else "no circle at all"
+        ranges = model_radii(robot, options.wrap, options.wrap_rule)
+        wraps = "; ".join(f"Model {k} {lo:.1f}-{hi:.1f} cm" for k, (lo, hi) in ranges.items()) or "no circle at all"
         return (
             f"every cut's bounding circle is {lo:.1f}-{hi:.1f} cm ({lo + grow:.1f}-{hi + grow:.1f} cm grown by "
             f"w/2 - delta = {grow:.1f} cm); with wrap a = {options.wrap:g} the arm wraps circles of {wraps}"
@@ -220,6 +218,8 @@ def grasp_object(obj: GraspObject, robot: Robot | None = None, progress: bool = 
     started = time.perf_counter()
     expired = deadline_clock(options.time_limit)
     robot = octarm() if robot is None else robot
+    notes = [w for w in placement_warnings(obj, robot, options.wrap, options.wrap_rule) if w not in obj.warnings]
+    obj = replace(obj, warnings=obj.warnings + notes)  # the caller's object is left as it was
     candidates, report = candidate_circles(obj, robot, options.planes, options.wrap, options.wrap_rule)
     pairs, total, refined, stopped = screened_pairs(obj, robot, candidates, options, progress, expired)
     queue = _job_order(pairs, robot)
@@ -239,20 +239,31 @@ def grasp_object(obj: GraspObject, robot: Robot | None = None, progress: bool = 
     return result
 
 
-def grasp(target: Any, robot: Robot | None = None, grasp_point: Any = None, **settings: Any) -> GraspResult:
+def grasp(
+    target: Any,
+    robot: Robot | None = None,
+    grasp_point: Any = None,
+    units: str | None = None,
+    at: Any = None,
+    **settings: Any,
+) -> GraspResult:
     """Grasps of a mesh: a path (mesh file or TOML ``[object]``), a
-    ``trimesh.Trimesh`` in the base frame (cm), or a :class:`objects.GraspObject`.
+    ``trimesh.Trimesh`` in the base frame, or a :class:`objects.GraspObject`.
 
+    ``units`` (``"mm"``, ``"cm"``, ``"m"``; default the file's, else cm) scale a
+    path's or a mesh's coordinates before ``at`` (cm) puts its grasp point there
+    (:func:`objects.load_object`); a GraspObject is taken as it is.
     ``settings`` go to :func:`grasp_object` (planes, wrap, method, objective,
     top, workers, time_limit ...); a bad one is an InputError.
     """
     point = None if grasp_point is None else np.asarray(grasp_point, dtype=float)
+    place_at = None if at is None else np.asarray(at, dtype=float)
     if isinstance(target, GraspObject):
         obj = target
     elif isinstance(target, trimesh.Trimesh):
-        obj = make_object(target, grasp_point=point)
+        obj = make_object(target, grasp_point=point, at=place_at, units=units or "cm")
     elif isinstance(target, (str, Path)):
-        obj = load_object(target, grasp_point=point)
+        obj = load_object(target, grasp_point=point, units=units, at=place_at)
     else:
         raise TypeError(f"grasp() takes a path, a trimesh.Trimesh or a GraspObject, not {type(target).__name__}")
     return grasp_object(obj, robot=robot, **settings)

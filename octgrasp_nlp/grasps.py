@@ -28,6 +28,7 @@ from .plot import plot_grasp
 from .quality import GraspQuality
 from .results import without_timing
 from .robot import Robot
+from .scene import write_scene
 
 
 def _finite_or_none(value: float) -> float | None:
@@ -170,9 +171,12 @@ class GraspResult:
         return json.dumps(self.to_dict(timing), indent=2, allow_nan=False)
 
     def plot(self, path: str | Path, index: int = 0) -> Path:
-        """Write a 3-D PNG of grasp ``index`` (0 = best; see :func:`plot.plot_grasp`)."""
+        """Write a PNG of grasp ``index`` (0 = best) in two views with its
+        contact points (:func:`plot.plot_grasp`).  No grasp: the object, the
+        base and, for scale, the arm held straight up."""
         if not self.grasps:
-            return plot_grasp(self.object.mesh, None, None, f"{self.object.name}: no grasp", path)
+            title = f"{self.object.name}: no grasp"
+            return plot_grasp(self.object.mesh, None, None, title, path, reach=self.robot.reach)
         index = min(index, len(self.grasps) - 1)
         grasp = self.grasps[index]
         q = grasp.quality
@@ -181,6 +185,21 @@ class GraspResult:
             f"epsilon {q.epsilon:.3f}, {q.contact_points} contacts"
         )
         return plot_grasp(self.object.mesh, grasp.circle, grasp.config, title, path, contacts=grasp.contact_points)
+
+    def scene(self, path: str | Path, index: int = 0) -> Path:
+        """Write grasp ``index`` (0 = best) as a 3-D scene, ``.glb`` or ``.html``
+        (:func:`scene.write_scene`): the object, the arm's tube per section, the object
+        circle and the contact points.  No grasp: the object and the base."""
+        grasp = self.grasps[min(index, len(self.grasps) - 1)] if self.grasps else None
+        return write_scene(
+            path,
+            self.object.mesh,
+            None if grasp is None else grasp.config,
+            self.robot,
+            None if grasp is None else grasp.circle,
+            contacts=None if grasp is None else grasp.contact_points,
+            name=self.object.name,
+        )
 
     def table(self) -> str:
         """The result as a table: a head line (the reason when infeasible),
