@@ -5,7 +5,7 @@ trigonometric polynomial in phi1, so at a given (k1, s1) its (at most two)
 phi1 roots are closed form, and at each the two tangent points give section
 2: up to four solutions per (k1, s1) pair, with no root finding at all.
 That gives the fastest first grasp (:func:`first_solution`, about 1 ms) and
-a dense sampling of families steep in phi1 (:mod:`s1merge`).
+a dense sampling of families steep in phi1 (:mod:`s1grid`).
 """
 
 from __future__ import annotations

@@ -45,15 +45,34 @@ SURFACE_SPACING_CM = 0.5
 SURFACE_SAMPLES = (2_000, 60_000)
 
 
-def _rotation_to(direction: np.ndarray) -> np.ndarray:
-    """A rotation taking z onto ``direction`` (unit)."""
-    z = np.array([0.0, 0.0, 1.0])
-    v = np.cross(z, direction)
-    c = float(z @ direction)
-    if np.linalg.norm(v) < 1e-12:
-        return np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])
-    vx = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
-    return np.eye(3) + vx + vx @ vx / (1.0 + c)
+def _rotations_to(directions: np.ndarray) -> np.ndarray:
+    """Rotations taking z onto each unit direction ((k, 3) -> (k, 3, 3)):
+    Rodrigues' formula about ``z x d``, and the half turn about x for -z."""
+    d = np.asarray(directions, dtype=float).reshape(-1, 3)
+    v = np.stack([-d[:, 1], d[:, 0], np.zeros(len(d))], axis=-1)  # z x d
+    c = d[:, 2]
+    vx = np.zeros((len(d), 3, 3))
+    vx[:, 0, 1], vx[:, 0, 2], vx[:, 1, 0] = -v[:, 2], v[:, 1], v[:, 2]
+    vx[:, 1, 2], vx[:, 2, 0], vx[:, 2, 1] = -v[:, 0], -v[:, 1], v[:, 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out = np.eye(3) + vx + (vx @ vx) / (1.0 + c)[:, None, None]
+    straight = np.linalg.norm(v, axis=-1) < 1e-12
+    out[straight] = np.where((c[straight] > 0)[:, None, None], np.eye(3), np.diag([1.0, -1.0, -1.0]))
+    return out
+
+
+def _capsules(starts: np.ndarray, ends: np.ndarray, radius: float) -> list[fcl.CollisionObject]:
+    """FCL capsules of ``radius`` cm from ``starts`` to ``ends`` ((k, 3) cm each),
+    zero-length segments left out."""
+    chords = ends - starts
+    length = np.linalg.norm(chords, axis=-1)
+    keep = np.nonzero(length >= 1e-9)[0]
+    rotations = _rotations_to(chords[keep] / length[keep, None])
+    middles = 0.5 * (starts[keep] + ends[keep])
+    return [
+        fcl.CollisionObject(fcl.Capsule(radius, float(length[i])), fcl.Transform(rotation, middle))
+        for i, rotation, middle in zip(keep, rotations, middles)
+    ]
 
 
 class ObjectModel:
@@ -126,17 +145,8 @@ class ObjectModel:
 
     def capsules(self, points: np.ndarray, radius: float) -> list[fcl.CollisionObject]:
         """FCL capsules between consecutive points ((m, 3), cm)."""
-        out = []
-        for a, b in zip(points[:-1], points[1:]):
-            length = float(np.linalg.norm(b - a))
-            if length < 1e-9:
-                continue
-            out.append(
-                fcl.CollisionObject(
-                    fcl.Capsule(radius, length), fcl.Transform(_rotation_to((b - a) / length), 0.5 * (a + b))
-                )
-            )
-        return out
+        points = np.asarray(points, dtype=float)
+        return _capsules(points[:-1], points[1:], radius)
 
     def collides(self, points: np.ndarray, radius: float) -> bool:
         """Whether a tube of ``radius`` around the polyline ((m, 3), cm) touches the object."""
@@ -159,7 +169,11 @@ class ObjectModel:
             return True
         length = np.linalg.norm(np.diff(points, axis=0), axis=-1)
         unsure = np.nonzero((distance[:-1] + distance[1:] - length) / 2 < radius)[0]
-        return any(self.collides(points[i : i + 2], radius) for i in unsure)
+        if len(unsure) == 0:
+            return False
+        request = fcl.CollisionRequest()  # the unsure capsules only
+        capsules = _capsules(points[unsure], points[unsure + 1], radius)
+        return any(fcl.collide(self.object, c, request, fcl.CollisionResult()) for c in capsules)
 
 
 @dataclass(frozen=True)

@@ -3,8 +3,8 @@
 A *family* (the paper's neighbourhood, its Fig. 10) is a connected piece of
 the two-parameter solution set.  :func:`family_map` builds the map a problem
 needs (the adaptive map of :mod:`adaptivemap`, a product grid, or the roots
-at a pin), labels its families (links, components, the (k1, s1) merge of
-:mod:`s1merge`), and returns a :class:`FamilyMap` that the solver, the
+at a pin), labels its families (links, components, and the (k1, s1) grid of
+:mod:`s1grid`), and returns a :class:`FamilyMap` that the solver, the
 comparison and the results script share: representatives to seed or report,
 and the family a configuration found elsewhere belongs to.
 """
@@ -22,7 +22,7 @@ from .circle import ObjectCircle
 from .families import LINK_CM, components, interior_member, link_families, nearest_shape, shape_points
 from .gridsolutions import GridSolutions, default_grid, product_map
 from .robot import Robot
-from .s1merge import merge_through_s1
+from .s1grid import complete_through_s1
 
 #: (k1, phi1) points of the grid whose free axis is searched when the other
 #: of k1 and phi1 is pinned.
@@ -105,7 +105,7 @@ def family_map(
     pins: dict[int, float] | None = None,
     grid: tuple[int, int] | None = None,
     resolution: tuple[tuple[int, int], int] = SOLVE_RESOLUTION,
-    merge: bool = True,
+    complete: bool = True,
 ) -> FamilyMap:
     """The family map of a Model-1 problem of a 3-section arm.
 
@@ -122,9 +122,10 @@ def family_map(
         (k1, phi1) points of a product grid.
     resolution : ((int, int), int)
         The adaptive map's coarse grid and refinement (:func:`adaptivemap.adaptive_map`).
-    merge : bool
-        Merge families broken on the grid through (k1, s1) (:mod:`s1merge`);
-        the grasp search, which only picks members per family, skips it.
+    complete : bool
+        Add the (k1, s1) grid's solutions and links (:mod:`s1grid`): members
+        the (k1, phi1) grid misses where s1 changes fast with phi1, and the
+        links that join the pieces it breaks such families into.
     """
     pins = {i: v for i, v in (pins or {}).items() if i in (0, 2)}
     periodic = robot.sections[0].full_turn
@@ -140,8 +141,8 @@ def family_map(
     else:
         sol = adaptive_map(robot, circle, coarse=resolution[0], refine=resolution[1])
     if sol.links is not None:
+        sol = complete_through_s1(robot, circle, sol) if complete else sol
         labels = components(len(sol.configs), sol.links)
-        labels = merge_through_s1(robot, circle, sol, labels) if merge else labels
     else:
         labels = link_families(sol.configs, sol.cell, sol.grid_shape, sol.periodic, LINK_CM)
     return FamilyMap(sol, labels)

@@ -147,7 +147,7 @@ def _members(problem: Problem, settings: SearchSettings) -> tuple[list[tuple[np.
     robot, model = problem.robot, problem.model
     method = settings.method if settings.method in supported_methods(robot, model) else "nlp"
     if structure(robot, model) == COSPHERICAL and method != "sweep":
-        fmap = family_map(robot, problem.circle, resolution=SEARCH_RESOLUTION, merge=False)
+        fmap = family_map(robot, problem.circle, resolution=SEARCH_RESOLUTION)
         return [(config, int(fam)) for config, fam in zip(fmap.nodes.configs, fmap.labels)], fmap.n_families
     result = solve(problem, method=method, objective=settings.objective, starts=settings.starts, seed=settings.seed)
     return [(s.config, s.family) for s in result.solutions], result.families

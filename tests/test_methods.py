@@ -13,7 +13,7 @@ from octgrasp_nlp.comparison import compare
 from octgrasp_nlp.cospherical import section1_tip, sphere_tangency, tangent_points
 from octgrasp_nlp.model2 import model2_measure
 from octgrasp_nlp.models import GraspModel
-from octgrasp_nlp.problem import random_problem
+from octgrasp_nlp.problem import Problem, random_problem
 from octgrasp_nlp.robot import octarm
 
 ROW1 = str(Path(__file__).resolve().parents[1] / "problems" / "table1-row1.toml")
@@ -124,12 +124,13 @@ def test_compare_model2_relates_all_methods():
 def test_families_broken_on_the_phi1_grid_are_merged_through_s1():
     """A family along which s1 moves fast with phi1 (draw 6 of rng(7)) falls
     into many pieces on the (k1, phi1) grid; over (k1, s1) it is broad, and
-    the merge joins the pieces.  Table I's two families stay two."""
+    the (k1, s1) grid's members and links join the pieces.  Table I's two
+    families stay two."""
     from octgrasp_nlp import ObjectCircle
     from octgrasp_nlp.adaptivemap import adaptive_map
     from octgrasp_nlp.families import components
     from octgrasp_nlp.kinematics import circle_from_section
-    from octgrasp_nlp.s1merge import merge_through_s1
+    from octgrasp_nlp.s1grid import complete_through_s1
 
     robot = octarm()
     rng = np.random.default_rng(7)
@@ -140,10 +141,38 @@ def test_families_broken_on_the_phi1_grid_are_merged_through_s1():
     steep = ObjectCircle(c.center, c.normal, float(c.radius))
     sol = adaptive_map(robot, steep)
     pieces = components(len(sol.configs), sol.links)
-    merged = merge_through_s1(robot, steep, sol, pieces)
-    assert pieces.max() + 1 >= 8 and merged.max() + 1 <= 3
+    whole = complete_through_s1(robot, steep, sol)
+    assert pieces.max() + 1 >= 8 and components(len(whole.configs), whole.links).max() + 1 <= 3
     for row in (1, 2):
         problem = table1_problem(row)
         sol = adaptive_map(robot, problem.circle)
-        labels = components(len(sol.configs), sol.links)
-        assert labels.max() + 1 == 2 and merge_through_s1(robot, problem.circle, sol, labels).max() + 1 == 2
+        assert components(len(sol.configs), sol.links).max() + 1 == 2
+        whole = complete_through_s1(robot, problem.circle, sol)
+        assert components(len(whole.configs), whole.links).max() + 1 == 2
+
+
+def test_the_s1_grid_finds_families_the_phi1_map_misses():
+    """Circles where s1 changes so fast with phi1 that the adaptive map's
+    coarse pass finds nothing: a cut of the example bottle (plane 160 of 256)
+    has hundreds of valid closed-form solutions over (k1, s1), and a dense
+    321 x 720 product grid over (k1, phi1) confirms them; the family map now
+    has them as members."""
+    import warnings
+
+    from octgrasp_nlp import load_object
+    from octgrasp_nlp.adaptivemap import adaptive_map
+    from octgrasp_nlp.crosssections import candidate_circles
+    from octgrasp_nlp.familymap import family_map
+    from octgrasp_nlp.gridsolutions import default_grid, product_map
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        bottle = load_object(Path(__file__).resolve().parents[1] / "problems" / "objects" / "bottle.toml")
+    robot = octarm()
+    circle = next(c for c in candidate_circles(bottle, robot, 256)[0] if c.plane == 160).circle
+    assert len(adaptive_map(robot, circle).configs) == 0
+    assert len(product_map(robot, circle, default_grid(robot, 321, 720)).configs) > 0
+    fmap = family_map(robot, circle)
+    assert fmap.n_families >= 1 and len(fmap.nodes.configs) > 100
+    result = solve(Problem(robot, GraspModel(1, 3), circle))
+    assert result.status == "ok" and result.families == fmap.n_families
