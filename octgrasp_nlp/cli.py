@@ -10,12 +10,15 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
+import signal
 import sys
 import warnings
-from pathlib import Path
 from typing import Any, Sequence
 
+from .atomicio import write_atomic
 from .errors import InputError, UnsupportedMethod
+from .interrupts import stop_on_signals
 from .options import METHODS, OBJECTIVES, GraspOptions
 from .version import VERSION
 
@@ -47,6 +50,12 @@ def _count(text: str) -> int:
     return value
 
 
+def _path(text: str) -> str:
+    if not text:
+        raise argparse.ArgumentTypeError("an empty path (give a file name, or - for stdout where allowed)")
+    return text
+
+
 def _pin(text: str) -> tuple[int, float]:
     index, sep, value = text.partition("=")
     if not sep:
@@ -62,7 +71,7 @@ def _add_problem_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--robot", help="arm description (TOML) replacing the problem's [robot]")
     p.add_argument("--starts", type=_count, default=16, help="Sobol starts besides the map's seeds (default 16)")
     p.add_argument("--seed", type=_count, default=0, help="seed of the Sobol starts (default 0)")
-    p.add_argument("--json", metavar="PATH", help="write JSON to PATH, or - for stdout")
+    p.add_argument("--json", type=_path, metavar="PATH", help="write JSON to PATH, or - for stdout")
 
 
 def _add_solve(sub: Any) -> None:
@@ -81,13 +90,13 @@ def _add_solve(sub: Any) -> None:
         help="fix any variable before the circle, by flat index into [k1, s1, phi1, k2, ...] (repeatable)",
     )
     s.add_argument("--time-limit", type=_number, metavar="S", help="stop after S seconds with status partial")
-    s.add_argument("--plot", metavar="PNG", help="write a 3-D picture of the solutions")
+    s.add_argument("--plot", type=_path, metavar="PNG", help="write a 3-D picture of the solutions")
 
 
 def _add_compare(sub: Any) -> None:
     c = sub.add_parser("compare", help="every method on one problem, in one run")
     _add_problem_arguments(c)
-    c.add_argument("--plot", metavar="PNG", help="write the families map (k1, phi1) to PNG")
+    c.add_argument("--plot", type=_path, metavar="PNG", help="write the families map (k1, phi1) to PNG")
 
 
 def _add_grasp_options(g: argparse.ArgumentParser) -> None:
@@ -118,12 +127,16 @@ def build_parser() -> argparse.ArgumentParser:
     _add_compare(sub)
     g = sub.add_parser("grasp", help="grasps of a 3-D object (mesh file or TOML [object])")
     g.add_argument("mesh", help="mesh file (STL, OBJ, PLY, GLB/GLTF ...) or TOML with an [object] table")
-    g.add_argument("--json", metavar="PATH", help="write JSON to PATH, or - for stdout")
-    g.add_argument("--plot", metavar="PNG", help="write a 3-D picture of the best grasp")
+    g.add_argument("--json", type=_path, metavar="PATH", help="write JSON to PATH, or - for stdout")
+    g.add_argument("--plot", type=_path, metavar="PNG", help="write a 3-D picture of the best grasp")
     _add_grasp_options(g)
     b = sub.add_parser("batch", help="grasps of many objects, one JSON line each (resumable)")
     b.add_argument("objects", help="a folder of objects or a glob pattern")
-    b.add_argument("--out", required=True, metavar="JSONL", help="output file (lines already there are kept)")
+    b.add_argument(
+        "--out", required=True, type=_path, metavar="JSONL", help="output file (lines already there are kept)"
+    )
+    b.add_argument("--force", action="store_true", help="resume an output made with other options")
+    b.add_argument("--retry-errors", action="store_true", help="redo the objects recorded as errors")
     _add_grasp_options(b)
     for command in sub.choices.values():
         command.add_argument(
@@ -134,25 +147,42 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _write_json(text: str, target: str) -> None:
-    if target == "-":
-        sys.stdout.write(text + "\n")
-        return
+class _StdoutError(Exception):
+    """Standard output could not be written (not a broken pipe)."""
+
+
+def _say(text: str) -> None:
+    """A line on stdout, flushed now, so that a full disk shows here and a
+    closed pipe raises BrokenPipeError here (both handled by :func:`main`)."""
     try:
-        Path(target).write_text(text + "\n")
+        sys.stdout.write(text + "\n")
+        sys.stdout.flush()
+    except BrokenPipeError:
+        raise
     except OSError as exc:
-        raise InputError(f"cannot write {target}: {exc.strerror}") from None
+        raise _StdoutError(exc.strerror or str(exc)) from None
+
+
+def _warn(text: str) -> None:
+    """A line on stderr; if stderr itself cannot be written, nothing more can be said."""
+    try:
+        print(text, file=sys.stderr, flush=True)
+    except (OSError, ValueError):
+        pass
 
 
 def _emit(result: Any, args: argparse.Namespace) -> None:
-    """The common tail of solve, compare and grasp: JSON (to a path or
-    stdout), a picture, and the table unless the JSON went to stdout."""
-    if args.json:
-        _write_json(result.to_json(timing=not args.no_timing), args.json)
+    """The common tail of solve, compare and grasp: JSON (to a path, written
+    atomically, or stdout), a picture, and the table unless the JSON went to
+    stdout."""
+    if args.json == "-":
+        _say(result.to_json(timing=not args.no_timing))
+    elif args.json:
+        write_atomic(args.json, (result.to_json(timing=not args.no_timing) + "\n").encode())
     if getattr(args, "plot", None):
         result.plot(args.plot)
     if args.json != "-":
-        print(result.table())
+        _say(result.table())
 
 
 # The commands import the numerical modules where they run: casadi, scipy
@@ -221,7 +251,7 @@ def _run_grasp(args: argparse.Namespace) -> None:
         warnings.simplefilter("ignore")  # a non-watertight mesh is reported in the result's warnings
         obj = load_object(args.mesh, **_pose(args))
     for note in obj.warnings:
-        print(f"warning: {note}", file=sys.stderr)
+        _warn(f"warning: {note}")
     _emit(grasp_object(obj, progress=sys.stderr.isatty() and args.json != "-", **settings), args)
 
 
@@ -229,10 +259,17 @@ def _run_batch(args: argparse.Namespace) -> None:
     from .batch import grasp_batch  # deferred: casadi, scipy, trimesh, fcl (see above)
 
     def report(record: dict[str, Any]) -> None:
-        print(f"{record['file']}: {record['status']}, {len(record.get('grasps', []))} grasp(s)")
+        _say(f"{record['file']}: {record['status']}, {len(record.get('grasps', []))} grasp(s)")
 
     grasp_batch(
-        args.objects, args.out, timing=not args.no_timing, on_record=report, **_pose(args), **_grasp_settings(args)
+        args.objects,
+        args.out,
+        timing=not args.no_timing,
+        on_record=report,
+        force=args.force,
+        retry_errors=args.retry_errors,
+        **_pose(args),
+        **_grasp_settings(args),
     )
 
 
@@ -246,15 +283,43 @@ def run(argv: Sequence[str] | None = None) -> int:
     return 0
 
 
-def main(argv: Sequence[str] | None = None) -> int:
+#: Exit code when stdout is a pipe closed by its reader (``| head``): what a
+#: shell reports for a tool killed by SIGPIPE, 128 + 13, said quietly.
+EXIT_BROKEN_PIPE = 141
+
+
+def _quiet_stdout() -> None:
+    """Point stdout at /dev/null, so that the interpreter's last flush of
+    what is still buffered cannot fail (and print) again."""
     try:
-        return run(argv)
-    except (InputError, UnsupportedMethod) as exc:
-        print(f"error: {str(exc).splitlines()[0] if str(exc) else 'bad input'}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("error: interrupted", file=sys.stderr)
-        return 130
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError):
+        pass
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """The console entry point: :func:`run` with every failure one line and
+    an exit code: 2 bad input or an output that cannot be written (a full
+    disk), 130/143 SIGINT/SIGTERM (:mod:`interrupts`), 141 a closed pipe."""
+    with stop_on_signals():
+        try:
+            return run(argv)
+        except (InputError, UnsupportedMethod) as exc:
+            _warn(f"error: {str(exc).splitlines()[0] if str(exc) else 'bad input'}")
+            return 2
+        except _StdoutError as exc:
+            _quiet_stdout()
+            _warn(f"error: cannot write to standard output: {exc}")
+            return 2
+        except BrokenPipeError:
+            _quiet_stdout()
+            return EXIT_BROKEN_PIPE
+        except KeyboardInterrupt as exc:
+            signum = getattr(exc, "signum", signal.SIGINT)
+            _warn(f"error: interrupted by {signal.Signals(signum).name}; files written so far are complete")
+            return 128 + signum
 
 
 if __name__ == "__main__":  # pragma: no cover

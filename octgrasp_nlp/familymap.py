@@ -39,10 +39,13 @@ class FamilyMap:
     labels : (N,) int
         Family of each node, 0 = largest; at a single pin every root is its
         own family.
+    complete : bool
+        False when a deadline stopped a product grid before its last k1 row.
     """
 
     nodes: GridSolutions
     labels: np.ndarray
+    complete: bool = True
 
     @property
     def n_families(self) -> int:
@@ -92,7 +95,11 @@ class FamilyMap:
 
 
 def family_map(
-    robot: Robot, circle: ObjectCircle, pins: dict[int, float] | None = None, grid: tuple[int, int] | None = None
+    robot: Robot,
+    circle: ObjectCircle,
+    pins: dict[int, float] | None = None,
+    grid: tuple[int, int] | None = None,
+    deadline: float | None = None,
 ) -> FamilyMap:
     """The family map of a Model-1 problem of a 3-section arm.
 
@@ -107,6 +114,10 @@ def family_map(
         Flat variable index to value; only 0 (k1) and 2 (phi1) are used.
     grid : (int, int), optional
         (k1, phi1) points of a product grid.
+    deadline : float, optional
+        ``time.perf_counter()`` value after which a product grid stops between
+        blocks of k1 rows (``complete`` is then False); the adaptive map, a
+        few vectorised passes (under a second on the problems here), runs whole.
     """
     pins = {i: v for i, v in (pins or {}).items() if i in (0, 2)}
     periodic = robot.sections[0].full_turn
@@ -114,15 +125,18 @@ def family_map(
         kg, pg = default_grid(robot, *(grid or PINNED_GRID), shapes_once=2 not in pins)
         axes = (np.array([pins[0]]) if 0 in pins else kg, np.array([pins[2]]) if 2 in pins else pg)
         single = len(axes[0]) * len(axes[1]) == 1
-        sol = product_map(robot, circle, axes, s1_samples=256 if single else 64, periodic=periodic and 2 not in pins)
+        samples = 256 if single else 64
+        sol = product_map(robot, circle, axes, samples, periodic and 2 not in pins, deadline)
         if single:
             return FamilyMap(sol, np.arange(len(sol.configs)))
     elif grid is not None:
-        sol = product_map(robot, circle, default_grid(robot, *grid), periodic=periodic)
+        axes = default_grid(robot, *grid)
+        sol = product_map(robot, circle, axes, periodic=periodic, deadline=deadline)
     else:
         sol = adaptive_map(robot, circle)
+        axes = (sol.kappa1_grid, sol.phi1_grid)
     if sol.links is not None:
         labels = merge_through_s1(robot, circle, sol, components(len(sol.configs), sol.links))
     else:
         labels = link_families(sol.configs, sol.cell, sol.grid_shape, sol.periodic, LINK_CM)
-    return FamilyMap(sol, labels)
+    return FamilyMap(sol, labels, len(sol.kappa1_grid) == len(axes[0]))

@@ -32,7 +32,8 @@ from .objects import GraspObject, load_object, make_object
 from .options import GraspOptions
 from .plot import plot_grasp
 from .problem import Problem
-from .results import without_timing
+from .processes import die_with_parent
+from .results import finite_or_none, without_timing
 from .robot import Robot, octarm
 from .screening import screened_pairs
 from .solver import solve
@@ -52,7 +53,8 @@ class Grasp:
     wrap_angle : float
         On-circle arc length over the circle's radius, rad.
     clearance, contact_length : float
-        cm (see :class:`collision.ContactReport`).
+        cm (see :class:`collision.ContactReport`); the clearance is NaN (null
+        in JSON) when no section precedes the circle (Model 3 of the OctArm).
     penetration : (n,) float
         Depth of each section into the object, cm.
     plane_normal : (3,) float
@@ -75,7 +77,7 @@ class Grasp:
             "config": [[float(v) for v in row] for row in self.config],
             "residual": self.residual,
             "wrap_angle_rad": self.wrap_angle,
-            "clearance": self.clearance,
+            "clearance": finite_or_none(self.clearance),  # null: no section before the circle to measure
             "contact_length_cm": self.contact_length,
             "penetration_cm": [float(p) for p in self.penetration],
             "plane_normal": [float(v) for v in self.plane_normal],
@@ -115,7 +117,7 @@ class GraspResult:
         return out if timing else without_timing(out)
 
     def to_json(self, timing: bool = True) -> str:
-        return json.dumps(self.to_dict(timing), indent=2)
+        return json.dumps(self.to_dict(timing), indent=2, allow_nan=False)
 
     def plot(self, path: str | Path, index: int = 0) -> Path:
         """Write a 3-D PNG of grasp ``index`` (0 = best; see :func:`plot.plot_grasp`)."""
@@ -177,7 +179,7 @@ def _solve_all(
     other until enough candidates for the ranking or out of time.
     Returns the outcomes (in job order) and whether the time limit stopped it."""
     if options.workers > 1 and len(jobs) > 1:
-        with ProcessPoolExecutor(max_workers=options.workers) as pool:
+        with ProcessPoolExecutor(max_workers=options.workers, initializer=die_with_parent) as pool:
             return list(pool.map(_solve_candidate, jobs)), False
     outcomes: list[list[tuple[np.ndarray, float]]] = []
     for job in jobs:

@@ -10,6 +10,7 @@ grid's type, its axes, and the plain product grid; the adaptive grid is
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -18,6 +19,9 @@ from .circle import ObjectCircle
 from .cospherical import solve_pins
 from .representation import shapes_once_kappa_range
 from .robot import Robot
+
+#: Pins solved in one vectorised block of k1 rows (the time limit is checked between blocks).
+_PINS_PER_BLOCK = 20_000
 
 
 @dataclass(frozen=True)
@@ -102,7 +106,12 @@ def default_grid(
 
 
 def product_map(
-    robot: Robot, circle: ObjectCircle, axes: tuple[np.ndarray, np.ndarray], s1_samples: int = 64, periodic: bool = True
+    robot: Robot,
+    circle: ObjectCircle,
+    axes: tuple[np.ndarray, np.ndarray],
+    s1_samples: int = 64,
+    periodic: bool = True,
+    deadline: float | None = None,
 ) -> GridSolutions:
     """Every in-bounds solution at every node of the product grid ``kappa1 x phi1``.
 
@@ -114,10 +123,24 @@ def product_map(
         Samples of F over s1's range per pin (:func:`cospherical.solve_pins`).
     periodic : bool
         Whether ``phi1`` wraps around (for the family links).
+    deadline : float, optional
+        ``time.perf_counter()`` value after which no further block of k1 rows
+        starts; the grid returned then ends with the last row solved (its
+        ``kappa1_grid`` is shorter than ``axes[0]``).
     """
     kappa1, phi1 = (np.asarray(a, dtype=float).reshape(-1) for a in axes)
-    grid_k, grid_p = np.meshgrid(np.arange(len(kappa1)), np.arange(len(phi1)), indexing="ij")
-    ik, ip = grid_k.reshape(-1), grid_p.reshape(-1)
-    configs, pin, branch = solve_pins(robot, circle, kappa1[ik], phi1[ip], s1_samples)
-    cells = np.stack([ik[pin], ip[pin]], axis=-1).reshape(-1, 2)
-    return GridSolutions(configs, cells, branch, kappa1, phi1, periodic)
+    rows = len(kappa1) if deadline is None else max(1, _PINS_PER_BLOCK // max(1, len(phi1)))
+    found: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+    done = 0
+    while done < len(kappa1) and (deadline is None or not found or time.perf_counter() <= deadline):
+        grid_k, grid_p = np.meshgrid(
+            np.arange(done, min(done + rows, len(kappa1))), np.arange(len(phi1)), indexing="ij"
+        )
+        ik, ip = grid_k.reshape(-1), grid_p.reshape(-1)
+        configs, pin, branch = solve_pins(robot, circle, kappa1[ik], phi1[ip], s1_samples)
+        found.append((configs, np.stack([ik[pin], ip[pin]], axis=-1).reshape(-1, 2), branch))
+        done = min(done + rows, len(kappa1))
+    if not found:
+        return GridSolutions.empty(kappa1[:0], phi1, periodic, robot.n_sections)
+    configs, cells, branch = (np.concatenate(part) for part in zip(*found))
+    return GridSolutions(configs, cells, branch, kappa1[:done], phi1, periodic)

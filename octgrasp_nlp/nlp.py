@@ -31,6 +31,7 @@ import casadi as ca
 import numpy as np
 
 from .circle import ObjectCircle
+from .interrupts import native_call
 from .kinematics import casadi_chain, section_offset
 from .models import GraspModel, circle_conditions, on_circle_curvature, on_circle_lengths
 from .options import OBJECTIVES, check_choice
@@ -228,7 +229,8 @@ class GraspNLP:
         x0 = np.clip(np.ravel(start), lbx, ubx)
         ref = x0 if x_ref is None else np.ravel(x_ref)
         started = time.perf_counter()
-        sol = self._solver(x0=x0, p=self.parameters(circle, ref), lbx=lbx, ubx=ubx, lbg=self._lbg, ubg=self._ubg)
+        with native_call():  # CasADi swallows a Ctrl-C inside IPOPT: raise it here (interrupts)
+            sol = self._solver(x0=x0, p=self.parameters(circle, ref), lbx=lbx, ubx=ubx, lbg=self._lbg, ubg=self._ubg)
         seconds = time.perf_counter() - started
         stats = self._solver.stats()
         return Outcome(

@@ -32,6 +32,7 @@ import trimesh
 from scipy.spatial.transform import Rotation
 
 from .errors import InputError
+from .limits import MAX_COORDINATE_CM, MAX_MESH_BYTES, MAX_ROTATION_RAD, bounded_vector, regular_file_size
 from .problem import read_toml, vector3
 
 PRIMITIVES = ("cylinder", "box", "sphere", "capsule")
@@ -90,22 +91,37 @@ def _as_mesh(loaded: Any, source: str) -> trimesh.Trimesh:
         raise InputError(f"{source} has no faces")
     if not np.all(np.isfinite(loaded.vertices)):
         raise InputError(f"{source} has non-finite vertices")
+    if np.max(np.abs(loaded.vertices)) > MAX_COORDINATE_CM:
+        raise InputError(f"{source} has vertices beyond {MAX_COORDINATE_CM:g} cm of its origin")
     return loaded
 
 
+def unreadable_mesh(path: Path, exc: Exception) -> InputError:
+    """The error for a file trimesh cannot load, in words: its loaders raise
+    whatever their parsing meets (an index error, a missing optional package
+    it wanted for guessing a text encoding ...), none of it meant for a user."""
+    kind = path.suffix.lstrip(".").upper() or "mesh"
+    if isinstance(exc, ImportError):
+        return InputError(f"cannot read {path}: it is neither a binary {kind} file nor UTF-8 text")
+    if isinstance(exc, MemoryError):
+        return InputError(f"cannot read {path}: it would need more memory than there is")
+    if isinstance(exc, ValueError) and str(exc) and "not supported" in str(exc):
+        return InputError(f"cannot read {path}: trimesh does not read {kind} files")
+    if type(exc) in (ValueError, NotImplementedError) and str(exc):  # trimesh's own messages are words
+        return InputError(f"cannot read {path} as a mesh: {str(exc).splitlines()[0]}")
+    return InputError(f"cannot read {path}: it is not a valid {kind} file (damaged, or another format)")
+
+
 def load_mesh(path: str | Path) -> trimesh.Trimesh:
-    """Load a mesh file (cm) as one mesh."""
+    """Load a mesh file (cm) as one mesh: a regular file of at most
+    :data:`limits.MAX_MESH_BYTES`."""
     path = Path(path)
-    if not path.is_file():
-        raise InputError(f"no such file: {path}")
-    if path.stat().st_size == 0:
+    if regular_file_size(path, MAX_MESH_BYTES, "mesh file") == 0:
         raise InputError(f"{path} is empty")
     try:
         loaded = trimesh.load(str(path))
     except Exception as exc:  # trimesh raises many kinds for unreadable files
-        raise InputError(
-            f"cannot read {path} as a mesh: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}"
-        ) from None
+        raise unreadable_mesh(path, exc) from None
     return _as_mesh(loaded, str(path))
 
 
@@ -143,6 +159,10 @@ def place(
     return moved, rotation
 
 
+def _bounded(value: Any, what: str, limit: float) -> np.ndarray:
+    return np.zeros(3) if value is None else np.array(bounded_vector(value, what, limit))
+
+
 def make_object(
     mesh: trimesh.Trimesh,
     translation: np.ndarray | None = None,
@@ -161,9 +181,11 @@ def make_object(
     grasp_point : (3,) float, optional
         In the base frame; must lie within the (posed) mesh's bounding box.
     """
-    placed, rot = place(
-        mesh, np.zeros(3) if translation is None else translation, np.zeros(3) if rotation is None else rotation
-    )
+    # finite and bounded (limits), so that no NaN or overflow reaches the cuts
+    translation = _bounded(translation, "translation (cm)", MAX_COORDINATE_CM)
+    rotation = _bounded(rotation, "rotation vector (rad)", MAX_ROTATION_RAD)
+    grasp_point = None if grasp_point is None else _bounded(grasp_point, "grasp point (cm)", MAX_COORDINATE_CM)
+    placed, rot = place(mesh, translation, rotation)
     notes = []
     if not placed.is_watertight:
         notes.append(f"{name} is not watertight: using the centroid of its surface, not a centre of mass")

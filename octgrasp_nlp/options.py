@@ -10,6 +10,7 @@ import math
 from dataclasses import dataclass
 
 from .errors import InputError
+from .limits import MAX_PLANES, MAX_REFINE, MAX_SOLVES, MAX_STARTS, MAX_TOP, MAX_WORKERS, check_limit
 
 #: Solving methods: IPOPT seeded by the exact map; the co-spherical reduction
 #: alone; the paper's Algorithm 1.
@@ -25,11 +26,12 @@ def check_choice(value: object, known: tuple[str, ...], what: str) -> str:
     return value
 
 
-def check_count(value: object, what: str, low: int = 0) -> int:
-    """A whole number >= ``low`` (not a bool), else an InputError."""
+def check_count(value: object, what: str, low: int = 0, high: int | None = None) -> int:
+    """A whole number >= ``low`` (not a bool) and at most ``high`` when given
+    (the caps of :mod:`limits`), else an InputError."""
     if isinstance(value, bool) or not isinstance(value, int) or value < low:
         raise InputError(f"{what} must be an integer >= {low}, got {value!r}")
-    return value
+    return value if high is None else check_limit(value, high, what)
 
 
 def check_seconds(value: object, what: str = "time limit") -> float | None:
@@ -54,7 +56,8 @@ class SolveOptions:
         family (its most interior member on the (k1, phi1) map), the others
         the objective's best configuration found in each family.
     starts : int
-        Sobol starts in the box besides the closed-form seeds (nlp).
+        Sobol starts in the box besides the closed-form seeds (nlp), at most
+        :data:`limits.MAX_STARTS`.
     seed : int
         Seed of the Sobol sequence.
     grid : (int, int) or None
@@ -80,6 +83,7 @@ class SolveOptions:
         check_choice(self.objective, OBJECTIVES, "objective")
         if isinstance(self.starts, bool) or not isinstance(self.starts, int) or self.starts < 0:
             raise InputError(f"starts must be a non-negative integer, got {self.starts!r}")
+        check_limit(self.starts, MAX_STARTS, "starts")
         check_count(self.seed, "seed")
         object.__setattr__(self, "time_limit", check_seconds(self.time_limit))
         if not (isinstance(self.sweep_step, (int, float)) and 0 < self.sweep_step <= 1):
@@ -89,6 +93,9 @@ class SolveOptions:
 @dataclass(frozen=True)
 class GraspOptions:
     """How :func:`grasping.grasp_object` searches an object for grasps.
+
+    The counts are capped (:mod:`limits`: planes and starts 100000, top
+    10000, workers 256, max_solves 100000).
 
     Attributes
     ----------
@@ -128,14 +135,14 @@ class GraspOptions:
     def __post_init__(self) -> None:
         check_choice(self.method, METHODS, "method")
         check_choice(self.objective, OBJECTIVES, "objective")
-        check_count(self.planes, "planes", 1)
+        check_count(self.planes, "planes", 1, MAX_PLANES)
         if isinstance(self.wrap, bool) or not isinstance(self.wrap, (int, float)) or not 0 < self.wrap <= 2:
             raise InputError(f"wrap must be in (0, 2], got {self.wrap!r}")
-        check_count(self.top, "top")
+        check_count(self.top, "top", 0, MAX_TOP)
         if self.max_solves is not None:
-            check_count(self.max_solves, "max solves")
-        check_count(self.workers, "workers", 1)
-        check_count(self.starts, "starts")
+            check_count(self.max_solves, "max solves", 0, MAX_SOLVES)
+        check_count(self.workers, "workers", 1, MAX_WORKERS)
+        check_count(self.starts, "starts", 0, MAX_STARTS)
         check_count(self.seed, "seed")
-        check_count(self.refine, "refine")
+        check_count(self.refine, "refine", 0, MAX_REFINE)
         object.__setattr__(self, "time_limit", check_seconds(self.time_limit))

@@ -8,11 +8,13 @@ the Agg backend, so that the rest of the package never needs a display.
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
 
+from .atomicio import write_atomic
 from .circle import ObjectCircle
 from .errors import InputError
 from .kinematics import backbone_points
@@ -43,15 +45,19 @@ def _equal_axes(ax: Any, points: np.ndarray) -> None:
 
 
 def _save(plt: Any, fig: Any, path: str | Path) -> Path:
-    """Write a figure to PNG; an unwritable path is an InputError."""
+    """Write a figure to PNG (or the format the suffix names), rendered in
+    memory and then written atomically (:func:`atomicio.write_atomic`: a full
+    disk leaves no half PNG); an unwritable path is an InputError."""
     fig.tight_layout()
     path = Path(path)
+    image = io.BytesIO()
     try:
-        fig.savefig(path, dpi=110)
-    except OSError as exc:
-        raise InputError(f"cannot write {path}: {exc.strerror}") from None
+        fig.savefig(image, dpi=110, format=path.suffix.lstrip(".").lower() or "png")
+    except ValueError as exc:  # an unknown format
+        raise InputError(f"cannot write {path}: {str(exc).splitlines()[0]}") from None
     finally:
         plt.close(fig)
+    write_atomic(path, image.getvalue())
     return path
 
 

@@ -28,6 +28,7 @@ import numpy as np
 from .circle import ObjectCircle
 from .errors import InputError
 from .kinematics import circle_from_section
+from .limits import MAX_COORDINATE_CM, MAX_TEXT_BYTES, bounded_vector, read_regular_file
 from .models import GraspModel, on_circle_curvature, on_circle_lengths
 from .robot import Robot, octarm, robot_from_dict
 
@@ -57,16 +58,11 @@ class Problem:
 
 
 def read_toml(path: str | Path) -> dict[str, Any]:
-    """Parse a TOML file, turning every failure into an InputError."""
+    """Parse a TOML file, turning every failure into an InputError; the file
+    must be a regular file of at most :data:`limits.MAX_TEXT_BYTES` (a FIFO or
+    a device is refused without being opened)."""
     path = Path(path)
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise InputError(f"no such file: {path}") from None
-    except IsADirectoryError:
-        raise InputError(f"{path} is a directory, not a file") from None
-    except OSError as exc:
-        raise InputError(f"cannot read {path}: {exc.strerror}") from None
+    data = read_regular_file(path, MAX_TEXT_BYTES, "TOML file")
     try:
         return tomllib.loads(data.decode("utf-8"))
     except UnicodeDecodeError:
@@ -75,8 +71,9 @@ def read_toml(path: str | Path) -> dict[str, Any]:
         raise InputError(f"{path} is not valid TOML: {exc}") from None
 
 
-def vector3(value: Any, what: str) -> np.ndarray:
-    """A finite 3-vector from parsed TOML, or an InputError naming ``what``."""
+def vector3(value: Any, what: str, limit: float | None = None) -> np.ndarray:
+    """A finite 3-vector from parsed TOML, of length at most ``limit`` when
+    given, or an InputError naming ``what``."""
     if not isinstance(value, (list, tuple)) or len(value) != 3:
         raise InputError(f"{what} must be a list of three numbers, got {value!r}")
     for v in value:
@@ -85,7 +82,7 @@ def vector3(value: Any, what: str) -> np.ndarray:
     arr = np.array(value, dtype=float)
     if not np.all(np.isfinite(arr)):
         raise InputError(f"{what} must be finite, got {value!r}")
-    return arr
+    return arr if limit is None else np.array(bounded_vector(arr, what, limit))
 
 
 def problem_from_dict(data: Mapping[str, Any], robot: Robot | None = None, name: str = "problem") -> Problem:
@@ -120,13 +117,14 @@ def problem_from_dict(data: Mapping[str, Any], robot: Robot | None = None, name:
     extra = set(circle_raw) - {"center", "normal", "radius"}
     if extra:
         raise InputError(f"[circle] has unknown keys: {', '.join(sorted(extra))}")
-    center = vector3(circle_raw["center"], "circle.center")
-    normal = vector3(circle_raw["normal"], "circle.normal")
+    # Beyond 1e6 cm floating point, not the arm, decides (and a normal's norm overflows).
+    center = vector3(circle_raw["center"], "circle.center", MAX_COORDINATE_CM)
+    normal = vector3(circle_raw["normal"], "circle.normal", MAX_COORDINATE_CM)
     radius = circle_raw["radius"]
     if isinstance(radius, bool) or not isinstance(radius, (int, float)):
         raise InputError(f"circle.radius must be a number, got {radius!r}")
-    if not math.isfinite(radius) or radius <= 0:
-        raise InputError(f"circle.radius must be a positive finite number, got {radius!r}")
+    if not math.isfinite(radius) or radius <= 0 or radius > MAX_COORDINATE_CM:
+        raise InputError(f"circle.radius must be a positive number up to {MAX_COORDINATE_CM:g} cm, got {radius!r}")
     if np.linalg.norm(normal) <= 1e-9:
         raise InputError("circle.normal must not be the zero vector")
     if robot is None:

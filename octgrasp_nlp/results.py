@@ -30,6 +30,15 @@ def without_timing(data: Any) -> Any:
     return data
 
 
+def finite_or_none(value: float) -> float | None:
+    """``value`` as a float, or None (JSON null) when it is NaN or infinite:
+    for fields where a missing measurement is a documented answer.  Every
+    JSON of the package is dumped with ``allow_nan=False``, so that any other
+    non-finite value fails loudly instead of writing invalid JSON."""
+    value = float(value)
+    return value if math.isfinite(value) else None
+
+
 @dataclass
 class Solution:
     """A verified grasping configuration.
@@ -46,7 +55,8 @@ class Solution:
     objective : float
         The NLP's objective value (NaN for methods without one).
     wrap_cm : float
-        Arm length on the object circle (the on-circle sections' lengths), cm.
+        Arm length on the object circle (the on-circle sections' lengths), cm;
+        NaN (null in JSON) when not measured.
     """
 
     config: np.ndarray
@@ -62,7 +72,7 @@ class Solution:
             "residual": self.check.residual,
             "tangency_rad": self.check.tangency,
             "deviation_cm": self.check.deviation,
-            "wrap_cm": self.wrap_cm,
+            "wrap_cm": finite_or_none(self.wrap_cm),
         }
 
 
@@ -123,7 +133,7 @@ class Result:
         return out if timing else without_timing(out)
 
     def to_json(self, timing: bool = True) -> str:
-        return json.dumps(self.to_dict(timing), indent=2)
+        return json.dumps(self.to_dict(timing), indent=2, allow_nan=False)
 
     def __str__(self) -> str:
         return self.table()
@@ -205,7 +215,7 @@ class Comparison:
         }
 
     def to_json(self, timing: bool = True) -> str:
-        return json.dumps(self.to_dict(timing), indent=2)
+        return json.dumps(self.to_dict(timing), indent=2, allow_nan=False)
 
     def plot(self, path: str | Path) -> Path:
         """Write the families map PNG (see :func:`plot.plot_family_map`)."""

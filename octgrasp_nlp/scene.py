@@ -272,7 +272,7 @@ def scene_html(scene: trimesh.Scene, title: str | None = None) -> str:
         legend.append(f'<li><span class="swatch" style="background:{swatch}"></span>{label}</li>')
     # "</" must not end the data script early; base64 and numbers never contain it
     view = [float(a) for a in scene.metadata.get("view", (-0.9, 0.35))]
-    data = json.dumps({"meshes": meshes, "view": view}, separators=(",", ":")).replace("</", "<\\/")
+    data = json.dumps({"meshes": meshes, "view": view}, separators=(",", ":"), allow_nan=False).replace("</", "<\\/")
     page = resources.files(__package__).joinpath("viewer.html").read_text(encoding="utf-8")
     return (
         page.replace("__TITLE__", html.escape(title)).replace("__LEGEND__", "\n".join(legend)).replace("__DATA__", data)

@@ -81,11 +81,11 @@ def _solve_exact(problem: Problem, pins: dict[int, float], options: SolveOptions
             collector.add(config, len(collector.configs))
         stats = {"model2_measure": model2_measure(problem.circle), "family_method": "distinct"}
         return collector.result("exact", "feasible", stats)
-    fmap = family_map(problem.robot, problem.circle, pins, options.grid)
+    fmap = family_map(problem.robot, problem.circle, pins, options.grid, deadline)
     for node, fam in fmap.representatives(1):
         collector.add(fmap.nodes.configs[node], fam)
     stats = dict(fmap.stats(), grid=list(map(int, fmap.nodes.grid_shape)), family_method=fmap.family_method)
-    return collector.result("exact", "feasible", stats)
+    return _partial_if(not fmap.complete, collector.result("exact", "feasible", stats))
 
 
 def _solve_sweep(problem: Problem, pins: dict[int, float], options: SolveOptions, deadline: float | None) -> Result:
@@ -100,7 +100,7 @@ def _solve_sweep(problem: Problem, pins: dict[int, float], options: SolveOptions
     kg, pg = sweep_grid(problem.robot, options.sweep_step)
     kappa1 = np.array([pins[0]]) if 0 in pins else kg
     phi1 = np.array([pins[2]]) if 2 in pins else pg
-    found = solve_model1(problem.robot, problem.circle, kappa1, phi1)
+    found = solve_model1(problem.robot, problem.circle, kappa1, phi1, deadline=deadline)
     single = found.grid_shape == (1, 1)
     periodic = found.periodic and 2 not in pins
     labels = (
@@ -116,7 +116,15 @@ def _solve_sweep(problem: Problem, pins: dict[int, float], options: SolveOptions
         "newton_converged": found.converged,
         "family_method": "pin" if single else "map",
     }
-    return collector.result("sweep", "feasible", stats)
+    return _partial_if(found.stopped, collector.result("sweep", "feasible", stats))
+
+
+def _partial_if(stopped: bool, result: Result) -> Result:
+    """The result, marked ``partial`` when the time limit stopped its search."""
+    if stopped:
+        result.status = "partial"
+        result.stats["stopped_by_time_limit"] = True
+    return result
 
 
 #: method -> driver(problem, pins, options, deadline) -> Result.

@@ -31,6 +31,7 @@ approximately); the configuration through that junction is
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -84,6 +85,10 @@ class SweepSolutions:
         Initial guesses handed to Newton's method.
     converged : int
         Guesses Newton's method converged from.
+    periodic : bool
+        Whether phi1 wraps around.
+    stopped : bool
+        The deadline stopped the sweep before its last k1 row.
     """
 
     configs: np.ndarray
@@ -93,6 +98,7 @@ class SweepSolutions:
     guesses: int
     converged: int
     periodic: bool = True
+    stopped: bool = False
 
     @property
     def grid_shape(self) -> tuple[int, int]:
@@ -199,6 +205,7 @@ def solve_model1(
     theta_points: int = 120,
     guess_tol: float = 0.1,
     newton_steps: int = 20,
+    deadline: float | None = None,
 ) -> SweepSolutions:
     """Algorithm 1 for Model 1 (general situation) of a 3-section arm.
 
@@ -212,6 +219,8 @@ def solve_model1(
     guess_tol : float
         Largest violation (eqs. 8 and 11, sines) of a grid pair kept as a guess.
     newton_steps : int
+    deadline : float, optional
+        ``time.perf_counter()`` value after which no k1 row starts (``stopped``).
     """
     model = GraspModel(1, robot.n_sections)
     require_method("sweep", robot, model)
@@ -223,8 +232,10 @@ def solve_model1(
     u3, v3 = circle.basis()
     theta = 2 * np.pi * np.arange(theta_points) / theta_points
     found, cells = [np.zeros((0, 3, 3))], [np.zeros((0, 2), int)]
-    n_guesses = n_converged = 0
+    n_guesses, n_converged, stopped = 0, 0, False
     for ik, k1 in enumerate(kappa1):
+        if stopped := deadline is not None and time.perf_counter() > deadline:
+            break
         if k1 == 0 or kappa3 is None:
             continue
         sec1 = _section1_circle(np.full(len(phi1), k1), phi1)
@@ -249,7 +260,7 @@ def solve_model1(
         found.append(configs[keep])
         cells.append(np.stack([np.full(int(keep.sum()), ik), ip[ok][keep]], axis=-1))
     configs, cell = _distinct_per_cell(np.concatenate(found), np.concatenate(cells))
-    return SweepSolutions(configs, cell, kappa1, phi1, n_guesses, n_converged, periodic)
+    return SweepSolutions(configs, cell, kappa1, phi1, n_guesses, n_converged, periodic, stopped)
 
 
 def _configs_from_circles(

@@ -197,11 +197,11 @@ def test_batch_is_resumable(tmp_path, capsys):
     out = tmp_path / "out.jsonl"
     assert main(["batch", str(folder), "--out", str(out), "--planes", "4"]) == 0
     lines = out.read_text().splitlines()
-    assert len(lines) == 2
-    records = {Path(json.loads(line)["file"]).name: json.loads(line) for line in lines}
+    assert len(lines) == 3 and json.loads(lines[0])["format"] == "octgrasp-batch"  # a header, then the records
+    records = {Path(json.loads(line)["file"]).name: json.loads(line) for line in lines[1:]}
     assert records["far.stl"]["status"] == "infeasible" and records["bad.stl"]["status"] == "error"
     assert main(["batch", str(folder), "--out", str(out), "--planes", "4"]) == 0
-    assert len(out.read_text().splitlines()) == 2  # nothing redone
+    assert len(out.read_text().splitlines()) == 3  # nothing redone
 
 
 def test_model2_plane_refinement_finds_an_exact_model2_circle():

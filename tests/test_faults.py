@@ -1,0 +1,507 @@
+"""Fault injection (issue 11): full disks, closed pipes, signals, concurrent
+and torn batches, orphaned workers, FIFOs and devices, absurd numbers.
+
+Every case runs the real components: the command line in a subprocess (with
+PYTHONPATH at this worktree) where a process boundary is the point (signals,
+pipes, devices, kills), the API in-process elsewhere.  A small tmpfs stands
+in for a full disk when this process may mount one (root); otherwise those
+cases are skipped with the reason.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import errno
+import json
+import logging
+import math
+import os
+import resource
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import trimesh
+
+from octgrasp_nlp import InputError, grasp_batch, load_problem, solve
+from octgrasp_nlp.batch import OutputLock
+from octgrasp_nlp.cli import main
+from octgrasp_nlp.objects import load_mesh, load_object
+from octgrasp_nlp.options import GraspOptions, SolveOptions
+
+ROOT = Path(__file__).resolve().parents[1]
+ROW1 = str(ROOT / "problems" / "table1-row1.toml")
+OBJECTS = ROOT / "problems" / "objects"
+ENV = dict(os.environ, PYTHONPATH=str(ROOT))
+FAST_GRASP = ["--planes", "8", "--wrap", "0.7", "--top", "1"]
+SLOW_GRASP = ["--planes", "64", "--wrap", "0.7", "--top", "5"]  # a few seconds per object
+
+
+def octgrasp(*args: str, **kwargs) -> subprocess.Popen:
+    """The command line in a subprocess (this worktree's package)."""
+    kwargs.setdefault("stdout", subprocess.PIPE)
+    kwargs.setdefault("stderr", subprocess.PIPE)
+    return subprocess.Popen([sys.executable, "-m", "octgrasp_nlp", *args], cwd=ROOT, env=ENV, text=True, **kwargs)
+
+
+def run(*args: str, timeout: float = 60, **kwargs) -> subprocess.CompletedProcess:
+    kwargs.setdefault("capture_output", True)
+    return subprocess.run(
+        [sys.executable, "-m", "octgrasp_nlp", *args], cwd=ROOT, env=ENV, text=True, timeout=timeout, **kwargs
+    )
+
+
+def _limited_memory() -> None:
+    # 4 GB of address space: a run that reads a device or allocates
+    # without bound (as the code before issue 11 did) dies of MemoryError, not of the machine
+    resource.setrlimit(resource.RLIMIT_AS, (4 << 30, 4 << 30))
+
+
+def one_error_line(stderr: str, *fragments: str) -> None:
+    assert stderr.startswith("error: ") and stderr.count("\n") == 1, stderr
+    assert "Traceback" not in stderr
+    for fragment in fragments:
+        assert fragment in stderr, stderr
+
+
+def far_box(path: Path, x: float = 500.0) -> Path:
+    """A box out of the arm's reach: grasped (infeasible) in milliseconds."""
+    box = trimesh.creation.box(extents=[20, 20, 20])
+    box.apply_translation([x, 0, 0])
+    box.export(path)
+    return path
+
+
+def jsonl(path: Path) -> list[dict]:
+    """Every line of a batch output, each of which must be valid JSON."""
+    return [json.loads(line) for line in path.read_text().splitlines()]
+
+
+def records(path: Path) -> list[dict]:
+    return [entry for entry in jsonl(path) if "format" not in entry]
+
+
+@pytest.fixture
+def small_disk(tmp_path):
+    """A 64 kB tmpfs (a disk that fills up), or a skip when mounting is not permitted."""
+    folder = tmp_path / "disk"
+    folder.mkdir()
+    if shutil.which("mount") is None:
+        pytest.skip("no mount command")
+    done = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", str(folder)], capture_output=True)
+    if done.returncode != 0:
+        pytest.skip(f"cannot mount a tmpfs here: {done.stderr.decode().strip()}")
+    try:
+        yield folder
+    finally:
+        subprocess.run(["umount", str(folder)], check=False)
+
+
+def fill(folder: Path, leave: int = 0) -> None:
+    """Fill a file system until it is full (or ``leave`` bytes short of it, in pages)."""
+    fd = os.open(folder / "filler", os.O_WRONLY | os.O_CREAT)
+    try:
+        while True:
+            os.write(fd, b"\0" * 4096)
+    except OSError as exc:
+        assert exc.errno == errno.ENOSPC
+    finally:
+        os.close(fd)
+    if leave:
+        os.truncate(folder / "filler", os.path.getsize(folder / "filler") - leave)
+
+
+# --- outputs ---------------------------------------------------------------
+
+
+@pytest.mark.parametrize("json_to_stdout", [True, False])
+def test_stdout_on_a_full_disk_is_one_error_line(json_to_stdout):
+    args = ["solve", ROW1, "--method", "exact"] + (["--json", "-"] if json_to_stdout else [])
+    with open("/dev/full", "w") as full:
+        done = run(*args, stdout=full, stderr=subprocess.PIPE, capture_output=False)
+    assert done.returncode == 2
+    one_error_line(done.stderr, "cannot write to standard output", "No space left on device")
+
+
+def test_an_empty_json_path_is_an_input_error(capsys):
+    assert main(["solve", ROW1, "--json", ""]) == 2
+    one_error_line(capsys.readouterr().err, "--json")
+
+
+def test_json_on_a_full_disk_leaves_the_old_file_intact(small_disk):
+    target = small_disk / "out.json"
+    target.write_text('{"old": true}\n')
+    fill(small_disk)
+    done = run("solve", ROW1, "--method", "exact", "--json", str(target))
+    assert done.returncode == 2
+    one_error_line(done.stderr, "No space left on device")
+    assert json.loads(target.read_text()) == {"old": True}
+    assert sorted(p.name for p in small_disk.iterdir()) == ["filler", "out.json"]  # no temporary file left
+
+
+def test_plot_on_a_full_disk_leaves_no_empty_png(small_disk):
+    fill(small_disk)
+    done = run("solve", ROW1, "--method", "exact", "--plot", str(small_disk / "p.png"))
+    assert done.returncode == 2
+    one_error_line(done.stderr, "No space left on device")
+    assert sorted(p.name for p in small_disk.iterdir()) == ["filler"]
+
+
+def test_a_closed_pipe_ends_solve_quietly():
+    proc = octgrasp("solve", ROW1, "--method", "exact", "--json", "-")
+    proc.stdout.close()  # the reader is gone before anything is written
+    err = proc.stderr.read()
+    assert proc.wait(timeout=60) == 141 and err == ""
+
+
+def test_batch_into_head_ends_quietly(tmp_path):
+    folder = tmp_path / "objs"
+    folder.mkdir()
+    far_box(folder / "a_far.stl")
+    shutil.copy(OBJECTS / "disc.toml", folder / "b_disc.toml")  # a second, slower object
+    out = tmp_path / "out.jsonl"
+    proc = octgrasp("batch", str(folder), "--out", str(out), *FAST_GRASP)
+    first = proc.stdout.readline()
+    proc.stdout.close()  # like `| head -1`
+    err = proc.stderr.read()
+    assert "a_far.stl: infeasible" in first
+    assert proc.wait(timeout=60) == 141 and err == ""
+    assert [Path(r["file"]).name for r in records(out)] == ["a_far.stl", "b_disc.toml"]  # written before the pipe
+
+
+# --- batch -----------------------------------------------------------------
+
+
+def test_a_batch_on_a_full_disk_leaves_complete_lines(small_disk, tmp_path):
+    folder = tmp_path / "objs"
+    folder.mkdir()
+    for i in range(8):
+        far_box(folder / f"far{i}.stl", 500.0 + i)
+    fill(small_disk, leave=2 * 4096)  # a page for the lock file, one for the header and a few records
+    out = small_disk / "out.jsonl"
+    done = run("batch", str(folder), "--out", str(out), *FAST_GRASP)
+    assert done.returncode == 2
+    assert "No space left on device" in done.stderr.splitlines()[-1] and "Traceback" not in done.stderr
+    assert out.read_bytes().endswith(b"\n")
+    kept = records(out)  # every line valid JSON: the torn record was cut off
+    assert 0 < len(kept) < 8
+    (small_disk / "filler").unlink()
+    assert run("batch", str(folder), "--out", str(out), *FAST_GRASP).returncode == 0
+    assert sorted(Path(r["file"]).name for r in records(out)) == [f"far{i}.stl" for i in range(8)]
+
+
+def _two_far_boxes(tmp_path: Path) -> Path:
+    folder = tmp_path / "objs"
+    folder.mkdir()
+    far_box(folder / "a.stl")
+    far_box(folder / "b.stl", 600.0)
+    return folder
+
+
+def test_resume_with_another_spelling_of_the_folder_redoes_nothing(tmp_path, monkeypatch):
+    _two_far_boxes(tmp_path)
+    monkeypatch.chdir(tmp_path)
+    assert len(grasp_batch("objs", "out.jsonl", planes=4)) == 2
+    assert grasp_batch(str(tmp_path / "objs") + "/", tmp_path / "out.jsonl", planes=4) == []
+    assert grasp_batch(str(tmp_path / "objs" / "*.stl"), "out.jsonl", planes=4) == []
+    (tmp_path / "objs" / "b.stl").write_bytes((tmp_path / "objs" / "a.stl").read_bytes())  # edited
+    assert [Path(r["file"]).name for r in grasp_batch("objs", "out.jsonl", planes=4)] == ["b.stl"]
+    assert all(
+        r["key"].startswith(str(tmp_path / "objs")) and "#sha256=" in r["key"] for r in records(Path("out.jsonl"))
+    )
+
+
+def test_resume_with_other_options_is_refused_unless_forced(tmp_path):
+    folder = _two_far_boxes(tmp_path)
+    out = tmp_path / "out.jsonl"
+    grasp_batch(folder, out, planes=4)
+    with pytest.raises(InputError, match=r"other options \(planes 4 -> 8\).*--force"):
+        grasp_batch(folder, out, planes=8)
+    far_box(folder / "c.stl", 700.0)
+    written = grasp_batch(folder, out, planes=8, force=True)
+    assert [Path(r["file"]).name for r in written] == ["c.stl"]
+    headers = [e["options"]["planes"] for e in jsonl(out) if e.get("format") == "octgrasp-batch"]
+    assert headers == [4, 8]  # each record was made under the header above it
+    assert grasp_batch(folder, out, planes=8) == []  # the last header holds now
+
+
+def test_a_torn_last_line_is_dropped_and_redone(tmp_path, caplog):
+    folder = _two_far_boxes(tmp_path)
+    out = tmp_path / "out.jsonl"
+    grasp_batch(folder, out, planes=4)
+    data = out.read_bytes()
+    out.write_bytes(data[:-40])  # a run killed in the middle of its last line
+    with caplog.at_level(logging.WARNING, logger="octgrasp_nlp"):
+        written = grasp_batch(folder, out, planes=4)
+    assert [Path(r["file"]).name for r in written] == ["b.stl"]
+    assert "torn last line" in caplog.text
+    assert [Path(r["file"]).name for r in records(out)] == ["a.stl", "b.stl"]  # every line valid JSON
+
+
+def test_error_records_are_retried_when_asked(tmp_path, monkeypatch):
+    import octgrasp_nlp.batch as batch
+
+    folder = _two_far_boxes(tmp_path)
+    out = tmp_path / "out.jsonl"
+    real = batch.grasp_object
+
+    def flaky(obj, **kwargs):
+        if obj.name == "b":
+            raise InputError("a transient failure")
+        return real(obj, **kwargs)
+
+    monkeypatch.setattr(batch, "grasp_object", flaky)
+    assert [r["status"] for r in grasp_batch(folder, out, planes=4)] == ["infeasible", "error"]
+    monkeypatch.setattr(batch, "grasp_object", real)
+    assert grasp_batch(folder, out, planes=4) == []  # an error counts as done ...
+    retried = grasp_batch(folder, out, planes=4, retry_errors=True)  # ... unless retried
+    assert [(Path(r["file"]).name, r["status"]) for r in retried] == [("b.stl", "infeasible")]
+
+
+def test_the_output_and_its_lock_are_never_objects(tmp_path):
+    folder = _two_far_boxes(tmp_path)
+    out = folder / "results.jsonl"
+    grasp_batch(folder, out, planes=4)
+    assert grasp_batch(folder, out, planes=4) == []
+    assert sorted(Path(r["file"]).name for r in records(out)) == ["a.stl", "b.stl"]
+    with OutputLock(out):  # a hidden lock file beside the output while a run holds it
+        assert (folder / ".results.jsonl.lock").exists()
+        grasp_batch(folder, tmp_path / "other.jsonl", planes=4)  # another run's objects: not the lock either
+    assert ".results.jsonl.lock" not in [Path(r["file"]).name for r in records(tmp_path / "other.jsonl")]
+
+
+@pytest.mark.parametrize("kind", ["directory", "binary", "other jsonl", "missing folder"])
+def test_bad_batch_outputs_are_refused(tmp_path, capsys, kind):
+    folder = _two_far_boxes(tmp_path)
+    out = {"directory": folder, "missing folder": tmp_path / "nowhere" / "out.jsonl"}.get(kind, tmp_path / "out")
+    if kind == "binary":
+        out.write_bytes(os.urandom(300))
+    if kind == "other jsonl":
+        out.write_text('{"a": 1}\n{"b": 2}\n')
+    before = out.read_bytes() if out.is_file() else None
+    assert main(["batch", str(folder), "--out", str(out), "--planes", "4"]) == 2
+    one_error_line(capsys.readouterr().err)
+    assert (out.read_bytes() if out.is_file() else None) == before  # left as it was
+
+
+def test_a_device_as_batch_output_is_refused_without_reading_it():
+    done = run("batch", str(OBJECTS), "--out", "/dev/full", "--planes", "4", timeout=30, preexec_fn=_limited_memory)
+    assert done.returncode == 2
+    one_error_line(done.stderr, "not a regular file")
+
+
+def test_a_second_batch_on_one_output_is_refused_and_told_who_holds_it(tmp_path):
+    folder = tmp_path / "objs"
+    folder.mkdir()
+    for name in ("box.toml", "disc.toml"):
+        shutil.copy(OBJECTS / name, folder / name)
+    out = tmp_path / "out.jsonl"
+    first = octgrasp("batch", str(folder), "--out", str(out), *SLOW_GRASP)
+    try:
+        for _ in range(100):  # until the first run holds the output
+            if (tmp_path / ".out.jsonl.lock").exists() or first.poll() is not None:
+                break
+            time.sleep(0.05)
+        second = run("batch", str(folder), "--out", str(out), *SLOW_GRASP)
+        assert second.returncode == 2
+        one_error_line(second.stderr, "in use by another batch run", f"pid {first.pid} on ")
+    finally:
+        first.send_signal(signal.SIGINT)
+        _, err = first.communicate(timeout=30)
+    assert first.returncode == 130
+    one_error_line(err, "interrupted by SIGINT")
+    jsonl(out)  # whatever the first run wrote: complete lines
+    assert not (tmp_path / ".out.jsonl.lock").exists()
+
+
+# --- signals ---------------------------------------------------------------
+
+
+@pytest.mark.parametrize("signum, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_a_signal_inside_ipopt_stops_within_a_second(tmp_path, signum, code):
+    out = tmp_path / "out.json"
+    proc = octgrasp("solve", ROW1, "--starts", "5000", "--json", str(out))
+    time.sleep(3.0)  # imports and the family map take about 1 s, the 5000 IPOPT calls about a minute
+    assert proc.poll() is None
+    sent = time.monotonic()
+    proc.send_signal(signum)
+    try:
+        stdout, stderr = proc.communicate(timeout=10)
+    finally:
+        proc.kill()
+    seconds = time.monotonic() - sent
+    assert proc.returncode == code, (proc.returncode, stderr)
+    one_error_line(stderr, f"interrupted by {signal.Signals(signum).name}")
+    assert seconds < 1.5, seconds
+    assert "ok" not in stdout and not out.exists()  # an interrupted run is never reported as done
+
+
+def _children(pid: int) -> list[int]:
+    found = []
+    for task in Path(f"/proc/{pid}/task").glob("*"):
+        with contextlib.suppress(OSError):
+            found += [int(c) for c in (task / "children").read_text().split()]
+    return found
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state not in ("Z", "X")  # a zombie is dead: only its exit status is left
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+def test_workers_die_with_a_killed_parent(tmp_path):
+    folder = tmp_path / "objs"
+    folder.mkdir()
+    for name in ("box.toml", "disc.toml"):
+        shutil.copy(OBJECTS / name, folder / name)
+    out = tmp_path / "out.jsonl"
+    parent = octgrasp("batch", str(folder), "--out", str(out), "--workers", "2", *SLOW_GRASP)
+    workers: list[int] = []
+    try:
+        deadline = time.monotonic() + 30
+        while len(workers) < 2 and time.monotonic() < deadline and parent.poll() is None:
+            workers = _children(parent.pid)
+            time.sleep(0.05)
+        assert len(workers) >= 2, "the pool never started"
+        parent.kill()
+        parent.wait(timeout=10)
+        deadline = time.monotonic() + 5
+        while any(_alive(w) for w in workers) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert not any(_alive(w) for w in workers), [w for w in workers if _alive(w)]
+    finally:
+        for w in workers:
+            with contextlib.suppress(OSError):
+                os.kill(w, signal.SIGKILL)
+    with OutputLock(out):  # the kernel released the dead run's lock
+        pass
+
+
+# --- time limits -----------------------------------------------------------
+
+
+@pytest.mark.parametrize("method, extra", [("sweep", {}), ("exact", {"grid": (321, 720)})])
+def test_time_limits_stop_the_sweep_and_the_exact_grid(method, extra):
+    problem = load_problem(ROW1)
+    started = time.perf_counter()
+    result = solve(problem, method=method, time_limit=0.05, **extra)
+    assert time.perf_counter() - started < 0.05 + 0.5
+    assert result.status == "partial" and result.stats["stopped_by_time_limit"]
+
+
+# --- input bounds ----------------------------------------------------------
+
+
+@pytest.mark.parametrize("kind", ["fifo", "/dev/zero", "fifo robot", "fifo mesh"])
+def test_fifos_and_devices_are_refused_without_reading(tmp_path, kind):
+    fifo = tmp_path / ("m.stl" if kind == "fifo mesh" else "p.toml")
+    os.mkfifo(fifo)
+    args = {
+        "fifo": ["solve", str(fifo)],
+        "/dev/zero": ["solve", "/dev/zero"],
+        "fifo robot": ["solve", ROW1, "--robot", str(fifo)],
+        "fifo mesh": ["grasp", str(fifo)],
+    }[kind]
+    done = run(*args, timeout=30, preexec_fn=_limited_memory)
+    assert done.returncode == 2
+    one_error_line(done.stderr, "not a regular file")
+
+
+def test_oversized_files_are_refused_by_their_size(tmp_path):
+    text = tmp_path / "big.toml"
+    with open(text, "wb") as handle:
+        handle.truncate(2 << 20)  # sparse: nothing is written
+    with pytest.raises(InputError, match="more than a TOML file may be"):
+        load_problem(text)
+    mesh = tmp_path / "big.stl"
+    with open(mesh, "wb") as handle:
+        handle.truncate(600 << 20)
+    with pytest.raises(InputError, match="more than a mesh file may be"):
+        load_mesh(mesh)
+
+
+def test_huge_counts_are_clean_errors():
+    done = run("solve", ROW1, "--starts", "99999999999999999999")
+    assert done.returncode == 2
+    one_error_line(done.stderr, "starts must be at most 100000")
+    for options, field in [
+        (lambda: SolveOptions(starts=10**9), "starts"),
+        (lambda: GraspOptions(planes=10**9), "planes"),
+        (lambda: GraspOptions(workers=100_000), "workers"),
+        (lambda: GraspOptions(top=10**9), "top"),
+        (lambda: GraspOptions(max_solves=10**12), "max solves"),
+    ]:
+        with pytest.raises(InputError, match=f"{field} must be at most"):
+            options()
+    done = run("grasp", str(OBJECTS / "disc.toml"), "--planes", str(10**9), timeout=30, preexec_fn=_limited_memory)
+    assert done.returncode == 2
+    one_error_line(done.stderr, "planes must be at most 100000")
+
+
+@pytest.mark.parametrize(
+    "flag, values, fragment",
+    [
+        ("--rotate", ["1e300", "0", "0"], "rotation vector"),
+        ("--translate", ["1e308", "0", "0"], "translation"),
+        ("--translate", ["1e5", "1e6", "0"], "translation"),
+    ],
+)
+def test_absurd_poses_are_input_errors(capsys, flag, values, fragment):
+    assert main(["grasp", str(OBJECTS / "disc.toml"), flag, *values, "--planes", "4", "--json", "-"]) == 2
+    captured = capsys.readouterr()
+    one_error_line(captured.err, fragment, "out of range")
+    assert captured.out == ""
+
+
+@pytest.mark.parametrize("line", ["center = [1e300, 0.0, 0.0]", "normal = [1e300, 1e300, 1e300]", "radius = 1e300"])
+def test_absurd_circles_are_input_errors(tmp_path, capsys, line):
+    key = line.split()[0]
+    text = {"center": "center = [45.0, 37.5, 60.0]", "normal": "normal = [-0.55, 0.0, 0.83]", "radius": "radius = 22.5"}
+    text[key] = line
+    path = tmp_path / "p.toml"
+    path.write_text("model = 1\n[circle]\n" + "\n".join(text.values()) + "\n")
+    assert main(["solve", str(path), "--method", "exact"]) == 2
+    one_error_line(capsys.readouterr().err, f"circle.{key}")
+
+
+def _strict(text: str) -> dict:
+    def refuse(constant: str) -> None:
+        raise AssertionError(f"{constant} is not JSON")
+
+    return json.loads(text, parse_constant=refuse)
+
+
+def test_a_model3_grasp_without_a_clearance_is_valid_json(tmp_path):
+    # A wheel whose rim circle passes through the base tangent to z0: Model 3,
+    # no section before the circle, so no clearance to measure (null).
+    wheel = tmp_path / "wheel.toml"
+    wheel.write_text(
+        '[object]\nshape = "cylinder"\nradius = 43.5\nheight = 4.0\n'
+        f"translation = [-46.0, 0.0, 0.0]\nrotation = [{math.pi / 2!r}, 0.0, 0.0]\n"
+    )
+    from octgrasp_nlp import grasp
+
+    result = grasp(wheel, wrap=0.7, planes=4, top=1)
+    assert [g.model.number for g in result.grasps] == [3] and math.isnan(result.grasps[0].clearance)
+    data = _strict(result.to_json())
+    assert data["grasps"][0]["clearance"] is None
+
+
+def test_a_mesh_trimesh_cannot_decode_is_explained_in_words(tmp_path, monkeypatch):
+    # trimesh guesses a text encoding with charset_normalizer, an optional
+    # package: without it, a random-bytes STL raised "No module named ...".
+    monkeypatch.setitem(sys.modules, "charset_normalizer", None)
+    path = tmp_path / "noise.stl"
+    path.write_bytes(bytes(range(256)) * 4 + b"\xff\xfe")
+    with pytest.raises(InputError) as caught:
+        load_object(path)
+    message = str(caught.value)
+    assert "module" not in message and "charset" not in message and "STL" in message, message
