@@ -45,6 +45,7 @@ import numpy as np
 
 from .errors import InputError
 from .grasping import grasp_object
+from .interrupts import interrupted
 from .limits import MAX_MESH_BYTES, regular_file_size
 from .objects import load_object
 from .options import GraspOptions
@@ -155,6 +156,9 @@ class OutputLock:
                 raise InputError(
                     f"{self.out} is in use by another batch run ({holder}): wait for it or choose another --out"
                 ) from None
+            except OSError as exc:  # a file system without locks
+                os.close(fd)
+                raise InputError(f"cannot lock {self.out}: {exc.strerror}") from None
             try:
                 same = os.stat(self.path).st_ino == os.fstat(fd).st_ino
             except FileNotFoundError:
@@ -282,6 +286,8 @@ def _record(path: Path, robot: Robot | None, pose: dict[str, Any], timing: bool,
     except InputError as exc:  # one bad object does not stop the batch
         record = {"status": "error", "error": str(exc)}
     except Exception as exc:  # nor does a failure of a library on it (logged in full)
+        if interrupted() is not None:  # a pool broken by the signal that stops the run: not this object's fault
+            raise
         _log.exception("%s: unexpected failure", path)
         record = {"status": "error", "error": f"unexpected {type(exc).__name__}: {str(exc)[:200]}"}
     return record

@@ -18,7 +18,7 @@ from typing import Any, Sequence
 
 from .atomicio import write_atomic
 from .errors import InputError, UnsupportedMethod
-from .interrupts import stop_on_signals
+from .interrupts import interrupted, stop_on_signals
 from .options import METHODS, OBJECTIVES, GraspOptions
 from .version import VERSION
 
@@ -151,11 +151,11 @@ class _StdoutError(Exception):
     """Standard output could not be written (not a broken pipe)."""
 
 
-def _say(text: str) -> None:
+def _say(text: str, end: str = "\n") -> None:
     """A line on stdout, flushed now, so that a full disk shows here and a
     closed pipe raises BrokenPipeError here (both handled by :func:`main`)."""
     try:
-        sys.stdout.write(text + "\n")
+        sys.stdout.write(text + end)
         sys.stdout.flush()
     except BrokenPipeError:
         raise
@@ -278,7 +278,11 @@ COMMANDS = {"solve": _run_solve, "compare": _run_compare, "grasp": _run_grasp, "
 
 def run(argv: Sequence[str] | None = None) -> int:
     """Parse ``argv`` and run its command; returns the exit code."""
-    args = build_parser().parse_args(argv)
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as exc:  # --help, --version: their text must have reached stdout
+        _say("", end="")
+        return int(exc.code or 0)
     COMMANDS[args.command](args)
     return 0
 
@@ -317,9 +321,16 @@ def main(argv: Sequence[str] | None = None) -> int:
             _quiet_stdout()
             return EXIT_BROKEN_PIPE
         except KeyboardInterrupt as exc:
-            signum = getattr(exc, "signum", signal.SIGINT)
-            _warn(f"error: interrupted by {signal.Signals(signum).name}; files written so far are complete")
-            return 128 + signum
+            return _stopped(getattr(exc, "signum", signal.SIGINT))
+        except Exception:
+            if interrupted() is None:
+                raise
+            return _stopped(interrupted() or signal.SIGINT)  # e.g. a pool broken by the signal first
+
+
+def _stopped(signum: int) -> int:
+    _warn(f"error: interrupted by {signal.Signals(signum).name}; files written so far are complete")
+    return 128 + signum
 
 
 if __name__ == "__main__":  # pragma: no cover

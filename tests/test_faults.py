@@ -21,6 +21,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -338,6 +339,20 @@ def test_a_signal_inside_ipopt_stops_within_a_second(tmp_path, signum, code):
     one_error_line(stderr, f"interrupted by {signal.Signals(signum).name}")
     assert seconds < 1.5, seconds
     assert "ok" not in stdout and not out.exists()  # an interrupted run is never reported as done
+
+
+def test_a_ctrl_c_inside_ipopt_reaches_a_script():
+    problem = load_problem(ROW1)
+    timer = threading.Timer(1.0, os.kill, (os.getpid(), signal.SIGINT))  # the map takes 0.05 s: IPOPT by then
+    timer.start()
+    started = time.perf_counter()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            solve(problem, starts=5000)
+    finally:
+        timer.cancel()
+    assert time.perf_counter() - started < 2.0
+    assert solve(problem, method="exact").status == "ok"  # and the next call runs
 
 
 def _children(pid: int) -> list[int]:
