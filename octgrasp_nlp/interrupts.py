@@ -91,6 +91,7 @@ def stop_on_signals() -> Iterator[None]:
     finally:
         for signum, handler in previous.items():
             signal.signal(signum, handler)
+        _pending = None  # acted upon: later calls in this process start afresh
 
 
 @contextmanager
