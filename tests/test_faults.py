@@ -180,19 +180,19 @@ def test_batch_into_head_ends_quietly(tmp_path):
 def test_a_batch_on_a_full_disk_leaves_complete_lines(small_disk, tmp_path):
     folder = tmp_path / "objs"
     folder.mkdir()
-    for i in range(8):
-        far_box(folder / f"far{i}.stl", 500.0 + i)
+    for i in range(20):
+        far_box(folder / f"far{i:02d}.stl", 500.0 + i)
     fill(small_disk, leave=2 * 4096)  # a page for the lock file, one for the header and a few records
     out = small_disk / "out.jsonl"
     done = run("batch", str(folder), "--out", str(out), *FAST_GRASP)
     assert done.returncode == 2
-    assert "No space left on device" in done.stderr.splitlines()[-1] and "Traceback" not in done.stderr
+    one_error_line(done.stderr, "No space left on device")
     assert out.read_bytes().endswith(b"\n")
     kept = records(out)  # every line valid JSON: the torn record was cut off
-    assert 0 < len(kept) < 8
+    assert 0 < len(kept) < 20
     (small_disk / "filler").unlink()
     assert run("batch", str(folder), "--out", str(out), *FAST_GRASP).returncode == 0
-    assert sorted(Path(r["file"]).name for r in records(out)) == [f"far{i}.stl" for i in range(8)]
+    assert sorted(Path(r["file"]).name for r in records(out)) == [f"far{i:02d}.stl" for i in range(20)]
 
 
 def _two_far_boxes(tmp_path: Path) -> Path:
