@@ -39,10 +39,13 @@ class FamilyMap:
     labels : (N,) int
         Family of each node, 0 = largest; at a single pin every root is its
         own family.
+    finished : bool
+        False when a deadline stopped a product grid before its last k1 row.
     """
 
     nodes: GridSolutions
     labels: np.ndarray
+    finished: bool = True
 
     @property
     def n_families(self) -> int:
@@ -106,6 +109,7 @@ def family_map(
     grid: tuple[int, int] | None = None,
     resolution: tuple[tuple[int, int], int] = SOLVE_RESOLUTION,
     complete: bool = True,
+    deadline: float | None = None,
 ) -> FamilyMap:
     """The family map of a Model-1 problem of a 3-section arm.
 
@@ -126,6 +130,10 @@ def family_map(
         Add the (k1, s1) grid's solutions and links (:mod:`s1grid`): members
         the (k1, phi1) grid misses where s1 changes fast with phi1, and the
         links that join the pieces it breaks such families into.
+    deadline : float, optional
+        ``time.perf_counter()`` value after which a product grid stops between
+        blocks of k1 rows (``finished`` is then False); the adaptive map, a
+        few vectorised passes (under a second on the problems here), runs whole.
     """
     pins = {i: v for i, v in (pins or {}).items() if i in (0, 2)}
     periodic = robot.sections[0].full_turn
@@ -133,16 +141,19 @@ def family_map(
         kg, pg = default_grid(robot, *(grid or PINNED_GRID), shapes_once=2 not in pins)
         axes = (np.array([pins[0]]) if 0 in pins else kg, np.array([pins[2]]) if 2 in pins else pg)
         single = len(axes[0]) * len(axes[1]) == 1
-        sol = product_map(robot, circle, axes, s1_samples=256 if single else 64, periodic=periodic and 2 not in pins)
+        samples = 256 if single else 64
+        sol = product_map(robot, circle, axes, samples, periodic and 2 not in pins, deadline)
         if single:
             return FamilyMap(sol, np.arange(len(sol.configs)))
     elif grid is not None:
-        sol = product_map(robot, circle, default_grid(robot, *grid), periodic=periodic)
+        axes = default_grid(robot, *grid)
+        sol = product_map(robot, circle, axes, periodic=periodic, deadline=deadline)
     else:
         sol = adaptive_map(robot, circle, coarse=resolution[0], refine=resolution[1])
+        axes = (sol.kappa1_grid, sol.phi1_grid)
     if sol.links is not None:
         sol = complete_through_s1(robot, circle, sol) if complete else sol
-        labels = components(len(sol.configs), sol.links)
+        labels = components(len(sol.configs), sol.links if sol.links is not None else np.zeros((0, 2), int))
     else:
         labels = link_families(sol.configs, sol.cell, sol.grid_shape, sol.periodic, LINK_CM)
-    return FamilyMap(sol, labels)
+    return FamilyMap(sol, labels, len(sol.kappa1_grid) == len(axes[0]))

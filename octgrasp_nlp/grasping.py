@@ -41,6 +41,7 @@ from .models import GraspModel
 from .objects import GraspObject, load_object, make_object
 from .options import GraspOptions
 from .placement import placement_warnings
+from .processes import die_with_parent
 from .robot import Robot, octarm
 from .screening import deadline_clock, screened_pairs
 from .search import CircleSearch, SearchSettings, SearchTarget, search_circle, wrap_angle
@@ -56,7 +57,9 @@ _WORKER: dict[str, Any] = {}
 
 
 def _start_worker(robot: Robot, mesh: trimesh.Trimesh, settings: SearchSettings) -> None:
-    """Pool initializer: build the object's collision model once per process."""
+    """Pool initializer: die with the parent process (even on its SIGKILL),
+    and build the object's collision model once per process."""
+    die_with_parent()
     _WORKER["target"] = SearchTarget.of(robot, ObjectModel(mesh))
     _WORKER["settings"] = settings
 

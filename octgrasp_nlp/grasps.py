@@ -13,7 +13,6 @@ however the search was run.
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -26,15 +25,9 @@ from .models import GraspModel
 from .objects import GraspObject
 from .plot import plot_grasp
 from .quality import GraspQuality
-from .results import without_timing
+from .results import finite_or_none, without_timing
 from .robot import Robot
 from .scene import write_scene
-
-
-def _finite_or_none(value: float) -> float | None:
-    """JSON has no NaN: a figure that does not exist (the clearance of a
-    model with no section before the circle) is written as null."""
-    return float(value) if math.isfinite(value) else None
 
 
 @dataclass
@@ -85,7 +78,7 @@ class Grasp:
             "config": [[float(v) for v in row] for row in self.config],
             "residual": self.residual,
             "wrap_angle_rad": self.wrap_angle,
-            "clearance": _finite_or_none(self.clearance),
+            "clearance": finite_or_none(self.clearance),  # null: no section before the circle to measure
             "contact_length_cm": self.contact_length,
             "penetration_cm": [float(p) for p in self.penetration],
             "plane_normal": [float(v) for v in self.plane_normal],

@@ -38,6 +38,7 @@ import trimesh
 from scipy.spatial.transform import Rotation
 
 from .errors import InputError
+from .limits import MAX_COORDINATE_CM, MAX_MESH_BYTES, MAX_ROTATION_RAD, bounded_vector, regular_file_size
 from .problem import read_toml, vector3
 
 PRIMITIVES = ("cylinder", "box", "sphere", "capsule")
@@ -147,23 +148,38 @@ def _as_mesh(loaded: Any, source: str) -> trimesh.Trimesh:
         raise InputError(f"{source} has no faces")
     if not np.all(np.isfinite(loaded.vertices)):
         raise InputError(f"{source} has non-finite vertices")
+    if np.max(np.abs(loaded.vertices)) > MAX_COORDINATE_CM:
+        raise InputError(f"{source} has vertices beyond {MAX_COORDINATE_CM:g} cm of its origin")
     return loaded
 
 
+def unreadable_mesh(path: Path, exc: Exception) -> InputError:
+    """The error for a file trimesh cannot load, in words: its loaders raise
+    whatever their parsing meets (an index error, a missing optional package
+    it wanted for guessing a text encoding ...), none of it meant for a user."""
+    kind = path.suffix.lstrip(".").upper() or "mesh"
+    if isinstance(exc, ImportError):
+        return InputError(f"cannot read {path}: it is neither a binary {kind} file nor UTF-8 text")
+    if isinstance(exc, MemoryError):
+        return InputError(f"cannot read {path}: it would need more memory than there is")
+    if isinstance(exc, ValueError) and str(exc) and "not supported" in str(exc):
+        return InputError(f"cannot read {path}: trimesh does not read {kind} files")
+    if type(exc) in (ValueError, NotImplementedError) and str(exc):  # trimesh's own messages are words
+        return InputError(f"cannot read {path} as a mesh: {str(exc).splitlines()[0]}")
+    return InputError(f"cannot read {path}: it is not a valid {kind} file (damaged, or another format)")
+
+
 def load_mesh(path: str | Path, units: str = "cm") -> trimesh.Trimesh:
-    """Load a mesh file as one mesh, its coordinates read in ``units`` and returned in cm."""
+    """Load a mesh file as one mesh, its coordinates read in ``units`` and returned in cm:
+    a regular file of at most :data:`limits.MAX_MESH_BYTES`."""
     path = Path(path)
     check_units(units)
-    if not path.is_file():
-        raise InputError(f"no such file: {path}")
-    if path.stat().st_size == 0:
+    if regular_file_size(path, MAX_MESH_BYTES, "mesh file") == 0:
         raise InputError(f"{path} is empty")
     try:
         loaded = trimesh.load(str(path))
     except Exception as exc:  # trimesh raises many kinds for unreadable files
-        raise InputError(
-            f"cannot read {path} as a mesh: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}"
-        ) from None
+        raise unreadable_mesh(path, exc) from None
     return in_cm(_as_mesh(loaded, str(path)), units)
 
 
@@ -228,6 +244,10 @@ def _cutting_point(placed: trimesh.Trimesh, grasp_point: np.ndarray | None) -> t
     return np.asarray(placed.centroid, float), "centroid"
 
 
+def _bounded(value: Any, what: str, limit: float) -> np.ndarray:
+    return np.zeros(3) if value is None else np.array(bounded_vector(value, what, limit))
+
+
 def make_object(
     mesh: trimesh.Trimesh,
     translation: np.ndarray | None = None,
@@ -257,11 +277,12 @@ def make_object(
     """
     if translation is not None and at is not None:
         raise InputError("give the object's translation or at (where its grasp point goes), not both")
-    placed, rot = place(
-        in_cm(mesh, units),
-        np.zeros(3) if translation is None else translation,
-        np.zeros(3) if rotation is None else rotation,
-    )
+    # finite and bounded (limits), so that no NaN or overflow reaches the cuts
+    translation = _bounded(translation, "translation (cm)", MAX_COORDINATE_CM)
+    rotation = _bounded(rotation, "rotation vector (rad)", MAX_ROTATION_RAD)
+    grasp_point = None if grasp_point is None else _bounded(grasp_point, "grasp point (cm)", MAX_COORDINATE_CM)
+    at = None if at is None else _bounded(at, "at (cm)", MAX_COORDINATE_CM)
+    placed, rot = place(in_cm(mesh, units), translation, rotation)
     notes = []
     if not placed.is_watertight:
         notes.append(f"{name} is not watertight: using the centroid of its surface, not a centre of mass")

@@ -95,7 +95,7 @@ def test_a_family_is_searched_beyond_its_interior_member():
     that member penetrates, another member of the same family is free."""
     circle = ROW1.circle
     disc = _disc_on(circle)
-    fmap = family_map(ROW1.robot, circle, resolution=SEARCH_RESOLUTION, merge=False)
+    fmap = family_map(ROW1.robot, circle, resolution=SEARCH_RESOLUTION)
     node, family = fmap.representatives(1)[0]
     interior = fmap.nodes.configs[node]
     # a bead on section 2's middle: 57 of the family's 64 members touch it, 7 pass by

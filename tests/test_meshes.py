@@ -332,7 +332,8 @@ def test_batch_takes_units_and_at(tmp_path, capsys):
     out = tmp_path / "out.jsonl"
     args = ["batch", str(files["m"].parent), "--out", str(out), "--units", "m", "--at", *TABLE1_AT]
     assert main([*args, "--rotate", *TILT, *FAST]) == 0
-    (record,) = [json.loads(line) for line in out.read_text().splitlines()]
+    header, record = [json.loads(line) for line in out.read_text().splitlines()]
+    assert header["format"] == "octgrasp-batch" and header["options"]["units"] == "m"
     assert record["status"] == "ok" and record["point"] == [45.0, 37.5, 60.0] and record["warnings"] == []
 
 
