@@ -39,8 +39,8 @@ from scipy.spatial import cKDTree
 from .kinematics import backbone_points
 
 SAMPLES_PER_SECTION = 32
-#: Surface samples of the k-d tree behind the bounds: about one per
-#: ``SURFACE_SPACING_CM`` squared of area, within these counts.
+#: Surface samples of the k-d tree behind the bounds (uniform by area,
+#: seeded): about one per ``SURFACE_SPACING_CM`` squared, within these counts.
 SURFACE_SPACING_CM = 0.5
 SURFACE_SAMPLES = (2_000, 60_000)
 
@@ -75,6 +75,13 @@ def _capsules(starts: np.ndarray, ends: np.ndarray, radius: float) -> list[fcl.C
     ]
 
 
+def _areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Areas (cm^2) of the faces ((F, 3) int), computed here, not through
+    trimesh's caches (which would keep two (F, 3, 3) arrays alive with the mesh)."""
+    a = vertices[faces[:, 0]]
+    return 0.5 * np.linalg.norm(np.cross(vertices[faces[:, 1]] - a, vertices[faces[:, 2]] - a), axis=-1)
+
+
 class ObjectModel:
     """A mesh ready for repeated queries: an FCL BVH and surface samples.
 
@@ -96,10 +103,19 @@ class ObjectModel:
 
     @cached_property
     def _tree(self) -> cKDTree:
+        vertices, faces = np.asarray(self.mesh.vertices), np.asarray(self.mesh.faces)
+        areas = np.concatenate([_areas(vertices, faces[k : k + 200_000]) for k in range(0, len(faces), 200_000)])
         lo, hi = SURFACE_SAMPLES
-        count = int(np.clip(self.mesh.area / SURFACE_SPACING_CM**2, lo, hi))
-        samples, _ = trimesh.sample.sample_surface(self.mesh, count, seed=0)
-        return cKDTree(np.concatenate([samples, self.mesh.vertices]))
+        count = int(np.clip(areas.sum() / SURFACE_SPACING_CM**2, lo, hi))
+        rng = np.random.default_rng(0)
+        chosen = faces[rng.choice(len(faces), size=count, p=areas / areas.sum())]
+        u, v = rng.random((2, count, 1))
+        flip = (u + v) > 1  # fold the unit square onto the triangle
+        u, v = np.where(flip, 1 - u, u), np.where(flip, 1 - v, v)
+        a = vertices[chosen[:, 0]]
+        samples = a + u * (vertices[chosen[:, 1]] - a) + v * (vertices[chosen[:, 2]] - a)
+        # a small mesh's vertices too (its corners: tighter bounds); a large one's samples suffice
+        return cKDTree(samples if len(vertices) > count else np.concatenate([samples, vertices]))
 
     def distances(
         self, points: np.ndarray, limits: np.ndarray | None = None
@@ -214,6 +230,34 @@ def _sagitta(config: np.ndarray, per_section: int) -> np.ndarray:
     return (config[:, 1] / per_section) ** 2 * np.abs(config[:, 0]) / 8
 
 
+def _tubes(
+    model: ObjectModel, backbone: np.ndarray, shrunk: np.ndarray, first_on_circle: int, complete: bool
+) -> tuple[np.ndarray, np.ndarray, bool]:
+    """Exact sample distances and whether some section's shrunk tube touches
+    the object, section by section: the on-circle ones first (a wrap that
+    presses exactly delta into the object is decided there, and a cut whose
+    circle the object bulges over fails every member there), stopping at the
+    first that touches unless ``complete``.
+
+    Returns
+    -------
+    distance : (n, m) float
+        cm; NaN where not measured.
+    nearest : (n, m, 3) float
+    deep : bool
+    """
+    n, m = backbone.shape[:2]
+    distance, nearest = np.full((n, m), np.nan), np.full((n, m, 3), np.nan)
+    deep = False
+    for i in list(range(first_on_circle, n)) + list(range(first_on_circle)):
+        limits = None if complete else np.full(m, shrunk[i])
+        distance[i], nearest[i], stopped = model.distances(backbone[i], limits)
+        deep = deep or stopped is not None or model.tube_touches(backbone[i], distance[i], shrunk[i])
+        if deep and not complete:
+            break
+    return distance, nearest, deep
+
+
 def check_contact(
     model: ObjectModel,
     config: np.ndarray,
@@ -222,6 +266,7 @@ def check_contact(
     first_on_circle: int,
     per_section: int = SAMPLES_PER_SECTION,
     complete: bool = True,
+    backbone: np.ndarray | None = None,
 ) -> ContactReport:
     """Penetration filter and contact figures for one configuration.
 
@@ -237,20 +282,20 @@ def check_contact(
         False: stop at the first sample that proves the configuration sinks
         deeper than delta (the search's fast rejection); the report's
         figures are then NaN where not measured.
+    backbone : (n, per_section + 1, 3) float, optional
+        The configuration's :func:`kinematics.backbone_points`, when the
+        caller has them (computed for many configurations at once).
     """
-    backbone = backbone_points(config, per_section)  # (n, m, 3)
+    backbone = backbone_points(config, per_section) if backbone is None else backbone  # (n, m, 3)
     radius = width / 2
     # One shrunk tube per section decides acceptance.
     shrunk = radius - delta - _sagitta(config, per_section)
-    limits = None if complete else np.repeat(shrunk, backbone.shape[1])
-    distance, nearest, stopped = model.distances(backbone.reshape(-1, 3), limits)
-    distance = distance.reshape(backbone.shape[:2])
+    distance, nearest, deep = _tubes(model, backbone, shrunk, first_on_circle, complete)
     with np.errstate(invalid="ignore"):
         penetration = radius - np.min(distance, axis=1)
-    if stopped is not None:
+    if deep and not complete:
         empty = np.zeros((0, 3))
         return ContactReport(penetration, float("nan"), float("nan"), False, empty, empty)
-    deep = any(model.tube_touches(section, d, r) for section, d, r in zip(backbone, distance, shrunk))
     # Clearance of the sections before the circle, leaving out the last
     # arm width of the one that ends on it (it meets the circle there).
     before = [distance[i] for i in range(first_on_circle)]

@@ -17,6 +17,7 @@ the edges, a few milliseconds for hundreds of planes, with no duplicates
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Callable, Iterator
 
 import numpy as np
 import trimesh
@@ -29,8 +30,8 @@ from .planes import plane_fit, plane_normals
 from .robot import Robot
 
 #: Largest (edges x planes) block of signed distances evaluated at once
-#: (floats): bounds the memory of a cut through a large mesh (~160 MB).
-CUT_BLOCK = 20_000_000
+#: (floats): bounds the memory of a cut through a large mesh (~100 MB).
+CUT_BLOCK = 4_000_000
 
 
 @dataclass(frozen=True)
@@ -90,8 +91,22 @@ class CutReport:
     distance_range: tuple[float, float] | None = None
 
 
-def cut_points(mesh: trimesh.Trimesh, point: np.ndarray, normals: np.ndarray) -> list[np.ndarray]:
-    """Where each plane through ``point`` meets the mesh's edges.
+def unique_edges(faces: np.ndarray, vertices: int) -> np.ndarray:
+    """The mesh's edges, each once, as (E, 2) int (lower vertex first).
+
+    Computed here rather than read from trimesh's cached ``edges_unique``,
+    which would keep four edge arrays (about 300 MB for 2 million faces)
+    alive for as long as the mesh."""
+    faces = np.asarray(faces, dtype=np.int64)
+    pairs = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
+    lo, hi = pairs.min(axis=1), pairs.max(axis=1)
+    keys = np.unique(lo * vertices + hi)  # one integer per edge: a 1-D unique, fast
+    return np.stack([keys // vertices, keys % vertices], axis=-1)
+
+
+def cut_points(mesh: trimesh.Trimesh, point: np.ndarray, normals: np.ndarray) -> Iterator[np.ndarray]:
+    """Where each plane through ``point`` meets the mesh's edges, plane by
+    plane (computed a block of planes at a time).
 
     Parameters
     ----------
@@ -100,15 +115,14 @@ def cut_points(mesh: trimesh.Trimesh, point: np.ndarray, normals: np.ndarray) ->
     normals : (P, 3) float
         Unit plane normals.
 
-    Returns
-    -------
-    list of P (M_p, 3) float
-        Crossing points relative to ``point``, cm (empty where the plane misses).
+    Yields
+    ------
+    (M_p, 3) float
+        Each plane's crossing points relative to ``point``, cm (empty where it misses).
     """
     rel = np.asarray(mesh.vertices, dtype=float) - point
-    edges = mesh.edges_unique
+    edges = unique_edges(mesh.faces, len(rel))
     a, b = rel[edges[:, 0]], rel[edges[:, 1]]
-    out: list[np.ndarray] = []
     block = max(1, CUT_BLOCK // max(len(edges), 1))
     for start in range(0, len(normals), block):
         chunk = normals[start : start + block]
@@ -119,8 +133,7 @@ def cut_points(mesh: trimesh.Trimesh, point: np.ndarray, normals: np.ndarray) ->
             t = ha[cross, p] / (ha[cross, p] - hb[cross, p])
             points = a[cross] + t[:, None] * (b[cross] - a[cross])
             on_plane = rel[height[:, p] == 0]
-            out.append(np.concatenate([points, on_plane]) if len(on_plane) else points)
-    return out
+            yield np.concatenate([points, on_plane]) if len(on_plane) else points
 
 
 def circle_of_points(point: np.ndarray, normal: np.ndarray, rel: np.ndarray) -> tuple[np.ndarray, float, float]:
@@ -159,7 +172,7 @@ def bounding_circle_of_cut(
     (centre (3,), radius) in cm, or None when the plane misses the mesh.
     """
     normal = np.asarray(normal, dtype=float) / np.linalg.norm(normal)
-    rel = cut_points(mesh, point, normal[None])[0]
+    rel = next(cut_points(mesh, point, normal[None]))
     if len(rel) == 0:
         return None
     centre, radius, _ = circle_of_points(point, normal, rel)
@@ -172,6 +185,7 @@ def candidate_circles(
     planes: int = GraspOptions.planes,
     wrap: float = GraspOptions.wrap,
     rule: str = GraspOptions.wrap_rule,
+    expired: Callable[[], bool] = lambda: False,
 ) -> tuple[list[Candidate], CutReport]:
     """Object circles of the cuts through the object's grasp point.
 
@@ -179,12 +193,17 @@ def candidate_circles(
     ``planes`` spiral normals).  Circles whose centre lies farther from the
     base than the arm's total length plus their radius are skipped as out of
     reach, those no model suits (:func:`circle.suitable_models`) as unsuitable.
+    Once ``expired()`` the remaining planes are left uncut (``report.planes``
+    counts those cut).
     """
     normals = plane_normals(obj.mesh, obj.point, obj.rotation, planes)
     report = CutReport(planes=len(normals))
     grow = robot.width / 2 - robot.delta
     out, radii, distances = [], [], []
     for index, (normal, rel) in enumerate(zip(normals, cut_points(obj.mesh, obj.point, normals))):
+        if expired():
+            report.planes = index  # the planes cut before the time limit
+            break
         if len(rel) == 0:
             report.empty += 1
             continue

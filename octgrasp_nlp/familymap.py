@@ -94,12 +94,14 @@ class FamilyMap:
         return shape_points(self.nodes.configs)
 
 
-#: The adaptive map's (coarse grid, refinement) for a solve, and the grasp
-#: search's: the same coarse pass (it is what finds every family: a 21 x 45
-#: one missed families on 3 of 32 circles of a bottle), refined less (81 x
-#: 180 fine nodes: members to try, not a census).
-SOLVE_RESOLUTION = ((41, 90), 8)
-SEARCH_RESOLUTION = ((41, 90), 2)
+#: The resolution of a map: the adaptive map's (coarse grid, refinement) and
+#: the (k1, s1) grid's (k1 values at most, s1 values).  A solve's; and the
+#: grasp search's, the same coarse pass (it is what finds the families the
+#: (k1, phi1) grid can see: a 21 x 45 one missed families on 3 of 32 circles
+#: of a bottle) refined less, and a coarser (k1, s1) grid: members to try,
+#: not a census.
+SOLVE_RESOLUTION = ((41, 90), 8, (81, 57))
+SEARCH_RESOLUTION = ((41, 90), 2, (41, 29))
 
 
 def family_map(
@@ -107,7 +109,7 @@ def family_map(
     circle: ObjectCircle,
     pins: dict[int, float] | None = None,
     grid: tuple[int, int] | None = None,
-    resolution: tuple[tuple[int, int], int] = SOLVE_RESOLUTION,
+    resolution: tuple[tuple[int, int], int, tuple[int, int]] = SOLVE_RESOLUTION,
     complete: bool = True,
     deadline: float | None = None,
 ) -> FamilyMap:
@@ -124,8 +126,9 @@ def family_map(
         Flat variable index to value; only 0 (k1) and 2 (phi1) are used.
     grid : (int, int), optional
         (k1, phi1) points of a product grid.
-    resolution : ((int, int), int)
-        The adaptive map's coarse grid and refinement (:func:`adaptivemap.adaptive_map`).
+    resolution : ((int, int), int, (int, int))
+        The adaptive map's coarse grid and refinement (:func:`adaptivemap.adaptive_map`)
+        and the (k1, s1) grid's size (:func:`s1grid.complete_through_s1`).
     complete : bool
         Add the (k1, s1) grid's solutions and links (:mod:`s1grid`): members
         the (k1, phi1) grid misses where s1 changes fast with phi1, and the
@@ -152,7 +155,7 @@ def family_map(
         sol = adaptive_map(robot, circle, coarse=resolution[0], refine=resolution[1])
         axes = (sol.kappa1_grid, sol.phi1_grid)
     if sol.links is not None:
-        sol = complete_through_s1(robot, circle, sol) if complete else sol
+        sol = complete_through_s1(robot, circle, sol, resolution[2]) if complete else sol
         labels = components(len(sol.configs), sol.links if sol.links is not None else np.zeros((0, 2), int))
     else:
         labels = link_families(sol.configs, sol.cell, sol.grid_shape, sol.periodic, LINK_CM)

@@ -223,8 +223,9 @@ def grasp_object(obj: GraspObject, robot: Robot | None = None, progress: bool = 
     robot = octarm() if robot is None else robot
     notes = [w for w in placement_warnings(obj, robot, options.wrap, options.wrap_rule) if w not in obj.warnings]
     obj = replace(obj, warnings=obj.warnings + notes)  # the caller's object is left as it was
-    candidates, report = candidate_circles(obj, robot, options.planes, options.wrap, options.wrap_rule)
+    candidates, report = candidate_circles(obj, robot, options.planes, options.wrap, options.wrap_rule, expired)
     pairs, total, refined, stopped = screened_pairs(obj, robot, candidates, options, progress, expired)
+    stopped = stopped or expired()
     queue = _job_order(pairs, robot)
     limit = len(queue) if options.max_solves is None else options.max_solves
     jobs = [(i, c, m) for i, (c, m) in enumerate(queue[:limit])]

@@ -73,12 +73,12 @@ def plane_normals(mesh: trimesh.Trimesh, point: np.ndarray, rotation: np.ndarray
         ``count <= m <= count + 3`` unit normals, each in its own line (a
         normal and its negative are one plane).
     """
-    chosen: list[np.ndarray] = []
-    for normal in np.concatenate([principal_axes(mesh, point), hemisphere_normals(count) @ rotation.T]):
-        normal = normal / np.linalg.norm(normal)
-        if all(abs(float(normal @ other)) < math.cos(SAME_NORMAL_RAD) for other in chosen):
-            chosen.append(normal)
-    return np.array(chosen)
+    axes = principal_axes(mesh, point)
+    spiral = hemisphere_normals(count) @ rotation.T
+    spiral /= np.linalg.norm(spiral, axis=1, keepdims=True)
+    # The spiral's own normals are distinct; drop those that repeat a principal axis.
+    repeats = np.any(np.abs(spiral @ axes.T) >= math.cos(SAME_NORMAL_RAD), axis=1)
+    return np.concatenate([axes, spiral[~repeats]])
 
 
 def plane_fit(points: np.ndarray, radius: float) -> float:

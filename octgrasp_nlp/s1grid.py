@@ -94,7 +94,9 @@ def _map_cells(sol: GridSolutions, k_index: np.ndarray, phi1: np.ndarray) -> np.
     return np.stack([k_index, column], axis=-1)
 
 
-def complete_through_s1(robot: Robot, circle: ObjectCircle, sol: GridSolutions) -> GridSolutions:
+def complete_through_s1(
+    robot: Robot, circle: ObjectCircle, sol: GridSolutions, grid: tuple[int, int] = (K1_POINTS, S1_POINTS)
+) -> GridSolutions:
     """The map with the (k1, s1) grid's solutions added as members and linked
     (see the module docstring).
 
@@ -102,15 +104,17 @@ def complete_through_s1(robot: Robot, circle: ObjectCircle, sol: GridSolutions) 
     ----------
     sol : GridSolutions
         An adaptive map (with its links) of a 3-section arm's Model 1.
+    grid : (int, int)
+        k1 values at most (every so many of the map's own) and s1 values of the (k1, s1) grid.
 
     Returns
     -------
     GridSolutions
         The map's nodes first, then the added ones; links of both and between them.
     """
-    step = max(1, (len(sol.kappa1_grid) - 1) // (K1_POINTS - 1))
+    step = max(1, (len(sol.kappa1_grid) - 1) // max(grid[0] - 1, 1))
     k_nodes = np.arange(0, len(sol.kappa1_grid), step)
-    configs, k_index, branch, pairs = s1_solutions(robot, circle, sol.kappa1_grid[k_nodes])
+    configs, k_index, branch, pairs = s1_solutions(robot, circle, sol.kappa1_grid[k_nodes], grid[1])
     if len(configs) == 0:
         return sol
     n_map = len(sol.configs)

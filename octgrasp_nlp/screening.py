@@ -57,7 +57,7 @@ def _tilted(obj: GraspObject, robot: Robot, candidate: Candidate, tilt: np.ndarr
     u, v = ObjectCircle(np.zeros(3), candidate.plane_normal, 1.0).basis()
     normal = candidate.plane_normal + tilt[0] * u + tilt[1] * v
     normal = normal / np.linalg.norm(normal)
-    rel = cut_points(obj.mesh, obj.point, normal[None])[0]
+    rel = next(cut_points(obj.mesh, obj.point, normal[None]))
     if len(rel) == 0:
         return None
     centre, radius, fit = circle_of_points(obj.point, normal, rel)

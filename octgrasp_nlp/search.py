@@ -88,7 +88,9 @@ class SearchSettings:
     gravity : (3,) float
         Direction of the load (the object's weight) for the load margin.
     free_per_family : int
-        Free members sought per family before the search moves on.
+        Free members in most contact sought per family once one is found.
+    tighten : int
+        Members in most estimated contact tried per family once one is free.
     """
 
     method: str = "nlp"
@@ -97,7 +99,8 @@ class SearchSettings:
     seed: int = 0
     friction: float = 0.5
     gravity: tuple[float, float, float] = (0.0, 0.0, -1.0)
-    free_per_family: int = 3
+    free_per_family: int = 2
+    tighten: int = 6
 
 
 @dataclass
@@ -153,22 +156,43 @@ def _members(problem: Problem, settings: SearchSettings) -> tuple[list[tuple[np.
     return [(s.config, s.family) for s in result.solutions], result.families
 
 
-def _screen_order(target: SearchTarget, configs: np.ndarray, first_on_circle: int) -> tuple[np.ndarray, np.ndarray]:
-    """The k-d screen of configurations ((K, n, 3)): the sections of each
-    that surely sink deeper than delta ((K, n) bool), and the order to check
-    the others in (most estimated contact first, then most estimated clearance)."""
+@dataclass(frozen=True)
+class _Screen:
+    """The k-d screen of a family's members (K of them).
+
+    Attributes
+    ----------
+    sinks : (K, n) bool
+        Sections that surely sink deeper than delta (a surface sample nearer
+        than the shrunk tube's radius).
+    safest : (S,) int
+        The members not surely sinking, most estimated margin first: the
+        order that finds a free member soonest.
+    tightest : (S,) int
+        The same members, most estimated contact first: the order that finds
+        the free members that touch the object most.
+    """
+
+    sinks: np.ndarray
+    safest: np.ndarray
+    tightest: np.ndarray
+
+
+def _screen(target: SearchTarget, configs: np.ndarray) -> _Screen:
+    """The k-d screen of configurations ((K, n, 3)) (see :class:`_Screen`)."""
     robot = target.robot
     radius = robot.width / 2
     points = backbone_points(configs, SCREEN_SAMPLES)  # (K, n, m, 3)
     bound = target.object_model.distance_bounds(points)  # (K, n, m): upper bounds on the distances
     shrunk = radius - robot.delta - (configs[..., 1] / SAMPLES_PER_SECTION) ** 2 * np.abs(configs[..., 0]) / 8
     sinks = np.any(bound < shrunk[..., None], axis=2)
-    surely = np.any(sinks, axis=1)
+    keep = ~np.any(sinks, axis=1)
+    margin = np.min(bound - shrunk[..., None], axis=(1, 2))
     contact = np.sum(np.abs(bound - radius) <= robot.delta, axis=(1, 2))
-    before = bound[:, :first_on_circle].reshape(len(configs), -1)
-    clearance = before.min(axis=1) if before.shape[1] else np.zeros(len(configs))
-    order = np.lexsort((np.arange(len(configs)), -clearance, -contact))
-    return sinks, order[~surely[order]]
+    index = np.arange(len(configs))
+    safest = np.lexsort((index, -margin))
+    tightest = np.lexsort((index, -margin, -contact))
+    return _Screen(sinks, safest[keep[safest]], tightest[keep[tightest]])
 
 
 @dataclass(frozen=True)
@@ -187,12 +211,14 @@ class _Free:
         return (-round(c.contact_length, 9), -len(c.contact_points), tuple(np.round(self.config, 9).ravel()))
 
 
-def _free(target: SearchTarget, model: GraspModel, config: np.ndarray) -> tuple[_Free | None, np.ndarray]:
+def _free(
+    target: SearchTarget, model: GraspModel, config: np.ndarray, backbone: np.ndarray | None = None
+) -> tuple[_Free | None, np.ndarray]:
     """The configuration with its contact report if it is free (else None),
     and each section's penetration (cm)."""
     robot = target.robot
     contact = check_contact(
-        target.object_model, config, robot.width, robot.delta, model.first_on_circle, complete=False
+        target.object_model, config, robot.width, robot.delta, model.first_on_circle, complete=False, backbone=backbone
     )
     return (_Free(np.asarray(config, dtype=float), contact) if contact.accepted else None), contact.penetration
 
@@ -246,6 +272,42 @@ def _polished(
     return _free(target, model, out.config)[0]
 
 
+def _free_members(
+    target: SearchTarget, model: GraspModel, configs: np.ndarray, settings: SearchSettings, found: CircleSearch
+) -> list[_Free]:
+    """A family's free members: first one found by trying its members safest
+    first (every member, if need be: the family is rejected only when none is
+    free), then up to ``settings.tighten`` more tries of the members in most
+    estimated contact, for the grasps that touch the object most.  Counts go
+    to ``found``."""
+    screen = _screen(target, configs)
+    backbones = backbone_points(configs, SAMPLES_PER_SECTION)  # every member's at once: (K, n, m, 3)
+    found.discarded += int(np.any(screen.sinks, axis=1).sum())
+    found.penetrating.update(int(i) + 1 for i in np.nonzero(screen.sinks)[1])
+    tried: set[int] = set()
+    free: list[_Free] = []
+
+    def attempt(index: int) -> None:
+        tried.add(index)
+        found.checked += 1
+        member, penetration = _free(target, model, configs[index], backbones[index])
+        if member is None:
+            found.penetrating.update(int(i) + 1 for i in np.nonzero(np.nan_to_num(penetration) > target.robot.delta)[0])
+        else:
+            free.append(member)
+
+    for index in screen.safest:
+        attempt(int(index))
+        if free:
+            break
+    if free:
+        for index in [int(i) for i in screen.tightest if int(i) not in tried][: settings.tighten]:
+            attempt(index)
+            if len(free) > settings.free_per_family:
+                break
+    return free
+
+
 def search_circle(
     target: SearchTarget, candidate: Candidate, model_number: int, settings: SearchSettings
 ) -> CircleSearch:
@@ -259,20 +321,7 @@ def search_circle(
     for config, fam in members:
         by_family.setdefault(fam, []).append(config)
     for fam in sorted(by_family):
-        configs = np.array(by_family[fam])
-        sinks, order = _screen_order(target, configs, model.first_on_circle)
-        found.discarded += int(np.any(sinks, axis=1).sum())
-        found.penetrating.update(int(i) + 1 for i in np.nonzero(sinks)[1])
-        free: list[_Free] = []
-        for index in order:
-            member, penetration = _free(target, model, configs[index])
-            found.checked += 1
-            if member is None:
-                found.penetrating.update(int(i) + 1 for i in np.nonzero(np.nan_to_num(penetration) > robot.delta)[0])
-                continue
-            free.append(member)
-            if len(free) >= settings.free_per_family:
-                break
+        free = _free_members(target, model, np.array(by_family[fam]), settings, found)
         found.free += len(free)
         if not free:
             continue
