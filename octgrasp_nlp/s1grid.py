@@ -23,10 +23,10 @@ from scipy.spatial import cKDTree
 from .circle import ObjectCircle
 from .closedform import candidates
 from .cospherical import phi_onto_circle
-from .families import LINK_CM, neighbour_pairs, shape_points
+from .families import LINK_CM, components, neighbour_pairs, shape_points
 from .gridsolutions import GridSolutions
 from .models import GraspModel, on_circle_curvature, on_circle_lengths
-from .representation import in_bounds_representation
+from .representation import in_bounds_representation, shapes_once_kappa_range
 from .robot import Robot
 
 #: k1 values of the (k1, s1) grid at most (every so many of the map's own) and s1 values.
@@ -81,6 +81,28 @@ def s1_solutions(
     index = -np.ones(len(node), dtype=int)
     index[valid] = np.arange(int(valid.sum()))
     return configs[valid], ik[node][valid], branch[valid], index[pairs]
+
+
+def s1_families(
+    robot: Robot, circle: ObjectCircle, grid: tuple[int, int] = (K1_POINTS, S1_POINTS)
+) -> tuple[np.ndarray, np.ndarray]:
+    """The (k1, s1) grid's solutions over section 1's whole curvature range
+    (each shape once) and their families, with no (k1, phi1) map.
+
+    Parameters
+    ----------
+    grid : (int, int)
+        k1 and s1 values.
+
+    Returns
+    -------
+    configs : (M, 3, 3) float
+    labels : (M,) int
+        Families, 0 = largest (connected pieces of the grid's links).
+    """
+    kappa1 = np.linspace(*shapes_once_kappa_range(robot.sections[0]), grid[0])
+    configs, _, _, pairs = s1_solutions(robot, circle, kappa1, grid[1])
+    return configs, components(len(configs), pairs)
 
 
 def _map_cells(sol: GridSolutions, k_index: np.ndarray, phi1: np.ndarray) -> np.ndarray:

@@ -8,8 +8,8 @@ k-d bounds of :class:`collision.ObjectModel` discard those that surely sink
 deeper than delta, the rest are checked exactly (FCL, stopping at the first
 sample that proves a penetration) in order of their estimated contact,
 until a few free ones are found.  The free member with the most contact is
-the family's grasp (with the NLP, polished once by IPOPT under the
-objective, kept when still free and in more contact); its contact set gives
+the family's grasp (under the NLP's min-s1 objective, polished once by
+IPOPT and kept when still free and in more contact); its contact set gives
 its grasp quality (:mod:`quality`).  So a family is rejected only when none
 of its members is free.  Everything here is a
 pure function of its inputs: the same circle gives the same answer in any
@@ -27,6 +27,7 @@ import numpy as np
 from .collision import SAMPLES_PER_SECTION, ContactReport, ObjectModel, check_contact
 from .crosssections import Candidate
 from .familymap import SEARCH_RESOLUTION, family_map
+from .s1grid import s1_families
 from .grasps import Grasp
 from .kinematics import backbone_points
 from .models import COSPHERICAL, GraspModel, check_configuration, on_circle_lengths, structure, supported_methods
@@ -37,6 +38,9 @@ from .representation import fit_to_bounds
 from .robot import Robot
 from .solver import solve
 from .wrenches import characteristic_length
+
+#: The (k1, s1) grid of closed-form solutions that gives a circle's members.
+SEARCH_S1_GRID = (41, 29)
 
 #: Bound samples per section for the k-d screen of many members (a subset of
 #: the exact check's samples, so that a bound below the shrunk radius proves
@@ -150,8 +154,13 @@ def _members(problem: Problem, settings: SearchSettings) -> tuple[list[tuple[np.
     robot, model = problem.robot, problem.model
     method = settings.method if settings.method in supported_methods(robot, model) else "nlp"
     if structure(robot, model) == COSPHERICAL and method != "sweep":
-        fmap = family_map(robot, problem.circle, resolution=SEARCH_RESOLUTION)
-        return [(config, int(fam)) for config, fam in zip(fmap.nodes.configs, fmap.labels)], fmap.n_families
+        # The closed-form (k1, s1) grid first (7 ms; on 954 Model-1 circles of five objects it missed
+        # one circle the (k1, phi1) map finds, the map 14 it finds); the map where it finds nothing.
+        configs, labels = s1_families(robot, problem.circle, SEARCH_S1_GRID)
+        if len(configs) == 0:
+            fmap = family_map(robot, problem.circle, resolution=SEARCH_RESOLUTION)
+            configs, labels = fmap.nodes.configs, fmap.labels
+        return [(c, int(f)) for c, f in zip(configs, labels)], int(labels.max()) + 1 if len(labels) else 0
     result = solve(problem, method=method, objective=settings.objective, starts=settings.starts, seed=settings.seed)
     return [(s.config, s.family) for s in result.solutions], result.families
 
@@ -326,7 +335,9 @@ def search_circle(
         if not free:
             continue
         best = min(free, key=lambda f: f.proxy)
-        if settings.method == "nlp" and settings.objective != "feasible":
+        # max-wrap's optimum on an exact member differs only in its tie-break (a tighter approach),
+        # which the choice by contact already makes; min-s1 moves the member: polish it.
+        if settings.method == "nlp" and settings.objective not in ("feasible", "max-wrap"):
             polished = _polished(target, candidate, model, best, settings.objective)
             if polished is not None and polished.proxy < best.proxy:
                 best = polished
