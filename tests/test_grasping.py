@@ -128,11 +128,12 @@ def test_a_tilted_disc_is_cut_at_its_natural_cross_section(tilt):
     cands, _ = candidate_circles(disc, octarm(), planes=16)
     natural = [c for c in cands if abs(abs(c.plane_normal @ axis) - 1) < 1e-9]
     assert natural and natural[0].bounding_radius == pytest.approx(20.0, rel=1e-3)
-    result = grasp_object(disc, planes=16, top=3)
+    result = grasp_object(disc, planes=16, top=5)
     assert result.status == "ok"
-    best = result.grasps[0]
-    assert abs(abs(best.circle.normal @ axis) - 1) < 1e-6 and best.circle.radius == pytest.approx(22.5, rel=1e-3)
+    best = result.grasps[0]  # on the rim: its plane within 2 degrees of the mid-plane (a refined one may edge it)
+    assert abs(best.circle.normal @ axis) > np.cos(np.radians(2)) and best.circle.radius == pytest.approx(22.5, rel=1e-3)
     assert best.quality.force_closure
+    assert any(abs(abs(g.circle.normal @ axis) - 1) < 1e-9 for g in result.grasps)  # the mid-plane cut itself
 
 
 def test_a_tall_cylinder_posed_at_a_tilt_is_grasped_round_its_axis():
