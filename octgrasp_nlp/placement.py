@@ -27,12 +27,12 @@ from .options import GraspOptions
 from .robot import Robot, octarm
 
 #: cm: where to put a graspable object's grasp point for the OctArm (``--at 30 37.5 60``).  Tried
-#: with the default options (256 planes, wrap a = 1) on eight objects centred at their centre of
-#: mass: upright cylinders of radius 10, 12 and 14 cm, 30 cm tall, one tilted by 0.585 rad, spheres
-#: of radius 10 and 14 cm, a capsule (radius 11 cm) and a disc (radius 13 cm, 4 cm thick): all have
-#: grasps here and at (25, 37.5, 65), (35, 37.5, 55), (30, 30, 60) and (40, 30, 60).  At the
-#: centre of the paper's Table I circles, (45, 37.5, 60), the upright cylinders and the capsule have
-#: none: every configuration the solver finds for their cuts crosses the object.
+#: with the default options (256 planes, wrap at least a = 0.7) on eight objects in metres centred
+#: at their centre of mass: upright cylinders of radius 10, 12 and 14 cm, 30 cm tall, one tilted by
+#: 0.585 rad, spheres of radius 10 and 14 cm, a capsule (radius 11 cm) and a disc (radius 13 cm,
+#: 4 cm thick): every one has force-closed grasps here (best epsilon 0.14 to 0.34).  At the centre
+#: of the paper's Table I circles, (45, 37.5, 60), every one has grasps too, but the upright
+#: cylinders' and the capsule's best hold far worse (epsilon 0.0004 at most).
 OCTARM_AT = (30.0, 37.5, 60.0)
 
 
