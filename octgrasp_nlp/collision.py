@@ -225,9 +225,10 @@ class ContactReport:
     contact_normals: np.ndarray
 
 
-def _sagitta(config: np.ndarray, per_section: int) -> np.ndarray:
-    """(n,) float: how far each section's chords cut inside its arc, cm."""
-    return (config[:, 1] / per_section) ** 2 * np.abs(config[:, 0]) / 8
+def sagitta(config: np.ndarray, per_section: int = SAMPLES_PER_SECTION) -> np.ndarray:
+    """How far each section's chords (``per_section`` of them) cut inside its
+    arc, cm: (..., n) float for configurations (..., n, 3)."""
+    return (config[..., 1] / per_section) ** 2 * np.abs(config[..., 0]) / 8
 
 
 def _tubes(
@@ -289,7 +290,7 @@ def check_contact(
     backbone = backbone_points(config, per_section) if backbone is None else backbone  # (n, m, 3)
     radius = width / 2
     # One shrunk tube per section decides acceptance.
-    shrunk = radius - delta - _sagitta(config, per_section)
+    shrunk = radius - delta - sagitta(config, per_section)
     distance, nearest, deep = _tubes(model, backbone, shrunk, first_on_circle, complete)
     with np.errstate(invalid="ignore"):
         penetration = radius - np.min(distance, axis=1)

@@ -1,19 +1,19 @@
 """The search of one object circle for penetration-free grasps.
 
 For a (circle, model) pair the solver gives the configurations: for Model 1
-of a 3-section arm every exact member of the family map (tens to hundreds
-per family, at the search's resolution), otherwise :func:`solver.solve`'s
-solutions.  In each family every member is tried against the object: the
-k-d bounds of :class:`collision.ObjectModel` discard those that surely sink
+of a 3-section arm the exact closed-form solutions of a (k1, s1) grid over
+the circle (:func:`s1grid.s1_families`; the (k1, phi1) family map where the
+grid finds none), otherwise :func:`solver.solve`'s solutions.  In each
+family the members are tried against the object, the safest first: the k-d
+bounds of :class:`collision.ObjectModel` discard those that surely sink
 deeper than delta, the rest are checked exactly (FCL, stopping at the first
-sample that proves a penetration) in order of their estimated contact,
-until a few free ones are found.  The free member with the most contact is
-the family's grasp (under the NLP's min-s1 objective, polished once by
-IPOPT and kept when still free and in more contact); its contact set gives
-its grasp quality (:mod:`quality`).  So a family is rejected only when none
-of its members is free.  Everything here is a
-pure function of its inputs: the same circle gives the same answer in any
-process.
+sample that proves a penetration), until one is free; so a family is
+rejected only when none of its members is.  A few more, in most estimated
+contact, are then tried, and the free member with the most contact is the
+family's grasp (under the NLP's min-s1 objective, polished once by IPOPT and
+kept when still free and in more contact); its contact set gives its grasp
+quality (:mod:`quality`).  Everything here is a pure function of its
+inputs: the same circle gives the same answer in any process.
 """
 
 from __future__ import annotations
@@ -24,10 +24,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .collision import SAMPLES_PER_SECTION, ContactReport, ObjectModel, check_contact
+from .collision import SAMPLES_PER_SECTION, ContactReport, ObjectModel, check_contact, sagitta
 from .crosssections import Candidate
 from .familymap import SEARCH_RESOLUTION, family_map
-from .s1grid import s1_families
 from .grasps import Grasp
 from .kinematics import backbone_points
 from .models import COSPHERICAL, GraspModel, check_configuration, on_circle_lengths, structure, supported_methods
@@ -36,6 +35,7 @@ from .problem import Problem
 from .quality import grasp_quality
 from .representation import fit_to_bounds
 from .robot import Robot
+from .s1grid import s1_families
 from .solver import solve
 from .wrenches import characteristic_length
 
@@ -193,7 +193,7 @@ def _screen(target: SearchTarget, configs: np.ndarray) -> _Screen:
     radius = robot.width / 2
     points = backbone_points(configs, SCREEN_SAMPLES)  # (K, n, m, 3)
     bound = target.object_model.distance_bounds(points)  # (K, n, m): upper bounds on the distances
-    shrunk = radius - robot.delta - (configs[..., 1] / SAMPLES_PER_SECTION) ** 2 * np.abs(configs[..., 0]) / 8
+    shrunk = radius - robot.delta - sagitta(configs)  # the exact check's tube radii, (K, n)
     sinks = np.any(bound < shrunk[..., None], axis=2)
     keep = ~np.any(sinks, axis=1)
     margin = np.min(bound - shrunk[..., None], axis=(1, 2))

@@ -131,7 +131,9 @@ def test_a_tilted_disc_is_cut_at_its_natural_cross_section(tilt):
     result = grasp_object(disc, planes=16, top=5)
     assert result.status == "ok"
     best = result.grasps[0]  # on the rim: its plane within 2 degrees of the mid-plane (a refined one may edge it)
-    assert abs(best.circle.normal @ axis) > np.cos(np.radians(2)) and best.circle.radius == pytest.approx(22.5, rel=1e-3)
+    assert abs(best.circle.normal @ axis) > np.cos(np.radians(2)) and best.circle.radius == pytest.approx(
+        22.5, rel=1e-3
+    )
     assert best.quality.force_closure
     assert any(abs(abs(g.circle.normal @ axis) - 1) < 1e-9 for g in result.grasps)  # the mid-plane cut itself
 
