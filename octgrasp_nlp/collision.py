@@ -105,6 +105,8 @@ class ObjectModel:
     def _tree(self) -> cKDTree:
         vertices, faces = np.asarray(self.mesh.vertices), np.asarray(self.mesh.faces)
         areas = np.concatenate([_areas(vertices, faces[k : k + 200_000]) for k in range(0, len(faces), 200_000)])
+        if not areas.sum() > 0:  # a degenerate mesh (every face flat): its vertices are its surface
+            return cKDTree(vertices)
         lo, hi = SURFACE_SAMPLES
         count = int(np.clip(areas.sum() / SURFACE_SPACING_CM**2, lo, hi))
         rng = np.random.default_rng(0)

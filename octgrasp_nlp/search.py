@@ -73,7 +73,10 @@ class SearchTarget:
     def of(robot: Robot, object_model: ObjectModel) -> SearchTarget:
         mesh = object_model.mesh
         centre = np.asarray(mesh.center_mass if mesh.is_watertight and mesh.is_volume else mesh.centroid, dtype=float)
-        return SearchTarget(robot, object_model, centre, characteristic_length(mesh.vertices, centre))
+        extent = float(np.max(np.linalg.norm(mesh.vertices - centre, axis=1)))
+        # a mesh shrunk to one point has no lever arms: any length scales its zero torques
+        length = characteristic_length(mesh.vertices, centre) if extent > 0 else 1.0
+        return SearchTarget(robot, object_model, centre, length)
 
 
 @dataclass(frozen=True)

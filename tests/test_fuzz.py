@@ -22,6 +22,7 @@ import math
 import warnings
 
 import numpy as np
+import pytest
 import trimesh
 from hypothesis import given
 from hypothesis import strategies as st
@@ -246,3 +247,22 @@ def test_regression_cut_of_a_degenerate_mesh_has_a_finite_circle():
     )
     cut = bounding_circle_of_cut(mesh, np.zeros(3), np.array([1.0, 0.0, 0.0]))
     assert cut is None or (np.all(np.isfinite(cut[0])) and math.isfinite(cut[1]))
+
+
+@pytest.mark.parametrize(
+    "vertices",
+    [
+        [[0.0, 0, 0], [0, 0, 0], [0, 0, 0]],  # every vertex at one point: no lever arm, no area
+        [[0.0, 0, 0], [1, 0, 0], [2, 0, 0]],  # collinear: faces of zero area
+    ],
+)
+def test_regression_flat_meshes_are_searched_without_error(vertices):
+    """Found by the fuzz campaign (2,000 examples): a mesh of zero area made
+    the k-d samples' probabilities NaN, one of zero extent the torque scale
+    undefined; both are answers now."""
+    mesh = trimesh.Trimesh(vertices=vertices, faces=[[0, 1, 2]], process=False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        obj = make_object(mesh, np.array([40.0, 0.0, 50.0]))
+    result = grasp_object(obj, planes=4, top=1, time_limit=2.0)
+    assert result.status in ("ok", "infeasible", "partial")
