@@ -81,7 +81,38 @@ def _add_solve(sub: Any) -> None:
         help="fix any variable before the circle, by flat index into [k1, s1, phi1, k2, ...] (repeatable)",
     )
     s.add_argument("--time-limit", type=_number, metavar="S", help="stop after S seconds with status partial")
-    s.add_argument("--plot", metavar="PNG", help="write a 3-D picture of the solutions")
+    s.add_argument("--plot", metavar="PNG", help="write a 3-D picture of the solutions (with --approach: of the path)")
+    s.add_argument(
+        "--reference",
+        metavar="K1,S1,PHI1,...|FILE",
+        help="objective near: the configuration to be near (3n numbers, or a JSON/TOML file with a config array)",
+    )
+    s.add_argument(
+        "--approach",
+        action="store_true",
+        help="also plan a path to the grasp that does not push through the object (the JSON's stats.approach)",
+    )
+    s.add_argument(
+        "--object",
+        metavar="MESH|OBJECT.toml",
+        help="the object the approach avoids (default: the circle's disc, one arm width thick)",
+    )
+    s.add_argument("--start", metavar="K1,S1,PHI1,...|FILE", help="the approach's start (default: the straight arm)")
+
+
+def _add_track(sub: Any) -> None:
+    t = sub.add_parser(
+        "track", help="re-plan the nearest grasp as the object moves: one JSON circle per line in, one answer out"
+    )
+    t.add_argument("--robot", help="arm description (TOML); the OctArm by default")
+    t.add_argument("--model", type=_count, default=1, help="grasping model (default 1)")
+    t.add_argument("--special", action="store_true", help="Model 1's special situation")
+    t.add_argument(
+        "--reference",
+        metavar="K1,S1,PHI1,...|FILE",
+        help="a standing reference (default: stay near the last grasp found)",
+    )
+    t.add_argument("--starts", type=_count, default=16, help="Sobol starts of a full search without a map")
 
 
 def _add_compare(sub: Any) -> None:
@@ -115,6 +146,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"octgrasp {VERSION}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     _add_solve(sub)
+    _add_track(sub)
     _add_compare(sub)
     g = sub.add_parser("grasp", help="grasps of a 3-D object (mesh file or TOML [object])")
     g.add_argument("mesh", help="mesh file (STL, OBJ, PLY, GLB/GLTF ...) or TOML with an [object] table")
@@ -161,9 +193,12 @@ def _emit(result: Any, args: argparse.Namespace) -> None:
 
 def _run_solve(args: argparse.Namespace) -> None:
     from .problem import load_problem  # deferred: casadi (see above)
+    from .reference import read_reference  # deferred: casadi, scipy (see above)
     from .solver import solve  # deferred: casadi, scipy (see above)
 
     problem = load_problem(args.problem, robot=args.robot)
+    if (args.object or args.start) and not args.approach:
+        raise InputError("--object and --start are options of --approach")
     result = solve(
         problem,
         method=args.method,
@@ -174,8 +209,22 @@ def _run_solve(args: argparse.Namespace) -> None:
         seed=args.seed,
         time_limit=args.time_limit,
         pins=dict(args.pin),
+        reference=None if args.reference is None else read_reference(args.reference),
     )
+    if args.approach:
+        _approach(problem, result, args)
     _emit(result, args)
+
+
+def _approach(problem: Any, result: Any, args: argparse.Namespace) -> None:
+    """Plan the approach to the result's first grasp into its stats; with
+    --plot, draw the path (and leave the solutions' picture out)."""
+    from .approach import approach_for_result  # deferred: trimesh, fcl (see above)
+
+    approach = approach_for_result(problem, result, args.object, args.start)
+    if approach is not None and args.plot:
+        approach.plot(args.plot, problem.circle, f"{problem.name}: approach")
+        args.plot = None
 
 
 def _run_compare(args: argparse.Namespace) -> None:
@@ -236,7 +285,26 @@ def _run_batch(args: argparse.Namespace) -> None:
     )
 
 
-COMMANDS = {"solve": _run_solve, "compare": _run_compare, "grasp": _run_grasp, "batch": _run_batch}
+def _run_track(args: argparse.Namespace) -> None:
+    import json  # deferred: with the command (see above)
+
+    from .models import GraspModel  # deferred: casadi (see above)
+    from .planner import Planner  # deferred: casadi, scipy (see above)
+    from .problem import load_robot  # deferred: casadi (see above)
+    from .reference import read_reference  # deferred: casadi, scipy (see above)
+    from .robot import octarm  # deferred: numpy (see above)
+    from .tracking import track_lines  # deferred: casadi, scipy (see above)
+
+    robot = load_robot(args.robot) if args.robot else octarm()
+    model = GraspModel(args.model, robot.n_sections, special=args.special)
+    reference = None if args.reference is None else read_reference(args.reference)
+    planner = Planner(robot, model, reference=reference, starts=args.starts)
+    for record in track_lines(planner, sys.stdin, timing=not args.no_timing):
+        sys.stdout.write(json.dumps(record) + "\n")
+        sys.stdout.flush()
+
+
+COMMANDS = {"solve": _run_solve, "track": _run_track, "compare": _run_compare, "grasp": _run_grasp, "batch": _run_batch}
 
 
 def run(argv: Sequence[str] | None = None) -> int:

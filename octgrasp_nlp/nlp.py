@@ -14,6 +14,8 @@ Objectives (all in consistent units, dimensionless):
   small weight on section j-1's mean squared distance to the circle (the
   tie-break "tighter approach": all Model-1 grasps already wrap s3_max).
 - ``min-s1``: s1 over its range.
+- ``near``: the squared distance to x_ref in the metric of :mod:`metric`
+  (canonical representation, phi differences wrapped), written exactly.
 
 For over-determined models the squared tangency mismatch (cm^2 over r^2) is
 the objective and the other objective, if any, only breaks ties (weight 1e-6).
@@ -32,6 +34,7 @@ import numpy as np
 
 from .circle import ObjectCircle
 from .kinematics import casadi_chain, section_offset
+from .metric import squared_distance
 from .models import GraspModel, circle_conditions, on_circle_curvature, on_circle_lengths
 from .options import OBJECTIVES, check_choice
 from .robot import Robot
@@ -148,6 +151,8 @@ class GraspNLP:
         scale = np.maximum(upper - lower, 1e-9)
         if self.objective == "feasible":
             secondary = ca.sumsqr((x - x_ref) / scale)
+        elif self.objective == "near":
+            secondary = squared_distance(x, x_ref, self.robot)
         elif self.objective == "min-s1":
             secondary = (x[1] - lower[1]) / scale[1] + 1e-8 * ca.sumsqr((x - x_ref) / scale)
         else:
@@ -210,6 +215,15 @@ class GraspNLP:
         for index, value in (pins or {}).items():
             lbx[index] = ubx[index] = value
         return lbx, ubx
+
+    def oracle(self) -> ca.Function:
+        """The NLP as a CasADi function ``(x, p) -> (f, g)`` (for solvers of
+        its own, such as :mod:`newton`'s warm re-solves)."""
+        return self._solver.oracle()
+
+    def constraint_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """(lbg, ubg): the bounds of the constraints ``g``, copies."""
+        return self._lbg.copy(), self._ubg.copy()
 
     def parameters(self, circle: ObjectCircle, x_ref: np.ndarray) -> np.ndarray:
         u, v = circle.basis()

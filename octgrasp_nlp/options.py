@@ -14,8 +14,11 @@ from .errors import InputError
 #: Solving methods: IPOPT seeded by the exact map; the co-spherical reduction
 #: alone; the paper's Algorithm 1.
 METHODS = ("nlp", "exact", "sweep")
-#: Objectives of the NLP (the other methods report ``feasible``).
-OBJECTIVES = ("feasible", "max-wrap", "min-s1")
+#: Objectives of the NLP (the other methods report ``feasible``); ``near``
+#: (the grasp nearest a reference configuration) needs the reference.
+OBJECTIVES = ("feasible", "max-wrap", "min-s1", "near")
+#: The objectives a search over an object takes (no reference there).
+GRASP_OBJECTIVES = tuple(o for o in OBJECTIVES if o != "near")
 
 
 def check_choice(value: object, known: tuple[str, ...], what: str) -> str:
@@ -51,8 +54,9 @@ class SolveOptions:
         One of :data:`METHODS`.
     objective : str
         One of :data:`OBJECTIVES`; ``feasible`` reports one representative per
-        family (its most interior member on the (k1, phi1) map), the others
-        the objective's best configuration found in each family.
+        family (its most interior member on the (k1, phi1) map), ``near`` the
+        one grasp nearest a reference (:mod:`near`), the others the
+        objective's best configuration found in each family.
     starts : int
         Sobol starts in the box besides the closed-form seeds (nlp).
     seed : int
@@ -127,7 +131,7 @@ class GraspOptions:
 
     def __post_init__(self) -> None:
         check_choice(self.method, METHODS, "method")
-        check_choice(self.objective, OBJECTIVES, "objective")
+        check_choice(self.objective, GRASP_OBJECTIVES, "objective")
         check_count(self.planes, "planes", 1)
         if isinstance(self.wrap, bool) or not isinstance(self.wrap, (int, float)) or not 0 < self.wrap <= 2:
             raise InputError(f"wrap must be in (0, 2], got {self.wrap!r}")

@@ -212,3 +212,69 @@ def plot_grasp(
     ax.set_title(title, fontsize=9)
     ax.legend(fontsize=7, loc="upper left")
     return _save(plt, fig, path)
+
+
+def plot_approach(
+    mesh: Any,
+    circle: ObjectCircle | None,
+    configs: np.ndarray,
+    title: str,
+    path: str | Path,
+    highlight: int | None = None,
+    frames: int = 6,
+    max_faces: int = 4000,
+) -> Path:
+    """Write a 3-D PNG of an approach: the object, a few configurations of
+    the path as ghosted frames (fainter towards the start), the last one (the
+    grasp) solid and coloured by section.
+
+    Parameters
+    ----------
+    mesh : trimesh.Trimesh or None
+        The object, cm, base frame.
+    circle : ObjectCircle or None
+        The grasp's object circle.
+    configs : (M, n, 3) float
+        The path's samples, start first.
+    title : str
+    path : str or Path
+    highlight : int, optional
+        A sample drawn in red (a plan's first penetrating one), instead of
+        the ghosted frame nearest it.
+    frames : int
+        Ghosted frames besides the grasp.
+    max_faces : int
+    """
+    # Deferred with matplotlib itself (see _pyplot).
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    plt = _pyplot()
+    fig = plt.figure(figsize=(7.5, 6.5))
+    ax = fig.add_subplot(projection="3d")
+    points = [np.zeros((1, 3))]
+    if mesh is not None:
+        faces = mesh.faces
+        if len(faces) > max_faces:
+            faces = faces[np.random.default_rng(0).choice(len(faces), max_faces, replace=False)]
+        ax.add_collection3d(Poly3DCollection(mesh.vertices[faces], facecolor=(0.6, 0.6, 0.65, 0.3), linewidth=0))
+        points.append(mesh.vertices)
+    if circle is not None:
+        ax.plot(*_ring(circle).T, color="tab:purple", lw=1, ls="--", label=f"object circle r = {circle.radius:.1f} cm")
+    configs = np.asarray(configs, dtype=float)
+    picks = np.unique(np.linspace(0, len(configs) - 1, frames + 1).round().astype(int))[:-1]
+    for rank, k in enumerate(picks):
+        backbone = backbone_points(configs[k], 24).reshape(-1, 3)
+        alpha = 0.15 + 0.45 * rank / max(len(picks) - 1, 1)
+        ax.plot(*backbone.T, color="grey", lw=3, alpha=alpha, label="path (ghosted)" if rank == 0 else None)
+        points.append(backbone)
+    if highlight is not None:
+        backbone = backbone_points(configs[highlight], 24).reshape(-1, 3)
+        ax.plot(*backbone.T, color="tab:red", lw=4, label=f"first penetrating sample ({highlight})")
+    grasp = backbone_points(configs[-1], 48)
+    for i, (section, colour) in enumerate(zip(grasp, ("black", "tab:red", "tab:green", "tab:blue", "tab:orange"))):
+        ax.plot(*section.T, color=colour, lw=6, alpha=0.85, solid_capstyle="round", label=f"grasp, section {i + 1}")
+    points.append(grasp.reshape(-1, 3))
+    _equal_axes(ax, np.concatenate(points))
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=7, loc="upper left")
+    return _save(plt, fig, path)

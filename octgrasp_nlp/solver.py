@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Callable
+from typing import Any, Callable
 
 import numpy as np
 
@@ -24,6 +24,7 @@ from .familymap import family_map
 from .model2 import model2_candidates, model2_measure
 from .models import MODEL2, PREFIX, require_method, structure
 from .multistart import solve_nlp
+from .near import solve_near
 from .options import SolveOptions
 from .prefix import solve_after_prefix
 from .problem import Problem
@@ -60,6 +61,23 @@ def validate_pins(
             )
         pins[index] = float(value)
     return pins
+
+
+def drive(
+    problem: Problem, pins: dict[int, float], options: SolveOptions, deadline: float | None, reference: Any
+) -> Result:
+    """The method's driver (:data:`DRIVERS`), or :func:`near.solve_near` for
+    the objective ``near``, which needs a reference and the nlp method (a
+    reference is for ``near`` only)."""
+    if options.objective != "near":
+        if reference is not None:
+            raise InputError(f"a reference is used by objective near only, not {options.objective}")
+        return DRIVERS[options.method](problem, pins, options, deadline)
+    if reference is None:
+        raise InputError("objective near needs a reference configuration (--reference)")
+    if options.method != "nlp":
+        raise InputError(f"objective near is solved by method nlp, not {options.method}")
+    return solve_near(problem, pins, options, deadline, reference)
 
 
 def _solve_exact(problem: Problem, pins: dict[int, float], options: SolveOptions, deadline: float | None) -> Result:
@@ -135,6 +153,7 @@ def solve(
     sweep_step: float = 0.03,
     time_limit: float | None = None,
     pins: dict[int, float] | None = None,
+    reference: Any = None,
 ) -> Result:
     """Find the grasping configurations of a problem.
 
@@ -144,9 +163,9 @@ def solve(
     method : {"nlp", "exact", "sweep"}
         ``nlp``: IPOPT seeded by the exact map; ``exact``: the co-spherical
         reduction alone; ``sweep``: the paper's Algorithm 1 (:mod:`sweep`).
-    objective : {"feasible", "max-wrap", "min-s1"}
-        ``feasible``: one representative per family (its most interior member
-        on the (k1, phi1) map); the others: each family's best configuration.
+    objective : {"feasible", "max-wrap", "min-s1", "near"}
+        ``feasible``: one representative per family (its most interior member on the
+        (k1, phi1) map); ``near``: the grasp nearest ``reference`` (:mod:`near`); the others: each family's best.
     pin_k1, pin_phi1 : float, optional
         Fix section 1's curvature (1/cm) and orientation (rad), the inputs of
         the paper's Algorithm 1: every solution at the pin is returned.
@@ -164,6 +183,8 @@ def solve(
         More pinned variables, by flat index into ``[k1, s1, phi1, k2, ...]``
         (for n-section arms, pinning :attr:`models.GraspModel.prefix_variables`
         makes the problem square).
+    reference : (n, 3) or (3n,) array-like, optional
+        ``near``'s reference configuration (1/cm, cm, rad; for it only).
 
     Returns
     -------
@@ -182,6 +203,6 @@ def solve(
     require_method(options.method, problem.robot, problem.model, set(pinned))
     started = time.perf_counter()
     deadline = None if options.time_limit is None else started + options.time_limit
-    result = DRIVERS[options.method](problem, pinned, options, deadline)
+    result = drive(problem, pinned, options, deadline, reference)
     result.seconds = time.perf_counter() - started
     return result

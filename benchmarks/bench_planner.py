@@ -1,0 +1,181 @@
+"""Latency of the re-planning `Planner` on a moving object circle, one core.
+
+    python benchmarks/bench_planner.py [--steps 200] [--seed 0] [--mode follow|fixed|both] [--check]
+
+The circle starts at Table I row 1's and moves each step by 1 cm (a smoothly
+turning random direction) and turns its normal by 0.02 rad (a random axis
+perpendicular to it), a step drawn again when the arm could not grasp the
+circle there (the circle is near the edge of the arm's reach).  Two uses are timed:
+
+- ``follow``: ``update(circle)`` with no reference: the nearest grasp to
+  the previous answer (the arm stays near its grasp);
+- ``fixed``: a standing reference configuration (:data:`FIXED_REFERENCE`):
+  the global nearest can jump between families, the harder case.
+
+For each: the median, 99th percentile and largest wall time per update
+(the first update, the initial full search, included and also shown on its
+own), the median CPU time, and the share of updates served warm.  Then,
+untimed, every answer is re-checked (`check_configuration`) and compared
+with a cold `solve(problem, objective="near", reference=...)` with the same
+reference: *equal* means the same distance, within :data:`DISTANCE_TOL`.
+Both are optima of one smooth problem (IPOPT's and Newton's, converged to
+1e-10): they differ by about 1e-9 in distance and 1e-7 in the variables
+where the minimum is sharp; where it is flat in some direction the two
+configurations can differ by 1e-5 in the metric (the largest such gap is
+printed) at the same distance.  Distinct local minima differ by more than
+1e-3 in distance on these runs, so 1e-6 does not admit another one.
+``--check`` asserts the goals on the re-planning updates (the first update,
+the initial full search, is reported on its own): median <= 5 ms,
+p99 <= 50 ms, every answer verified and equal.
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")  # one core: set before numpy is imported
+
+import argparse  # noqa: E402
+import platform  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from octgrasp_nlp import ObjectCircle, Robot, check_configuration, load_problem, solve  # noqa: E402
+from octgrasp_nlp.closedform import first_solution  # noqa: E402
+from octgrasp_nlp.metric import config_distance  # noqa: E402
+from octgrasp_nlp.planner import Planner  # noqa: E402
+from octgrasp_nlp.problem import Problem  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+#: The standing reference of the ``fixed`` run (1/cm, cm, rad).
+FIXED_REFERENCE = np.array([[0.01, 35.0, 0.5], [0.02, 35.0, 1.0], [0.0444, 53.5, 0.0]])
+DISTANCE_TOL = 1e-6
+#: Draws of a step at most, to find a circle the arm can grasp.
+REDRAWS = 20
+GOAL_MEDIAN_MS, GOAL_P99_MS = 5.0, 50.0
+
+
+def trajectory(
+    robot: Robot, start: ObjectCircle, steps: int, seed: int, step_cm: float = 1.0, turn_rad: float = 0.02
+) -> list:
+    """``steps`` circles from ``start``, each moved by ``step_cm`` and turned
+    by ``turn_rad`` about a random axis perpendicular to its normal, along a
+    smoothly turning random heading; a step whose circle the arm cannot
+    grasp (no :func:`closedform.first_solution`) is drawn again (up to
+    :data:`REDRAWS` times), so that the circle stays graspable: Table I row
+    1's circle is near the edge of the arm's reach."""
+    rng = np.random.default_rng(seed)
+    heading = rng.normal(size=3)
+    heading /= np.linalg.norm(heading)
+    circles = [start]
+    for _ in range(steps - 1):
+        c = circles[-1]
+        for _attempt in range(REDRAWS):
+            trial = heading + 0.3 * rng.normal(size=3)
+            trial /= np.linalg.norm(trial)
+            axis = np.cross(c.normal, rng.normal(size=3))
+            axis /= np.linalg.norm(axis)
+            normal = c.normal * np.cos(turn_rad) + np.cross(axis, c.normal) * np.sin(turn_rad)
+            moved = ObjectCircle(c.center + step_cm * trial, normal, c.radius)
+            if first_solution(robot, moved) is not None:
+                break
+            heading = rng.normal(size=3)  # turn away from where the grasps end
+            heading /= np.linalg.norm(heading)
+        heading = trial
+        circles.append(moved)
+    return circles
+
+
+def run(problem: Problem, circles: list, reference: np.ndarray | None) -> dict:
+    """Time every update, then verify and compare each answer with a cold solve."""
+    planner = Planner(problem.robot, problem.model, reference=reference)
+    answers, cpu = [], []
+    for circle in circles:
+        started = time.process_time()
+        answers.append(planner.update(circle))
+        cpu.append(time.process_time() - started)
+    verified = equal = 0
+    worst = apart = 0.0
+    unequal = []
+    for step, (circle, answer) in enumerate(zip(circles, answers)):
+        if answer.status != "ok":
+            continue
+        check = check_configuration(answer.config, problem.robot, problem.model, circle)
+        verified += check.accepted
+        cold = solve(Problem(problem.robot, problem.model, circle), objective="near", reference=answer.reference)
+        if cold.solutions:
+            gap = abs(answer.distance - cold.stats["distance"])
+            same = config_distance(answer.config, cold.solutions[0].config, problem.robot)
+            worst = max(worst, gap)
+            equal += gap <= DISTANCE_TOL
+            apart = max(apart, same) if gap <= DISTANCE_TOL else apart
+            if gap > DISTANCE_TOL:
+                unequal.append((step, float(f"{gap:.2g}"), float(f"{same:.2g}")))
+    wall = 1000 * np.array([a.seconds for a in answers])
+    return {
+        "median_ms": float(np.median(wall[1:])),
+        "median_all_ms": float(np.median(wall)),
+        "p99_ms": float(np.percentile(wall, 99)),
+        "max_ms": float(wall.max()),
+        "first_ms": float(wall[0]),
+        "p99_after_first_ms": float(np.percentile(wall[1:], 99)),
+        "cpu_median_ms": float(np.median(1000 * np.array(cpu))),
+        "warm": sum(a.warm for a in answers),
+        "ok": sum(a.status == "ok" for a in answers),
+        "verified": verified,
+        "equal": equal,
+        "worst_gap": worst,
+        "apart": apart,
+        "cold_reasons": [(k, a.reason) for k, a in enumerate(answers) if not a.warm],
+        "updates": len(answers),
+        "unequal": unequal,
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=200)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--mode", choices=("follow", "fixed", "both"), default="both")
+    parser.add_argument("--check", action="store_true", help="assert the goals")
+    args = parser.parse_args()
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    print(
+        f"# {platform.node()} {platform.machine()}, one core of {os.cpu_count()}, python {platform.python_version()}; "
+        f"{args.steps} steps of 1 cm and 0.02 rad from Table I row 1, seed {args.seed}; load average {load:.2f}"
+    )
+    problem = load_problem(ROOT / "problems" / "table1-row1.toml")
+    circles = trajectory(problem.robot, problem.circle, args.steps, args.seed)
+    failed = []
+    for mode in ("follow", "fixed") if args.mode == "both" else (args.mode,):
+        out = run(problem, circles, FIXED_REFERENCE if mode == "fixed" else None)
+        n = out["updates"]
+        print(
+            f"{mode:<6} re-planning: median {out['median_ms']:.2f} ms, p99 {out['p99_after_first_ms']:.1f} ms; "
+            f"with the first: p99 {out['p99_ms']:.1f} ms, max {out['max_ms']:.0f} ms; first {out['first_ms']:.0f} ms; "
+            f"CPU median {out['cpu_median_ms']:.2f} ms; warm {out['warm']}/{n}; "
+            f"verified {out['verified']}/{out['ok']}; "
+            f"equal to a cold solve {out['equal']}/{out['ok']} (largest distance gap {out['worst_gap']:.1e}; "
+            f"equal answers apart by at most {out['apart']:.1e} in the metric)"
+        )
+        print(f"       full searches: {out['cold_reasons']}")
+        if out["unequal"]:
+            print(f"       not equal (step, distance gap, metric between the two): {out['unequal']}")
+        if out["median_ms"] > GOAL_MEDIAN_MS:
+            failed.append(f"{mode}: median {out['median_ms']:.2f} ms > {GOAL_MEDIAN_MS} ms")
+        if out["p99_after_first_ms"] > GOAL_P99_MS:
+            failed.append(f"{mode}: p99 {out['p99_after_first_ms']:.1f} ms > {GOAL_P99_MS} ms")
+        if out["verified"] != out["ok"] or out["equal"] != out["ok"]:
+            failed.append(f"{mode}: {out['ok'] - out['verified']} unverified, {out['ok'] - out['equal']} not equal")
+    print("goals: " + ("met" if not failed else "; ".join(failed)))
+    if args.check:
+        assert not failed, "; ".join(failed)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,392 @@
+"""Re-planning the nearest grasp as the object moves: :class:`Planner`.
+
+A planner keeps the ``near`` NLP (:func:`nlp.cached_nlp`, built once) and
+*tracks*: the polished local minima of the distance to the reference found
+by the last full ``near`` search (:func:`near.near_search`), one per basin,
+the nearest :data:`MAX_TRACKS`.  Each update warm-starts IPOPT from every
+track's previous grasp with the new circle, and answers with the nearest
+track; that is what a cold search gives as long as no basin appears or
+vanishes.  It falls back to the full search (*cold*) when
+
+- there are no tracks (the first update, or the last found no grasp);
+- the circle jumped: some point of it moved by more than
+  :data:`CIRCLE_JUMP_CM` (centre shift + radius x normal turn + radius
+  change), or the reference moved by more than :data:`REFERENCE_JUMP` in
+  the metric;
+- a warm start fails: IPOPT does not converge, or the answer has no
+  representation inside the ranges;
+- a track *leaves its family*: its grasp's section end points move by more
+  than :data:`JUMP_CM` (the family map's link distance, :data:`families.LINK_CM`)
+  in one update, i.e. it is no longer the continuation of its own family;
+- the nearest warm answer fails the independent re-check
+  (:func:`models.check_configuration`).
+
+Every answer returned has passed :func:`models.check_configuration`.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from .circle import ObjectCircle
+from .families import LINK_CM
+from .kinematics import casadi_chain, wrap_angle
+from .metric import ZERO_CURVATURE, canonical_distance, representations, squared_distance
+from .models import COSPHERICAL, Check, GraspModel, check_configuration, structure
+from .near import near_search, polish, side_bounds
+from .newton import KKTNewton
+from .nlp import cached_nlp
+from .options import SolveOptions
+from .problem import Problem
+from .reference import check_reference
+from .representation import canonical, flip
+from .robot import Robot
+from .sentinel import Sentinel
+from .solver import solve
+
+#: Largest move (cm) of a track's section end points in one update: twice
+#: the family map's link distance (neighbouring map nodes of one family are
+#: within LINK_CM; a steep family moves further in one update, seen: 6.9 cm).
+JUMP_CM = 2 * LINK_CM
+#: Largest move (cm) of any point of the circle in one update.
+CIRCLE_JUMP_CM = LINK_CM
+#: Largest move of the reference in one update (metric, dimensionless).
+REFERENCE_JUMP = 0.2
+#: A track farther than LAZY_MARGIN (metric) beyond the answer is re-solved
+#: only every LAZY_EVERY updates (a distance moves by about 0.01 an update).
+LAZY_EVERY = 4
+LAZY_MARGIN = 0.1
+#: Tracks kept from a cold search (the nearest polished answers).
+MAX_TRACKS = 4
+#: The sentinel's nearest sample is polished when it is at most this much
+#: (metric) farther than the nearest track: a sample of a new minimum's basin
+#: lies above the minimum by about the grid's step times the slope.
+DISCOVERY_MARGIN = 0.03
+#: A sentinel minimum nearer than this to a track (metric, as written) is
+#: taken to be that track's own sample (about a grid step away).
+NOVELTY = 0.08
+#: A polished sentinel minimum this close to a track (metric, as written)
+#: has led to that track (IPOPT's tolerance, with margin).
+SAME_MINIMUM = 1e-5
+#: Two tracks this close in the metric (as written) are one.
+MERGED = 1e-7
+
+
+@dataclass
+class PlanAnswer:
+    """One update's answer.
+
+    Attributes
+    ----------
+    status : str
+        ``"ok"`` or ``"infeasible"`` (no grasp for this circle).
+    config : (n, 3) float or None
+        The nearest verified grasp, canonical representation.
+    distance : float
+        Its :func:`metric.config_distance` to the reference (NaN if none).
+    check : Check or None
+        The independent re-check it passed.
+    warm : bool
+        Served by the warm tracks (no full search).
+    reason : str
+        Why the full search ran ("" when warm).
+    family : int or None
+        Its family on the map of the last full search.
+    reference : (n, 3) float or None
+        The reference used (canonical).
+    seconds : float
+        Wall time of the update.
+    """
+
+    status: str
+    config: np.ndarray | None
+    distance: float
+    check: Check | None
+    warm: bool
+    reason: str
+    family: int | None = None
+    reference: np.ndarray | None = None
+    seconds: float = 0.0
+
+    def to_dict(self, timing: bool = True) -> dict[str, Any]:
+        """JSON-ready fields (``seconds`` left out without ``timing``)."""
+        out: dict[str, Any] = {
+            "status": self.status,
+            "config": None if self.config is None else [[float(v) for v in row] for row in self.config],
+            "distance": None if not math.isfinite(self.distance) else self.distance,
+            "warm": self.warm,
+            "reason": self.reason,
+            "family": self.family,
+            "residual": None if self.check is None else self.check.residual,
+        }
+        if timing:
+            out["seconds"] = round(self.seconds, 6)
+        return out
+
+
+@dataclass
+class _Track:
+    config: np.ndarray
+    ends: np.ndarray
+    distance: float
+    family: int
+    lam: np.ndarray | None = None  # the constraints' multipliers, for the next Newton re-solve
+    ident: int = 0
+    age: int = 0  # updates since it was last re-solved
+
+
+def circle_step_cm(a: ObjectCircle, b: ObjectCircle) -> float:
+    """A bound on how far any point of circle ``a`` moves to reach ``b``, cm:
+    centre shift + radius x the normal's turn + the radius change."""
+    turn = math.acos(float(np.clip(a.normal @ b.normal, -1.0, 1.0)))
+    return float(np.linalg.norm(a.center - b.center) + max(a.radius, b.radius) * turn + abs(a.radius - b.radius))
+
+
+@dataclass
+class Planner:
+    """The nearest grasp, re-planned as the object circle moves.
+
+    Parameters
+    ----------
+    robot : Robot
+    model : int or GraspModel
+        The grasping model (an int: its general situation).
+    reference : (n, 3) or (3n,) array-like, optional
+        A standing reference.  An update without one uses it; without a
+        standing reference either, the last grasp found (the arm stays near
+        its grasp), and before any the ``feasible`` objective's first grasp
+        (the most interior member of the largest family).
+    starts, seed : int
+        Sobol starts of the full search where there is no family map.
+    """
+
+    robot: Robot
+    model: int | GraspModel = 1
+    reference: Any = None
+    starts: int = 16
+    seed: int = 0
+    tracks: list[_Track] = field(default_factory=list, init=False, repr=False)
+    last: PlanAnswer | None = field(default=None, init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        model = self.model
+        self.grasp_model = model if isinstance(model, GraspModel) else GraspModel(model, self.robot.n_sections)
+        if self.reference is not None:
+            self.reference = check_reference(self.reference, self.robot)
+        self.options = SolveOptions(objective="near", starts=self.starts, seed=self.seed)
+        self.nlp = cached_nlp(self.robot, self.grasp_model, "near")
+        self.newton = KKTNewton(self.nlp)
+        x = ca.SX.sym("x", 3 * self.robot.n_sections)
+        points = casadi_chain(x, self.robot.n_sections)[0]
+        self._ends = ca.Function("ends", [x], [ca.horzcat(*points[1:])])
+        mapped = structure(self.robot, self.grasp_model) == COSPHERICAL
+        self.sentinel = Sentinel(self.robot, self.grasp_model) if mapped else None
+        self._circle: ObjectCircle | None = None
+        self._ref: np.ndarray | None = None
+        self._idents, self._placed = 0, 0
+        self._held: np.ndarray | None = None
+        self._explained: dict[int, int] = {}  # sentinel cell -> the track its minimum led to
+
+    def end_points(self, config: np.ndarray) -> np.ndarray:
+        """(n, 3) float: the section end points p_1 .. p_n of a configuration, cm."""
+        return np.array(self._ends(np.ravel(config))).T
+
+    def update(self, circle: ObjectCircle, reference: Any = None) -> PlanAnswer:
+        """The nearest verified grasp for the circle's new pose (the module
+        docstring says when it is served warm).
+
+        Parameters
+        ----------
+        circle : ObjectCircle
+        reference : (n, 3) or (3n,) array-like, optional
+            This update's reference (see the class docstring for the default).
+        """
+        started = time.perf_counter()
+        problem = Problem(self.robot, self.grasp_model, circle, "track")
+        ref, follows = self._reference(problem, reference)
+        answer = None
+        reason = self._cold_reason(circle, ref, follows)
+        if not reason and ref is not None:
+            answer, reason = self._warm(circle, ref, follows)
+        if answer is None:
+            answer = self._cold(problem, ref, reason)
+        answer.reference = ref
+        answer.seconds = time.perf_counter() - started
+        self._circle, self._ref, self.last = circle, ref, answer
+        if answer.config is not None:
+            self._held = answer.config  # the last grasp found: the default reference
+        return answer
+
+    def _reference(self, problem: Problem, reference: Any) -> tuple[np.ndarray | None, bool]:
+        """This update's reference, and whether it is the previous answer."""
+        if reference is not None:
+            return check_reference(reference, self.robot), False
+        if self.reference is not None:
+            return self.reference, False
+        if self._held is not None:
+            return self._held, True
+        first = solve(problem, starts=self.starts, seed=self.seed).solutions
+        return (first[0].config if first else None), False
+
+    def _cold_reason(self, circle: ObjectCircle, ref: np.ndarray | None, follows: bool) -> str:
+        if not self.tracks or self._circle is None or self._ref is None or ref is None:
+            return "first update" if self.last is None else "no tracks: the last update found no grasp"
+        step = circle_step_cm(self._circle, circle)
+        if step > CIRCLE_JUMP_CM:
+            return f"the circle jumped {step:.2f} cm"
+        moved = float(np.sqrt(squared_distance(ref.reshape(-1), self._ref.reshape(-1), self.robot)))
+        if moved > REFERENCE_JUMP and not follows:  # following, the reference is the answer's own track
+            return f"the reference moved {moved:.3f}"
+        return ""
+
+    def _warm(self, circle: ObjectCircle, ref: np.ndarray, follows: bool) -> tuple[PlanAnswer | None, str]:
+        bounds = self.nlp.bounds(circle)
+        if bounds is None:
+            return None, "no curvature of the on-circle sections fits the circle"
+        readings = representations(ref, self.robot)
+        params = self.nlp.parameters(circle, ref)  # x_ref (the tail) set per track below
+        moved: list[_Track] = []
+        for k, track in enumerate(self.tracks):
+            if k and track.age + 1 < LAZY_EVERY and track.distance > moved[0].distance + LAZY_MARGIN:
+                track.age += 1  # far from the answer: re-solved every LAZY_EVERY updates only
+                moved.append(track)
+                continue
+            config, lam = self._resolve(circle, track, bounds, ref, (params, readings))
+            ends = None if config is None else self.end_points(config)
+            jump = math.inf if ends is None else float(np.max(np.linalg.norm(ends - track.ends, axis=-1)))
+            if config is None or ends is None or jump > JUMP_CM * (track.age + 1):
+                if k == 0:  # the answer's own track: its family is lost
+                    return None, "the warm start failed" if config is None else f"it moved {jump:.1f} cm"
+                continue  # another track's basin is gone: drop it
+            for twin in self._twins(config):
+                kept = self._keep(moved, twin, ends, readings, track.family, lam if twin is config else None)
+                if twin is config:
+                    kept.ident = track.ident
+        if not follows:
+            self._watch(circle, bounds, ref, (params, readings), moved)
+        moved.sort(key=lambda t: t.distance)
+        best = moved[0]
+        check = check_configuration(best.config, self.robot, self.grasp_model, circle)
+        if not check.accepted:
+            return None, f"the warm answer failed the re-check (residual {check.residual:.2g} cm)"
+        self.tracks = moved[:MAX_TRACKS]
+        return PlanAnswer("ok", best.config, best.distance, check, True, "", best.family), ""
+
+    def _twins(self, config: np.ndarray) -> list[np.ndarray]:
+        """The configuration, and for each straight section before the circle
+        (held at kappa = 0 by the canonical side's bound) its other reading:
+        the family continues there with phi + pi (:func:`metric.representations`)."""
+        out = [config]
+        for i in range(self.grasp_model.first_on_circle):
+            if abs(config[i, 0]) <= ZERO_CURVATURE:
+                twin = flip(config, i)
+                twin[i, 0] = 0.0
+                out.append(twin)
+        return out
+
+    def _keep(
+        self,
+        tracks: list[_Track],
+        config: np.ndarray,
+        ends: np.ndarray,
+        readings: np.ndarray,
+        fam: int,
+        lam: np.ndarray | None = None,
+        same: float = MERGED,
+    ) -> _Track:
+        """Add a track unless one already there is the same configuration
+        (within ``same``, metric as written); returns the track kept."""
+        flat = config.reshape(-1)
+        for t in tracks:
+            if squared_distance(flat, t.config.reshape(-1), self.robot) <= same**2:
+                return t
+        self._idents += 1
+        dist = float(canonical_distance(config[None], readings, self.robot)[0])
+        tracks.append(_Track(config, ends, dist, fam, lam, self._idents))
+        return tracks[-1]
+
+    def _watch(self, circle: ObjectCircle, bounds: tuple, ref: np.ndarray, given: tuple, tracks: list[_Track]) -> None:
+        """The sentinel (:mod:`sentinel`): its nearest local minimum within
+        :data:`DISCOVERY_MARGIN` of the nearest track, not yet known to lead
+        to a live track, is polished by IPOPT; a new minimum becomes a track.
+        Which track each polished cell led to is remembered until the grid
+        moves, so that a cell is polished once."""
+        if self.sentinel is None or not tracks:
+            return
+        self.sentinel.update(circle, np.array([t.config[0, 0] for t in tracks]))
+        if self._placed != self.sentinel.placed:
+            self._placed, self._explained = self.sentinel.placed, {}
+        readings = given[1]
+        samples, dist, cells = self.sentinel.minima(readings)
+        live = {t.ident for t in tracks}
+        nearest = min(t.distance for t in tracks) + DISCOVERY_MARGIN
+        fresh = np.array(
+            [
+                dist[k] < nearest
+                and all(self._explained.get(c) not in live for c in self.sentinel.neighbours(cells[k]))
+                for k in range(len(cells))
+            ],
+            dtype=bool,
+        )
+        if not fresh.any():
+            return
+        # the most novel candidate first: the one farthest from every track
+        flat = samples[fresh].reshape(int(fresh.sum()), -1)
+        novelty = np.min([squared_distance(flat, t.config.reshape(1, -1), self.robot) for t in tracks], axis=0)
+        if np.sqrt(novelty.max()) < NOVELTY:
+            return
+        pick = int(np.nonzero(fresh)[0][np.argmax(novelty)])
+        start = _Track(samples[pick], self.end_points(samples[pick]), math.inf, -1)
+        config, lam = self._resolve(circle, start, bounds, ref, given)
+        if config is not None:
+            found = self._keep(tracks, config, self.end_points(config), readings, -1, lam, same=SAME_MINIMUM)
+            self._explained[int(cells[pick])] = found.ident
+
+    def _resolve(
+        self, circle: ObjectCircle, track: _Track, bounds: tuple, ref: np.ndarray, given: tuple[np.ndarray, np.ndarray]
+    ) -> tuple[np.ndarray | None, np.ndarray | None]:
+        """A track's grasp for the new circle and its multipliers: Newton
+        steps from its old one (:mod:`newton`), IPOPT when they do not
+        converge; canonical, or None.  ``given``: the NLP's parameters for
+        the circle and the reference's readings."""
+        start = track.config
+        params, readings = given
+        if len(readings) > 1:  # the reading of a straight section nearest the track
+            gap = [squared_distance(start.reshape(-1), r.reshape(-1), self.robot) for r in readings]
+            params = params.copy()
+            params[-readings[0].size :] = readings[int(np.argmin(gap))].reshape(-1)
+        found = self.newton.solve(start.reshape(-1), params, *side_bounds(bounds, start, self.robot), track.lam)
+        lam = None
+        if found is not None:
+            config, lam = found.x.reshape(-1, 3), found.lam
+            config[:, 2] = wrap_angle(config[:, 2])
+        else:
+            out = polish(self.nlp, self.robot, circle, start, bounds, ref)
+            if not out.success:
+                return None, None
+            config = out.config
+        config = canonical(config, self.robot)[0]
+        return (config, lam) if np.all(np.isfinite(config)) else (None, None)
+
+    def _cold(self, problem: Problem, ref: np.ndarray | None, reason: str) -> PlanAnswer:
+        self.tracks = []
+        if ref is None:
+            return PlanAnswer("infeasible", None, math.nan, None, False, reason)
+        search = near_search(problem, ref, options=self.options)
+        if self.sentinel is not None:
+            self.sentinel.reset(problem.circle, search.map_kappa1)
+        if not search.answers:
+            return PlanAnswer("infeasible", None, math.nan, None, False, reason)
+        best = search.answers[0]
+        kept = [best] + [a for a in search.answers[1:] if a.polished][: MAX_TRACKS - 1]
+        self.tracks = []
+        readings = representations(ref, self.robot)
+        for a in kept:
+            self._keep(self.tracks, a.config, self.end_points(a.config), readings, a.family)
+        return PlanAnswer("ok", best.config, best.distance, best.check, False, reason, best.family)

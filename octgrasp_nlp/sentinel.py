@@ -1,0 +1,187 @@
+"""A cheap watch for grasps the planner's tracks do not follow.
+
+Between full ``near`` searches the planner (:mod:`planner`) follows the
+local minima of the distance it knows.  A new minimum can form anywhere in
+a family as the circle moves, and only a search over the whole solution set
+sees it.  The sentinel spreads such a search over the updates: Model-1
+solutions in closed form (:func:`closedform.candidates`: no root finding)
+on a (k1, s1) grid over the k1 span the tracks occupy, four solutions per
+node (two phi1 roots, two tangent points: four layers).  Each update
+re-evaluates one interleaved slice of the grid's k1 rows (every
+:data:`SLICES`-th), so that every :data:`SLICES` updates the whole grid has
+been seen; the discrete local minima of the distance to the reference over
+the slice just evaluated are the planner's candidates.  When a
+track nears the edge of the span, the grid is moved and evaluated whole.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import ndimage
+
+from .circle import ObjectCircle
+from .closedform import candidates
+from .kinematics import chain, wrap_angle
+from .metric import canonical_distance
+from .models import GraspModel, on_circle_curvature, on_circle_lengths
+from .representation import in_bounds_representation, shapes_once_kappa_range
+from .robot import Robot
+
+#: The grid: k1 rows, s1 columns over s1's range, interleaved slices of rows.
+ROWS = 96
+COLUMNS = 57
+SLICES = 16
+#: The span's reach around the tracks, as a fraction of k1's range (at least
+#: half the span of the last family map); the grid moves when a track comes
+#: within :data:`EDGE` of the span's width from an end.
+MARGIN = 1.0
+EDGE = 0.2
+
+
+def phi_onto(configs: np.ndarray, circle: ObjectCircle, kappa3: float) -> np.ndarray:
+    """phi3 turning section 3's plane into the circle's, as
+    :func:`cospherical.phi_onto_circle` (its x-axis along ``sign(kappa3)
+    (p2 - c)``), from :func:`kinematics.chain` of sections 1-2 directly: a
+    quarter of the time for the sentinel's few hundred configurations.
+
+    Parameters
+    ----------
+    configs : (N, 3, 3) float
+
+    Returns
+    -------
+    (N,) float, rad
+    """
+    points, _, tips = chain(*(list(configs[:, :2, k].T) for k in range(3)))
+    tip = tips[2]
+    x3 = math.copysign(1.0, kappa3) * (np.stack(points[2], axis=-1) - circle.center)
+    along_x = sum(x3[:, i] * tip[i][0] for i in range(3))
+    along_y = sum(x3[:, i] * tip[i][1] for i in range(3))
+    return wrap_angle(np.arctan2(along_y, along_x))
+
+
+@dataclass
+class Sentinel:
+    """Closed-form samples of a 3-section arm's Model-1 solutions on a
+    (k1, s1) grid, refreshed one slice per update.
+
+    Parameters
+    ----------
+    robot : Robot
+    model : GraspModel
+        Model 1, general situation.
+
+    Attributes
+    ----------
+    configs : (ROWS, COLUMNS, 4, 3, 3) float
+        The stored solutions (NaN where none is valid).
+    """
+
+    robot: Robot
+    model: GraspModel
+    kappa1: np.ndarray = field(default_factory=lambda: np.zeros(0), init=False)
+    configs: np.ndarray = field(default_factory=lambda: np.zeros(0), init=False)
+    turn: int = field(default=0, init=False)
+    reach: float = field(default=0.0, init=False)
+    placed: int = field(default=0, init=False)
+    fresh: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int), init=False)
+
+    def reset(self, circle: ObjectCircle, kappa1_seen: np.ndarray) -> None:
+        """Place the grid over the k1 span of a family map's members
+        ((N,) float, 1/cm; the whole range when empty) and evaluate it whole."""
+        k_lo, k_hi = shapes_once_kappa_range(self.robot.sections[0])
+        seen = np.abs(np.asarray(kappa1_seen, dtype=float))
+        if len(seen) == 0:
+            seen = np.array([k_lo, k_hi])
+        self.reach = MARGIN * (k_hi - k_lo) + 0.5 * float(seen.max() - seen.min())
+        self._place(circle, 0.5 * float(seen.max() + seen.min()))
+
+    def update(self, circle: ObjectCircle, kappa1_tracks: np.ndarray) -> None:
+        """Refresh this update's slice for the circle, or move the grid to the
+        tracks (k1 of each, (T,) float) and evaluate it whole when one of them
+        is near the span's edge."""
+        k = np.abs(np.asarray(kappa1_tracks, dtype=float))
+        lo, hi = (float(self.kappa1[0]), float(self.kappa1[-1])) if len(self.kappa1) else (0.0, 0.0)
+        edge = EDGE * (hi - lo)
+        k_lo, k_hi = shapes_once_kappa_range(self.robot.sections[0])
+        near_edge = (k.min() < lo + edge and lo > k_lo) or (k.max() > hi - edge and hi < k_hi) if len(k) else False
+        if near_edge or len(self.kappa1) == 0:
+            self._place(circle, 0.5 * float(k.min() + k.max()) if len(k) else 0.5 * (lo + hi))
+            return
+        rows = np.arange(self.turn % SLICES, ROWS, SLICES)
+        self.turn += 1
+        self._evaluate(circle, rows)
+
+    def minima(self, readings: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The stored solutions at discrete local minima of the distance to a
+        reference (its :func:`metric.representations`), nearest first.
+
+        Returns
+        -------
+        configs : (M, 3, 3) float
+        distances : (M,) float
+        cells : (M,) int
+            Flat indices of their grid cells (valid until the grid moves:
+            :attr:`placed` counts the moves).
+        """
+        if self.configs.size == 0:
+            return np.zeros((0, 3, 3)), np.zeros(0), np.zeros(0, dtype=int)
+        # Only the rows evaluated last: rows of different ages (circles) side
+        # by side make minima of their own.
+        cell = np.arange(self.configs[..., 0, 0].size).reshape(self.configs.shape[:3])[self.fresh].reshape(-1)
+        flat = self.configs[self.fresh].reshape(-1, 3, 3)
+        valid = np.all(np.isfinite(flat), axis=(1, 2))
+        dist = np.full(len(flat), np.inf)
+        if valid.any():
+            dist[valid] = canonical_distance(flat[valid], readings, self.robot)
+        grid = dist.reshape((len(self.fresh),) + self.configs.shape[1:3])
+        lowest = ndimage.minimum_filter(grid, size=(3, 3, 1), mode="constant", cval=np.inf)
+        local = np.nonzero(np.isfinite(grid.reshape(-1)) & (grid.reshape(-1) <= lowest.reshape(-1)))[0]
+        local = local[np.argsort(dist[local], kind="stable")]
+        return flat[local], dist[local], cell[local]
+
+    def neighbours(self, cell: int) -> list[int]:
+        """The flat cell and its neighbours in its slice (rows +-SLICES,
+        columns +-1, the same layer): where its minimum drifts to next time."""
+        row, rest = divmod(int(cell), COLUMNS * 4)
+        col, layer = divmod(rest, 4)
+        return [
+            (r * COLUMNS + c) * 4 + layer
+            for r in (row - SLICES, row, row + SLICES)
+            for c in (col - 1, col, col + 1)
+            if 0 <= r < ROWS and 0 <= c < COLUMNS
+        ]
+
+    def _place(self, circle: ObjectCircle, centre: float) -> None:
+        k_lo, k_hi = shapes_once_kappa_range(self.robot.sections[0])
+        self.kappa1 = np.linspace(max(k_lo, centre - self.reach), min(k_hi, centre + self.reach), ROWS)
+        self.configs = np.full((ROWS, COLUMNS, 4, 3, 3), np.nan)
+        self.turn = 0
+        self.placed += 1
+        self._evaluate(circle, np.arange(ROWS))
+
+    def _evaluate(self, circle: ObjectCircle, rows: np.ndarray) -> None:
+        """Every valid solution at the grid's nodes of these rows, stored."""
+        self.fresh = rows
+        self.configs[rows] = np.nan
+        kappa3 = on_circle_curvature(self.robot, self.model, circle.radius)
+        if kappa3 is None:
+            return
+        s1_axis = np.linspace(*self.robot.sections[0].length, COLUMNS)
+        row, col = (a.reshape(-1) for a in np.meshgrid(rows, np.arange(COLUMNS), indexing="ij"))
+        cand = candidates(circle, self.kappa1[row], s1_axis[col])
+        node, layer = np.nonzero(cand["exists"])
+        if len(node) == 0:
+            return
+        configs = np.zeros((len(node), 3, 3))
+        configs[:, 0] = np.stack([self.kappa1[row[node]], s1_axis[col[node]], cand["phi1"][node, layer]], axis=-1)
+        configs[:, 1] = np.stack([cand[k][node, layer] for k in ("kappa2", "s2", "phi2")], axis=-1)
+        configs[:, 2, :2] = kappa3, on_circle_lengths(self.robot, self.model, circle.radius)[0]
+        configs = in_bounds_representation(configs, self.robot)
+        ok = np.all(np.isfinite(configs[:, :2]), axis=(1, 2))
+        configs, node, layer = configs[ok], node[ok], layer[ok]
+        configs[:, 2, 2] = phi_onto(configs, circle, kappa3)
+        self.configs[row[node], col[node], layer] = configs
