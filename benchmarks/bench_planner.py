@@ -1,6 +1,6 @@
 """Latency of the re-planning `Planner` on a moving object circle, one core.
 
-    python benchmarks/bench_planner.py [--steps 200] [--seed 0] [--mode follow|fixed|both] [--check]
+    python benchmarks/bench_planner.py [--steps 200] [--seed 0] [--mode follow|fixed|both] [--check] [--out MD]
 
 The circle starts at Table I row 1's and moves each step by 1 cm (a smoothly
 turning random direction) and turns its normal by 0.02 rad (a random axis
@@ -141,11 +141,18 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--mode", choices=("follow", "fixed", "both"), default="both")
     parser.add_argument("--check", action="store_true", help="assert the goals")
+    parser.add_argument("--out", type=Path, help="also write the report to this file (results/planner.md)")
     args = parser.parse_args()
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    print(
+    report: list[str] = []
+
+    def say(line: str) -> None:
+        print(line)
+        report.append(line)
+
+    say(
         f"# {platform.node()} {platform.machine()}, one core of {os.cpu_count()}, python {platform.python_version()}; "
         f"{args.steps} steps of 1 cm and 0.02 rad from Table I row 1, seed {args.seed}; load average {load:.2f}"
     )
@@ -155,7 +162,7 @@ def main() -> None:
     for mode in ("follow", "fixed") if args.mode == "both" else (args.mode,):
         out = run(problem, circles, FIXED_REFERENCE if mode == "fixed" else None)
         n = out["updates"]
-        print(
+        say(
             f"{mode:<6} re-planning: median {out['median_ms']:.2f} ms, p99 {out['p99_after_first_ms']:.1f} ms; "
             f"with the first: p99 {out['p99_ms']:.1f} ms, max {out['max_ms']:.0f} ms; first {out['first_ms']:.0f} ms; "
             f"CPU median {out['cpu_median_ms']:.2f} ms; warm {out['warm']}/{n}; "
@@ -163,16 +170,21 @@ def main() -> None:
             f"equal to a cold solve {out['equal']}/{out['ok']} (largest distance gap {out['worst_gap']:.1e}; "
             f"equal answers apart by at most {out['apart']:.1e} in the metric)"
         )
-        print(f"       full searches: {out['cold_reasons']}")
+        say(f"       full searches: {out['cold_reasons']}")
         if out["unequal"]:
-            print(f"       not equal (step, distance gap, metric between the two): {out['unequal']}")
+            say(f"       not equal (step, distance gap, metric between the two): {out['unequal']}")
         if out["median_ms"] > GOAL_MEDIAN_MS:
             failed.append(f"{mode}: median {out['median_ms']:.2f} ms > {GOAL_MEDIAN_MS} ms")
         if out["p99_after_first_ms"] > GOAL_P99_MS:
             failed.append(f"{mode}: p99 {out['p99_after_first_ms']:.1f} ms > {GOAL_P99_MS} ms")
         if out["verified"] != out["ok"] or out["equal"] != out["ok"]:
             failed.append(f"{mode}: {out['ok'] - out['verified']} unverified, {out['ok'] - out['equal']} not equal")
-    print("goals: " + ("met" if not failed else "; ".join(failed)))
+    say("goals: " + ("met" if not failed else "; ".join(failed)))
+    if args.out:
+        command = "python benchmarks/bench_planner.py " + " ".join(
+            f"--{k} {v}" for k, v in (("steps", args.steps), ("seed", args.seed), ("mode", args.mode))
+        )
+        args.out.write_text(f"# Planner latency\n\n`{command}`\n\n```\n" + "\n".join(report) + "\n```\n")
     if args.check:
         assert not failed, "; ".join(failed)
 

@@ -43,8 +43,8 @@ from .circle import ObjectCircle
 from .collision import ObjectModel
 from .configpath import backbones, reach_then_wrap, sample_segment
 from .errors import InputError
+from .metric import canonical_form
 from .plot import plot_approach
-from .representation import canonical
 from .robot import Robot
 
 #: Largest move (cm) of any backbone point between consecutive samples.
@@ -315,7 +315,7 @@ def check_start(start: Any, robot: Robot) -> np.ndarray:
         raise InputError(f"start must be {3 * n} numbers (kappa, s, phi per section)") from None
     if flat.size != 3 * n or not np.all(np.isfinite(flat)):
         raise InputError(f"start needs {3 * n} finite numbers (kappa, s, phi for each of {n} sections)")
-    canon = canonical(flat.reshape(n, 3), robot)[0]
+    canon = canonical_form(flat.reshape(n, 3), robot)[0]
     if not np.all(np.isfinite(canon)):
         raise InputError("start is outside the arm's ranges")
     return canon

@@ -1,7 +1,7 @@
 """The distance between two configurations: the one metric of ``near``.
 
 Both configurations are first written in the output representation
-(:func:`representation.canonical`: kappa >= 0 wherever the range allows; a
+(:func:`canonical_form`: every phi wrapped, then kappa >= 0 wherever the range allows; a
 flip (kappa, phi) -> (-kappa, phi + pi) also turns the next section's phi by
 pi), so that two ways of writing one shape are at distance 0.  Then
 
@@ -33,6 +33,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from .kinematics import wrap_angle
 from .representation import canonical, flip
 from .robot import Robot
 
@@ -42,6 +43,24 @@ PHI_SCALE = 2 * math.pi
 #: same as phi + pi (with the next section's phi + pi), and the metric takes
 #: the nearer reading.
 ZERO_CURVATURE = 1e-12
+
+
+def canonical_form(configs: np.ndarray, robot: Robot) -> np.ndarray:
+    """:func:`representation.canonical` after wrapping every phi to
+    [-pi, pi): a phi written as 3.18 is -3.10, not a reason to flip.
+
+    Parameters
+    ----------
+    configs : (N, n, 3) or (n, 3) float
+
+    Returns
+    -------
+    (N, n, 3) float
+        NaN rows where no representation lies inside the ranges.
+    """
+    out = np.array(configs, dtype=float).reshape(-1, robot.n_sections, 3)
+    out[..., 2] = np.where(np.isfinite(out[..., 2]), wrap_angle(out[..., 2]), out[..., 2])
+    return canonical(out, robot)
 
 
 def metric_weights(robot: Robot) -> np.ndarray:
@@ -165,6 +184,6 @@ def config_distance(configs: np.ndarray, reference: np.ndarray, robot: Robot) ->
     configuration with no representation inside the ranges.
     """
     configs = np.asarray(configs, dtype=float)
-    readings = representations(canonical(np.asarray(reference, dtype=float), robot)[0], robot)
-    out = canonical_distance(canonical(configs, robot), readings, robot)
+    readings = representations(canonical_form(reference, robot)[0], robot)
+    out = canonical_distance(canonical_form(configs, robot), readings, robot)
     return float(out[0]) if configs.ndim == 2 else out

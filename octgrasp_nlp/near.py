@@ -7,21 +7,21 @@ over *every* family, not the nearest to one start:
 
 - **Model 1 of a 3-section arm** (the family map, :mod:`familymap`): the
   distance from the reference to every map member (thousands of exact
-  solutions) is computed; the members that are no farther than any member
-  linked to them on the map are the discrete local minima; the nearest
-  :data:`PER_FAMILY` of each family, and of all families together, the
-  nearest local minima over a closed-form (k1, s1) grid (:mod:`sentinel`:
-  it holds solutions the map misses on some circles), and the reference
-  itself are polished by IPOPT with the ``near`` objective (the metric to
-  the reference, exactly: :mod:`metric`), each inside the canonical side of
-  the bounds of its start.  The answer is the nearest of
-  the polished and the unpolished (exact) candidates after the independent
-  re-check, so it is never farther than the nearest map member.
+  solutions) is computed; the members no farther than any member linked to
+  them on the map are the discrete local minima.  The nearest
+  :data:`PER_FAMILY` of them in each family and overall, and the nearest
+  local minima over a closed-form (k1, s1) grid (:mod:`sentinel`: it holds
+  solutions the map misses on some circles), are polished with the ``near``
+  objective (the metric to the reference, exactly: :mod:`metric`), each
+  inside the canonical side of the bounds of its start (:func:`polish`:
+  Newton steps, IPOPT when they fail).  The answer is the nearest of the
+  polished and the unpolished (exact) candidates that passes the
+  independent re-check, so it is never farther than the nearest map member.
 - **Other arms and models** (n-section arms, Model 2, the special
-  situation: no map): the exact seeds (behind sampled prefixes,
-  :mod:`prefix`; the Model-2 constructions), the :data:`SEED_LIMIT` nearest
-  of them, the Sobol starts and the reference itself, each polished the same
-  way; the nearest verified answer.  That is a multistart, not a
+  situation: no map): the reference itself, the exact seeds (behind sampled
+  prefixes, :mod:`prefix`; the Model-2 constructions), the :data:`SEED_LIMIT`
+  nearest of them, and the Sobol starts, each polished the same way; the
+  nearest verified answer.  That is a multistart, not a
   certificate.  For an over-determined model the NLP still minimises the
   tangency mismatch first (:mod:`nlp`): ``near`` picks among its
   least-violation configurations the one nearest the reference.
@@ -29,7 +29,6 @@ over *every* family, not the nearest to one start:
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass, field
 from typing import Any
@@ -39,16 +38,15 @@ import numpy as np
 from .collector import SolutionCollector
 from .families import LINK_CM, neighbour_pairs, shape_points
 from .familymap import FamilyMap, family_map
-from .kinematics import wrap_angle
-from .metric import config_distance, representations, squared_distance
+from .metric import canonical_distance, canonical_form, config_distance, representations, squared_distance
 from .model2 import model2_candidates
 from .models import COSPHERICAL, MODEL2, PREFIX, Check, structure
-from .nlp import GraspNLP, Outcome, cached_nlp
+from .nlp import GraspNLP, cached_nlp
 from .options import SolveOptions
+from .polishing import polish
 from .prefix import prefix_seeds
 from .problem import Problem
 from .reference import check_reference
-from .representation import canonical, fit_to_bounds
 from .results import Result
 from .robot import Robot
 from .seeding import sobol_starts
@@ -59,68 +57,6 @@ from .sweep import solve_model2
 PER_FAMILY = 3
 #: Exact seeds polished on arms without a family map (the nearest first).
 SEED_LIMIT = 8
-
-
-def side_bounds(
-    bounds: tuple[np.ndarray, np.ndarray], start: np.ndarray, robot: Robot
-) -> tuple[np.ndarray, np.ndarray]:
-    """The NLP's bounds cut to the canonical side of ``start`` ((n, 3)).
-
-    The NLP's metric compares the variables as written; restricting each
-    free curvature of a full-turn section to the sign the canonical form
-    gives it (kappa >= 0, or kappa <= -kappa_max where only a negative
-    curvature fits) makes "as written" the canonical form, so the objective
-    is the metric itself.  Free phis of full-turn sections get [-3 pi, 3 pi]:
-    phi is periodic in the kinematics and the metric, so the seam at +-pi is
-    no bound (answers are wrapped afterwards).
-
-    Returns
-    -------
-    (lbx, ubx) : (3n,) float each
-    """
-    lbx, ubx = (np.array(b, dtype=float).reshape(-1, 3) for b in bounds)
-    for i, section in enumerate(robot.sections):
-        phi_free = lbx[i, 2] < ubx[i, 2]
-        if not (section.full_turn and phi_free):
-            continue
-        if lbx[i, 0] < ubx[i, 0]:
-            lo, hi = lbx[i, 0], ubx[i, 0]
-            if start[i, 0] >= 0:
-                lbx[i, 0] = max(lo, 0.0)
-            else:
-                ubx[i, 0] = min(hi, -section.kappa[1])
-            if lbx[i, 0] > ubx[i, 0]:  # a start not written canonically: no side to keep
-                lbx[i, 0], ubx[i, 0] = lo, hi
-        lbx[i, 2], ubx[i, 2] = -3 * math.pi, 3 * math.pi
-    return lbx.reshape(-1), ubx.reshape(-1)
-
-
-def polish(
-    nlp: GraspNLP, robot: Robot, circle: Any, start: np.ndarray, bounds: tuple[np.ndarray, np.ndarray], ref: np.ndarray
-) -> Outcome:
-    """One IPOPT call of a ``near`` NLP from ``start`` ((n, 3)), inside
-    :func:`side_bounds`, to the reading of ``ref`` nearest the start
-    (:func:`nearest_reading`); the answer held inside those bounds (IPOPT
-    may leave them by rounding: kappa = -1e-17 would flip the canonical form)
-    and its angles wrapped to [-pi, pi)."""
-    canon = canonical(start, robot)[0]
-    start = fit_to_bounds(canon if np.all(np.isfinite(canon)) else start, *bounds)
-    side = side_bounds(bounds, start, robot)
-    out = nlp.solve(circle, start, side, x_ref=nearest_reading(start, ref, robot))
-    out.config = np.clip(out.config.reshape(-1), *side).reshape(-1, 3)
-    out.config[:, 2] = wrap_angle(out.config[:, 2])
-    return out
-
-
-def nearest_reading(config: np.ndarray, ref: np.ndarray, robot: Robot) -> np.ndarray:
-    """The reading of ``ref`` ((n, 3), canonical) nearest ``config`` as
-    written: ``ref`` itself unless a section of it is straight
-    (:func:`metric.representations`)."""
-    readings = representations(ref, robot)
-    if len(readings) == 1:
-        return readings[0]
-    dist = [squared_distance(np.ravel(config), r.reshape(-1), robot) for r in readings]
-    return readings[int(np.argmin(dist))]
 
 
 def map_candidates(fmap: FamilyMap, ref: np.ndarray, robot: Robot, per_family: int = PER_FAMILY) -> np.ndarray:
@@ -188,35 +124,42 @@ class NearAnswer:
         Its family on the map (map-less: a label per distinct answer).
     distance : float
         :func:`metric.config_distance` to the reference (dimensionless).
-    check : Check
+    check : Check or None
+        The independent re-check, for the nearest answer only (the others are
+        checked when they are used).
     polished : bool
-        An IPOPT answer (else an exact seed kept as it is).
+        A polished answer (else an exact seed kept as it is).
     index : int
-        Its index in the search's collector.
+        Its index in the search's collector (-1 unless verified).
     """
 
     config: np.ndarray
     family: int
     distance: float
-    check: Check
+    check: Check | None
     polished: bool
     index: int
 
 
 @dataclass
 class NearSearch:
-    """Every verified candidate of a ``near`` search, nearest first.
+    """The candidates of a ``near`` search, nearest first.
 
     Attributes
     ----------
     answers : list of NearAnswer
-        Distinct shapes, sorted by distance.
+        Distinct configurations by distance: the first is the nearest that
+        passed the re-check (nearer ones that failed are dropped), the others
+        unverified; empty when none passed.
     collector : SolutionCollector
+        Holds the verified first answer (and counts the rejected).
     stats : dict
     stopped : bool
         The deadline stopped the polishing.
     map_kappa1 : (N,) float
         k1 of the family map's members (1/cm; empty without a map).
+    grid : Sentinel or None
+        The closed-form (k1, s1) grid evaluated at the circle (with a map).
     """
 
     answers: list[NearAnswer]
@@ -224,6 +167,7 @@ class NearSearch:
     stats: dict[str, Any] = field(default_factory=dict)
     stopped: bool = False
     map_kappa1: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    grid: Sentinel | None = None
 
 
 @dataclass
@@ -240,22 +184,36 @@ def _starts(
     options: SolveOptions,
     ref: np.ndarray,
 ) -> tuple[list[_Start], FamilyMap | None, dict[str, Any]]:
-    """The starts of a search (the reference first), the map and its stats."""
+    """The starts of a search, the map and its stats.  Without a map the
+    reference itself is the first start; with one it is not needed (the map
+    and the grid cover the solution set), and IPOPT from a reference far
+    from it can spend its 200 iterations failing (40 ms, seen)."""
     robot, circle = problem.robot, problem.circle
-    starts = [_Start(ref, None, False)]
+    starts: list[_Start] = []
     if structure(robot, problem.model) == COSPHERICAL:
         fmap = family_map(robot, circle, pins, options.grid)
         nodes = map_candidates(fmap, ref, robot)
         starts += [_Start(fmap.nodes.configs[i], int(fmap.labels[i]), True) for i in nodes]
+        stats: dict[str, Any] = dict(fmap.stats(), family_method=fmap.family_method)
         if not pins:  # closed-form minima over (k1, s1) too: where the map misses solutions
             grid = Sentinel(robot, problem.model)
             grid.reset(circle, np.zeros(0))
             for config in grid.minima(representations(ref, robot))[0][: 2 * PER_FAMILY]:
                 starts.append(_Start(config, fmap.family_of(config), True))
-        return starts, fmap, dict(fmap.stats(), family_method=fmap.family_method)
+            stats["grid"] = grid
+        return starts, fmap, stats
     exact, sobol = open_seeds(problem, bounds, pins, options, ref)
-    starts += [_Start(c, None, True) for c in exact] + [_Start(c, None, False) for c in sobol]
+    starts += (
+        [_Start(ref, None, False)] + [_Start(c, None, True) for c in exact] + [_Start(c, None, False) for c in sobol]
+    )
     return starts, None, {"family_method": "distinct", "exact_seeds": len(exact)}
+
+
+@dataclass
+class _Candidate:
+    config: np.ndarray
+    family: int | None
+    polished: bool
 
 
 def _polish_all(
@@ -265,28 +223,53 @@ def _polish_all(
     bounds: tuple[np.ndarray, np.ndarray],
     reference: np.ndarray,
     fmap: FamilyMap | None,
-    collector: SolutionCollector,
     deadline: float | None,
-) -> tuple[set[int], list[float], int, bool]:
-    """Polish every start into the collector: (indices of the kept IPOPT
-    answers, seconds per call, successes, stopped by the deadline)."""
-    polished: set[int] = set()
+) -> tuple[list[_Candidate], list[float], bool]:
+    """Polish every start: (the converged answers, seconds per call,
+    stopped by the deadline).  An answer keeps its start's family (a polish
+    is local); one from a start without a family gets the map's."""
+    found: list[_Candidate] = []
     seconds: list[float] = []
-    successes = 0
     for start in starts:
         if deadline is not None and time.perf_counter() > deadline:
-            return polished, seconds, successes, True
+            return found, seconds, True
         out = polish(nlp, problem.robot, problem.circle, start.config, bounds, reference)
         seconds.append(out.seconds)
-        if not out.success:
+        if out.success:
+            fam = start.family if start.family is not None or fmap is None else fmap.family_of(out.config)
+            found.append(_Candidate(out.config, fam, True))
+    return found, seconds, False
+
+
+def _rank(
+    problem: Problem, candidates: list[_Candidate], reference: np.ndarray
+) -> tuple[list[NearAnswer], SolutionCollector]:
+    """Distinct candidates, nearest first, the nearest that passes the
+    re-check verified and first (the nearer ones that fail are dropped);
+    the others are left unverified (``check`` None).  Returns the answers
+    and the collector holding the verified one."""
+    robot = problem.robot
+    collector = SolutionCollector(problem)
+    if not candidates:
+        return [], collector
+    configs = canonical_form(np.array([c.config for c in candidates]), robot)
+    ok = np.nonzero(np.all(np.isfinite(configs), axis=(1, 2)))[0]
+    dist = canonical_distance(configs[ok], representations(reference, robot), robot)
+    answers: list[NearAnswer] = []
+    for k in ok[np.argsort(dist, kind="stable")]:
+        flat = configs[k].reshape(-1)
+        if any(squared_distance(flat, a.config.reshape(-1), robot) <= 1e-14 for a in answers):
+            continue  # the same configuration again
+        c = candidates[k]
+        fam = c.family if c.family is not None else 1000 + len(answers)  # map-less: one label each
+        d = float(dist[np.searchsorted(ok, k)])
+        if answers:  # the nearest verified one is first: the others wait until they are used
+            answers.append(NearAnswer(configs[k], fam, d, None, c.polished, -1))
             continue
-        successes += 1
-        fam = fmap.family_of(out.config) if fmap is not None else None
-        fam = fam if fam is not None else start.family if start.family is not None else len(collector.configs)
-        kept = collector.add(out.config, fam, out.objective)
+        kept = collector.add(configs[k], fam)
         if kept is not None:
-            polished.add(kept)
-    return polished, seconds, successes, False
+            answers.append(NearAnswer(configs[k], fam, d, collector.checks[kept], c.polished, kept))
+    return answers, collector
 
 
 def near_search(
@@ -296,7 +279,8 @@ def near_search(
     options: SolveOptions | None = None,
     deadline: float | None = None,
 ) -> NearSearch:
-    """Every verified candidate of the ``near`` search (the module docstring).
+    """The candidates of the ``near`` search (the module docstring), the
+    nearest verified one first.
 
     Parameters
     ----------
@@ -312,35 +296,25 @@ def near_search(
     """
     pins = pins or {}
     options = options or SolveOptions(objective="near")
-    robot, circle = problem.robot, problem.circle
-    nlp = cached_nlp(robot, problem.model, "near")
-    collector = SolutionCollector(problem)
-    bounds = nlp.bounds(circle, pins)
+    nlp = cached_nlp(problem.robot, problem.model, "near")
+    bounds = nlp.bounds(problem.circle, pins)
     if bounds is None:
-        stats = {"reason": "no curvature of the on-circle sections fits the circle", "ipopt_calls": 0}
-        return NearSearch([], collector, stats)
+        reason = "no curvature of the on-circle sections fits the circle"
+        return NearSearch([], SolutionCollector(problem), {"reason": reason, "ipopt_calls": 0})
     starts, fmap, stats = _starts(problem, bounds, pins, options, reference)
     exact_ok = set(pins) <= {0, 2}  # exact seeds meet such pins; others bound only the NLP
-    for start in starts:
-        if start.exact and exact_ok:
-            collector.add(start.config, start.family if start.family is not None else len(collector.configs))
-    raw = len(collector.configs)
-    polished, seconds, successes, stopped = _polish_all(
-        nlp, problem, starts, bounds, reference, fmap, collector, deadline
-    )
-    dist = config_distance(np.array(collector.configs), reference, robot) if collector.configs else np.zeros(0)
-    answers = [
-        NearAnswer(collector.configs[i], collector.families[i], float(dist[i]), collector.checks[i], i in polished, i)
-        for i in np.argsort(dist, kind="stable")
-    ]
+    candidates = [_Candidate(s.config, s.family, False) for s in starts if s.exact and exact_ok]
+    found, seconds, stopped = _polish_all(nlp, problem, starts, bounds, reference, fmap, deadline)
+    answers, collector = _rank(problem, candidates + found, reference)
+    grid: Sentinel | None = stats.pop("grid", None)
     stats.update(
-        candidates=raw,
+        candidates=len(candidates),
         ipopt_calls=len(seconds),
-        ipopt_successes=successes,
+        ipopt_successes=len(found),
         ipopt_median_ms=round(1000 * float(np.median(seconds)), 3) if seconds else None,
     )
     kappa1 = fmap.nodes.configs[:, 0, 0] if fmap is not None else np.zeros(0)
-    return NearSearch(answers, collector, stats, stopped, kappa1)
+    return NearSearch(answers, collector, stats, stopped, kappa1, grid)
 
 
 def solve_near(

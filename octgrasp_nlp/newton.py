@@ -22,11 +22,14 @@ caller like any other (:func:`models.check_configuration`).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import casadi as ca
 import numpy as np
 
-from .nlp import GraspNLP
+from .models import GraspModel
+from .nlp import GraspNLP, cached_nlp
+from .robot import Robot
 
 #: Converged when the Lagrangian's gradient and the constraints are below these.
 GRADIENT_TOL = 1e-10
@@ -178,3 +181,10 @@ class KKTNewton:
         if null.shape[1] == 0:
             return True
         return bool(np.linalg.eigvalsh(null.T @ hess @ null).min() > 0)
+
+
+@lru_cache(maxsize=32)
+def near_newton(robot: Robot, model: GraspModel) -> KKTNewton:
+    """The Newton re-solver of the ``near`` NLP of (robot, model), built on
+    first use (about 30 ms) and then shared."""
+    return KKTNewton(cached_nlp(robot, model, "near"))

@@ -37,15 +37,16 @@ import numpy as np
 from .circle import ObjectCircle
 from .families import LINK_CM
 from .kinematics import casadi_chain, wrap_angle
-from .metric import ZERO_CURVATURE, canonical_distance, representations, squared_distance
+from .metric import ZERO_CURVATURE, canonical_distance, canonical_form, representations, squared_distance
 from .models import COSPHERICAL, Check, GraspModel, check_configuration, structure
-from .near import near_search, polish, side_bounds
+from .near import near_search
 from .newton import KKTNewton
 from .nlp import cached_nlp
 from .options import SolveOptions
+from .polishing import polish, side_bounds
 from .problem import Problem
 from .reference import check_reference
-from .representation import canonical, flip
+from .representation import flip
 from .robot import Robot
 from .sentinel import Sentinel
 from .solver import solve
@@ -371,7 +372,7 @@ class Planner:
             if not out.success:
                 return None, None
             config = out.config
-        config = canonical(config, self.robot)[0]
+        config = canonical_form(config, self.robot)[0]
         return (config, lam) if np.all(np.isfinite(config)) else (None, None)
 
     def _cold(self, problem: Problem, ref: np.ndarray | None, reason: str) -> PlanAnswer:
@@ -379,8 +380,12 @@ class Planner:
         if ref is None:
             return PlanAnswer("infeasible", None, math.nan, None, False, reason)
         search = near_search(problem, ref, options=self.options)
-        if self.sentinel is not None:
-            self.sentinel.reset(problem.circle, search.map_kappa1)
+        if self.sentinel is not None:  # the search's grid is the sentinel's, evaluated at this circle
+            if search.grid is not None:
+                self.sentinel = search.grid
+            else:
+                self.sentinel.reset(problem.circle, search.map_kappa1)
+            self._placed, self._explained = self.sentinel.placed, {}
         if not search.answers:
             return PlanAnswer("infeasible", None, math.nan, None, False, reason)
         best = search.answers[0]

@@ -15,8 +15,8 @@ from typing import Any
 import numpy as np
 
 from .errors import InputError
+from .metric import canonical_form
 from .problem import read_toml
-from .representation import canonical
 from .robot import Robot
 
 
@@ -46,7 +46,7 @@ def check_reference(reference: Any, robot: Robot) -> np.ndarray:
         raise InputError(f"reference needs {3 * n} numbers (kappa, s, phi for each of {n} sections), got {flat.size}")
     if not np.all(np.isfinite(flat)):
         raise InputError("reference must be finite numbers")
-    canon = canonical(flat.reshape(n, 3), robot)[0]
+    canon = canonical_form(flat.reshape(n, 3), robot)[0]
     if not np.all(np.isfinite(canon)):
         raise InputError("reference is outside the arm's ranges (no representation of it lies inside them)")
     return canon

@@ -1,0 +1,116 @@
+"""Re-planning as the object moves: warm answers equal the cold near search's."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from helpers import table1_problem
+from octgrasp_nlp import ObjectCircle, check_configuration, solve
+from octgrasp_nlp.planner import Planner
+from octgrasp_nlp.problem import Problem
+from octgrasp_nlp.tracking import track_lines
+
+REFERENCE = np.array([[0.01, 35.0, 0.5], [0.02, 35.0, 1.0], [0.0444, 53.5, 0.0]])
+
+
+def moving(circle, steps, step_cm=0.8, turn_rad=0.015):
+    """The circle moving along a fixed direction, its normal turning about a fixed axis."""
+    direction = np.array([0.3, -0.8, 0.5]) / np.linalg.norm([0.3, -0.8, 0.5])
+    axis = np.cross(circle.normal, [0.0, 1.0, 0.0])
+    axis /= np.linalg.norm(axis)
+    out = []
+    for k in range(steps):
+        angle = k * turn_rad
+        normal = circle.normal * np.cos(angle) + np.cross(axis, circle.normal) * np.sin(angle)
+        out.append(ObjectCircle(circle.center + k * step_cm * direction, normal, circle.radius))
+    return out
+
+
+def same_as_cold(problem, circle, answer):
+    cold = solve(Problem(problem.robot, problem.model, circle), objective="near", reference=answer.reference)
+    return abs(cold.stats["distance"] - answer.distance) <= 1e-6
+
+
+@pytest.mark.parametrize("reference", [None, REFERENCE], ids=["follow", "fixed"])
+def test_warm_answers_equal_the_cold_search_over_a_moving_circle(reference):
+    problem = table1_problem(1)
+    planner = Planner(problem.robot, problem.model, reference=reference)
+    answers = [planner.update(c) for c in moving(problem.circle, 12)]
+    assert not answers[0].warm and answers[0].reason == "first update"
+    assert sum(a.warm for a in answers[1:]) >= 10
+    for circle, answer in zip(moving(problem.circle, 12), answers):
+        assert answer.status == "ok"
+        assert check_configuration(answer.config, problem.robot, problem.model, circle).accepted
+        assert answer.check.accepted and same_as_cold(problem, circle, answer)
+        assert answer.seconds > 0
+
+
+def test_a_jump_of_the_circle_or_of_the_reference_forces_the_full_search():
+    problem = table1_problem(1)
+    planner = Planner(problem.robot, problem.model)
+    circles = moving(problem.circle, 3)
+    for circle in circles:
+        planner.update(circle)
+    assert planner.last.warm
+    jumped = ObjectCircle(circles[-1].center + [0.0, 0.0, 12.0], circles[-1].normal, circles[-1].radius)
+    answer = planner.update(jumped)
+    assert not answer.warm and "jumped" in answer.reason
+    assert answer.status == "ok" and same_as_cold(problem, jumped, answer)
+    answer = planner.update(jumped, reference=REFERENCE)
+    assert not answer.warm and "reference moved" in answer.reason
+    assert same_as_cold(problem, jumped, answer)
+    assert planner.update(jumped, reference=REFERENCE).warm  # the same question again: warm
+
+
+def test_track_lines_answers_every_line_and_reports_bad_ones():
+    problem = table1_problem(1)
+    good = {"center": problem.circle.center.tolist(), "normal": problem.circle.normal.tolist(), "radius": 22.5}
+    moved = dict(good, center=(problem.circle.center + [0.5, 0.0, 0.0]).tolist())
+    lines = [
+        json.dumps(good),
+        "",
+        "{not json",
+        json.dumps(dict(good, radius=-1.0)),
+        json.dumps(dict(good, colour="red")),
+        json.dumps(dict(moved, reference=[1.0])),
+        json.dumps(moved),
+        json.dumps(dict(good, center=[400.0, 0.0, 0.0])),
+    ]
+    out = list(track_lines(Planner(problem.robot, problem.model), lines, timing=False))
+    assert [o["line"] for o in out] == [1, 3, 4, 5, 6, 7, 8]
+    assert [o["status"] for o in out] == ["ok", "error", "error", "error", "error", "ok", "infeasible"]
+    assert "radius" in out[2]["error"] and "colour" in out[3]["error"] and "9 numbers" in out[4]["error"]
+    assert out[5]["warm"] and out[5]["distance"] < 0.1 and "seconds" not in out[5]
+    assert out[6]["config"] is None and "jumped" in out[6]["reason"]
+
+
+def test_the_track_command_reads_stdin_and_writes_one_line_each():
+    problem = table1_problem(2)
+    lines = [
+        json.dumps(
+            {
+                "center": (problem.circle.center + [0.3 * k, 0, 0]).tolist(),
+                "normal": [-0.84, 0.24, 0.48],
+                "radius": 22.5,
+            }
+        )
+        for k in range(3)
+    ]
+    run = subprocess.run(
+        [sys.executable, "-m", "octgrasp_nlp", "track", "--reference", "0.02,38,-2.8,0.01,41,-2.9,0.0444,53.5,-2.3"],
+        input="\n".join(lines + ["oops"]) + "\n",
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    records = [json.loads(line) for line in run.stdout.splitlines()]
+    assert [r["status"] for r in records] == ["ok", "ok", "ok", "error"]
+    assert [r["warm"] for r in records[:3]] == [False, True, True]
+    for record, line in zip(records[:3], lines):
+        circle = ObjectCircle(**json.loads(line))
+        assert check_configuration(np.array(record["config"]), problem.robot, problem.model, circle).accepted
