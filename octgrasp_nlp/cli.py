@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from .errors import InputError, UnsupportedMethod
-from .options import METHODS, OBJECTIVES, GraspOptions
+from .options import GRASP_OBJECTIVES, METHODS, OBJECTIVES, GraspOptions
 from .version import VERSION
 
 
@@ -126,7 +126,7 @@ def _add_grasp_options(g: argparse.ArgumentParser) -> None:
     g.add_argument("--planes", type=_count, default=256, help="cutting planes (default 256)")
     g.add_argument("--wrap", type=_number, default=1.0, help="the paper's wrap coefficient a in (0, 2] (default 1)")
     g.add_argument("--method", default="nlp", help=f"one of {', '.join(METHODS)} (default nlp)")
-    g.add_argument("--objective", default="max-wrap", help=f"one of {', '.join(OBJECTIVES)} (default max-wrap)")
+    g.add_argument("--objective", default="max-wrap", help=f"one of {', '.join(GRASP_OBJECTIVES)} (default max-wrap)")
     g.add_argument("--top", type=_count, default=5, help="grasps to report (default 5)")
     g.add_argument("--workers", type=_count, default=1, help="processes for the solves (default 1)")
     g.add_argument("--time-limit", type=_number, metavar="S", help="stop solving after S seconds (status partial)")

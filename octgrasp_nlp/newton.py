@@ -56,6 +56,7 @@ class NewtonResult:
     lam : (m,) float
         The constraints' multipliers (a warm start for the next re-solve).
     iterations : int
+        Python-side Newton steps (-1: the compiled rootfinder's, not counted).
     """
 
     x: np.ndarray
@@ -85,6 +86,56 @@ class KKTNewton:
         self.n, self.m = x.shape[0], g.shape[0]
         self.lbg, self.ubg = nlp.constraint_bounds()
         self.equalities = bool(np.all(self.lbg == self.ubg))
+        self._oracle = oracle
+        self._roots: dict[bytes, ca.Function] = {}  # active set -> CasADi Newton rootfinder
+
+    def _root(self, free: np.ndarray) -> ca.Function:
+        """The KKT system over the free variables as a CasADi Newton
+        rootfinder (all its iterations in compiled code), built once per
+        active set: unknowns [x_free, lam], parameters [x, p]."""
+        key = free.tobytes()
+        if key not in self._roots:
+            index = np.nonzero(free)[0]
+            k = len(index)
+            z = ca.SX.sym("z", k + self.m)
+            whole = ca.SX.sym("x", self.n)
+            p = ca.SX.sym("p", self._oracle.size1_in(1))
+            pick = {int(i): j for j, i in enumerate(index)}
+            x = ca.vertcat(*[z[pick[i]] if i in pick else whole[i] for i in range(self.n)])
+            f, g = self._oracle(x, p)
+            residual = ca.gradient(f + ca.dot(z[k:], g), z) - ca.vertcat(ca.DM.zeros(k), ca.DM(self.lbg))
+            kkt = ca.Function("kkt_free", [z, ca.vertcat(whole, p)], [residual])
+            options = {"abstol": 1e-12, "abstolStep": 1e-14, "max_iter": MAX_ITERATIONS, "error_on_fail": False}
+            self._roots[key] = ca.rootfinder("newton_kkt", "newton", kkt, options)
+        return self._roots[key]
+
+    def _fast(
+        self, x: np.ndarray, lam: np.ndarray, params: np.ndarray, free: np.ndarray, lbx: np.ndarray, ubx: np.ndarray
+    ) -> NewtonResult | None:
+        """The compiled rootfinder over the start's active set, accepted
+        only when it stays inside the bounds, converges, leaves every held
+        bound pulling the right way and ends at a strict minimum; else None
+        (the active-set iteration of :meth:`solve` takes over)."""
+        root = self._root(free)
+        z = np.array(root(np.concatenate([x[free], lam]), np.concatenate([x, params]))).ravel()
+        if not root.stats().get("success", False) or not np.all(np.isfinite(z)):
+            return None
+        k = int(free.sum())
+        x = x.copy()
+        x[free], lam = z[:k], z[k:]
+        if np.any(x < lbx) or np.any(x > ubx):
+            return None
+        grad_f, g, jac, hess = self._evaluate(x, params, lam)
+        grad = grad_f + jac.T @ lam
+        if np.max(np.abs(g - self.lbg)) > CONSTRAINT_TOL or np.max(np.abs(grad[free]), initial=0) > GRADIENT_TOL:
+            return None
+        held = ~free & (ubx - lbx > 1e-15)
+        at_lo = held & (x - lbx <= ubx - x)
+        if np.any((at_lo & (grad < -RELEASE_TOL)) | (held & ~at_lo & (grad > RELEASE_TOL))):
+            return None
+        if not self._strict_minimum(jac[:, free], hess[np.ix_(free, free)]):
+            return None
+        return NewtonResult(x, lam, -1)
 
     def solve(
         self, x0: np.ndarray, params: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, lam0: np.ndarray | None = None
@@ -111,6 +162,9 @@ class KKTNewton:
             out = self._first(x, params).full().ravel()
             grad_f, jac = out[: self.n], out[self.n :].reshape(self.n, self.m).T
             lam = np.linalg.lstsq(jac[:, free].T, -grad_f[free], rcond=None)[0]
+        fast = self._fast(x, lam, params, ~(fixed | held_lo | held_hi), lbx, ubx)
+        if fast is not None:
+            return fast
         for iteration in range(MAX_ITERATIONS):
             free = ~(fixed | held_lo | held_hi)
             grad_f, g, jac, hess = self._evaluate(x, params, lam)

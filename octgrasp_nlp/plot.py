@@ -239,8 +239,7 @@ def plot_approach(
     title : str
     path : str or Path
     highlight : int, optional
-        A sample drawn in red (a plan's first penetrating one), instead of
-        the ghosted frame nearest it.
+        A sample drawn in red as well (a plan's first penetrating one).
     frames : int
         Ghosted frames besides the grasp.
     max_faces : int
