@@ -1,6 +1,6 @@
 """Latency of the re-planning `Planner` on a moving object circle, one core.
 
-    python benchmarks/bench_planner.py [--steps 200] [--seed 0] [--mode follow|fixed|both] [--check] [--out MD]
+    python benchmarks/bench_planner.py [--steps 200] [--seed 0 [1 ...]] [--mode follow|fixed|both] [--check] [--out MD]
 
 The circle starts at Table I row 1's and moves each step by 1 cm (a smoothly
 turning random direction) and turns its normal by 0.02 rad (a random axis
@@ -40,6 +40,7 @@ import argparse  # noqa: E402
 import platform  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
+from typing import Callable  # noqa: E402
 
 import numpy as np  # noqa: E402
 
@@ -135,10 +136,39 @@ def run(problem: Problem, circles: list, reference: np.ndarray | None) -> dict:
     }
 
 
+def report_run(problem: Problem, seed: int, steps: int, modes: tuple[str, ...], say: Callable[[str], None]) -> list:
+    """Run the modes on one trajectory, print their figures; the goals missed."""
+    circles = trajectory(problem.robot, problem.circle, steps, seed)
+    failed = []
+    for mode in modes:
+        out = run(problem, circles, FIXED_REFERENCE if mode == "fixed" else None)
+        n = out["updates"]
+        say(
+            f"seed {seed} {mode:<6} re-planning: median {out['median_ms']:.2f} ms, "
+            f"p99 {out['p99_after_first_ms']:.1f} ms; with the first: p99 {out['p99_ms']:.1f} ms, "
+            f"max {out['max_ms']:.0f} ms; first {out['first_ms']:.0f} ms; "
+            f"CPU median {out['cpu_median_ms']:.2f} ms; warm {out['warm']}/{n}; "
+            f"verified {out['verified']}/{out['ok']}; "
+            f"equal to a cold solve {out['equal']}/{out['ok']} (largest distance gap {out['worst_gap']:.1e}; "
+            f"equal answers apart by at most {out['apart']:.1e} in the metric)"
+        )
+        say(f"       full searches: {out['cold_reasons']}")
+        if out["unequal"]:
+            say(f"       not equal (step, distance gap, metric between the two): {out['unequal']}")
+        name = f"seed {seed} {mode}"
+        if out["median_ms"] > GOAL_MEDIAN_MS:
+            failed.append(f"{name}: median {out['median_ms']:.2f} ms > {GOAL_MEDIAN_MS} ms")
+        if out["p99_after_first_ms"] > GOAL_P99_MS:
+            failed.append(f"{name}: p99 {out['p99_after_first_ms']:.1f} ms > {GOAL_P99_MS} ms")
+        if out["verified"] != out["ok"] or out["equal"] != out["ok"]:
+            failed.append(f"{name}: {out['ok'] - out['verified']} unverified, {out['ok'] - out['equal']} not equal")
+    return failed
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=200)
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--seed", type=int, nargs="+", default=[0], help="one or more trajectories (default 0)")
     parser.add_argument("--mode", choices=("follow", "fixed", "both"), default="both")
     parser.add_argument("--check", action="store_true", help="assert the goals")
     parser.add_argument("--out", type=Path, help="also write the report to this file (results/planner.md)")
@@ -154,36 +184,15 @@ def main() -> None:
 
     say(
         f"# {platform.node()} {platform.machine()}, one core of {os.cpu_count()}, python {platform.python_version()}; "
-        f"{args.steps} steps of 1 cm and 0.02 rad from Table I row 1, seed {args.seed}; load average {load:.2f}"
+        f"{args.steps} steps of 1 cm and 0.02 rad from Table I row 1; load average {load:.2f} at the start"
     )
     problem = load_problem(ROOT / "problems" / "table1-row1.toml")
-    circles = trajectory(problem.robot, problem.circle, args.steps, args.seed)
-    failed = []
-    for mode in ("follow", "fixed") if args.mode == "both" else (args.mode,):
-        out = run(problem, circles, FIXED_REFERENCE if mode == "fixed" else None)
-        n = out["updates"]
-        say(
-            f"{mode:<6} re-planning: median {out['median_ms']:.2f} ms, p99 {out['p99_after_first_ms']:.1f} ms; "
-            f"with the first: p99 {out['p99_ms']:.1f} ms, max {out['max_ms']:.0f} ms; first {out['first_ms']:.0f} ms; "
-            f"CPU median {out['cpu_median_ms']:.2f} ms; warm {out['warm']}/{n}; "
-            f"verified {out['verified']}/{out['ok']}; "
-            f"equal to a cold solve {out['equal']}/{out['ok']} (largest distance gap {out['worst_gap']:.1e}; "
-            f"equal answers apart by at most {out['apart']:.1e} in the metric)"
-        )
-        say(f"       full searches: {out['cold_reasons']}")
-        if out["unequal"]:
-            say(f"       not equal (step, distance gap, metric between the two): {out['unequal']}")
-        if out["median_ms"] > GOAL_MEDIAN_MS:
-            failed.append(f"{mode}: median {out['median_ms']:.2f} ms > {GOAL_MEDIAN_MS} ms")
-        if out["p99_after_first_ms"] > GOAL_P99_MS:
-            failed.append(f"{mode}: p99 {out['p99_after_first_ms']:.1f} ms > {GOAL_P99_MS} ms")
-        if out["verified"] != out["ok"] or out["equal"] != out["ok"]:
-            failed.append(f"{mode}: {out['ok'] - out['verified']} unverified, {out['ok'] - out['equal']} not equal")
+    modes = ("follow", "fixed") if args.mode == "both" else (args.mode,)
+    failed = [f for seed in args.seed for f in report_run(problem, seed, args.steps, modes, say)]
     say("goals: " + ("met" if not failed else "; ".join(failed)))
     if args.out:
-        command = "python benchmarks/bench_planner.py " + " ".join(
-            f"--{k} {v}" for k, v in (("steps", args.steps), ("seed", args.seed), ("mode", args.mode))
-        )
+        seeds = " ".join(map(str, args.seed))
+        command = f"python benchmarks/bench_planner.py --steps {args.steps} --seed {seeds} --mode {args.mode}"
         args.out.write_text(f"# Planner latency\n\n`{command}`\n\n```\n" + "\n".join(report) + "\n```\n")
     if args.check:
         assert not failed, "; ".join(failed)
