@@ -9,7 +9,6 @@ numerical modules are imported by the command that needs them, so that
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import signal
 import sys
@@ -17,164 +16,11 @@ import warnings
 from pathlib import Path
 from typing import Any, Sequence
 
+from .arguments import build_parser
 from .atomicio import write_atomic
 from .errors import InputError, UnsupportedMethod
 from .interrupts import interrupted, stop_on_signals
-from .options import METHODS, OBJECTIVES, GraspOptions
-from .version import VERSION
-
-#: The ``--units`` choices (objects.UNITS; repeated here so that --help imports no numpy).
-UNIT_CHOICES = ("mm", "cm", "m")
-SCENE_HELP = "write a 3-D scene of {what}: PATH.glb (glTF) or PATH.html (opens offline in a browser)"
-
-
-class _Parser(argparse.ArgumentParser):
-    """argparse that reports a usage error as one line and exit code 2."""
-
-    def error(self, message: str) -> None:  # type: ignore[override]
-        raise InputError(message)
-
-
-def _number(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"not a finite number: {text!r}")
-    return value
-
-
-def _count(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0: {text!r}")
-    return value
-
-
-def _path(text: str) -> str:
-    if not text:
-        raise argparse.ArgumentTypeError("an empty path (give a file name, or - for stdout where allowed)")
-    return text
-
-
-def _pin(text: str) -> tuple[int, float]:
-    index, sep, value = text.partition("=")
-    if not sep:
-        raise argparse.ArgumentTypeError(f"not INDEX=VALUE: {text!r}")
-    try:
-        return int(index), _number(value)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not INDEX=VALUE: {text!r}") from None
-
-
-def _add_problem_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("problem", help="problem file (TOML)")
-    p.add_argument("--robot", help="arm description (TOML) replacing the problem's [robot]")
-    p.add_argument("--starts", type=_count, default=16, help="Sobol starts besides the map's seeds (default 16)")
-    p.add_argument("--seed", type=_count, default=0, help="seed of the Sobol starts (default 0)")
-    p.add_argument("--json", type=_path, metavar="PATH", help="write JSON to PATH, or - for stdout")
-
-
-def _add_solve(sub: Any) -> None:
-    s = sub.add_parser("solve", help="grasping configurations for one object circle")
-    _add_problem_arguments(s)
-    s.add_argument("--method", default="nlp", help=f"one of {', '.join(METHODS)} (default nlp)")
-    s.add_argument("--objective", default="feasible", help=f"one of {', '.join(OBJECTIVES)} (default feasible)")
-    s.add_argument("--pin-k1", type=_number, help="fix section 1's curvature (1/cm)")
-    s.add_argument("--pin-phi1", type=_number, help="fix section 1's orientation (rad)")
-    s.add_argument(
-        "--pin",
-        type=_pin,
-        action="append",
-        default=[],
-        metavar="INDEX=VALUE",
-        help="fix any variable before the circle, by flat index into [k1, s1, phi1, k2, ...] (repeatable)",
-    )
-    s.add_argument("--time-limit", type=_number, metavar="S", help="stop after S seconds with status partial")
-    s.add_argument("--plot", type=_path, metavar="PNG", help="write a 3-D picture of the solutions")
-    s.add_argument("--scene", metavar="PATH", help=SCENE_HELP.format(what="the first solution and its circle"))
-
-
-def _add_compare(sub: Any) -> None:
-    c = sub.add_parser("compare", help="every method on one problem, in one run")
-    _add_problem_arguments(c)
-    c.add_argument("--plot", type=_path, metavar="PNG", help="write the families map (k1, phi1) to PNG")
-
-
-def _add_grasp_options(g: argparse.ArgumentParser) -> None:
-    g.add_argument("--robot", help="arm description (TOML); the OctArm by default")
-    g.add_argument("--planes", type=_count, default=256, help="spiral cutting planes besides the principal axes' (256)")
-    g.add_argument("--wrap", type=_number, default=0.7, help="wrap at least a*pi*r, a in (0, 2] (default 0.7)")
-    g.add_argument(
-        "--wrap-rule", default="at-least", help="at-least (default) or paper (sum s_min <= a pi r <= sum s_max)"
-    )
-    g.add_argument("--method", default="nlp", help=f"one of {', '.join(METHODS)} (default nlp)")
-    g.add_argument("--objective", default="max-wrap", help=f"one of {', '.join(OBJECTIVES)} (default max-wrap)")
-    g.add_argument("--top", type=_count, default=5, help="grasps to report: the first of the ranking (default 5)")
-    g.add_argument(
-        "--max-solves", type=_count, metavar="N", help="search at most N (circle, model) pairs (status partial)"
-    )
-    g.add_argument("--friction", type=_number, default=0.5, metavar="MU", help="friction coefficient mu (default 0.5)")
-    g.add_argument(
-        "--gravity", type=_number, nargs=3, default=(0.0, 0.0, -1.0), metavar=("GX", "GY", "GZ"),
-        help="direction of the object's weight, base frame (default 0 0 -1)",
-    )  # fmt: skip
-    g.add_argument("--workers", type=_count, default=1, help="processes for the search (default 1)")
-    g.add_argument("--time-limit", type=_number, metavar="S", help="stop searching after S seconds (status partial)")
-    g.add_argument(
-        "--grasp-point",
-        type=_number,
-        nargs=3,
-        metavar=("X", "Y", "Z"),
-        help="point the planes pass through, base frame, cm (default: centre of mass; with --at: "
-        "of the object rotated but not yet moved)",
-    )
-    g.add_argument(
-        "--units", choices=UNIT_CHOICES, help="unit of the mesh's coordinates (default: the file's, else cm)"
-    )
-    pose = g.add_mutually_exclusive_group()
-    pose.add_argument("--translate", type=_number, nargs=3, metavar=("X", "Y", "Z"), help="object translation, cm")
-    pose.add_argument(
-        "--at",
-        type=_number,
-        nargs=3,
-        metavar=("X", "Y", "Z"),
-        help="put the object's grasp point here, cm (instead of --translate; for the OctArm: --at 30 37.5 60)",
-    )
-    g.add_argument("--rotate", type=_number, nargs=3, metavar=("RX", "RY", "RZ"), help="object rotation vector, rad")
-
-
-def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="octgrasp", description="Grasping configurations of continuum arms (Li & Xiao), as an NLP.")
-    parser.add_argument("--version", action="version", version=f"octgrasp {VERSION}")
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    _add_solve(sub)
-    _add_compare(sub)
-    g = sub.add_parser("grasp", help="grasps of a 3-D object (mesh file or TOML [object])")
-    g.add_argument("mesh", help="mesh file (STL, OBJ, PLY, GLB/GLTF ...) or TOML with an [object] table")
-    g.add_argument("--json", type=_path, metavar="PATH", help="write JSON to PATH, or - for stdout")
-    g.add_argument("--plot", type=_path, metavar="PNG", help="write a 3-D picture of the best grasp")
-    g.add_argument("--scene", metavar="PATH", help=SCENE_HELP.format(what="the best grasp, the object and its circle"))
-    _add_grasp_options(g)
-    b = sub.add_parser("batch", help="grasps of many objects, one JSON line each (resumable)")
-    b.add_argument("objects", help="a folder of objects or a glob pattern")
-    b.add_argument(
-        "--out", required=True, type=_path, metavar="JSONL", help="output file (lines already there are kept)"
-    )
-    b.add_argument("--force", action="store_true", help="resume an output made with other options")
-    b.add_argument("--retry-errors", action="store_true", help="redo the objects recorded as errors")
-    _add_grasp_options(b)
-    for command in sub.choices.values():
-        command.add_argument(
-            "--no-timing",
-            action="store_true",
-            help="leave wall times out of the JSON (equal seeds then give equal bytes)",
-        )
-    return parser
+from .options import GraspOptions
 
 
 class _StdoutError(Exception):
@@ -249,10 +95,13 @@ def _load_problem(args: argparse.Namespace) -> Any:
 
 
 def _run_solve(args: argparse.Namespace) -> None:
+    from .reference import read_reference  # deferred: casadi, scipy (see above)
     from .solver import solve  # deferred: casadi, scipy (see above)
 
     _check_scene_path(args)
     problem = _load_problem(args)
+    if (args.object or args.start) and not args.approach:
+        raise InputError("--object and --start are options of --approach")
     result = solve(
         problem,
         method=args.method,
@@ -263,8 +112,23 @@ def _run_solve(args: argparse.Namespace) -> None:
         seed=args.seed,
         time_limit=args.time_limit,
         pins=dict(args.pin),
+        reference=None if args.reference is None else read_reference(args.reference),
     )
+    if args.approach:
+        _approach(problem, result, args)
     _emit(result, args)
+    _say_approach(result.stats, args)
+
+
+def _approach(problem: Any, result: Any, args: argparse.Namespace) -> None:
+    """Plan the approach to the result's first grasp into its stats; with
+    --plot, draw the path (and leave the solutions' picture out)."""
+    from .approach import approach_for_result  # deferred: trimesh, fcl (see above)
+
+    approach = approach_for_result(problem, result, args.object, args.start)
+    if approach is not None and args.plot:
+        approach.plot(args.plot, problem.circle, f"{problem.name}: approach")
+        args.plot = None
 
 
 def _run_compare(args: argparse.Namespace) -> None:
@@ -323,7 +187,40 @@ def _run_grasp(args: argparse.Namespace) -> None:
     # said now, before the search; grasp_object puts the same lines in the result's warnings
     for note in obj.warnings + placement_warnings(obj, settings["robot"], args.wrap, args.wrap_rule):
         _warn(f"warning: {note}")
-    _emit(grasp_object(obj, progress=sys.stderr.isatty() and args.json != "-", **settings), args)
+    if args.start and not args.approach:
+        raise InputError("--start is an option of --approach")
+    result = grasp_object(obj, progress=sys.stderr.isatty() and args.json != "-", **settings)
+    if args.approach:
+        _grasp_approach(result, args)
+    _emit(result, args)
+    _say_approach(result.stats, args)
+
+
+def _say_approach(stats: dict[str, Any], args: argparse.Namespace) -> None:
+    """One line under the table on the approach planned (the JSON has the path)."""
+    approach = stats.get("approach")
+    if approach is None or args.json == "-":
+        return
+    if approach.get("plan") is None:
+        tried = ", ".join(
+            f"{p['name']} penetrates at sample {p['first_collision']['sample']}" for p in approach.get("plans", [])
+        )
+        _say(f"approach: none free ({approach.get('reason') or tried})")
+    else:
+        clearance = approach["clearance_cm"]
+        gap = "" if clearance is None else f", clearance {clearance:.2f} cm"
+        _say(f"approach: {approach['plan']}, free, {len(approach['path'])} samples{gap}")
+
+
+def _grasp_approach(result: Any, args: argparse.Namespace) -> None:
+    """Plan the approach to the best grasp into the result's stats; with
+    --plot, draw the path (and leave the grasp's picture out)."""
+    from .approach import approach_for_grasp_result  # deferred: trimesh, fcl (see above)
+
+    approach = approach_for_grasp_result(result, args.start)
+    if approach is not None and args.plot:
+        approach.plot(args.plot, result.grasps[0].circle, f"{result.object.name}: approach to the best grasp")
+        args.plot = None
 
 
 def _run_batch(args: argparse.Namespace) -> None:
@@ -346,7 +243,25 @@ def _run_batch(args: argparse.Namespace) -> None:
     )
 
 
-COMMANDS = {"solve": _run_solve, "compare": _run_compare, "grasp": _run_grasp, "batch": _run_batch}
+def _run_track(args: argparse.Namespace) -> None:
+    import json  # deferred: with the command (see above)
+
+    from .models import GraspModel  # deferred: casadi (see above)
+    from .planner import Planner  # deferred: casadi, scipy (see above)
+    from .problem import load_robot  # deferred: casadi (see above)
+    from .reference import read_reference  # deferred: casadi, scipy (see above)
+    from .robot import octarm  # deferred: numpy (see above)
+    from .tracking import track_lines  # deferred: casadi, scipy (see above)
+
+    robot = load_robot(args.robot) if args.robot else octarm()
+    model = GraspModel(args.model, robot.n_sections, special=args.special)
+    reference = None if args.reference is None else read_reference(args.reference)
+    planner = Planner(robot, model, reference=reference, starts=args.starts)
+    for record in track_lines(planner, sys.stdin, timing=not args.no_timing):
+        _say(json.dumps(record))
+
+
+COMMANDS = {"solve": _run_solve, "track": _run_track, "compare": _run_compare, "grasp": _run_grasp, "batch": _run_batch}
 
 
 def run(argv: Sequence[str] | None = None) -> int:

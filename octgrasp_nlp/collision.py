@@ -161,6 +161,20 @@ class ObjectModel:
         bound, _ = self._tree.query(points.reshape(-1, 3), eps=1.0)
         return bound.reshape(points.shape[:-1])
 
+    def signed_distance(self, points: np.ndarray) -> np.ndarray:
+        """Signed distance of points ((..., 3), cm) to the surface, cm,
+        positive inside (trimesh's convention); exact, so slower than
+        :meth:`distances` (the approach planner's clearance and depth)."""
+        points = np.asarray(points, dtype=float)
+        flat = trimesh.proximity.signed_distance(self.mesh, points.reshape(-1, 3))
+        return np.asarray(flat).reshape(points.shape[:-1])
+
+    def depth(self, points: np.ndarray, radius: float) -> float:
+        """How deep a tube of ``radius`` (cm) around the points ((m, 3), cm)
+        sinks into the object: ``max(radius + signed distance)``, cm (<= 0:
+        clear)."""
+        return float(np.max(radius + self.signed_distance(points)))
+
     def capsules(self, points: np.ndarray, radius: float) -> list[fcl.CollisionObject]:
         """FCL capsules between consecutive points ((m, 3), cm)."""
         points = np.asarray(points, dtype=float)

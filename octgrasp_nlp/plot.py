@@ -15,148 +15,28 @@ for, with the Agg backend, so that the rest of the package never needs a display
 
 from __future__ import annotations
 
-import io
-import math
 from pathlib import Path
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from .atomicio import write_atomic
 from .circle import ObjectCircle
-from .errors import InputError
 from .kinematics import backbone_points
 from .problem import Problem
+from .views import (
+    SECTION_COLOURS,
+    axis_limits,
+    draw_common,
+    draw_mesh,
+    frame_axes,
+    pyplot,
+    ring,
+    save_figure,
+    two_views,
+    views,
+)
 
 _MARKERS = {"nlp": ("x", 60), "exact": ("o", 40), "sweep": ("^", 40)}
-#: Section colours, base first (the scenes' palette: dark grey, red, green, blue, orange).
-SECTION_COLOURS = ("dimgray", "tab:red", "tab:green", "tab:blue", "tab:orange")
-#: Extra room around the drawn points: a fraction of the largest extent, and the arm's radius (cm).
-MARGIN, PAD_CM = 0.05, 3.0
-
-
-def _pyplot() -> Any:
-    # Deferred: matplotlib costs about 0.4 s to import; only pictures need it.
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def axis_limits(points: np.ndarray, margin: float = MARGIN, pad: float = PAD_CM) -> np.ndarray:
-    """Limits of an equal-scale 3-D box around every point.
-
-    Parameters
-    ----------
-    points : (m, 3) float
-        Every drawn point, cm.
-    margin : float
-        Extra half-range, as a fraction of the largest extent.
-    pad : float
-        Extra half-range in cm (the arm's tube is drawn around its backbone).
-
-    Returns
-    -------
-    (3, 2) float
-        ``[lo, hi]`` per axis, cm: the bounding box's centre plus or minus one half-range on all
-        three axes (half the largest extent, grown by ``margin`` and ``pad``).
-    """
-    points = np.asarray(points, dtype=float).reshape(-1, 3)
-    lo, hi = points.min(axis=0), points.max(axis=0)
-    half = float((hi - lo).max()) / 2 * (1 + margin) + pad
-    centre = (lo + hi) / 2
-    return np.stack([centre - half, centre + half], axis=1)
-
-
-def view_angles(direction: np.ndarray) -> tuple[float, float]:
-    """matplotlib's ``(elev, azim)`` in degrees for a camera looking from ``direction`` ((3,),
-    towards the centre)."""
-    d = np.asarray(direction, dtype=float) / np.linalg.norm(direction)
-    return math.degrees(math.asin(float(np.clip(d[2], -1, 1)))), math.degrees(math.atan2(d[1], d[0]))
-
-
-def views(circle: ObjectCircle | None) -> list[tuple[str, float, float]]:
-    """The two views ``(title, elev, azim)``: along the circle's normal (seen from above its
-    plane) and edge-on, horizontally; without a circle, an oblique view and one from above."""
-    if circle is None:
-        return [("oblique view", 25.0, -60.0), ("view from above (+z)", 90.0, -90.0)]
-    normal = circle.normal if circle.normal[2] >= 0 else -circle.normal
-    side = np.cross([0.0, 0.0, 1.0], normal)
-    side = side if np.linalg.norm(side) > 1e-6 else np.array([1.0, 0.0, 0.0])
-    return [
-        ("along the object circle's normal", *view_angles(normal)),
-        ("edge-on: the circle's plane seen from the side", *view_angles(side)),
-    ]
-
-
-def _ring(circle: ObjectCircle, count: int = 200) -> np.ndarray:
-    """(count, 3) float: points along a circle, cm."""
-    u, v = circle.basis()
-    t = np.linspace(0, 2 * np.pi, count)
-    return circle.center + circle.radius * (np.cos(t)[:, None] * u + np.sin(t)[:, None] * v)
-
-
-def _frame(ax: Any, limits: np.ndarray, title: str, elev: float, azim: float) -> None:
-    ax.set_xlim(*limits[0])
-    ax.set_ylim(*limits[1])
-    ax.set_zlim(*limits[2])
-    ax.set_box_aspect((1.0, 1.0, 1.0))
-    ax.set_proj_type("ortho")
-    ax.view_init(elev=elev, azim=azim)
-    e, a = math.radians(elev), math.radians(azim)
-    looking = (math.cos(e) * math.cos(a), math.cos(e) * math.sin(a), math.sin(e))
-    for axis, along, name in zip((ax.xaxis, ax.yaxis, ax.zaxis), looking, "xyz"):
-        if abs(along) > 0.95:  # seen end-on: its tick labels would pile up in one spot
-            axis.set_major_formatter("")
-        axis.set_label_text("" if abs(along) > 0.95 else f"{name} (cm)")
-    ax.set_title(title, fontsize=9)
-
-
-def _two_views(title: str, points: list[np.ndarray], circle: ObjectCircle | None, draw: Callable[[Any], None]) -> Any:
-    """A figure of two 3-D views of what ``draw(ax)`` draws, framed around ``points``."""
-    plt = _pyplot()
-    fig = plt.figure(figsize=(13.0, 6.8))
-    limits = axis_limits(np.concatenate([np.reshape(p, (-1, 3)) for p in points]))
-    for k, (label, elev, azim) in enumerate(views(circle)):
-        ax = fig.add_subplot(1, 2, k + 1, projection="3d")
-        draw(ax)
-        _frame(ax, limits, label, elev, azim)
-    handles, labels = fig.axes[0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="lower center", ncol=min(4, max(1, len(labels))), fontsize=8)
-    fig.suptitle(title, fontsize=10)
-    fig.subplots_adjust(left=0.02, right=0.98, top=0.9, bottom=0.16, wspace=0.08)
-    return fig
-
-
-def _save(plt: Any, fig: Any, path: str | Path, tight: bool = False) -> Path:
-    """Write a figure to PNG (or the format the suffix names), rendered in
-    memory and then written atomically (:func:`atomicio.write_atomic`: a full
-    disk leaves no half PNG); an unwritable path is an InputError."""
-    if tight:
-        fig.tight_layout()
-    path = Path(path)
-    image = io.BytesIO()
-    try:
-        fig.savefig(image, dpi=110, format=path.suffix.lstrip(".").lower() or "png")
-    except ValueError as exc:  # an unknown format
-        raise InputError(f"cannot write {path}: {str(exc).splitlines()[0]}") from None
-    finally:
-        plt.close(fig)
-    write_atomic(path, image.getvalue())
-    return path
-
-
-def _draw_common(ax: Any, circle: ObjectCircle | None, contacts: np.ndarray | None) -> None:
-    """The object circle, the contact points and the arm's base."""
-    if circle is not None:
-        ax.plot(
-            *_ring(circle).T, color="tab:purple", lw=1.2, ls="--", label=f"object circle, r = {circle.radius:.1f} cm"
-        )
-    if contacts is not None and len(contacts):
-        ax.scatter(*np.asarray(contacts).T, color="gold", edgecolors="black", s=30, label=f"{len(contacts)} contact(s)")
-    ax.scatter([0], [0], [0], color="black", marker="s", s=30, label="arm base (0, 0, 0)")
 
 
 def grasp_figure(
@@ -169,33 +49,25 @@ def grasp_figure(
     reach: float | None = None,
 ) -> Any:
     """The figure of :func:`plot_grasp` (matplotlib ``Figure``, two 3-D axes)."""
-    # Deferred with matplotlib itself (see _pyplot).
-    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
-
-    faces = mesh.faces
-    if len(faces) > max_faces:
-        faces = faces[np.random.default_rng(0).choice(len(faces), max_faces, replace=False)]
     backbone = None if config is None else backbone_points(config, 48)
     points = [mesh.vertices, np.zeros(3)]
-    points += [] if circle is None else [_ring(circle)]
+    points += [] if circle is None else [ring(circle)]
     points += [] if backbone is None else [backbone]
     points += [] if contacts is None else [np.asarray(contacts)]
     straight = None if reach is None or config is not None else np.array([[0.0, 0.0, 0.0], [0.0, 0.0, reach]])
     points += [] if straight is None else [straight]
 
     def draw(ax: Any) -> None:
-        face, edge = (0.6, 0.6, 0.65, 0.35), (0.3, 0.3, 0.3, 0.08)
-        polys = Poly3DCollection(mesh.vertices[faces], facecolor=face, edgecolor=edge, linewidth=0.2, label="object")
-        ax.add_collection3d(polys)
+        draw_mesh(ax, mesh, max_faces)
         # linewidth in points ~ tube diameter on screen: a rough, readable tube
         for i, section in enumerate([] if backbone is None else backbone):
             colour = SECTION_COLOURS[i % len(SECTION_COLOURS)]
             ax.plot(*section.T, color=colour, lw=6, alpha=0.8, solid_capstyle="round", label=f"section {i + 1}")
         if straight is not None:  # the arm's size, for scale
             ax.plot(*straight.T, color="grey", ls=":", lw=1.5, label=f"the arm held straight up ({reach:g} cm)")
-        _draw_common(ax, circle, contacts)
+        draw_common(ax, circle, contacts)
 
-    return _two_views(title, points, circle, draw)
+    return two_views(title, points, circle, draw)
 
 
 def plot_grasp(
@@ -228,12 +100,12 @@ def plot_grasp(
     reach : float, optional
         Without a configuration: the arm's length (cm), drawn straight up from the base for scale.
     """
-    return _save(_pyplot(), grasp_figure(mesh, circle, config, title, contacts, max_faces, reach), path)
+    return save_figure(pyplot(), grasp_figure(mesh, circle, config, title, contacts, max_faces, reach), path)
 
 
 def solutions_figure(circle: ObjectCircle, configs: Sequence[np.ndarray], families: Sequence[int], title: str) -> Any:
     """The figure of :func:`plot_solutions` (matplotlib ``Figure``, two 3-D axes)."""
-    cmap = _pyplot().get_cmap("tab10")
+    cmap = pyplot().get_cmap("tab10")
     backbones = [backbone_points(config, 32) for config in configs]
 
     def draw(ax: Any) -> None:
@@ -241,9 +113,9 @@ def solutions_figure(circle: ObjectCircle, configs: Sequence[np.ndarray], famili
             for i, section in enumerate(backbone):
                 label = f"solution {k} (family {family}); thick: on the circle" if i == 0 else None
                 ax.plot(*section.T, color=cmap(k % 10), lw=2 + 2 * (i == len(backbone) - 1), label=label)
-        _draw_common(ax, circle, None)
+        draw_common(ax, circle, None)
 
-    return _two_views(title, [_ring(circle), np.zeros(3), *backbones], circle, draw)
+    return two_views(title, [ring(circle), np.zeros(3), *backbones], circle, draw)
 
 
 def plot_solutions(
@@ -261,14 +133,14 @@ def plot_solutions(
     title : str
     path : str or Path
     """
-    return _save(_pyplot(), solutions_figure(circle, configs, families, title), path)
+    return save_figure(pyplot(), solutions_figure(circle, configs, families, title), path)
 
 
 def family_map_figure(
     problem: Problem, map_nodes: np.ndarray | None, map_labels: np.ndarray | None, marks: dict[str, np.ndarray]
 ) -> Any:
     """The figure of :func:`plot_family_map`; its axes span section 1's whole (phi1, k1) box."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(8, 5.5))
     cmap = plt.get_cmap("tab10")
     if map_nodes is not None and map_labels is not None and len(map_nodes):
@@ -316,17 +188,17 @@ def plot_family_map(
     path : str or Path
         Output PNG.
     """
-    return _save(_pyplot(), family_map_figure(problem, map_nodes, map_labels, marks), path, tight=True)
+    return save_figure(pyplot(), family_map_figure(problem, map_nodes, map_labels, marks), path, tight=True)
 
 
 def violation_figure(problem: Problem, solutions: Mapping[str, Sequence[tuple[np.ndarray, float, float]]]) -> Any:
     """The figure of :func:`plot_violation`: the configurations (3-D, along the circle's
     normal) and, per method and solution, the tangency mismatch (rad) and the deviation (cm)."""
-    plt = _pyplot()
+    plt = pyplot()
     fig = plt.figure(figsize=(13.0, 6.2))
     ax3 = fig.add_subplot(1, 2, 1, projection="3d")
     cmap = plt.get_cmap("tab10")
-    points, bars = [_ring(problem.circle), np.zeros(3)], []  # bars: (name, colour, tangency, deviation)
+    points, bars = [ring(problem.circle), np.zeros(3)], []  # bars: (name, colour, tangency, deviation)
     for m, (name, found) in enumerate(solutions.items()):
         for k, (config, tan, dev) in enumerate(found):
             backbone = backbone_points(config, 32)
@@ -335,9 +207,9 @@ def violation_figure(problem: Problem, solutions: Mapping[str, Sequence[tuple[np
                 ax3.plot(*section.T, color=cmap(m % 10), lw=2 + 2 * (i == len(backbone) - 1), label=label)
             points.append(backbone)
             bars.append((f"{name} {k}", cmap(m % 10), tan, dev))
-    _draw_common(ax3, problem.circle, None)
+    draw_common(ax3, problem.circle, None)
     label, elev, azim = views(problem.circle)[0]
-    _frame(ax3, axis_limits(np.concatenate([np.reshape(p, (-1, 3)) for p in points])), label, elev, azim)
+    frame_axes(ax3, axis_limits(np.concatenate([np.reshape(p, (-1, 3)) for p in points])), label, elev, azim)
     ax3.legend(fontsize=7, loc="upper left")
     for row, what in enumerate(("tangency mismatch (rad)", "deviation from the circle (cm)")):
         ax = fig.add_subplot(2, 2, 2 + 2 * row)
@@ -369,4 +241,56 @@ def plot_violation(
         Method name to its ``(config (n, 3), tangency [rad], deviation [cm])`` triples.
     path : str or Path
     """
-    return _save(_pyplot(), violation_figure(problem, solutions), path)
+    return save_figure(pyplot(), violation_figure(problem, solutions), path)
+
+
+def plot_approach(
+    mesh: Any,
+    circle: ObjectCircle | None,
+    configs: np.ndarray,
+    title: str,
+    path: str | Path,
+    highlight: int | None = None,
+    frames: int = 6,
+    max_faces: int = 4000,
+) -> Path:
+    """Write a PNG of an approach in the two views of :func:`plot_grasp`: the
+    object, a few configurations of the path as ghosted frames (fainter
+    towards the start), the last one (the grasp) solid and coloured by section.
+
+    Parameters
+    ----------
+    mesh : trimesh.Trimesh or None
+        The object, cm, base frame.
+    circle : ObjectCircle or None
+        The grasp's object circle.
+    configs : (M, n, 3) float
+        The path's samples, start first.
+    title : str
+    path : str or Path
+    highlight : int, optional
+        A sample drawn in red as well (a plan's first penetrating one).
+    frames : int
+        Ghosted frames besides the grasp.
+    max_faces : int
+    """
+    configs = np.asarray(configs, dtype=float)
+    picks = np.unique(np.linspace(0, len(configs) - 1, frames + 1).round().astype(int))[:-1]
+    ghosts = [backbone_points(configs[k], 24).reshape(-1, 3) for k in picks]
+    grasp = backbone_points(configs[-1], 48)
+
+    def draw(ax: Any) -> None:
+        if mesh is not None:
+            draw_mesh(ax, mesh, max_faces, alpha=0.3)
+        for rank, backbone in enumerate(ghosts):
+            alpha = 0.15 + 0.45 * rank / max(len(ghosts) - 1, 1)
+            ax.plot(*backbone.T, color="grey", lw=3, alpha=alpha, label="path (ghosted)" if rank == 0 else None)
+        if highlight is not None:
+            backbone = backbone_points(configs[highlight], 24).reshape(-1, 3)
+            ax.plot(*backbone.T, color="tab:red", lw=4, label=f"first penetrating sample ({highlight})")
+        for i, (section, colour) in enumerate(zip(grasp, SECTION_COLOURS)):
+            ax.plot(*section.T, color=colour, lw=6, alpha=0.85, solid_capstyle="round", label=f"grasp, section {i + 1}")
+        draw_common(ax, circle, None)
+
+    points = [np.zeros((1, 3)), grasp.reshape(-1, 3), *ghosts] + ([] if mesh is None else [mesh.vertices])
+    return save_figure(pyplot(), two_views(title, points, circle, draw), path)

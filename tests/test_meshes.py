@@ -16,7 +16,7 @@ from scipy.spatial.transform import Rotation
 
 from octgrasp_nlp import InputError, load_object, load_problem, octarm, solve, suitable_models
 from octgrasp_nlp.circle import model_radii, wrappable_radii
-from octgrasp_nlp.cli import main
+from octgrasp_nlp.cli import COMMANDS, main
 from octgrasp_nlp.grasping import grasp_object
 from octgrasp_nlp.objects import make_object, to_cm
 from octgrasp_nlp.placement import placement_warnings
@@ -315,7 +315,9 @@ def test_scene_without_a_grasp_shows_where_the_object_sits(tmp_path):
 def test_bare_octgrasp_prints_the_usage_on_stderr():
     proc = subprocess.run([sys.executable, "-m", "octgrasp_nlp"], capture_output=True, text=True, cwd=ROOT)
     assert proc.returncode == 2 and proc.stdout == ""
-    assert proc.stderr.startswith("usage: octgrasp") and "{solve,compare,grasp,batch}" in proc.stderr
+    assert proc.stderr.startswith("usage: octgrasp")
+    listed = proc.stderr.split("{", 1)[1].split("}", 1)[0].split(",")
+    assert {"solve", "compare", "grasp", "batch"} <= set(listed) and set(listed) == set(COMMANDS)
 
 
 @pytest.mark.parametrize("command", ["solve", "compare"])

@@ -1,0 +1,219 @@
+"""The ``octgrasp`` command line's arguments: one parser per command, and
+the argument types that turn a bad value into a one-line usage error.
+
+Kept free of numpy and the solvers, so that ``octgrasp --help`` and an
+argument error answer at once (:mod:`cli` runs the commands).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from typing import Any
+
+from .errors import InputError
+from .options import GRASP_OBJECTIVES, METHODS, OBJECTIVES
+from .version import VERSION
+
+#: The ``--units`` choices (objects.UNITS; repeated here so that --help imports no numpy).
+UNIT_CHOICES = ("mm", "cm", "m")
+SCENE_HELP = "write a 3-D scene of {what}: PATH.glb (glTF) or PATH.html (opens offline in a browser)"
+
+
+class CommandParser(argparse.ArgumentParser):
+    """argparse that reports a usage error as one line and exit code 2."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        raise InputError(message)
+
+
+def number(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"not a finite number: {text!r}")
+    return value
+
+
+def count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0: {text!r}")
+    return value
+
+
+def path_text(text: str) -> str:
+    if not text:
+        raise argparse.ArgumentTypeError("an empty path (give a file name, or - for stdout where allowed)")
+    return text
+
+
+def pin_value(text: str) -> tuple[int, float]:
+    index, sep, value = text.partition("=")
+    if not sep:
+        raise argparse.ArgumentTypeError(f"not INDEX=VALUE: {text!r}")
+    try:
+        return int(index), number(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not INDEX=VALUE: {text!r}") from None
+
+
+def add_problem_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("problem", help="problem file (TOML)")
+    p.add_argument("--robot", help="arm description (TOML) replacing the problem's [robot]")
+    p.add_argument("--starts", type=count, default=16, help="Sobol starts besides the map's seeds (default 16)")
+    p.add_argument("--seed", type=count, default=0, help="seed of the Sobol starts (default 0)")
+    p.add_argument("--json", type=path_text, metavar="PATH", help="write JSON to PATH, or - for stdout")
+
+
+def add_solve(sub: Any) -> None:
+    s = sub.add_parser("solve", help="grasping configurations for one object circle")
+    add_problem_arguments(s)
+    s.add_argument("--method", default="nlp", help=f"one of {', '.join(METHODS)} (default nlp)")
+    s.add_argument("--objective", default="feasible", help=f"one of {', '.join(OBJECTIVES)} (default feasible)")
+    s.add_argument("--pin-k1", type=number, help="fix section 1's curvature (1/cm)")
+    s.add_argument("--pin-phi1", type=number, help="fix section 1's orientation (rad)")
+    s.add_argument(
+        "--pin",
+        type=pin_value,
+        action="append",
+        default=[],
+        metavar="INDEX=VALUE",
+        help="fix any variable before the circle, by flat index into [k1, s1, phi1, k2, ...] (repeatable)",
+    )
+    s.add_argument("--time-limit", type=number, metavar="S", help="stop after S seconds with status partial")
+    s.add_argument(
+        "--plot",
+        type=path_text,
+        metavar="PNG",
+        help="write a 3-D picture of the solutions (with --approach: of the path)",
+    )
+    s.add_argument(
+        "--reference",
+        metavar="K1,S1,PHI1,...|FILE",
+        help="objective near: the configuration to be near (3n numbers, or a JSON/TOML file with a config array)",
+    )
+    s.add_argument(
+        "--approach",
+        action="store_true",
+        help="also plan a path to the grasp that does not push through the object (the JSON's stats.approach)",
+    )
+    s.add_argument(
+        "--object",
+        metavar="MESH|OBJECT.toml",
+        help="the object the approach avoids (default: the circle's disc, one arm width thick)",
+    )
+    s.add_argument("--scene", metavar="PATH", help=SCENE_HELP.format(what="the first solution and its circle"))
+    s.add_argument("--start", metavar="K1,S1,PHI1,...|FILE", help="the approach's start (default: the straight arm)")
+
+
+def add_track(sub: Any) -> None:
+    t = sub.add_parser(
+        "track", help="re-plan the nearest grasp as the object moves: one JSON circle per line in, one answer out"
+    )
+    t.add_argument("--robot", help="arm description (TOML); the OctArm by default")
+    t.add_argument("--model", type=count, default=1, help="grasping model (default 1)")
+    t.add_argument("--special", action="store_true", help="Model 1's special situation")
+    t.add_argument(
+        "--reference",
+        metavar="K1,S1,PHI1,...|FILE",
+        help="a standing reference (default: stay near the last grasp found)",
+    )
+    t.add_argument("--starts", type=count, default=16, help="Sobol starts of a full search without a map")
+
+
+def add_compare(sub: Any) -> None:
+    c = sub.add_parser("compare", help="every method on one problem, in one run")
+    add_problem_arguments(c)
+    c.add_argument("--plot", type=path_text, metavar="PNG", help="write the families map (k1, phi1) to PNG")
+
+
+def add_grasp_options(g: argparse.ArgumentParser) -> None:
+    g.add_argument("--robot", help="arm description (TOML); the OctArm by default")
+    g.add_argument("--planes", type=count, default=256, help="spiral cutting planes besides the principal axes' (256)")
+    g.add_argument("--wrap", type=number, default=0.7, help="wrap at least a*pi*r, a in (0, 2] (default 0.7)")
+    g.add_argument(
+        "--wrap-rule", default="at-least", help="at-least (default) or paper (sum s_min <= a pi r <= sum s_max)"
+    )
+    g.add_argument("--method", default="nlp", help=f"one of {', '.join(METHODS)} (default nlp)")
+    g.add_argument("--objective", default="max-wrap", help=f"one of {', '.join(GRASP_OBJECTIVES)} (default max-wrap)")
+    g.add_argument("--top", type=count, default=5, help="grasps to report: the first of the ranking (default 5)")
+    g.add_argument(
+        "--max-solves", type=count, metavar="N", help="search at most N (circle, model) pairs (status partial)"
+    )
+    g.add_argument("--friction", type=number, default=0.5, metavar="MU", help="friction coefficient mu (default 0.5)")
+    g.add_argument(
+        "--gravity", type=number, nargs=3, default=(0.0, 0.0, -1.0), metavar=("GX", "GY", "GZ"),
+        help="direction of the object's weight, base frame (default 0 0 -1)",
+    )  # fmt: skip
+    g.add_argument("--workers", type=count, default=1, help="processes for the search (default 1)")
+    g.add_argument("--time-limit", type=number, metavar="S", help="stop searching after S seconds (status partial)")
+    g.add_argument(
+        "--grasp-point",
+        type=number,
+        nargs=3,
+        metavar=("X", "Y", "Z"),
+        help="point the planes pass through, base frame, cm (default: centre of mass; with --at: "
+        "of the object rotated but not yet moved)",
+    )
+    g.add_argument(
+        "--units", choices=UNIT_CHOICES, help="unit of the mesh's coordinates (default: the file's, else cm)"
+    )
+    pose = g.add_mutually_exclusive_group()
+    pose.add_argument("--translate", type=number, nargs=3, metavar=("X", "Y", "Z"), help="object translation, cm")
+    pose.add_argument(
+        "--at",
+        type=number,
+        nargs=3,
+        metavar=("X", "Y", "Z"),
+        help="put the object's grasp point here, cm (instead of --translate; for the OctArm: --at 30 37.5 60)",
+    )
+    g.add_argument("--rotate", type=number, nargs=3, metavar=("RX", "RY", "RZ"), help="object rotation vector, rad")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = CommandParser(
+        prog="octgrasp", description="Grasping configurations of continuum arms (Li & Xiao), as an NLP."
+    )
+    parser.add_argument("--version", action="version", version=f"octgrasp {VERSION}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=CommandParser)
+    add_solve(sub)
+    add_track(sub)
+    add_compare(sub)
+    g = sub.add_parser("grasp", help="grasps of a 3-D object (mesh file or TOML [object])")
+    g.add_argument("mesh", help="mesh file (STL, OBJ, PLY, GLB/GLTF ...) or TOML with an [object] table")
+    g.add_argument("--json", type=path_text, metavar="PATH", help="write JSON to PATH, or - for stdout")
+    g.add_argument(
+        "--plot",
+        type=path_text,
+        metavar="PNG",
+        help="write a 3-D picture of the best grasp (with --approach: of the path)",
+    )
+    g.add_argument(
+        "--approach",
+        action="store_true",
+        help="also plan a path to the best grasp that does not push through the object (the JSON's stats.approach)",
+    )
+    g.add_argument("--start", metavar="K1,S1,PHI1,...|FILE", help="the approach's start (default: the straight arm)")
+    g.add_argument("--scene", metavar="PATH", help=SCENE_HELP.format(what="the best grasp, the object and its circle"))
+    add_grasp_options(g)
+    b = sub.add_parser("batch", help="grasps of many objects, one JSON line each (resumable)")
+    b.add_argument("objects", help="a folder of objects or a glob pattern")
+    b.add_argument(
+        "--out", required=True, type=path_text, metavar="JSONL", help="output file (lines already there are kept)"
+    )
+    b.add_argument("--force", action="store_true", help="resume an output made with other options")
+    b.add_argument("--retry-errors", action="store_true", help="redo the objects recorded as errors")
+    add_grasp_options(b)
+    for command in sub.choices.values():
+        command.add_argument(
+            "--no-timing",
+            action="store_true",
+            help="leave wall times out of the JSON (equal seeds then give equal bytes)",
+        )
+    return parser
