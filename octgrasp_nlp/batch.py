@@ -1,245 +1,71 @@
-"""Grasps of many objects: one JSON line per object, resumable, one run at a time.
+"""Grasps of many objects: one JSON line per job, resumable, one run at a time, here or on Dask.
 
-:func:`grasp_batch` runs :func:`grasping.grasp_object` on every object of a
-folder or a glob and appends one JSON line per object to an output file; a
-bad object becomes a record with ``"status": "error"`` instead of stopping
-the batch.  The output is JSON Lines (UTF-8, one JSON object a line):
+:func:`grasp_batch` runs :func:`grasping.grasp_object` for every job of a
+folder, a glob, a manifest or a list (:mod:`jobs`: an object file with,
+from a manifest, a pose and options of its own) and appends one JSON line per
+job to an output file (:mod:`batchfile`); a bad object becomes a record with
+``"status": "error"`` instead of stopping the batch.  The output is JSON Lines
+(UTF-8, one JSON object a line):
 
 - its first line is a **header**, ``{"format": "octgrasp-batch", "version": 1,
   "options": {...}}``: the grasp options, the arm and the pose of the run (not
   ``workers``, which changes how fast, not what is searched);
 - every other line is a **record**: the :class:`grasping.GraspResult`'s dict
-  (or ``status``/``error``) with ``file`` (the path as found) and ``key``, the
-  object's resolved path and the SHA-256 of its bytes (of the mesh a TOML
-  ``[object]`` names too): ``"/abs/mug.stl#sha256=..."``;
+  (or ``status``/``error``) with ``file`` (the path as found), ``key`` and, for
+  a job with settings of its own, ``job`` (those settings: its options and pose
+  are the header's with these over them).  The key is the object's resolved
+  path and the SHA-256 of its bytes (of the mesh a TOML ``[object]`` names
+  too), ``"/abs/mug.stl#sha256=..."``, then for a job with settings of its own
+  ``?`` and their canonical JSON (:func:`jobs.job_key`);
 - a later header (a resume with other options and ``force``) holds for the
   records after it; the last record of a key is the one that counts.
 
-A run resumes where the last one stopped: objects whose key is recorded are
+A run resumes where the last one stopped: jobs whose key is recorded are
 skipped (error records too, unless ``retry_errors``), so another spelling of
-the same folder or a moved file finds its records, and an edited file is
-redone.  A resume with other options is refused unless ``force``.  Before
+the same folder or a moved manifest finds its records, and an edited file or
+manifest line is redone (its key changed) while the other lines are not.  A
+resume with other run options is refused unless ``force``.  Before
 appending, a torn last line (a run killed mid-write, a full disk) is cut off
 and logged.  The run holds an exclusive ``flock`` on ``.OUT.lock`` beside the
 output (holding "pid N on HOST"): a second run on the same output is refused
 and told who holds it; the kernel releases the lock when the run ends,
 crashes or is killed.  The output and its lock file are never read as objects.
+
+**Engines.**  By default the jobs run one after another in this process
+(each search with ``workers`` processes); with ``scheduler`` they run on Dask
+(:mod:`cluster`: a LocalCluster, or a cluster's address), one job per worker
+process, and this process writes each record as it arrives.  A record's bytes
+do not depend on the engine or the number of workers (without timing); the
+order of the lines does: job order here, completion order on Dask.
 """
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
-import fcntl
-import glob
-import hashlib
+import functools
 import json
 import logging
 import os
-import socket
-import stat
 import warnings
 from pathlib import Path
-from typing import Any, Callable, Iterator
+from typing import Any, Callable, Generator, Sequence
 
 import numpy as np
 
+from .batchfile import OutputLock, append_line, check_output, lock_path, open_appending, read_output, start_output
 from .errors import InputError
 from .grasping import grasp_object
 from .interrupts import interrupted
-from .limits import MAX_MESH_BYTES, regular_file_size
+from .jobs import OPTION_KEYS, POSE_KEYS, Job, collect_jobs, job_keys
 from .objects import check_units, load_object
 from .options import GraspOptions
-from .problem import read_toml
+from .progress import BatchProgress
 from .robot import Robot, octarm
 
 _log = logging.getLogger("octgrasp_nlp")
 
-FORMAT = "octgrasp-batch"
-VERSION = 1
-#: How every header line starts (its keys are written in this order).
-_HEADER_START = b'{"format": "octgrasp-batch"'
-#: Longest line read back from an output (a record is a few kB).
-_MAX_LINE_BYTES = 64 << 20
-
-
-def batch_files(target: str | Path, exclude: tuple[str | Path, ...] = ()) -> list[Path]:
-    """The object files of a folder (hidden files left out) or a glob, sorted,
-    without the files of ``exclude`` (compared by resolved path)."""
-    folder = Path(target)
-    if folder.is_dir():
-        files = sorted(p for p in folder.iterdir() if p.is_file() and not p.name.startswith("."))
-    else:
-        files = sorted(Path(p) for p in glob.glob(str(target)))
-    skip = {os.path.realpath(p) for p in exclude}
-    files = [p for p in files if os.path.realpath(p) not in skip]
-    if not files:
-        raise InputError(f"no objects match {target}")
-    return files
-
-
-def _hash_file(digest: Any, path: Path) -> None:
-    regular_file_size(path, MAX_MESH_BYTES, "object file")  # never a FIFO or a device
-    with open(path, "rb") as handle:
-        for block in iter(lambda: handle.read(1 << 20), b""):
-            digest.update(block)
-
-
-def object_key(path: str | Path) -> str:
-    """The record key of an object file: its resolved path and the SHA-256 of
-    its bytes and, for a TOML ``[object]`` with ``shape = "mesh"``, of the
-    mesh it names; ``#unreadable`` instead of the hash when it cannot be read."""
-    resolved = Path(os.path.realpath(path))
-    digest = hashlib.sha256()
-    try:
-        _hash_file(digest, resolved)
-    except (OSError, InputError):
-        return f"{resolved}#unreadable"
-    if resolved.suffix.lower() == ".toml":
-        try:
-            table = read_toml(resolved).get("object")
-            if isinstance(table, dict) and table.get("shape") == "mesh" and isinstance(table.get("file"), str):
-                _hash_file(digest, resolved.parent / table["file"])
-        except (OSError, InputError):
-            digest.update(b"#mesh unreadable")  # the object is an error record; redone once its mesh is there
-    return f"{resolved}#sha256={digest.hexdigest()}"
-
-
-def check_output(out: str | Path) -> Path:
-    """The output path if a batch may write it: a regular file or a new name
-    in an existing folder; a directory, a device, a FIFO or a missing folder
-    is an InputError (checked by ``stat``, nothing opened)."""
-    if not str(out):
-        raise InputError("the output path must not be empty")
-    out = Path(out)
-    try:
-        mode = os.stat(out).st_mode
-    except FileNotFoundError:
-        if not os.path.isdir(os.path.dirname(os.path.realpath(out))):
-            raise InputError(f"cannot write {out}: its folder does not exist") from None
-        return out
-    except OSError as exc:
-        raise InputError(f"cannot use {out} as the output: {exc.strerror}") from None
-    if stat.S_ISDIR(mode):
-        raise InputError(f"cannot use {out} as the output: it is a directory")
-    if not stat.S_ISREG(mode):
-        raise InputError(f"cannot use {out} as the output: it is not a regular file (a device, FIFO or socket)")
-    return out
-
-
-def lock_path(out: str | Path) -> Path:
-    """The lock file of an output: ``.NAME.lock`` beside the file it names."""
-    real = Path(os.path.realpath(out))
-    return real.with_name(f".{real.name}.lock")
-
-
-class OutputLock:
-    """An exclusive ``flock`` on an output's lock file, for ``with``.
-
-    The lock file holds the holder's "pid N on HOST"; it is removed on
-    release (a run that finds the file it locked removed meanwhile retries).
-    """
-
-    def __init__(self, out: str | Path) -> None:
-        self.out, self.path, self.fd = out, lock_path(out), -1
-
-    def __enter__(self) -> OutputLock:
-        while True:
-            try:
-                fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o666)
-            except OSError as exc:
-                raise InputError(f"cannot lock {self.out}: {exc.strerror}") from None
-            try:
-                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except BlockingIOError:
-                holder = os.pread(fd, 200, 0).decode("utf-8", "replace").strip() or "a process"
-                os.close(fd)
-                raise InputError(
-                    f"{self.out} is in use by another batch run ({holder}): wait for it or choose another --out"
-                ) from None
-            except OSError as exc:  # a file system without locks
-                os.close(fd)
-                raise InputError(f"cannot lock {self.out}: {exc.strerror}") from None
-            try:
-                same = os.stat(self.path).st_ino == os.fstat(fd).st_ino
-            except FileNotFoundError:
-                same = False
-            if same:
-                break
-            os.close(fd)  # locked a file its last holder had removed: lock the new one
-        os.ftruncate(fd, 0)
-        os.pwrite(fd, f"pid {os.getpid()} on {socket.gethostname()}\n".encode(), 0)
-        self.fd = fd
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        try:
-            os.unlink(self.path)
-        except OSError:
-            pass
-        os.close(self.fd)
-
-
-@dataclasses.dataclass
-class Existing:
-    """What an output already holds.
-
-    Attributes
-    ----------
-    options : dict or None
-        The last header's options (None: an empty or new file).
-    done : dict
-        Record key to the status of its last record.
-    size : int
-        Bytes of complete lines; a torn last line lies beyond.
-    """
-
-    options: dict[str, Any] | None
-    done: dict[str, str]
-    size: int
-
-
-def _lines(out: Path) -> Iterator[tuple[int, bytes]]:
-    """(offset, line) of every line of ``out``, the last without its newline if torn."""
-    offset = 0
-    with open(out, "rb") as handle:
-        while True:
-            line = handle.readline(_MAX_LINE_BYTES)
-            if not line:
-                return
-            if len(line) == _MAX_LINE_BYTES and not line.endswith(b"\n"):
-                raise InputError(f"{out} is not an octgrasp batch output (a line longer than 64 MB)")
-            yield offset, line
-            offset += len(line)
-
-
-def read_output(out: Path) -> Existing:
-    """Scan an existing output (see the module docstring); a file that is not
-    a batch output (binary, another JSONL, an older octgrasp's) is an
-    InputError, a complete line that is not a record is logged and skipped."""
-    existing = Existing(None, {}, 0)
-    if not out.exists():
-        return existing
-    for number, (offset, line) in enumerate(_lines(out), start=1):
-        if not line.endswith(b"\n"):
-            if number == 1 and not (line.startswith(_HEADER_START) or _HEADER_START.startswith(line)):
-                break  # one line, no header: refused below
-            return existing  # a torn last line: cut off before appending
-        if number == 1 and not line.startswith(_HEADER_START):
-            break
-        try:
-            entry = json.loads(line)
-        except ValueError:
-            entry = None
-        if isinstance(entry, dict) and entry.get("format") == FORMAT:
-            existing.options = entry.get("options")
-        elif isinstance(entry, dict) and isinstance(entry.get("key"), str):
-            existing.done[entry["key"]] = str(entry.get("status"))
-        else:
-            _log.warning("%s: line %d is not a batch record; skipped (its object is redone)", out, number)
-        existing.size = offset + len(line)
-    else:
-        return existing
-    raise InputError(f"{out} is not an octgrasp batch output (no batch header line): choose another --out")
+__all__ = ["OutputLock", "grasp_batch", "run_batch", "run_job"]
 
 
 def run_options(options: GraspOptions, robot: Robot | None, pose: dict[str, Any]) -> dict[str, Any]:
@@ -252,32 +78,7 @@ def run_options(options: GraspOptions, robot: Robot | None, pose: dict[str, Any]
     return json.loads(json.dumps(fields, allow_nan=False))
 
 
-def _changes(old: dict[str, Any], new: dict[str, Any]) -> str:
-    keys = sorted(k for k in set(old) | set(new) if old.get(k) != new.get(k))
-    return ", ".join(f"{k} {old.get(k)!r} -> {new.get(k)!r}" if k != "robot" else "the arm" for k in keys)
-
-
-def _append(fd: int, out: Path, entry: dict[str, Any]) -> None:
-    """Write one complete line, or nothing: a failed or interrupted write is
-    cut back off (a full disk is an InputError)."""
-    data = (json.dumps(entry, allow_nan=False) + "\n").encode()
-    start = os.lseek(fd, 0, os.SEEK_END)
-    try:
-        view = memoryview(data)
-        while view:
-            view = view[os.write(fd, view) :]
-        os.fsync(fd)
-    except BaseException as exc:
-        try:
-            os.ftruncate(fd, start)
-        except OSError:
-            pass
-        if isinstance(exc, OSError):
-            raise InputError(f"cannot write {out}: {exc.strerror}") from None
-        raise
-
-
-def _record(path: Path, robot: Robot | None, pose: dict[str, Any], timing: bool, settings: dict) -> dict[str, Any]:
+def _grasp_record(path: Path, robot: Robot | None, pose: dict[str, Any], timing: bool, settings: dict) -> dict:
     """One object's record (an error record when it cannot be grasped)."""
     try:
         with warnings.catch_warnings():
@@ -297,39 +98,134 @@ def _record(path: Path, robot: Robot | None, pose: dict[str, Any], timing: bool,
     return record
 
 
-def _start(fd: int, out: Path, existing: Existing, options: dict[str, Any], force: bool) -> None:
-    """Check the options against the output's, cut a torn line, write a header when needed."""
-    if existing.options is not None and existing.options != options and not force:
-        raise InputError(
-            f"{out} was made with other options ({_changes(existing.options, options)}): "
-            "use --force to add records made with these, or another --out"
-        )
-    torn = os.fstat(fd).st_size - existing.size
-    if torn > 0:
-        _log.warning("%s: dropped a torn last line (%d bytes) left by an interrupted run", out, torn)
-        os.ftruncate(fd, existing.size)
-    if existing.options != options:
-        _append(fd, out, {"format": FORMAT, "version": VERSION, "options": options})
+#: Turns a job's grasp record into the record written (:mod:`reach` keeps a summary).
+Summary = Callable[[dict[str, Any], Job], dict[str, Any]]
 
 
-def _open_appending(out: Path) -> int:
+def run_job(
+    job: Job,
+    robot: Robot | None,
+    pose: dict[str, Any],
+    settings: dict[str, Any],
+    timing: bool = True,
+    summary: Summary | None = None,
+) -> dict[str, Any]:
+    """One job's record, in this process or a Dask worker: the run's pose and
+    grasp options with the job's own over them (its ``at`` or ``translation``
+    replaces both of the run's); ``job`` holds the job's own settings, unless
+    ``summary`` makes the record."""
+    own = job.own
+    place = dict(pose)
+    if "at" in own or "translation" in own:
+        place["at"] = place["translation"] = None
+    place.update({k: own[k] for k in POSE_KEYS if k in own})
+    options = dict(settings, **{k: own[k] for k in OPTION_KEYS if k in own})
+    record = _grasp_record(job.path, robot, place, timing, options)
+    if summary is not None:
+        return summary(record, job)
+    return dict(record, job=own) if own else record
+
+
+#: What an engine yields for each finished job: (index in the jobs, record, jobs still running).
+Results = Generator[tuple[int, dict[str, Any], int], None, None]
+
+
+def _dask_engine() -> Callable[..., Results]:
+    """:func:`cluster.dask_results`, or an InputError saying how to install dask."""
     try:
-        return os.open(out, os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o666)
-    except OSError as exc:
-        raise InputError(f"cannot write {out}: {exc.strerror}") from None
+        from .cluster import dask_results  # deferred: dask.distributed, heavy and needed by a Dask run only
+    except ImportError as exc:
+        raise InputError(f"a Dask scheduler needs dask.distributed ({exc}): pip install 'dask[distributed]'") from None
+    return dask_results
 
 
-def _to_do(files: list[Path], existing: Existing, retry_errors: bool) -> Iterator[tuple[Path, str]]:
-    """(path, key) of the objects not recorded yet (or recorded as errors, to retry)."""
-    for path in files:
-        key = object_key(path)
-        status = existing.done.get(key)
-        if status is None or (retry_errors and status == "error"):
-            yield path, key
+def _in_process(jobs: list[Job], work: Callable[[Job], dict[str, Any]]) -> Results:
+    for index, job in enumerate(jobs):
+        yield index, work(job), int(index + 1 < len(jobs))
+
+
+@dataclasses.dataclass(frozen=True)
+class Engine:
+    """Where a batch's jobs run.
+
+    Attributes
+    ----------
+    scheduler : None, "local", str or dask Client
+        None: one after another in this process; else Dask (:mod:`cluster`).
+    workers : int
+        Processes of each job's search (in this process), or of a LocalCluster.
+    """
+
+    scheduler: Any = None
+    workers: int = 1
+
+    @staticmethod
+    def of(scheduler: Any, workers: int | None) -> Engine:
+        """The engine of ``grasp_batch(scheduler=..., workers=...)``: ``workers`` sizes a LocalCluster
+        (default: one per core); a cluster given by its address or Client has its own."""
+        if scheduler is not None and scheduler != "local" and workers not in (None, 1):
+            raise InputError("workers sizes a local cluster (scheduler 'local'); a cluster's address brings its own")
+        return Engine(scheduler, workers or (os.cpu_count() or 1 if scheduler == "local" else 1))
+
+    @staticmethod
+    def prepare(scheduler: Any, settings: dict[str, Any], units: str | None) -> tuple[Engine, GraspOptions]:
+        """The engine and the checked grasp options of a run; on Dask each job's search
+        gets one process (``settings["workers"]`` is set to 1)."""
+        engine = Engine.of(scheduler, settings.get("workers"))
+        if scheduler is not None:
+            settings["workers"] = 1
+        check_units("cm" if units is None else units)
+        return engine, GraspOptions(**settings)  # bad options fail before any object is read
+
+
+def run_batch(
+    jobs: list[Job],
+    out: Path,
+    header: dict[str, Any],
+    work: Callable[[Job], dict[str, Any]],
+    engine: Engine,
+    on_record: Callable[[dict[str, Any]], None] | None = None,
+    force: bool = False,
+    retry_errors: bool = False,
+    progress: bool = False,
+    on_message: Callable[[str], None] | None = None,
+) -> list[dict[str, Any]]:
+    """Run the jobs not recorded in ``out`` yet and append their records (under the lock).
+
+    ``work(job)`` makes a job's record (:func:`run_job` with the run's
+    settings); the record written adds ``file`` and ``key``.  Records are written as they arrive: in job
+    order in this process, in completion order on Dask.
+    """
+    dask_results = None if engine.scheduler is None else _dask_engine()
+    keys = job_keys(jobs)
+    written: list[dict[str, Any]] = []
+    with OutputLock(out):
+        existing = read_output(out)
+        fd = open_appending(out)
+        try:
+            start_output(fd, out, existing, header, force)
+            done = existing.done
+            to_do = [(j, k) for j, k in zip(jobs, keys) if done.get(k) is None or (retry_errors and done[k] == "error")]
+            todo_jobs = [job for job, _ in to_do]
+            if dask_results is None:
+                results = _in_process(todo_jobs, work)
+            else:
+                results = dask_results(todo_jobs, work, engine.scheduler, engine.workers, on_message)
+            with contextlib.closing(results), BatchProgress(len(to_do), progress) as bar:
+                for index, record, running in results:
+                    job, key = to_do[index]
+                    written.append(dict(record, file=str(job.path), key=key))
+                    append_line(fd, out, written[-1])
+                    bar.finished(record, running)
+                    if on_record is not None:
+                        bar.say(functools.partial(on_record, written[-1]))
+        finally:
+            os.close(fd)
+    return written
 
 
 def grasp_batch(
-    objects: str | Path,
+    objects: str | Path | Sequence[Any],
     out: str | Path,
     robot: Robot | None = None,
     translation: np.ndarray | None = None,
@@ -341,55 +237,54 @@ def grasp_batch(
     retry_errors: bool = False,
     units: str | None = None,
     at: np.ndarray | None = None,
+    scheduler: Any = None,
+    progress: bool = False,
+    on_message: Callable[[str], None] | None = None,
     **settings: Any,
 ) -> list[dict[str, Any]]:
-    """Grasp every object of a folder or glob, appending JSON lines to ``out``
-    (the format, the resume and the lock: the module docstring).
+    """Grasp every job of a folder, a glob, a manifest or a list, appending JSON lines to ``out``
+    (the format, the resume and the lock: the module docstring; jobs and manifests: :mod:`jobs`).
 
     Parameters
     ----------
-    objects : str or Path
-        A folder of objects or a glob pattern.
+    objects : str, Path or list
+        A folder of objects, a glob pattern, a manifest (``.jsonl``, ``.csv``)
+        or a list of job dicts (``{"mesh": ..., "at": ..., "planes": ...}``).
     out : str or Path
-        The JSONL output; objects already recorded there are skipped.
+        The JSONL output; jobs already recorded there are skipped.
     robot : Robot, optional
     translation, rotation, grasp_point, at : (3,) float, optional
-        Pose (cm, rotation vector in rad), grasp point or ``at`` (cm) for every object.
+        Pose (cm, rotation vector in rad), grasp point or ``at`` (cm) of every
+        job that gives none of its own.
     timing : bool
         Keep wall times in the records.
-    on_record : callable, optional
-        Called with each record once it is written (progress).
+    on_record, on_message : callable, optional
+        Called with each record once it is written; with lines about a Dask cluster (its dashboard).
     force, retry_errors : bool
         Resume an output made with other options (a new header line says
-        so); redo the objects whose last record is an error.
+        so); redo the jobs whose last record is an error.
     units : {"mm", "cm", "m"}, optional
         Of every mesh's coordinates (default: each file's, else cm).
+    scheduler : None, "local", str or dask.distributed.Client
+        None: in this process; ``"local"``: a LocalCluster of ``workers`` processes (default one
+        per core); an address or a Client: that cluster (:mod:`cluster`).  Same records either way.
+    progress : bool
+        A progress bar on stderr (jobs done, failed, running, time left).
     **settings
-        :class:`options.GraspOptions` fields.
+        :class:`options.GraspOptions` fields; ``workers`` sizes a LocalCluster
+        when ``scheduler="local"`` (each job's search then runs in one process).
 
     Returns
     -------
     list of dict
-        The records written by this run.  (InputError: bad options; an output that is
-        a directory, a device, not a batch output, in use or made with other options; a full disk.)
+        The records written by this run, in the order written.  (InputError: bad options
+        or jobs (every bad manifest line, by number); an output that is a directory, a
+        device, not a batch output, in use or made with other options; a full disk.)
     """
-    options = GraspOptions(**settings)  # bad options fail before any object is read
-    check_units("cm" if units is None else units)
+    engine, options = Engine.prepare(scheduler, settings, units)
     pose = {"translation": translation, "rotation": rotation, "grasp_point": grasp_point, "units": units, "at": at}
-    wanted = run_options(options, robot, pose)
+    header = run_options(options, robot, pose)
     out = check_output(out)
-    files = batch_files(objects, exclude=(out, lock_path(out)))
-    written: list[dict[str, Any]] = []
-    with OutputLock(out):
-        existing = read_output(out)
-        fd = _open_appending(out)
-        try:
-            _start(fd, out, existing, wanted, force)
-            for path, key in _to_do(files, existing, retry_errors):
-                written.append(dict(_record(path, robot, pose, timing, settings), file=str(path), key=key))
-                _append(fd, out, written[-1])
-                if on_record is not None:
-                    on_record(written[-1])
-        finally:
-            os.close(fd)
-    return written
+    jobs = collect_jobs(objects, settings, exclude=(out, lock_path(out)))
+    work = functools.partial(run_job, robot=robot, pose=pose, settings=settings, timing=timing)
+    return run_batch(jobs, out, header, work, engine, on_record, force, retry_errors, progress, on_message)

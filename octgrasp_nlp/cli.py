@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from .atomicio import write_atomic
+from .batchcli import add_batch, add_reach, run_batch_command, run_reach_command
 from .errors import InputError, UnsupportedMethod
 from .interrupts import interrupted, stop_on_signals
 from .options import METHODS, OBJECTIVES, GraspOptions
@@ -123,7 +124,7 @@ def _add_grasp_options(g: argparse.ArgumentParser) -> None:
         "--gravity", type=_number, nargs=3, default=(0.0, 0.0, -1.0), metavar=("GX", "GY", "GZ"),
         help="direction of the object's weight, base frame (default 0 0 -1)",
     )  # fmt: skip
-    g.add_argument("--workers", type=_count, default=1, help="processes for the search (default 1)")
+    g.add_argument("--workers", type=_count, help="processes for the search (1); with --scheduler local: Dask's")
     g.add_argument("--time-limit", type=_number, metavar="S", help="stop searching after S seconds (status partial)")
     g.add_argument(
         "--grasp-point",
@@ -160,14 +161,8 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--plot", type=_path, metavar="PNG", help="write a 3-D picture of the best grasp")
     g.add_argument("--scene", metavar="PATH", help=SCENE_HELP.format(what="the best grasp, the object and its circle"))
     _add_grasp_options(g)
-    b = sub.add_parser("batch", help="grasps of many objects, one JSON line each (resumable)")
-    b.add_argument("objects", help="a folder of objects or a glob pattern")
-    b.add_argument(
-        "--out", required=True, type=_path, metavar="JSONL", help="output file (lines already there are kept)"
-    )
-    b.add_argument("--force", action="store_true", help="resume an output made with other options")
-    b.add_argument("--retry-errors", action="store_true", help="redo the objects recorded as errors")
-    _add_grasp_options(b)
+    add_batch(sub, _add_grasp_options)
+    add_reach(sub, _add_grasp_options)
     for command in sub.choices.values():
         command.add_argument(
             "--no-timing",
@@ -287,7 +282,7 @@ def _grasp_settings(args: argparse.Namespace) -> dict[str, Any]:
         "max_solves": args.max_solves,
         "friction": args.friction,
         "gravity": tuple(args.gravity),
-        "workers": max(1, args.workers),
+        "workers": max(1, args.workers or 1),
         "time_limit": args.time_limit,
     }
     GraspOptions(**settings)
@@ -327,26 +322,14 @@ def _run_grasp(args: argparse.Namespace) -> None:
 
 
 def _run_batch(args: argparse.Namespace) -> None:
-    from .batch import grasp_batch  # deferred: casadi, scipy, trimesh, fcl (see above)
-
-    def report(record: dict[str, Any]) -> None:
-        _say(f"{record['file']}: {record['status']}, {len(record.get('grasps', []))} grasp(s)")
-        for note in record.get("warnings", []):
-            _warn(f"warning: {record['file']}: {note}")
-
-    grasp_batch(
-        args.objects,
-        args.out,
-        timing=not args.no_timing,
-        on_record=report,
-        force=args.force,
-        retry_errors=args.retry_errors,
-        **_pose(args),
-        **_grasp_settings(args),
-    )
+    run_batch_command(args, _grasp_settings(args), _pose(args), _say, _warn)
 
 
-COMMANDS = {"solve": _run_solve, "compare": _run_compare, "grasp": _run_grasp, "batch": _run_batch}
+def _run_reach(args: argparse.Namespace) -> None:
+    run_reach_command(args, _grasp_settings(args), _pose(args), _say, _warn)
+
+
+COMMANDS = {"solve": _run_solve, "compare": _run_compare, "grasp": _run_grasp, "batch": _run_batch, "reach": _run_reach}
 
 
 def run(argv: Sequence[str] | None = None) -> int:

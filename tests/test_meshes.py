@@ -315,7 +315,7 @@ def test_scene_without_a_grasp_shows_where_the_object_sits(tmp_path):
 def test_bare_octgrasp_prints_the_usage_on_stderr():
     proc = subprocess.run([sys.executable, "-m", "octgrasp_nlp"], capture_output=True, text=True, cwd=ROOT)
     assert proc.returncode == 2 and proc.stdout == ""
-    assert proc.stderr.startswith("usage: octgrasp") and "{solve,compare,grasp,batch}" in proc.stderr
+    assert proc.stderr.startswith("usage: octgrasp") and "{solve,compare,grasp,batch," in proc.stderr
 
 
 @pytest.mark.parametrize("command", ["solve", "compare"])

@@ -1,0 +1,199 @@
+"""Batch jobs on Dask: a LocalCluster on this machine or an existing cluster.
+
+:func:`dask_results` runs a batch's jobs on ``dask.distributed`` and yields
+each job's record as it arrives (``as_completed``: completion order, not job
+order); the batch (:mod:`batch`) writes them, so the output is one JSONL
+written by the client, with the batch's keys, resume and lock.
+
+- ``"local"``: a ``LocalCluster`` of ``workers`` processes, one thread each,
+  started and closed by the run.  Its workers ignore SIGINT (a Ctrl-C reaches
+  the whole process group; this process stops them, see :mod:`interrupts`),
+  and die when this process dies, even by SIGKILL (distributed's nanny pipe).
+- an address (``"tcp://host:8786"``): ``Client(address)`` on a running
+  cluster, whose workers must import this octgrasp and read the mesh paths
+  (a shared file system).
+- a ``Client``: used as it is, not closed.
+
+Each job is submitted once with ``retries`` (for an exception in the job;
+a job's own failures are error records and never raise); a job whose worker
+is lost (killed, out of memory) is rerun by the scheduler on another worker,
+and after ``distributed.scheduler.allowed-failures`` such losses (3) it
+becomes an error record (``KilledWorker``).  A future completes once, so no
+record is written twice.  A failure of the cluster itself (a worker that
+cannot unpickle the job, a lost scheduler) stops the run with an InputError;
+the records written so far stay, and a later run resumes after them.
+
+This module imports dask at once: :mod:`batch` imports it only for a Dask run.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import importlib.util
+import logging
+import signal
+import threading
+import time
+from typing import Any, Callable, Generator, Iterator, Sequence
+
+from dask.distributed import Client, KilledWorker, LocalCluster, as_completed
+
+from .errors import InputError
+
+#: The scheduler argument that starts a LocalCluster.
+LOCAL = "local"
+#: Retries of a job that raised (a lost worker's jobs are rescheduled anyway).
+RETRIES = 2
+#: Seconds to reach a scheduler.
+CONNECT_SECONDS = 30.0
+#: Seconds between two looks at the cluster's size (for the progress bar).
+SIZE_SECONDS = 2.0
+
+
+def dask_setup(worker: Any) -> None:
+    """Worker preload (``preload=["octgrasp_nlp.cluster"]``): leave SIGINT to the client.
+
+    A Ctrl-C on a terminal reaches every process of the group; the client
+    decides (it stops the run and its cluster), so a worker restarted by its
+    nanny must not die of it with a traceback either.
+    """
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+@contextlib.contextmanager
+def _quiet(level: int = logging.CRITICAL) -> Iterator[None]:
+    """distributed's loggers at ``level`` within the block (closing a cluster whose
+    workers were stopped by a signal logs what the user asked for as errors)."""
+    loggers = [logging.getLogger(name) for name in ("distributed", "tornado", "asyncio")]
+    levels = [logger.level for logger in loggers]
+    for logger in loggers:
+        logger.setLevel(level)
+    try:
+        yield
+    finally:
+        for logger, old in zip(loggers, levels):
+            logger.setLevel(old)
+
+
+@contextlib.contextmanager
+def _closing(thing: Any) -> Iterator[Any]:
+    """``thing`` (a Client, a LocalCluster or None), closed after the block, quietly."""
+    try:
+        yield thing
+    finally:
+        if thing is not None:
+            with _quiet():
+                thing.close()
+
+
+def _local_cluster(workers: int) -> LocalCluster:
+    # Started with SIGINT ignored, which the spawned workers inherit (a Python
+    # handler would not be): none dies of a Ctrl-C before its preload runs.
+    main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+    try:
+        return LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=":0",  # any free port: other runs may hold 8787
+            preload=[__name__],
+            silence_logs=logging.ERROR,  # a lost worker is rerun, not a line on the user's stderr
+        )
+    except Exception as exc:  # (a signal is a KeyboardInterrupt: it passes)
+        raise InputError(f"cannot start a local Dask cluster of {workers} worker(s): {exc}") from None
+    finally:
+        if main:
+            signal.signal(signal.SIGINT, previous)
+
+
+@contextlib.contextmanager
+def dask_client(scheduler: Any, workers: int) -> Iterator[Client]:
+    """A client for ``scheduler`` (``"local"``, an address or a ``Client``), closed after the block
+    with its LocalCluster (a given Client is left open)."""
+    if isinstance(scheduler, Client):
+        yield scheduler
+        return
+    if not isinstance(scheduler, str) or not scheduler:
+        raise InputError(f"scheduler must be 'local' or a Dask scheduler's address, got {scheduler!r}")
+    with _quiet(logging.ERROR), _closing(_local_cluster(workers) if scheduler == LOCAL else None) as cluster:
+        try:
+            client = Client(cluster if cluster is not None else scheduler, timeout=CONNECT_SECONDS)
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise InputError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
+        with _closing(client):
+            yield client
+
+
+def describe(client: Client, local: bool) -> list[str]:
+    """Lines about the cluster for the user: its workers and dashboard (stderr)."""
+    threads = client.nthreads()
+    lines = [f"dask: {len(threads)} worker(s), {sum(threads.values())} thread(s); dashboard {client.dashboard_link}"]
+    if local and importlib.util.find_spec("bokeh") is None:
+        lines[0] += " (serves pages once bokeh is installed: pip install bokeh)"
+    if any(n > 1 for n in threads.values()):
+        lines.append("warning: some Dask workers run several threads: one job per process is what octgrasp expects")
+    return lines
+
+
+def _record(future: Any) -> dict[str, Any]:
+    """A finished future's record; a job that kept killing its workers is an error record."""
+    try:
+        return future.result()
+    except KilledWorker as exc:
+        return {"status": "error", "error": f"its Dask worker died each time it ran (a crash or out of memory): {exc}"}
+    except Exception as exc:
+        raise InputError(
+            f"the Dask cluster failed to run a job ({type(exc).__name__}: {str(exc)[:200]}); "
+            "do its workers import this octgrasp and see the mesh files?"
+        ) from None
+
+
+def dask_results(
+    jobs: Sequence[Any],
+    work: Callable[[Any], dict[str, Any]],
+    scheduler: Any,
+    workers: int,
+    on_message: Callable[[str], None] | None = None,
+) -> Generator[tuple[int, dict[str, Any], int], None, None]:
+    """Run ``work(job)`` for every job on Dask; yield ``(index, record, running)`` as each finishes.
+
+    Parameters
+    ----------
+    jobs : sequence
+        Picklable jobs (:class:`jobs.Job`).
+    work : callable
+        Picklable (a module's function or a partial of one): job -> record.
+    scheduler : "local", str or Client
+    workers : int
+        Worker processes of a LocalCluster.
+    on_message : callable, optional
+        Called with lines about the cluster (its dashboard's address).
+
+    Yields
+    ------
+    index : int
+        Of the job in ``jobs``.
+    record : dict
+    running : int
+        Jobs still running (at most the cluster's threads).
+    """
+    with dask_client(scheduler, workers) as client:
+        for line in describe(client, scheduler == LOCAL):
+            if on_message is not None:
+                on_message(line)
+        futures = {client.submit(work, job, pure=False, retries=RETRIES): i for i, job in enumerate(jobs)}
+        threads, looked = sum(client.nthreads().values()), time.monotonic()
+        try:
+            for future in as_completed(futures):
+                index = futures.pop(future)
+                record = _record(future)
+                future.release()
+                if time.monotonic() - looked > SIZE_SECONDS:
+                    threads, looked = sum(client.nthreads().values()), time.monotonic()
+                yield index, record, min(len(futures), threads)
+        finally:
+            if futures:
+                with _quiet():
+                    client.cancel(list(futures))
