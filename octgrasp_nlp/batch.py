@@ -207,18 +207,20 @@ def run_batch(
             done = existing.done
             to_do = [(j, k) for j, k in zip(jobs, keys) if done.get(k) is None or (retry_errors and done[k] == "error")]
             todo_jobs = [job for job, _ in to_do]
-            if dask_results is None:
-                results = _in_process(todo_jobs, work)
-            else:
-                results = dask_results(todo_jobs, work, engine.scheduler, engine.workers, on_message)
-            with contextlib.closing(results), BatchProgress(len(to_do), progress) as bar:
-                for index, record, running in results:
-                    job, key = to_do[index]
-                    written.append(dict(record, file=str(job.path), key=key))
-                    append_line(fd, out, written[-1])
-                    bar.finished(record, running)
-                    if on_record is not None:
-                        bar.say(functools.partial(on_record, written[-1]))
+            with BatchProgress(len(to_do), progress) as bar:
+                if dask_results is None:
+                    results = _in_process(todo_jobs, work)
+                else:
+                    said = None if on_message is None else bar.saying(on_message)
+                    results = dask_results(todo_jobs, work, engine.scheduler, engine.workers, said)
+                with contextlib.closing(results):  # a Dask run's client and cluster close with it
+                    for index, record, running in results:
+                        job, key = to_do[index]
+                        written.append(dict(record, file=str(job.path), key=key))
+                        append_line(fd, out, written[-1])
+                        bar.finished(record, running)
+                        if on_record is not None:
+                            bar.say(functools.partial(on_record, written[-1]))
         finally:
             os.close(fd)
     return written

@@ -17,8 +17,8 @@ written by the client, with the batch's keys, resume and lock.
 Each job is submitted once with ``retries`` (for an exception in the job;
 a job's own failures are error records and never raise); a job whose worker
 is lost (killed, out of memory) is rerun by the scheduler on another worker,
-and after ``distributed.scheduler.allowed-failures`` such losses (3) it
-becomes an error record (``KilledWorker``).  A future completes once, so no
+up to ``distributed.scheduler.allowed-failures`` times (3): at its fourth
+loss it becomes an error record (``KilledWorker``).  A future completes once, so no
 record is written twice.  A failure of the cluster itself (a worker that
 cannot unpickle the job, a lost scheduler) stops the run with an InputError;
 the records written so far stay, and a later run resumes after them.
@@ -137,12 +137,16 @@ def describe(client: Client, local: bool) -> list[str]:
     return lines
 
 
-def _record(future: Any) -> dict[str, Any]:
+def record_of(future: Any) -> dict[str, Any]:
     """A finished future's record; a job that kept killing its workers is an error record."""
     try:
         return future.result()
     except KilledWorker as exc:
-        return {"status": "error", "error": f"its Dask worker died each time it ran (a crash or out of memory): {exc}"}
+        tries = getattr(exc, "allowed_failures", 3) + 1
+        return {
+            "status": "error",
+            "error": f"every Dask worker that ran it died ({tries} tries: a crash or out of memory)",
+        }
     except Exception as exc:
         raise InputError(
             f"the Dask cluster failed to run a job ({type(exc).__name__}: {str(exc)[:200]}); "
@@ -188,7 +192,7 @@ def dask_results(
         try:
             for future in as_completed(futures):
                 index = futures.pop(future)
-                record = _record(future)
+                record = record_of(future)
                 future.release()
                 if time.monotonic() - looked > SIZE_SECONDS:
                     threads, looked = sum(client.nthreads().values()), time.monotonic()

@@ -57,3 +57,7 @@ class BatchProgress:
             return
         with tqdm.external_write_mode():
             write()
+
+    def saying(self, write: Callable[[str], None]) -> Callable[[str], None]:
+        """``write`` (a function printing a line) with the bar cleared meanwhile."""
+        return lambda line: self.say(lambda: write(line))

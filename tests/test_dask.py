@@ -260,6 +260,19 @@ def test_ctrl_c_stops_a_local_cluster_run_and_its_workers_cleanly(tmp_path, in_p
     assert out.read_text().endswith("\n")  # whole lines only
 
 
+def test_a_job_that_kills_every_worker_it_runs_on_is_an_error_record():
+    from octgrasp_nlp.cluster import record_of  # needs dask (skipped above without it)
+
+    class Lost:
+        def result(self):
+            raise distributed.KilledWorker("octgrasp-job", None, 3)
+
+    assert record_of(Lost()) == {
+        "status": "error",
+        "error": "every Dask worker that ran it died (4 tries: a crash or out of memory)",
+    }
+
+
 def test_without_a_scheduler_dask_is_never_imported(tmp_path):
     far_box(tmp_path / "far.stl", 500.0)
     code = (
