@@ -58,8 +58,9 @@ from .errors import InputError
 from .grasping import grasp_object
 from .interrupts import interrupted
 from .jobs import OPTION_KEYS, POSE_KEYS, Job, collect_jobs, job_keys
+from .limits import MAX_WORKERS
 from .objects import check_units, load_object
-from .options import GraspOptions
+from .options import GraspOptions, check_count
 from .progress import BatchProgress
 from .robot import Robot, octarm
 
@@ -163,9 +164,14 @@ class Engine:
     def of(scheduler: Any, workers: int | None) -> Engine:
         """The engine of ``grasp_batch(scheduler=..., workers=...)``: ``workers`` sizes a LocalCluster
         (default: one per core); a cluster given by its address or Client has its own."""
+        if isinstance(scheduler, str) and not scheduler.strip():
+            raise InputError("the scheduler must be 'local' or a Dask scheduler's address (tcp://host:8786)")
         if scheduler is not None and scheduler != "local" and workers not in (None, 1):
             raise InputError("workers sizes a local cluster (scheduler 'local'); a cluster's address brings its own")
-        return Engine(scheduler, workers or (os.cpu_count() or 1 if scheduler == "local" else 1))
+        if workers:
+            check_count(workers, "workers", 1, MAX_WORKERS)
+        default = (os.cpu_count() or 1) if scheduler == "local" else 1
+        return Engine(scheduler, workers or default)
 
     @staticmethod
     def prepare(scheduler: Any, settings: dict[str, Any], units: str | None) -> tuple[Engine, GraspOptions]:
@@ -196,7 +202,7 @@ def run_batch(
     settings); the record written adds ``file`` and ``key``.  Records are written as they arrive: in job
     order in this process, in completion order on Dask.
     """
-    dask_results = None if engine.scheduler is None else _dask_engine()
+    dask_results = None if engine.scheduler is None else _dask_engine()  # a missing dask: said before the output
     keys = job_keys(jobs)
     written: list[dict[str, Any]] = []
     with OutputLock(out):
@@ -208,7 +214,7 @@ def run_batch(
             to_do = [(j, k) for j, k in zip(jobs, keys) if done.get(k) is None or (retry_errors and done[k] == "error")]
             todo_jobs = [job for job, _ in to_do]
             with BatchProgress(len(to_do), progress) as bar:
-                if dask_results is None:
+                if dask_results is None or not to_do:  # nothing to do: no cluster either
                     results = _in_process(todo_jobs, work)
                 else:
                     said = None if on_message is None else bar.saying(on_message)

@@ -36,6 +36,7 @@ import threading
 import time
 from typing import Any, Callable, Generator, Iterator, Sequence
 
+import dask
 from dask.distributed import Client, KilledWorker, LocalCluster, as_completed
 
 from .errors import InputError
@@ -44,8 +45,8 @@ from .errors import InputError
 LOCAL = "local"
 #: Retries of a job that raised (a lost worker's jobs are rescheduled anyway).
 RETRIES = 2
-#: Seconds to reach a scheduler.
-CONNECT_SECONDS = 30.0
+#: Seconds to reach a scheduler (a scheduler is up or not: Dask's default 30 s is long to wait for a typo).
+CONNECT_SECONDS = 10.0
 #: Seconds between two looks at the cluster's size (for the progress bar).
 SIZE_SECONDS = 2.0
 
@@ -87,20 +88,28 @@ def _closing(thing: Any) -> Iterator[Any]:
                 thing.close()
 
 
-def _local_cluster(workers: int) -> LocalCluster:
+def local_cluster(workers: int) -> LocalCluster:
+    """A LocalCluster as ``--scheduler local`` starts it: ``workers`` processes of one thread each,
+    any free dashboard port, distributed's logs at ERROR, workers that leave SIGINT to this process.
+
+    glibc's trimming of freed memory is left at its default (no ``MALLOC_TRIM_THRESHOLD_``
+    unless this process's environment sets one): Dask's 64 kB makes the search's many small
+    arrays about 10 % slower, and one job per process has no memory to give back meanwhile.
+    """
     # Started with SIGINT ignored, which the spawned workers inherit (a Python
     # handler would not be): none dies of a Ctrl-C before its preload runs.
     main = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
     try:
-        return LocalCluster(
-            n_workers=workers,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=":0",  # any free port: other runs may hold 8787
-            preload=[__name__],
-            silence_logs=logging.ERROR,  # a lost worker is rerun, not a line on the user's stderr
-        )
+        with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}):
+            return LocalCluster(
+                n_workers=workers,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=":0",  # any free port: other runs may hold 8787
+                preload=[__name__],
+                silence_logs=logging.ERROR,  # a lost worker is rerun, not a line on the user's stderr
+            )
     except Exception as exc:  # (a signal is a KeyboardInterrupt: it passes)
         raise InputError(f"cannot start a local Dask cluster of {workers} worker(s): {exc}") from None
     finally:
@@ -117,7 +126,7 @@ def dask_client(scheduler: Any, workers: int) -> Iterator[Client]:
         return
     if not isinstance(scheduler, str) or not scheduler:
         raise InputError(f"scheduler must be 'local' or a Dask scheduler's address, got {scheduler!r}")
-    with _quiet(logging.ERROR), _closing(_local_cluster(workers) if scheduler == LOCAL else None) as cluster:
+    with _quiet(logging.ERROR), _closing(local_cluster(workers) if scheduler == LOCAL else None) as cluster:
         try:
             client = Client(cluster if cluster is not None else scheduler, timeout=CONNECT_SECONDS)
         except (OSError, TimeoutError, ValueError) as exc:

@@ -299,6 +299,8 @@ def collect_jobs(source: Any, defaults: Mapping[str, Any], exclude: Iterable[str
         Every bad line or entry, by number; one InputError when there is no job at all.
     """
     if isinstance(source, (str, Path)) and not is_manifest(source):
+        if Path(source).suffix.lower() in MANIFEST_SUFFIXES and not glob.has_magic(str(source)):
+            regular_file_size(source, MAX_MANIFEST_BYTES, "manifest")  # says why: missing, a directory ...
         return [Job(path) for path in batch_files(source, exclude)]
     if isinstance(source, (str, Path)):
         where, folder, label, entries = str(source), Path(source).parent, "line", _manifest_rows(Path(source))

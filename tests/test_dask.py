@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import contextlib
 import json
-import logging
 import os
 import shutil
 import signal
@@ -43,10 +42,9 @@ JOBS = [
 
 @pytest.fixture(scope="module")
 def client():
-    cluster = distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=logging.ERROR
-    )
-    with cluster, distributed.Client(cluster) as dask_client:
+    from octgrasp_nlp.cluster import local_cluster  # needs dask (skipped above without it)
+
+    with local_cluster(2) as cluster, distributed.Client(cluster) as dask_client:  # as --scheduler local makes it
         yield dask_client
 
 
@@ -128,7 +126,7 @@ def test_csv_manifests_name_their_columns_and_cells(tmp_path):
     assert job_keys(jobs) == job_keys(collect_jobs(tmp_path / "c.jsonl", {}))  # one job, one key, either format
 
 
-def test_keys_hold_pose_and_options_and_an_edited_line_alone_is_redone(tmp_path):
+def test_keys_hold_pose_and_options_and_an_edited_line_alone_is_redone(tmp_path, monkeypatch):
     folder = tmp_path / "objs"
     folder.mkdir()
     far_box(folder / "far.stl", 500.0)
@@ -145,6 +143,13 @@ def test_keys_hold_pose_and_options_and_an_edited_line_alone_is_redone(tmp_path)
     path.write_text("".join(json.dumps(job) + "\n" for job in jobs))
     assert [r["job"] for r in grasp_batch(path, out, planes=4)] == [{"at": [700.0, 0.0, 0.0]}]
     assert grasp_batch(path, out, planes=4) == []
+    monkeypatch.chdir(tmp_path)  # a list of jobs: paths relative to the current folder
+    listed = grasp_batch([{"mesh": "objs/far.stl", "max-solves": 3}, "objs/far.stl"], out, planes=4)
+    assert [r["job"] for r in listed] == [{"max_solves": 3}]
+    with pytest.raises(
+        ManifestError, match=r"^jobs: 2 bad jobs, nothing run: job 1: unknown key 'tpo' .*; job 2: no mesh"
+    ):
+        grasp_batch([{"mesh": "objs/far.stl", "tpo": 3}, {"at": [1, 2, 3]}], out, planes=4)
 
 
 # --- Dask --------------------------------------------------------------------
