@@ -124,7 +124,7 @@ def _add_grasp_options(g: argparse.ArgumentParser) -> None:
         "--gravity", type=_number, nargs=3, default=(0.0, 0.0, -1.0), metavar=("GX", "GY", "GZ"),
         help="direction of the object's weight, base frame (default 0 0 -1)",
     )  # fmt: skip
-    g.add_argument("--workers", type=_count, help="processes for the search (1); with --scheduler local: Dask's")
+    g.add_argument("--workers", type=_count, help="processes for the search (default 1)")
     g.add_argument("--time-limit", type=_number, metavar="S", help="stop searching after S seconds (status partial)")
     g.add_argument(
         "--grasp-point",

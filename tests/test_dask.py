@@ -79,6 +79,13 @@ def in_process(tmp_path_factory):
     return folder / "jobs.jsonl", out.read_text().splitlines()[0], lines(out)
 
 
+def slower(jobs: Path) -> Path:
+    """The four jobs and a slower one (2 s), last: a run still runs after its first record."""
+    path = jobs.with_name("more.jsonl")
+    path.write_text(jobs.read_text() + json.dumps({"mesh": "disc.toml", "planes": 24}) + "\n")
+    return path
+
+
 # --- the manifest ----------------------------------------------------------
 
 
@@ -218,6 +225,7 @@ def _wait_for_records(out: Path, proc: subprocess.Popen, count: int, seconds: fl
 def test_resume_after_the_client_is_killed_writes_every_record_once(tmp_path, in_process):
     out = tmp_path / "out.jsonl"
     jobs, _, reference = in_process
+    jobs = slower(jobs)
     proc = _octgrasp("batch", str(jobs), "--out", str(out), "--no-timing", "--scheduler", "local", "--workers", "2")
     try:
         _wait_for_records(out, proc, 1)
@@ -232,16 +240,18 @@ def test_resume_after_the_client_is_killed_writes_every_record_once(tmp_path, in
         time.sleep(0.05)
     assert workers and not any(_alive(w) for w in workers)  # the LocalCluster's workers died with it
     before = len(lines(out))
-    assert 1 <= before < 4
+    assert 1 <= before < 5
     written = grasp_batch(jobs, out, timing=False)  # the in-process engine resumes a Dask run's output
-    assert len(written) == 4 - before
-    assert lines(out) == reference  # every record once, the local cluster's the same bytes as in-process
+    assert len(written) == 5 - before
+    found = lines(out)
+    assert len(found) == 5 == len({json.loads(line)["key"] for line in found})  # every record once
+    assert set(reference) < set(found)  # the local cluster's records are the in-process run's bytes
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 def test_ctrl_c_stops_a_local_cluster_run_and_its_workers_cleanly(tmp_path, in_process):
     out = tmp_path / "out.jsonl"
-    command = [sys.executable, "-m", "octgrasp_nlp", "batch", str(in_process[0]), "--out", str(out)]
+    command = [sys.executable, "-m", "octgrasp_nlp", "batch", str(slower(in_process[0])), "--out", str(out)]
     proc = subprocess.Popen(
         [*command, "--scheduler", "local", "--workers", "2"],
         cwd=ROOT, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
