@@ -133,9 +133,11 @@ def add_compare(sub: Any) -> None:
     c.add_argument("--plot", type=path_text, metavar="PNG", help="write the families map (k1, phi1) to PNG")
 
 
-def add_grasp_options(g: argparse.ArgumentParser) -> None:
+def add_grasp_options(g: argparse.ArgumentParser, planes: int = 256) -> None:
     g.add_argument("--robot", help="arm description (TOML); the OctArm by default")
-    g.add_argument("--planes", type=count, default=256, help="spiral cutting planes besides the principal axes' (256)")
+    g.add_argument(
+        "--planes", type=count, default=planes, help=f"spiral cutting planes besides the principal axes' ({planes})"
+    )
     g.add_argument("--wrap", type=number, default=0.7, help="wrap at least a*pi*r, a in (0, 2] (default 0.7)")
     g.add_argument(
         "--wrap-rule", default="at-least", help="at-least (default) or paper (sum s_min <= a pi r <= sum s_max)"
@@ -151,7 +153,7 @@ def add_grasp_options(g: argparse.ArgumentParser) -> None:
         "--gravity", type=number, nargs=3, default=(0.0, 0.0, -1.0), metavar=("GX", "GY", "GZ"),
         help="direction of the object's weight, base frame (default 0 0 -1)",
     )  # fmt: skip
-    g.add_argument("--workers", type=count, default=1, help="processes for the search (default 1)")
+    g.add_argument("--workers", type=count, help="processes for the search (default 1; batch on Dask: one per core)")
     g.add_argument("--time-limit", type=number, metavar="S", help="stop searching after S seconds (status partial)")
     g.add_argument(
         "--grasp-point",
@@ -174,6 +176,57 @@ def add_grasp_options(g: argparse.ArgumentParser) -> None:
         help="put the object's grasp point here, cm (instead of --translate; for the OctArm: --at 30 37.5 60)",
     )
     g.add_argument("--rotate", type=number, nargs=3, metavar=("RX", "RY", "RZ"), help="object rotation vector, rad")
+
+
+#: Planes of each search of a reach map (reach.REACH_PLANES; repeated: no numpy here).
+REACH_PLANES = 32
+SCHEDULER_HELP = (
+    "run the jobs on Dask: 'local' starts a LocalCluster of --workers processes (default: one per core), "
+    "an address (tcp://host:8786) uses that cluster (default: one job after another in this process)"
+)
+
+
+def add_batch_outputs(p: argparse.ArgumentParser) -> None:
+    """The output file of ``batch`` and ``reach``, how it resumes, and the engine."""
+    p.add_argument(
+        "--out", required=True, type=path_text, metavar="JSONL", help="output file (lines already there are kept)"
+    )
+    p.add_argument("--force", action="store_true", help="resume an output made with other options")
+    p.add_argument("--retry-errors", action="store_true", help="redo the jobs recorded as errors")
+    p.add_argument("--scheduler", metavar="local|ADDRESS", help=SCHEDULER_HELP)
+
+
+def add_batch(sub: Any) -> None:
+    """The ``batch`` parser: its inputs and outputs, and the options it shares with ``grasp``."""
+    b = sub.add_parser("batch", help="grasps of many objects or jobs, one JSON line each (resumable, Dask)")
+    b.add_argument(
+        "objects", help="a folder of objects, a glob pattern, or a job manifest (.jsonl or .csv, one job a line)"
+    )
+    add_batch_outputs(b)
+    add_grasp_options(b)
+
+
+def add_reach(sub: Any) -> None:
+    """The ``reach`` parser: the grid, its outputs, and the options it shares with ``grasp``
+    (``--planes`` defaults to 32 here: reach.REACH_PLANES)."""
+    r = sub.add_parser(
+        "reach",
+        help="a graspability map: the grasp search with the object at every point of a grid (and turns about z)",
+        description="Places the object's grasp point at every grid point of the box (in --rotations turns about z) "
+        "and searches each for grasps, as batch jobs; --planes is 32 here unless given.",
+    )
+    r.add_argument("mesh", help="mesh file or TOML with an [object] table")
+    r.add_argument(
+        "--box", type=number, nargs=6, required=True, metavar=("XMIN", "XMAX", "YMIN", "YMAX", "ZMIN", "ZMAX"),
+        help="where the grasp point goes, base frame, cm",
+    )  # fmt: skip
+    r.add_argument("--step", type=number, required=True, metavar="S", help="grid step, cm")
+    r.add_argument("--rotations", type=count, default=1, metavar="K", help="turns about z per point: 2 pi k / K (1)")
+    r.add_argument(
+        "--plot", type=path_text, metavar="PNG", help="write the map: one panel per z level, coloured by best epsilon"
+    )
+    add_batch_outputs(r)
+    add_grasp_options(r, planes=REACH_PLANES)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -202,14 +255,8 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--start", metavar="K1,S1,PHI1,...|FILE", help="the approach's start (default: the straight arm)")
     g.add_argument("--scene", metavar="PATH", help=SCENE_HELP.format(what="the best grasp, the object and its circle"))
     add_grasp_options(g)
-    b = sub.add_parser("batch", help="grasps of many objects, one JSON line each (resumable)")
-    b.add_argument("objects", help="a folder of objects or a glob pattern")
-    b.add_argument(
-        "--out", required=True, type=path_text, metavar="JSONL", help="output file (lines already there are kept)"
-    )
-    b.add_argument("--force", action="store_true", help="resume an output made with other options")
-    b.add_argument("--retry-errors", action="store_true", help="redo the objects recorded as errors")
-    add_grasp_options(b)
+    add_batch(sub)
+    add_reach(sub)
     for command in sub.choices.values():
         command.add_argument(
             "--no-timing",

@@ -18,6 +18,7 @@ from typing import Any, Sequence
 
 from .arguments import build_parser
 from .atomicio import write_atomic
+from .batchcli import run_batch_command, run_reach_command
 from .errors import InputError, UnsupportedMethod
 from .interrupts import interrupted, stop_on_signals
 from .options import GraspOptions
@@ -151,7 +152,7 @@ def _grasp_settings(args: argparse.Namespace) -> dict[str, Any]:
         "max_solves": args.max_solves,
         "friction": args.friction,
         "gravity": tuple(args.gravity),
-        "workers": max(1, args.workers),
+        "workers": max(1, args.workers or 1),
         "time_limit": args.time_limit,
     }
     GraspOptions(**settings)
@@ -224,23 +225,11 @@ def _grasp_approach(result: Any, args: argparse.Namespace) -> None:
 
 
 def _run_batch(args: argparse.Namespace) -> None:
-    from .batch import grasp_batch  # deferred: casadi, scipy, trimesh, fcl (see above)
+    run_batch_command(args, _grasp_settings(args), _pose(args), _say, _warn)
 
-    def report(record: dict[str, Any]) -> None:
-        _say(f"{record['file']}: {record['status']}, {len(record.get('grasps', []))} grasp(s)")
-        for note in record.get("warnings", []):
-            _warn(f"warning: {record['file']}: {note}")
 
-    grasp_batch(
-        args.objects,
-        args.out,
-        timing=not args.no_timing,
-        on_record=report,
-        force=args.force,
-        retry_errors=args.retry_errors,
-        **_pose(args),
-        **_grasp_settings(args),
-    )
+def _run_reach(args: argparse.Namespace) -> None:
+    run_reach_command(args, _grasp_settings(args), _pose(args), _say, _warn)
 
 
 def _run_track(args: argparse.Namespace) -> None:
@@ -261,7 +250,14 @@ def _run_track(args: argparse.Namespace) -> None:
         _say(json.dumps(record))
 
 
-COMMANDS = {"solve": _run_solve, "track": _run_track, "compare": _run_compare, "grasp": _run_grasp, "batch": _run_batch}
+COMMANDS = {
+    "solve": _run_solve,
+    "track": _run_track,
+    "compare": _run_compare,
+    "grasp": _run_grasp,
+    "batch": _run_batch,
+    "reach": _run_reach,
+}
 
 
 def run(argv: Sequence[str] | None = None) -> int:

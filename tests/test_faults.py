@@ -400,8 +400,17 @@ def test_workers_die_with_a_killed_parent(tmp_path):
         for w in workers:
             with contextlib.suppress(OSError):
                 os.kill(w, signal.SIGKILL)
-    with OutputLock(out):  # the kernel released the dead run's lock
-        pass
+    # the kernel releases the dead run's lock once every process holding its
+    # descriptor has exited (a descendant the poll above missed may take a moment)
+    deadline = time.monotonic() + 10
+    while True:
+        try:
+            with OutputLock(out):
+                break
+        except InputError:
+            if time.monotonic() > deadline:
+                raise
+            time.sleep(0.1)
 
 
 # --- time limits -----------------------------------------------------------

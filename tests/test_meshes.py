@@ -320,6 +320,14 @@ def test_bare_octgrasp_prints_the_usage_on_stderr():
     assert {"solve", "compare", "grasp", "batch"} <= set(listed) and set(listed) == set(COMMANDS)
 
 
+def test_the_argument_module_repeats_the_numerical_modules_constants_exactly():
+    """arguments.py repeats a few constants so that --help imports no numpy; they must not drift."""
+    from octgrasp_nlp import arguments, objects, reach
+
+    assert arguments.REACH_PLANES == reach.REACH_PLANES
+    assert set(arguments.UNIT_CHOICES) == set(objects.UNITS)
+
+
 @pytest.mark.parametrize("command", ["solve", "compare"])
 def test_solve_given_a_mesh_or_an_object_file_points_to_grasp(command, capsys):
     for path, kind in (("mug.stl", "is a mesh"), ("disc.toml", "is an object file ([object] table)")):
