@@ -27,7 +27,7 @@ from collections import Counter
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import replace
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Iterator
 
 import numpy as np
 import trimesh
@@ -43,7 +43,7 @@ from .options import GraspOptions
 from .placement import placement_warnings
 from .processes import die_with_parent
 from .robot import Robot, octarm
-from .screening import deadline_clock, screened_pairs
+from .screening import deadline_clock, screen_all, screened_pairs
 from .search import CircleSearch, SearchSettings, SearchTarget, search_circle, wrap_angle
 
 __all__ = ["Grasp", "GraspResult", "grasp", "grasp_object"]
@@ -69,19 +69,72 @@ def _search_in_worker(job: tuple[int, Candidate, int]) -> tuple[int, CircleSearc
     return index, search_circle(_WORKER["target"], candidate, model_number, _WORKER["settings"])
 
 
+def _screen_in_worker(pairs: list[tuple[Candidate, int]]) -> list[bool]:
+    return list(screen_all(_WORKER["target"].robot, pairs))
+
+
+class _Workers:
+    """The process pool of one search, shared by the screen and the circles'
+    searches, started when first asked for (never for ``count <= 1``)."""
+
+    def __init__(
+        self,
+        count: int,
+        robot: Robot,
+        mesh: trimesh.Trimesh,
+        settings: SearchSettings,
+        expired: Callable[[], bool] = lambda: False,
+    ) -> None:
+        self.count, self._initargs, self._expired = count, (robot, mesh, settings), expired
+        self._pool: ProcessPoolExecutor | None = None
+
+    def pool(self) -> ProcessPoolExecutor | None:
+        if self.count > 1 and self._pool is None:
+            self._pool = ProcessPoolExecutor(self.count, initializer=_start_worker, initargs=self._initargs)
+        return self._pool
+
+    def screen(self, pairs: list[tuple[Candidate, int]]) -> Iterator[bool]:
+        """:func:`screening.screen_all` in the pool: chunks of the pairs
+        submitted at once, their verdicts yielded in order, ending early
+        (fewer verdicts than pairs) once the time limit has passed; the
+        chunks not yet started are cancelled when it ends early."""
+        if self.count <= 1 or len(pairs) < 2 * self.count or self._expired():
+            yield from screen_all(self._initargs[0], pairs)
+            return
+        pool = self.pool()
+        assert pool is not None
+        size = max(1, math.ceil(len(pairs) / (8 * self.count)))  # 8 chunks a worker: balance, little overhead
+        futures = [pool.submit(_screen_in_worker, pairs[k : k + size]) for k in range(0, len(pairs), size)]
+        try:
+            for future in futures:
+                while not future.done():  # the time limit holds while a chunk runs
+                    if self._expired():
+                        return
+                    wait([future], timeout=0.02)
+                yield from future.result()
+        finally:
+            for future in futures:
+                future.cancel()
+
+    def close(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+
+
 def _search_all(
     obj: GraspObject,
     robot: Robot,
     jobs: list[tuple[int, Candidate, int]],
     settings: SearchSettings,
-    workers: int,
+    workers: _Workers,
     expired: Callable[[], bool],
 ) -> tuple[list[CircleSearch], bool]:
-    """Search the pairs (in job order; a pool when ``workers > 1``); stop
-    starting jobs once ``expired()``.  Returns the searches done, in job
+    """Search the pairs (in job order; in the pool when ``workers.count > 1``);
+    stop starting jobs once ``expired()``.  Returns the searches done, in job
     order, and whether the time limit stopped it."""
     done: dict[int, CircleSearch] = {}
-    if workers <= 1 or len(jobs) <= 1:
+    pool = workers.pool() if len(jobs) > 1 else None
+    if pool is None:
         target = SearchTarget.of(robot, ObjectModel(obj.mesh))
         for index, candidate, model_number in jobs:
             if expired():
@@ -89,18 +142,17 @@ def _search_all(
             done[index] = search_circle(target, candidate, model_number, settings)
         return [done[i] for i in sorted(done)], False
     stopped = False
-    with ProcessPoolExecutor(workers, initializer=_start_worker, initargs=(robot, obj.mesh, settings)) as pool:
-        pending = {pool.submit(_search_in_worker, job) for job in jobs}
-        while pending:
-            finished, pending = wait(pending, timeout=0.1, return_when=FIRST_COMPLETED)
-            for future in finished:
-                index, found = future.result()
-                done[index] = found
-            if expired() and pending:
-                stopped = True
-                for future in pending:
-                    future.cancel()
-                break
+    pending = {pool.submit(_search_in_worker, job) for job in jobs}
+    while pending:
+        finished, pending = wait(pending, timeout=0.1, return_when=FIRST_COMPLETED)
+        for future in finished:
+            index, found = future.result()
+            done[index] = found
+        if expired() and pending:
+            stopped = True
+            for future in pending:
+                future.cancel()
+            break
     # Only a prefix of the job order counts, so that a partial answer is one
     # a serial search could have given too.
     prefix = 0
@@ -224,15 +276,21 @@ def grasp_object(obj: GraspObject, robot: Robot | None = None, progress: bool = 
     notes = [w for w in placement_warnings(obj, robot, options.wrap, options.wrap_rule) if w not in obj.warnings]
     obj = replace(obj, warnings=obj.warnings + notes)  # the caller's object is left as it was
     candidates, report = candidate_circles(obj, robot, options.planes, options.wrap, options.wrap_rule, expired)
-    pairs, total, refined, stopped = screened_pairs(obj, robot, candidates, options, progress, expired)
-    stopped = stopped or expired()
-    queue = _job_order(pairs, robot)
-    limit = len(queue) if options.max_solves is None else options.max_solves
-    jobs = [(i, c, m) for i, (c, m) in enumerate(queue[:limit])]
     search = SearchSettings(
         options.method, options.objective, options.starts, options.seed, options.friction, options.gravity
     )
-    searches, cut_short = _search_all(obj, robot, jobs, search, options.workers, expired)
+    workers = _Workers(options.workers, robot, obj.mesh, search, expired)
+    try:
+        pairs, total, refined, stopped = screened_pairs(
+            obj, robot, candidates, options, progress, expired, workers.screen
+        )
+        stopped = stopped or expired()
+        queue = _job_order(pairs, robot)
+        limit = len(queue) if options.max_solves is None else options.max_solves
+        jobs = [(i, c, m) for i, (c, m) in enumerate(queue[:limit])]
+        searches, cut_short = _search_all(obj, robot, jobs, search, workers, expired)
+    finally:
+        workers.close()
     grasps = _distinct(sorted((g for s in searches for g in s.grasps), key=rank_key))
     partial = stopped or cut_short or len(searches) < len(queue)
     status = "partial" if partial else ("ok" if grasps else "infeasible")

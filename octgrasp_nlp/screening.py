@@ -16,7 +16,7 @@ over-determined, a generic circle has none).
 from __future__ import annotations
 
 import time
-from typing import Callable
+from typing import Callable, Iterable, Iterator
 
 import numpy as np
 from scipy.optimize import minimize
@@ -143,6 +143,11 @@ def _same_circle(a: ObjectCircle, b: ObjectCircle, tol_cm: float = 1e-6) -> bool
     )
 
 
+def screen_all(robot: Robot, pairs: list[tuple[Candidate, int]]) -> Iterator[bool]:
+    """:func:`screen` of each (candidate, model number) pair, in order, lazily."""
+    return (screen(robot, cand, m) for cand, m in pairs)
+
+
 def screened_pairs(
     obj: GraspObject,
     robot: Robot,
@@ -150,6 +155,7 @@ def screened_pairs(
     options: GraspOptions,
     progress: bool = False,
     expired: Callable[[], bool] = lambda: False,
+    verdicts: Callable[[list[tuple[Candidate, int]]], Iterator[bool]] | None = None,
 ) -> tuple[list[tuple[Candidate, int]], int, int, bool]:
     """Every (circle, model) pair of the candidates that passes the screen,
     plus refined circles.
@@ -160,6 +166,10 @@ def screened_pairs(
         Show a tqdm bar on stderr.
     expired : callable
         True once the time limit has passed: the screen stops there.
+    verdicts : callable, optional
+        ``verdicts(pairs)`` yields :func:`screen` of each pair in order (a
+        process pool's, say; fewer verdicts than pairs: stopped by the time
+        limit); by default :func:`screen_all` in this process.
 
     Returns
     -------
@@ -172,13 +182,21 @@ def screened_pairs(
         Whether the time limit stopped the screen.
     """
     pairs = [(cand, m) for cand in candidates for m in cand.models]
-    iterator = tqdm(pairs, desc=f"{obj.name}: screening circles", unit="circle", leave=False) if progress else pairs
+    answers: Iterable[tuple[tuple[Candidate, int], bool]] = zip(
+        pairs, screen_all(robot, pairs) if verdicts is None else verdicts(pairs)
+    )
+    if progress:
+        answers = tqdm(answers, total=len(pairs), desc=f"{obj.name}: screening circles", unit="circle", leave=False)
     passed: list[tuple[Candidate, int]] = []
-    for cand, m in iterator:
+    answered = 0
+    for pair, ok in answers:
         if expired():
             return passed, len(pairs), 0, True
-        if screen(robot, cand, m):
-            passed.append((cand, m))
+        answered += 1
+        if ok:
+            passed.append(pair)
+    if answered < len(pairs):  # the verdicts stopped at the time limit
+        return passed, len(pairs), 0, True
     next_plane = 1 + max((c.plane for c in candidates), default=-1)
     extra = _refined(obj, robot, pairs, passed, options, next_plane) if options.refine > 0 else []
     return passed + extra, len(pairs), len(extra), False

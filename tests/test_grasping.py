@@ -182,3 +182,28 @@ def test_wrap_is_at_least_by_default_and_the_papers_reading_on_request():
     for a in (0.3, 0.5):
         assert grasp_object(_disc_on(ROW1.circle), planes=8, wrap=a).status == "ok"
     assert grasp_object(_disc_on(ROW1.circle), planes=8, wrap=1.0, wrap_rule="paper").status == "infeasible"
+
+
+def test_the_pooled_screen_gives_the_serial_verdicts_and_a_short_one_means_stopped():
+    """The screen runs in the search's pool with two workers: the verdicts,
+    in order, are the serial ones; verdicts that end before the pairs do
+    (the time limit passed while a chunk ran) make the screen partial."""
+    from octgrasp_nlp.grasping import _Workers
+    from octgrasp_nlp.options import GraspOptions
+    from octgrasp_nlp.screening import screen_all, screened_pairs
+
+    robot = octarm()
+    mug = make_object(trimesh.load("problems/objects/mug.stl"), np.array([40.0, 30.0, 60.0]), name="mug")
+    candidates, _ = candidate_circles(mug, robot, 24, 0.7, "at-least")
+    pairs = [(c, m) for c in candidates for m in c.models]
+    assert len(pairs) >= 8
+    workers = _Workers(2, robot, mug.mesh, SearchSettings("nlp", "max-wrap", 0, 0, 0.5, (0.0, 0.0, -1.0)))
+    try:
+        assert list(workers.screen(pairs)) == list(screen_all(robot, pairs))
+    finally:
+        workers.close()
+    options = GraspOptions(planes=24)
+    full = screened_pairs(mug, robot, candidates, options)
+    short = screened_pairs(mug, robot, candidates, options, verdicts=lambda p: iter(list(screen_all(robot, p))[:3]))
+    assert full[3] is False and short[3] is True
+    assert short[0] == [pair for pair in full[0][: len(short[0])]] and len(short[0]) <= 3
