@@ -234,6 +234,22 @@ def main() -> None:
     print(f"wrote {out / 'compare.md'} and the families maps")
     (out / "grasps.md").write_text(grasps_markdown(out, Path(args.problems)))
     print(f"wrote {out / 'grasps.md'} and the grasp pictures")
+    (out / "README.md").write_text(RESULTS_README)
+    print(f"wrote {out / 'README.md'}")
+
+
+RESULTS_README = f"""# results/
+
+Regenerated, never edited by hand:
+
+- {COMMAND} writes `table2.md` (the paper's Table II beside ours), `compare.md` and
+  `families-*.png` (the three methods on Table I rows 1-2 and the random circles), `grasps.md` and
+  `grasp-*.png` (the grasp search on `problems/objects/`), and this file;
+- `python benchmarks/bench_planner.py --seed 0 1 2 --out results/planner.md` writes `planner.md`
+  (the on-line planner's latency).
+
+Each file's head names the machine, the date and the options it was made with.
+"""
 
 
 if __name__ == "__main__":

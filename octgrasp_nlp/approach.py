@@ -326,6 +326,28 @@ def check_start(start: Any, robot: Robot) -> np.ndarray:
     return canon
 
 
+def _into_stats(
+    stats: dict[str, Any],
+    mesh: Any,
+    robot: Robot,
+    config: np.ndarray | None,
+    first_on_circle: int,
+    start: str | None,
+    **extra: Any,
+) -> Approach | None:
+    """Plan the approach to ``config`` (None: no grasp) and put it, with
+    ``extra``, into ``stats["approach"]``; ``start`` as the command line gives it."""
+    from .reference import read_reference  # deferred: the NLP stack; the approach needs none of it
+
+    if config is None:
+        stats["approach"] = {"free": False, "plan": None, "reason": "no grasp to approach"}
+        return None
+    begin = None if start is None else read_reference(start)
+    approach = plan_approach(mesh, robot, config, first_on_circle, begin)
+    stats["approach"] = dict(approach.to_dict(), **extra)
+    return approach
+
+
 def approach_for_result(problem: Any, result: Any, obj: str | None = None, start: str | None = None) -> Approach | None:
     """The approach to a solve result's first grasp, put into its
     ``stats["approach"]`` (with ``object``: the file, or ``"disc"``).
@@ -345,43 +367,18 @@ def approach_for_result(problem: Any, result: Any, obj: str | None = None, start
     Approach or None
         None when the result has no grasp (``stats["approach"]`` says so).
     """
-    # Deferred: objects imports trimesh's loaders, read_reference the NLP
-    # stack; the approach itself needs neither.
-    from .objects import load_object
-    from .reference import read_reference
+    from .objects import load_object  # deferred: trimesh's loaders, only for a file
 
-    if not result.solutions:
-        result.stats["approach"] = {"free": False, "plan": None, "reason": "no grasp to approach"}
-        return None
-    mesh = load_object(obj).mesh if obj else disc_obstacle(problem.circle, problem.robot)
-    begin = None if start is None else read_reference(start)
-    approach = plan_approach(mesh, problem.robot, result.solutions[0].config, problem.model.first_on_circle, begin)
-    result.stats["approach"] = dict(approach.to_dict(), object=obj or "disc")
-    return approach
+    config = result.solutions[0].config if result.solutions else None
+    mesh = load_object(obj).mesh if obj and config is not None else disc_obstacle(problem.circle, problem.robot)
+    first = problem.model.first_on_circle
+    return _into_stats(result.stats, mesh, problem.robot, config, first, start, object=obj or "disc")
 
 
 def approach_for_grasp_result(result: Any, start: str | None = None) -> Approach | None:
     """The approach to a grasp result's best grasp, against the object's own
-    mesh, put into its ``stats["approach"]`` (with ``grasp``: 0, the index).
-
-    Parameters
-    ----------
-    result : grasps.GraspResult
-    start : str, optional
-        ``K1,S1,PHI1,...`` or a JSON/TOML file with a ``config`` array.
-
-    Returns
-    -------
-    Approach or None
-        None when the result has no grasp (``stats["approach"]`` says so).
-    """
-    from .reference import read_reference  # deferred: the NLP stack (see approach_for_result)
-
-    if not result.grasps:
-        result.stats["approach"] = {"free": False, "plan": None, "reason": "no grasp to approach"}
-        return None
-    best = result.grasps[0]
-    begin = None if start is None else read_reference(start)
-    approach = plan_approach(result.object.mesh, result.robot, best.config, best.model.first_on_circle, begin)
-    result.stats["approach"] = dict(approach.to_dict(), grasp=0)
-    return approach
+    mesh, put into its ``stats["approach"]`` (with ``grasp``: 0, the index);
+    ``start`` as in :func:`approach_for_result`.  None without a grasp."""
+    best = result.grasps[0] if result.grasps else None
+    config, first = (None, 0) if best is None else (best.config, best.model.first_on_circle)
+    return _into_stats(result.stats, result.object.mesh, result.robot, config, first, start, grasp=0)
