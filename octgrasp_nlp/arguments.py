@@ -37,14 +37,19 @@ def number(text: str) -> float:
     return value
 
 
-def count(text: str) -> int:
+def count(text: str, least: int = 0) -> int:
     try:
         value = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0: {text!r}")
+    if value < least:
+        raise argparse.ArgumentTypeError(f"must be >= {least}: {text!r}")
     return value
+
+
+def positive(text: str) -> int:
+    """An integer >= 1 (planes, workers, rotations, a model number)."""
+    return count(text, least=1)
 
 
 def path_text(text: str) -> str:
@@ -117,7 +122,7 @@ def add_track(sub: Any) -> None:
         "track", help="re-plan the nearest grasp as the object moves: one JSON circle per line in, one answer out"
     )
     t.add_argument("--robot", help="arm description (TOML); the OctArm by default")
-    t.add_argument("--model", type=count, default=1, help="grasping model (default 1)")
+    t.add_argument("--model", type=positive, default=1, help="grasping model (default 1)")
     t.add_argument("--special", action="store_true", help="Model 1's special situation")
     t.add_argument(
         "--reference",
@@ -136,7 +141,7 @@ def add_compare(sub: Any) -> None:
 def add_grasp_options(g: argparse.ArgumentParser, planes: int = 256) -> None:
     g.add_argument("--robot", help="arm description (TOML); the OctArm by default")
     g.add_argument(
-        "--planes", type=count, default=planes, help=f"spiral cutting planes besides the principal axes' ({planes})"
+        "--planes", type=positive, default=planes, help=f"spiral cutting planes besides the principal axes' ({planes})"
     )
     g.add_argument("--wrap", type=number, default=0.7, help="wrap at least a*pi*r, a in (0, 2] (default 0.7)")
     g.add_argument(
@@ -153,7 +158,7 @@ def add_grasp_options(g: argparse.ArgumentParser, planes: int = 256) -> None:
         "--gravity", type=number, nargs=3, default=(0.0, 0.0, -1.0), metavar=("GX", "GY", "GZ"),
         help="direction of the object's weight, base frame (default 0 0 -1)",
     )  # fmt: skip
-    g.add_argument("--workers", type=count, help="processes for the search (default 1; batch on Dask: one per core)")
+    g.add_argument("--workers", type=positive, help="processes for the search (default 1; batch on Dask: one per core)")
     g.add_argument("--time-limit", type=number, metavar="S", help="stop searching after S seconds (status partial)")
     g.add_argument(
         "--grasp-point",
@@ -221,7 +226,7 @@ def add_reach(sub: Any) -> None:
         help="where the grasp point goes, base frame, cm",
     )  # fmt: skip
     r.add_argument("--step", type=number, required=True, metavar="S", help="grid step, cm")
-    r.add_argument("--rotations", type=count, default=1, metavar="K", help="turns about z per point: 2 pi k / K (1)")
+    r.add_argument("--rotations", type=positive, default=1, metavar="K", help="turns about z per point: 2 pi k / K (1)")
     r.add_argument(
         "--plot", type=path_text, metavar="PNG", help="write the map: one panel per z level, coloured by best epsilon"
     )

@@ -213,6 +213,8 @@ def run_batch(
             done = existing.done
             to_do = [(j, k) for j, k in zip(jobs, keys) if done.get(k) is None or (retry_errors and done[k] == "error")]
             todo_jobs = [job for job, _ in to_do]
+            if on_message is not None and len(to_do) < len(jobs):  # a resume: say what it skips
+                on_message(f"{out}: {len(jobs) - len(to_do)} of {len(jobs)} jobs already recorded, {len(to_do)} to run")
             with BatchProgress(len(to_do), progress) as bar:
                 if dask_results is None or not to_do:  # nothing to do: no cluster either
                     results = _in_process(todo_jobs, work)

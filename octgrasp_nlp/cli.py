@@ -152,7 +152,7 @@ def _grasp_settings(args: argparse.Namespace) -> dict[str, Any]:
         "max_solves": args.max_solves,
         "friction": args.friction,
         "gravity": tuple(args.gravity),
-        "workers": max(1, args.workers or 1),
+        "workers": args.workers or 1,
         "time_limit": args.time_limit,
     }
     GraspOptions(**settings)

@@ -154,7 +154,8 @@ def tangent_points(p1: np.ndarray, t1: np.ndarray, circle: ObjectCircle) -> tupl
     a = (c - p1) @ n
     m = nt[..., None] * (p1 - c) + a[..., None] * t1
     m2 = np.einsum("...i,...i->...", m, m)
-    with np.errstate(invalid="ignore", divide="ignore"):
+    # degenerate and far-off tangents give inf or NaN here: masked by valid
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         ratio2 = r * r * nt * nt / m2  # (r / |X - c|)^2
         valid = (ratio2 <= 1.0) & (m2 > 0)
         along = (r * r * nt / m2)[..., None] * m

@@ -64,7 +64,7 @@ JOB_KEYS = ("mesh", *POSE_KEYS, *OPTION_KEYS)
 VECTOR_KEYS = ("at", "translation", "rotation", "grasp_point", "gravity")
 _TYPES = {f.name: str(f.type) for f in dataclasses.fields(GraspOptions)}
 #: Errors named in a ManifestError's message (all are in its ``errors``).
-SHOWN_ERRORS = 3
+SHOWN_ERRORS = 10
 
 
 class ManifestError(InputError):

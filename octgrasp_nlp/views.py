@@ -17,6 +17,9 @@ from .atomicio import write_atomic
 from .circle import ObjectCircle
 from .errors import InputError
 
+#: An axis whose direction is this close to the line of sight (|cos|) gets no tick labels.
+END_ON = 0.8
+
 #: Section colours, base first (the scenes' palette: dark grey, red, green, blue, orange).
 SECTION_COLOURS = ("dimgray", "tab:red", "tab:green", "tab:blue", "tab:orange")
 #: Extra room around the drawn points: a fraction of the largest extent, and the arm's radius (cm).
@@ -96,9 +99,12 @@ def frame_axes(ax: Any, limits: np.ndarray, title: str, elev: float, azim: float
     e, a = math.radians(elev), math.radians(azim)
     looking = (math.cos(e) * math.cos(a), math.cos(e) * math.sin(a), math.sin(e))
     for axis, along, name in zip((ax.xaxis, ax.yaxis, ax.zaxis), looking, "xyz"):
-        if abs(along) > 0.95:  # seen end-on: its tick labels would pile up in one spot
+        # Seen (nearly) end-on, an axis is foreshortened to under 0.6 of its
+        # length and its tick labels run into one another: leave them out.
+        end_on = abs(along) > END_ON
+        if end_on:
             axis.set_major_formatter("")
-        axis.set_label_text("" if abs(along) > 0.95 else f"{name} (cm)")
+        axis.set_label_text("" if end_on else f"{name} (cm)")
     ax.set_title(title, fontsize=9)
 
 

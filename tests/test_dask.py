@@ -110,7 +110,7 @@ def test_bad_manifest_lines_are_all_reported_by_number_before_anything_runs(tmp_
     assert errors[4] == "line 7: the same job as line 1 (same mesh, pose and options)"
     assert errors[5] == "line 8: wrap must be in (0, 2], got 3.0"
     assert str(caught.value).startswith(f"{path}: 6 bad lines, nothing run: line 3: unknown key 'plnes'")
-    assert str(caught.value).endswith("; and 3 more") and not out.exists()
+    assert str(caught.value).endswith("; " + errors[-1]) and not out.exists()  # all six named (up to 10)
     assert main(["batch", str(path), "--out", str(out)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith("error: ") and "line 4: mesh not found" in err
