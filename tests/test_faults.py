@@ -214,7 +214,11 @@ def test_resume_with_another_spelling_of_the_folder_redoes_nothing(tmp_path, mon
     assert grasp_batch(str(tmp_path / "objs") + "/", tmp_path / "out.jsonl", planes=4) == []
     assert grasp_batch(str(tmp_path / "objs" / "*.stl"), "out.jsonl", planes=4) == []
     (tmp_path / "objs" / "b.stl").write_bytes((tmp_path / "objs" / "a.stl").read_bytes())  # edited
-    assert [Path(r["file"]).name for r in grasp_batch("objs", "out.jsonl", planes=4)] == ["b.stl"]
+    said: list[str] = []
+    assert [Path(r["file"]).name for r in grasp_batch("objs", "out.jsonl", planes=4, on_message=said.append)] == [
+        "b.stl"
+    ]
+    assert said == ["out.jsonl: 1 of 2 jobs already recorded, 1 to run"]
     assert all(
         r["key"].startswith(str(tmp_path / "objs")) and "#sha256=" in r["key"] for r in records(Path("out.jsonl"))
     )
