@@ -125,7 +125,7 @@ def phi1_roots(kappa1: np.ndarray, s1: np.ndarray, circle: ObjectCircle) -> tupl
     """
     alpha, A, B = trig_coefficients(kappa1, s1, circle)
     rho = np.hypot(A, B)
-    with np.errstate(invalid="ignore", divide="ignore"):
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):  # inf, NaN: no root (exists)
         ratio = -alpha / rho
     exists = np.isfinite(ratio) & (np.abs(ratio) <= 1.0)
     spread = np.arccos(np.clip(ratio, -1.0, 1.0))

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
+from pathlib import Path
+
 from octgrasp_nlp import problem_from_dict
 from octgrasp_nlp.paper import FIG14, TABLE1, TABLE2, mapped
 
@@ -14,3 +17,21 @@ __all__ = ["FIG14_CONFIG", "TABLE1", "TABLE2_MODEL1", "mapped", "table1_problem"
 
 def table1_problem(row: int):
     return problem_from_dict(TABLE1[row], name=f"table1-row{row}")
+
+
+def child_pids(pid: int) -> list[int]:
+    """The process's children (Linux: /proc/PID/task/*/children)."""
+    found = []
+    for task in Path(f"/proc/{pid}/task").glob("*"):
+        with contextlib.suppress(OSError):
+            found += [int(c) for c in (task / "children").read_text().split()]
+    return found
+
+
+def is_alive(pid: int) -> bool:
+    """Whether the process runs; a zombie is dead (only its exit status is left)."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state not in ("Z", "X")

@@ -8,7 +8,6 @@ by 4 planes (about 0.7 s each) and boxes out of reach (milliseconds).
 
 from __future__ import annotations
 
-import contextlib
 import json
 import os
 import shutil
@@ -21,6 +20,7 @@ from pathlib import Path
 import pytest
 import trimesh
 
+from helpers import child_pids, is_alive
 from octgrasp_nlp import InputError, grasp_batch
 from octgrasp_nlp.cli import main
 from octgrasp_nlp.jobs import ManifestError, collect_jobs, job_keys, object_key
@@ -192,21 +192,6 @@ def test_a_worker_killed_mid_run_loses_nothing(tmp_path, client):
     assert {r["status"] for r in written} == {"ok"}
 
 
-def _children(pid: int) -> list[int]:
-    found = []
-    for task in Path(f"/proc/{pid}/task").glob("*"):
-        with contextlib.suppress(OSError):
-            found += [int(c) for c in (task / "children").read_text().split()]
-    return found
-
-
-def _alive(pid: int) -> bool:
-    try:
-        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] not in ("Z", "X")
-    except OSError:
-        return False
-
-
 def _octgrasp(*args: str) -> subprocess.Popen:
     command = [sys.executable, "-m", "octgrasp_nlp", *args]
     return subprocess.Popen(command, cwd=ROOT, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -229,16 +214,16 @@ def test_resume_after_the_client_is_killed_writes_every_record_once(tmp_path, in
     proc = _octgrasp("batch", str(jobs), "--out", str(out), "--no-timing", "--scheduler", "local", "--workers", "2")
     try:
         _wait_for_records(out, proc, 1)
-        workers = _children(proc.pid)
+        workers = child_pids(proc.pid)
         proc.kill()
         proc.wait(timeout=10)
     finally:
         if proc.poll() is None:
             proc.kill()
     deadline = time.monotonic() + 10
-    while any(_alive(w) for w in workers) and time.monotonic() < deadline:
+    while any(is_alive(w) for w in workers) and time.monotonic() < deadline:
         time.sleep(0.05)
-    assert workers and not any(_alive(w) for w in workers)  # the LocalCluster's workers died with it
+    assert workers and not any(is_alive(w) for w in workers)  # the LocalCluster's workers died with it
     before = len(lines(out))
     assert 1 <= before < 5
     written = grasp_batch(jobs, out, timing=False)  # the in-process engine resumes a Dask run's output
@@ -258,7 +243,7 @@ def test_ctrl_c_stops_a_local_cluster_run_and_its_workers_cleanly(tmp_path, in_p
     )  # fmt: skip
     try:
         _wait_for_records(out, proc, 1)
-        workers = _children(proc.pid)
+        workers = child_pids(proc.pid)
         os.killpg(proc.pid, signal.SIGINT)  # as a Ctrl-C does: to the whole process group
         _, err = proc.communicate(timeout=30)
     finally:
@@ -269,9 +254,9 @@ def test_ctrl_c_stops_a_local_cluster_run_and_its_workers_cleanly(tmp_path, in_p
     assert said[0].startswith("dask: 2 worker(s)") and said[-1].startswith("error: interrupted by SIGINT")
     assert all(line.startswith("warning: ") for line in said[1:-1]) and "Traceback" not in err
     deadline = time.monotonic() + 5
-    while any(_alive(w) for w in workers) and time.monotonic() < deadline:
+    while any(is_alive(w) for w in workers) and time.monotonic() < deadline:
         time.sleep(0.05)
-    assert workers and not any(_alive(w) for w in workers)
+    assert workers and not any(is_alive(w) for w in workers)
     assert out.read_text().endswith("\n")  # whole lines only
 
 

@@ -28,6 +28,7 @@ from pathlib import Path
 import pytest
 import trimesh
 
+from helpers import child_pids, is_alive
 from octgrasp_nlp import InputError, grasp_batch, load_problem, solve
 from octgrasp_nlp.batch import OutputLock
 from octgrasp_nlp.cli import main
@@ -363,22 +364,6 @@ def test_a_ctrl_c_inside_ipopt_reaches_a_script():
     assert solve(problem, method="exact").status == "ok"  # and the next call runs
 
 
-def _children(pid: int) -> list[int]:
-    found = []
-    for task in Path(f"/proc/{pid}/task").glob("*"):
-        with contextlib.suppress(OSError):
-            found += [int(c) for c in (task / "children").read_text().split()]
-    return found
-
-
-def _alive(pid: int) -> bool:
-    try:
-        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-    except OSError:
-        return False
-    return state not in ("Z", "X")  # a zombie is dead: only its exit status is left
-
-
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 def test_workers_die_with_a_killed_parent(tmp_path):
     folder = tmp_path / "objs"
@@ -391,15 +376,15 @@ def test_workers_die_with_a_killed_parent(tmp_path):
     try:
         deadline = time.monotonic() + 30
         while len(workers) < 2 and time.monotonic() < deadline and parent.poll() is None:
-            workers = _children(parent.pid)
+            workers = child_pids(parent.pid)
             time.sleep(0.05)
         assert len(workers) >= 2, "the pool never started"
         parent.kill()
         parent.wait(timeout=10)
         deadline = time.monotonic() + 5
-        while any(_alive(w) for w in workers) and time.monotonic() < deadline:
+        while any(is_alive(w) for w in workers) and time.monotonic() < deadline:
             time.sleep(0.05)
-        assert not any(_alive(w) for w in workers), [w for w in workers if _alive(w)]
+        assert not any(is_alive(w) for w in workers), [w for w in workers if is_alive(w)]
     finally:
         for w in workers:
             with contextlib.suppress(OSError):
