@@ -56,9 +56,15 @@ def first_solution(robot: Robot, circle: ObjectCircle, sizes: tuple[int, ...] = 
     """One valid Model-1 configuration, as fast as possible (about 1 ms).
 
     Closed-form candidates (:func:`phi1_roots`, tangent points) on ever finer
-    (k1, s1) grids, k1 from its upper bound down (where Table I's solutions
-    sit), stopping at the first grid that holds a configuration inside every
-    range.
+    (k1, s1) grids of ``sizes`` x ``sizes`` nodes, k1 from its upper bound
+    down (where Table I's solutions sit), stopping at the first grid that
+    holds a configuration inside every range.
+
+    The grids after the first nest in the last (33 in 65: every other node,
+    the same floats, since linspace's steps differ by powers of two), so the
+    last is evaluated once and the others read from it: a circle with no
+    solution (half of those screened on the example objects) costs 81 +
+    4225 nodes instead of 81 + 1089 + 4225.
 
     Returns
     -------
@@ -71,24 +77,40 @@ def first_solution(robot: Robot, circle: ObjectCircle, sizes: tuple[int, ...] = 
     kappa3 = on_circle_curvature(robot, model, circle.radius)
     if kappa3 is None:
         return None
-    k_lo, k_hi = shapes_once_kappa_range(robot.sections[0])
-    for size in sizes:
-        kg = np.linspace(k_hi, k_lo, size)
-        sg = np.linspace(*robot.sections[0].length, size)
-        k1, s1 = (a.reshape(-1) for a in np.meshgrid(kg, sg, indexing="ij"))
-        cand = candidates(circle, k1, s1)
-        # sections 1 and 3 lie inside their ranges by construction
-        slack = section_slack(robot.sections[1], cand["kappa2"], cand["s2"])
-        ok = cand["exists"] & np.all(slack >= 0, axis=-1)
-        if not ok.any():
-            continue
-        node, branch = np.argwhere(ok)[0]
-        config = np.zeros((1, 3, 3))
-        config[0, 0] = [k1[node], s1[node], cand["phi1"][node, branch]]
-        config[0, 1] = [cand["kappa2"][node, branch], cand["s2"][node, branch], cand["phi2"][node, branch]]
-        config[0, 2, :2] = [kappa3, on_circle_lengths(robot, model, circle.radius)[0]]
-        config[0, 2, 2] = phi_onto_circle(config, circle, kappa3)[0]
-        config = in_bounds_representation(config, robot)
-        if np.all(np.isfinite(config)):
-            return config[0]
+    first, *finer = sizes
+    nested = bool(finer) and all((finer[-1] - 1) % (size - 1) == 0 for size in finer)
+    grids = [(first, None)] + ([(finer[-1], finer)] if nested else [(size, None) for size in finer])
+    for size, subsets in grids:
+        k1, s1, cand, ok = _grid_candidates(robot, circle, size)
+        for step in [(size - 1) // (sub - 1) for sub in subsets] if subsets else [1]:
+            on_subset = np.zeros((size, size), dtype=bool)
+            on_subset[::step, ::step] = True
+            chosen = np.argwhere(ok & on_subset.reshape(-1, 1))
+            if len(chosen) == 0:
+                continue
+            node, branch = chosen[0]
+            config = np.zeros((1, 3, 3))
+            config[0, 0] = [k1[node], s1[node], cand["phi1"][node, branch]]
+            config[0, 1] = [cand["kappa2"][node, branch], cand["s2"][node, branch], cand["phi2"][node, branch]]
+            config[0, 2, :2] = [kappa3, on_circle_lengths(robot, model, circle.radius)[0]]
+            config[0, 2, 2] = phi_onto_circle(config, circle, kappa3)[0]
+            config = in_bounds_representation(config, robot)
+            if np.all(np.isfinite(config)):
+                return config[0]
     return None
+
+
+def _grid_candidates(
+    robot: Robot, circle: ObjectCircle, size: int
+) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray], np.ndarray]:
+    """The candidates on the ``size`` x ``size`` (k1, s1) grid of
+    :func:`first_solution`: k1 and s1 of each node ((size^2,) float, k1's
+    index major), the candidates, and which lie inside section 2's ranges
+    ((size^2, 4) bool; sections 1 and 3 lie inside theirs by construction)."""
+    k_lo, k_hi = shapes_once_kappa_range(robot.sections[0])
+    kg = np.linspace(k_hi, k_lo, size)
+    sg = np.linspace(*robot.sections[0].length, size)
+    k1, s1 = (a.reshape(-1) for a in np.meshgrid(kg, sg, indexing="ij"))
+    cand = candidates(circle, k1, s1)
+    slack = section_slack(robot.sections[1], cand["kappa2"], cand["s2"])
+    return k1, s1, cand, cand["exists"] & np.all(slack >= 0, axis=-1)

@@ -23,11 +23,15 @@ distance function is 1-Lipschitz along the chord of length L) at least the
 shrunk radius is clear; only the capsules in between get an FCL collision
 query.  A k-d tree of surface samples gives upper bounds on the distances of
 many configurations at once (a sample nearer than the shrunk radius proves a
-collision), to discard members of a family before any exact query.
+collision), to discard members of a family before any exact query.  The
+search's rejection (:meth:`ObjectModel.first_touch`) visits the capsules in
+the order those bounds suggest and stops at the first that touches: most
+members it rejects sink between samples, at an edge of the object.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -75,6 +79,23 @@ def _capsules(starts: np.ndarray, ends: np.ndarray, radius: float) -> list[fcl.C
     ]
 
 
+def _capsule(start: np.ndarray, end: np.ndarray, radius: float) -> fcl.CollisionObject | None:
+    """One FCL capsule of ``radius`` cm from ``start`` to ``end`` ((3,) cm),
+    None for a zero-length one: :func:`_capsules` for a single segment, in
+    plain floats (a tenth of its cost there), rotated by the quaternion
+    taking z onto the chord (any such rotation: the capsule is round)."""
+    x, y, z = (float(c) for c in end - start)
+    length = math.sqrt(x * x + y * y + z * z)
+    if length < 1e-9:
+        return None
+    x, y, z = x / length, y / length, z / length
+    # q = (1 + z.d, z x d) normalised, (w, x, y, z); the half turn about x for d = -z
+    w = 1.0 + z
+    norm = math.sqrt(w * w + x * x + y * y)
+    quaternion = np.array([w / norm, -y / norm, x / norm, 0.0]) if norm > 1e-12 else np.array([0.0, 1.0, 0.0, 0.0])
+    return fcl.CollisionObject(fcl.Capsule(radius, length), fcl.Transform(quaternion, 0.5 * (start + end)))
+
+
 def _areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """Areas (cm^2) of the faces ((F, 3) int), computed here, not through
     trimesh's caches (which would keep two (F, 3, 3) arrays alive with the mesh)."""
@@ -119,37 +140,80 @@ class ObjectModel:
         # a small mesh's vertices too (its corners: tighter bounds); a large one's samples suffice
         return cKDTree(samples if len(vertices) > count else np.concatenate([samples, vertices]))
 
-    def distances(
-        self, points: np.ndarray, limits: np.ndarray | None = None
-    ) -> tuple[np.ndarray, np.ndarray, int | None]:
+    def _distance(self, point: np.ndarray) -> tuple[float, np.ndarray]:
+        """Exact distance (cm, unsigned) of one point to the surface, and the nearest surface point."""
+        self._probe.setTranslation(point)
+        result = fcl.DistanceResult()
+        distance = max(fcl.distance(self.object, self._probe, self._request, result) + 1e-9, 0.0)
+        return distance, result.nearest_points[0]
+
+    def distances(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Exact distances of points to the surface and the nearest surface points.
 
         Parameters
         ----------
         points : (M, 3) float, cm
-        limits : (M,) float, optional
-            Stop at the first point nearer than its limit (cm): the points are
-            then queried in the order their k-d bounds suggest (most likely
-            first), and those not reached are left NaN.
 
         Returns
         -------
         distance : (M,) float, cm (unsigned)
         nearest : (M, 3) float, cm
-        stopped : int or None
-            Index of the point that stopped the queries, if one did.
+        """
+        points = np.asarray(points, dtype=float).reshape(-1, 3)
+        distance, nearest = np.empty(len(points)), np.empty((len(points), 3))
+        for k, point in enumerate(points):
+            distance[k], nearest[k] = self._distance(point)
+        return distance, nearest
+
+    def first_touch(
+        self, points: np.ndarray, radius: float, estimate: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray, bool]:
+        """:meth:`tube_touches` with as few exact queries as the k-d bounds allow.
+
+        The capsules are visited in the order of their clearance estimated
+        from their ends' k-d bounds, the least first; each end's distance is
+        queried once, on first need; the first end nearer than ``radius`` or
+        unsure capsule that FCL finds touching ends it.  A tube that touches
+        is so found after a few queries instead of all of them (in the grasp
+        search most rejected members sink between samples, at an edge of the
+        object, so the capsule test decides them); one that does not has
+        every sample measured and every unsure capsule tested, as
+        :meth:`tube_touches` does: the same answer, the same distances.
+
+        Parameters
+        ----------
+        points : (m, 3) float
+            The polyline, cm.
+        radius : float
+            The tube's radius, cm.
+        estimate : (m,) float, optional
+            Estimated distances of the points (cm), only to order the
+            capsules; default their k-d bounds.
+
+        Returns
+        -------
+        distance : (m,) float
+            cm; NaN where not queried (only when the tube touches).
+        nearest : (m, 3) float
+        touches : bool
         """
         points = np.asarray(points, dtype=float).reshape(-1, 3)
         distance, nearest = np.full(len(points), np.nan), np.full((len(points), 3), np.nan)
-        order = range(len(points)) if limits is None else np.argsort(self.distance_bounds(points) - limits)
-        for k in order:
-            self._probe.setTranslation(points[k])
-            result = fcl.DistanceResult()
-            distance[k] = max(fcl.distance(self.object, self._probe, self._request, result) + 1e-9, 0.0)
-            nearest[k] = result.nearest_points[0]
-            if limits is not None and distance[k] < limits[k]:
-                return distance, nearest, int(k)
-        return distance, nearest, None
+        bound = self.distance_bounds(points) if estimate is None else estimate
+        length = np.linalg.norm(np.diff(points, axis=0), axis=-1)
+        ends = [(j, j + 1) for j in np.argsort(bound[:-1] + bound[1:] - length, kind="stable")]
+        request = fcl.CollisionRequest()
+        for j, k in ends if len(points) > 1 else [(0, 0)]:
+            for i in (j, k):
+                if np.isnan(distance[i]):
+                    distance[i], nearest[i] = self._distance(points[i])
+                    if distance[i] < radius:
+                        return distance, nearest, True
+            if j != k and (distance[j] + distance[k] - length[j]) / 2 < radius:
+                capsule = _capsule(points[j], points[k], radius)
+                if capsule is not None and fcl.collide(self.object, capsule, request, fcl.CollisionResult()):
+                    return distance, nearest, True
+        return distance, nearest, False
 
     def distance_bounds(self, points: np.ndarray) -> np.ndarray:
         """Upper bounds on the distances of points to the surface (to the
@@ -231,6 +295,9 @@ class ContactReport:
         The object's surface points nearest to the backbone samples in contact, cm.
     contact_normals : (k, 3) float
         Unit outward normals of the object there (towards the arm's axis).
+    sunk : int or None
+        The section (0-based) found sinking deeper than delta, the on-circle
+        ones checked first; None when accepted.
     """
 
     penetration: np.ndarray
@@ -239,6 +306,7 @@ class ContactReport:
     accepted: bool
     contact_points: np.ndarray
     contact_normals: np.ndarray
+    sunk: int | None = None
 
 
 def sagitta(config: np.ndarray, per_section: int = SAMPLES_PER_SECTION) -> np.ndarray:
@@ -248,31 +316,42 @@ def sagitta(config: np.ndarray, per_section: int = SAMPLES_PER_SECTION) -> np.nd
 
 
 def _tubes(
-    model: ObjectModel, backbone: np.ndarray, shrunk: np.ndarray, first_on_circle: int, complete: bool
-) -> tuple[np.ndarray, np.ndarray, bool]:
-    """Exact sample distances and whether some section's shrunk tube touches
-    the object, section by section: the on-circle ones first (a wrap that
-    presses exactly delta into the object is decided there, and a cut whose
-    circle the object bulges over fails every member there), stopping at the
-    first that touches unless ``complete``.
+    model: ObjectModel,
+    backbone: np.ndarray,
+    shrunk: np.ndarray,
+    first_on_circle: int,
+    complete: bool,
+    estimate: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray, int | None]:
+    """Exact sample distances and the first section whose shrunk tube
+    touches the object, section by section: the on-circle ones first (a wrap
+    that presses exactly delta into the object is decided there, and a cut
+    whose circle the object bulges over fails every member there), stopping
+    at the first that touches unless ``complete``.
 
     Returns
     -------
     distance : (n, m) float
         cm; NaN where not measured.
     nearest : (n, m, 3) float
-    deep : bool
+    sunk : int or None
+        The first touching section found (0-based), None if none touches.
     """
     n, m = backbone.shape[:2]
     distance, nearest = np.full((n, m), np.nan), np.full((n, m, 3), np.nan)
-    deep = False
+    sunk = None
     for i in list(range(first_on_circle, n)) + list(range(first_on_circle)):
-        limits = None if complete else np.full(m, shrunk[i])
-        distance[i], nearest[i], stopped = model.distances(backbone[i], limits)
-        deep = deep or stopped is not None or model.tube_touches(backbone[i], distance[i], shrunk[i])
-        if deep and not complete:
+        if complete:
+            distance[i], nearest[i] = model.distances(backbone[i])
+            touches = model.tube_touches(backbone[i], distance[i], shrunk[i])
+        else:
+            guess = None if estimate is None else estimate[i]
+            distance[i], nearest[i], touches = model.first_touch(backbone[i], shrunk[i], guess)
+        if touches and sunk is None:
+            sunk = i
+        if sunk is not None and not complete:
             break
-    return distance, nearest, deep
+    return distance, nearest, sunk
 
 
 def check_contact(
@@ -284,6 +363,7 @@ def check_contact(
     per_section: int = SAMPLES_PER_SECTION,
     complete: bool = True,
     backbone: np.ndarray | None = None,
+    estimate: np.ndarray | None = None,
 ) -> ContactReport:
     """Penetration filter and contact figures for one configuration.
 
@@ -302,17 +382,21 @@ def check_contact(
     backbone : (n, per_section + 1, 3) float, optional
         The configuration's :func:`kinematics.backbone_points`, when the
         caller has them (computed for many configurations at once).
+    estimate : (n, per_section + 1) float, optional
+        Estimated distances of the backbone samples (cm), when the caller
+        has them: they only order the fast rejection's queries.
     """
     backbone = backbone_points(config, per_section) if backbone is None else backbone  # (n, m, 3)
     radius = width / 2
     # One shrunk tube per section decides acceptance.
     shrunk = radius - delta - sagitta(config, per_section)
-    distance, nearest, deep = _tubes(model, backbone, shrunk, first_on_circle, complete)
+    distance, nearest, sunk = _tubes(model, backbone, shrunk, first_on_circle, complete, estimate)
+    deep = sunk is not None
     with np.errstate(invalid="ignore"):
         penetration = radius - np.min(distance, axis=1)
     if deep and not complete:
         empty = np.zeros((0, 3))
-        return ContactReport(penetration, float("nan"), float("nan"), False, empty, empty)
+        return ContactReport(penetration, float("nan"), float("nan"), False, empty, empty, sunk)
     # Clearance of the sections before the circle, leaving out the last
     # arm width of the one that ends on it (it meets the circle there).
     before = [distance[i] for i in range(first_on_circle)]
@@ -327,4 +411,4 @@ def check_contact(
     surface = nearest.reshape(-1, 3)[near.reshape(-1)]
     normals = points - surface
     normals /= np.maximum(np.linalg.norm(normals, axis=-1, keepdims=True), 1e-12)
-    return ContactReport(penetration, clearance, contact, not deep, surface, normals)
+    return ContactReport(penetration, clearance, contact, not deep, surface, normals, sunk)

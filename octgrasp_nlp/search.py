@@ -47,6 +47,20 @@ SEARCH_S1_GRID = (41, 29)
 #: the exact check would fail).
 SCREEN_SAMPLES = 8
 
+#: Linear interpolation of the screened samples' bounds onto the exact
+#: check's samples ((SCREEN_SAMPLES + 1, SAMPLES_PER_SECTION + 1)): the
+#: estimates that order its queries.
+_UPSAMPLE = np.array(
+    [
+        np.interp(np.linspace(0, SCREEN_SAMPLES, SAMPLES_PER_SECTION + 1), np.arange(SCREEN_SAMPLES + 1), row)
+        for row in np.eye(SCREEN_SAMPLES + 1)
+    ]
+)
+
+#: Members whose exact-check backbones are computed together, in the order
+#: they are tried (a family has hundreds; a dozen or so are tried).
+BACKBONE_BATCH = 16
+
 
 @dataclass(frozen=True)
 class SearchTarget:
@@ -183,11 +197,14 @@ class _Screen:
     tightest : (S,) int
         The same members, most estimated contact first: the order that finds
         the free members that touch the object most.
+    bounds : (K, n, SCREEN_SAMPLES + 1) float
+        The k-d upper bounds on the distances of the screened samples, cm.
     """
 
     sinks: np.ndarray
     safest: np.ndarray
     tightest: np.ndarray
+    bounds: np.ndarray
 
 
 def _screen(target: SearchTarget, configs: np.ndarray) -> _Screen:
@@ -204,7 +221,7 @@ def _screen(target: SearchTarget, configs: np.ndarray) -> _Screen:
     index = np.arange(len(configs))
     safest = np.lexsort((index, -margin))
     tightest = np.lexsort((index, -margin, -contact))
-    return _Screen(sinks, safest[keep[safest]], tightest[keep[tightest]])
+    return _Screen(sinks, safest[keep[safest]], tightest[keep[tightest]], bound)
 
 
 @dataclass(frozen=True)
@@ -224,15 +241,27 @@ class _Free:
 
 
 def _free(
-    target: SearchTarget, model: GraspModel, config: np.ndarray, backbone: np.ndarray | None = None
-) -> tuple[_Free | None, np.ndarray]:
+    target: SearchTarget,
+    model: GraspModel,
+    config: np.ndarray,
+    backbone: np.ndarray | None = None,
+    estimate: np.ndarray | None = None,
+) -> tuple[_Free | None, int | None]:
     """The configuration with its contact report if it is free (else None),
-    and each section's penetration (cm)."""
+    and the section (0-based) found sinking deeper than delta (None if free);
+    ``backbone`` and ``estimate`` as in :func:`collision.check_contact`."""
     robot = target.robot
     contact = check_contact(
-        target.object_model, config, robot.width, robot.delta, model.first_on_circle, complete=False, backbone=backbone
+        target.object_model,
+        config,
+        robot.width,
+        robot.delta,
+        model.first_on_circle,
+        complete=False,
+        backbone=backbone,
+        estimate=estimate,
     )
-    return (_Free(np.asarray(config, dtype=float), contact) if contact.accepted else None), contact.penetration
+    return (_Free(np.asarray(config, dtype=float), contact) if contact.accepted else None), contact.sunk
 
 
 def _grasp(
@@ -293,28 +322,34 @@ def _free_members(
     estimated contact, for the grasps that touch the object most.  Counts go
     to ``found``."""
     screen = _screen(target, configs)
-    backbones = backbone_points(configs, SAMPLES_PER_SECTION)  # every member's at once: (K, n, m, 3)
     found.discarded += int(np.any(screen.sinks, axis=1).sum())
     found.penetrating.update(int(i) + 1 for i in np.nonzero(screen.sinks)[1])
     tried: set[int] = set()
     free: list[_Free] = []
+    backbones: dict[int, np.ndarray] = {}  # member -> its (n, m, 3) backbone, computed in batches
 
-    def attempt(index: int) -> None:
+    def attempt(order: list[int], position: int) -> None:
+        index = order[position]
+        if index not in backbones:  # this member and the next ones to be tried, at once
+            batch = order[position : position + BACKBONE_BATCH]
+            backbones.update(zip(batch, backbone_points(configs[batch], SAMPLES_PER_SECTION)))
         tried.add(index)
         found.checked += 1
-        member, penetration = _free(target, model, configs[index], backbones[index])
-        if member is None:
-            found.penetrating.update(int(i) + 1 for i in np.nonzero(np.nan_to_num(penetration) > target.robot.delta)[0])
-        else:
+        member, sunk = _free(target, model, configs[index], backbones[index], screen.bounds[index] @ _UPSAMPLE)
+        if sunk is not None:
+            found.penetrating[sunk + 1] += 1
+        if member is not None:
             free.append(member)
 
-    for index in screen.safest:
-        attempt(int(index))
+    safest = [int(i) for i in screen.safest]
+    for position in range(len(safest)):
+        attempt(safest, position)
         if free:
             break
     if free:
-        for index in [int(i) for i in screen.tightest if int(i) not in tried][: settings.tighten]:
-            attempt(index)
+        tightest = [int(i) for i in screen.tightest if int(i) not in tried][: settings.tighten]
+        for position in range(len(tightest)):
+            attempt(tightest, position)
             if len(free) > settings.free_per_family:
                 break
     return free

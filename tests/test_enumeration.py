@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from helpers import table1_problem
-from octgrasp_nlp import check_configuration, frames_from_config, solve
+from octgrasp_nlp import ObjectCircle, check_configuration, frames_from_config, solve
+from octgrasp_nlp.closedform import first_solution
 from octgrasp_nlp.kinematics import circle_from_section
 from octgrasp_nlp.models import GraspModel
 from octgrasp_nlp.problem import random_problem
@@ -47,3 +48,27 @@ def test_random_configurations_are_found_at_their_own_pins():
         gaps = [np.max(np.linalg.norm(frames_from_config(s.config).points - want, axis=-1)) for s in result.solutions]
         found += bool(gaps) and min(gaps) < 1e-4
     assert found == tried
+
+
+def test_the_first_solution_reads_its_finer_grids_from_the_finest():
+    """first_solution evaluates the 65-node grid once for the 33- and
+    65-node passes; its answer is, to the bit, the first answer of the
+    grids evaluated one by one, and verified."""
+    robot, model, rng = octarm(), GraspModel(1, 3), np.random.default_rng(11)
+    found_at = []
+    for _ in range(60):
+        _, problem = random_problem(robot, model, rng)
+        circle = problem.circle
+        # moved off its configuration's circle, so that some have no solution, or only on a finer grid
+        circle = ObjectCircle(circle.center + rng.normal(size=3) * 15.0, circle.normal, circle.radius)
+        one_by_one = [first_solution(robot, circle, (size,)) for size in (9, 33, 65)]
+        expected = next((c for c in one_by_one if c is not None), None)
+        nested = first_solution(robot, circle)
+        if expected is None:
+            assert nested is None
+            found_at.append(None)
+            continue
+        assert nested is not None and nested.tobytes() == expected.tobytes()
+        assert check_configuration(nested, robot, model, circle).accepted
+        found_at.append(next(size for size, c in zip((9, 33, 65), one_by_one) if c is not None))
+    assert None in found_at and 9 in found_at and ({33, 65} & set(found_at))

@@ -247,3 +247,62 @@ def test_workers_give_the_same_best_grasp():
     two = grasp_object(_disc(), planes=16, wrap=0.7, top=2, workers=2)
     assert one.status == two.status == "ok"
     np.testing.assert_allclose(one.grasps[0].config, two.grasps[0].config, atol=1e-8)
+
+
+def _edged_box_and_polylines(count=300, seed=3):
+    """A box (sharp edges: tubes sink between samples there) and random
+    33-point arcs around it, some clear, some through it, many grazing."""
+    box = trimesh.creation.box(extents=(10.0, 14.0, 8.0))
+    rng = np.random.default_rng(seed)
+    lines = []
+    for _ in range(count):
+        start = rng.uniform(-12, 12, 3)
+        direction = rng.normal(size=3)
+        bend = rng.normal(size=3) * 0.02
+        steps = np.arange(33)[:, None] * rng.uniform(0.5, 4.0)  # coarse ones sink between samples
+        lines.append(start + steps * direction / np.linalg.norm(direction) + steps**2 * bend)
+    return box, lines
+
+
+def test_the_lazy_tube_test_agrees_with_the_complete_one():
+    """first_touch (capsules in estimated order, queries on need) gives
+    tube_touches's verdict on every polyline, and, where the tube is clear,
+    the same distances; the verdict holds with any ordering estimate."""
+    box, lines = _edged_box_and_polylines()
+    model = ObjectModel(box)
+    rng = np.random.default_rng(0)
+    verdicts = []
+    for points in lines:
+        radius = rng.uniform(0.3, 2.0)
+        distance, _ = model.distances(points)
+        expected = model.tube_touches(points, distance, radius)
+        for estimate in (None, rng.uniform(0, 10, len(points))):
+            lazy, _, touches = model.first_touch(points, radius, estimate)
+            assert touches == expected
+            if not touches:
+                np.testing.assert_array_equal(lazy, distance)
+        verdicts.append((expected, expected and np.all(distance >= radius)))
+    touching, between = np.mean(verdicts, axis=0)
+    assert 0.2 < touching < 0.8 and between > 0.02  # both verdicts, and touches between samples
+
+
+def test_a_tube_that_sinks_only_between_samples_is_caught():
+    """Two samples either side of a box's edge, both outside the tube's
+    radius: only the capsule between them touches."""
+    box = trimesh.creation.box(extents=(10.0, 10.0, 10.0))
+    points = np.array([[5.0 + 1.2, 0.0, 3.0], [5.0, 0.0, 5.0 + 1.2]])  # round the edge x = z = 5
+    model = ObjectModel(box)
+    distance, _ = model.distances(points)
+    assert np.all(distance > 1.0)
+    assert model.first_touch(points, 1.0)[2] and model.tube_touches(points, distance, 1.0)
+    assert not model.first_touch(points, 0.3)[2]
+
+
+def test_the_search_check_names_the_section_that_sinks():
+    config, sphere = _config_and_sphere(press_cm=2.0)
+    fast = check_contact(ObjectModel(sphere), config, 6.0, 0.5, 2, complete=False)
+    full = check_contact(ObjectModel(sphere), config, 6.0, 0.5, 2)
+    assert not fast.accepted and fast.sunk == full.sunk == 1  # section 2 presses the sphere
+    config, sphere = _config_and_sphere(press_cm=0.25)
+    clear = check_contact(ObjectModel(sphere), config, 6.0, 0.5, 2, complete=False)
+    assert clear.accepted and clear.sunk is None
