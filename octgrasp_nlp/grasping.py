@@ -8,7 +8,8 @@
    tried against the object with FCL, and the best penetration-free member
    of each family, with its grasp quality, is kept;
 4. all grasps ranked (:func:`grasps.rank_key`: epsilon, load margin, wrap,
-   contact), the first ``top`` returned.
+   contact), the first ``top`` distinct ones returned (:mod:`ranking`: the
+   wrench-space hulls computed only where they can change that answer).
 
 The answer is a function of the object, the robot and the options alone:
 the pairs are searched in a fixed order, each independently (in this
@@ -35,22 +36,19 @@ import trimesh
 from .circle import model_radii
 from .collision import ObjectModel
 from .crosssections import Candidate, CutReport, candidate_circles
-from .families import nearest_shape, shape_points
-from .grasps import Grasp, GraspResult, rank_key
+from .grasps import Grasp, GraspResult
 from .models import GraspModel
 from .objects import GraspObject, load_object, make_object
 from .options import GraspOptions
 from .placement import placement_warnings
 from .processes import die_with_parent
+from .ranking import serial_hulls, top_grasps
 from .robot import Robot, octarm
 from .screening import deadline_clock, screen_all, screened_pairs
 from .search import CircleSearch, SearchSettings, SearchTarget, search_circle, wrap_angle
+from .wrenchspace import epsilon_volume
 
 __all__ = ["Grasp", "GraspResult", "grasp", "grasp_object"]
-
-#: Grasps whose section end points all lie this close (cm) to a better
-#: grasp's are one grasp found twice (on two planes' nearly equal circles).
-DISTINCT_CM = 1.0
 
 # The search state of a worker process, set once by _start_worker.
 _WORKER: dict[str, Any] = {}
@@ -116,6 +114,13 @@ class _Workers:
             for future in futures:
                 future.cancel()
 
+    def hulls(self, wrench_sets: list[np.ndarray]) -> list[tuple[float, float]]:
+        """:func:`ranking.serial_hulls`, in the pool when there is one."""
+        pool = self._pool
+        if pool is None or len(wrench_sets) < 2:
+            return serial_hulls(wrench_sets)
+        return list(pool.map(epsilon_volume, wrench_sets))
+
     def close(self) -> None:
         if self._pool is not None:
             self._pool.shutdown(wait=True, cancel_futures=True)
@@ -173,20 +178,6 @@ def _job_order(pairs: list[tuple[Candidate, int]], robot: Robot) -> list[tuple[C
             cm[1],
         ),
     )
-
-
-def _distinct(ranked: list[Grasp]) -> list[Grasp]:
-    """The ranked grasps without repeats: a grasp whose section end points
-    all lie within :data:`DISTINCT_CM` of a better one's is the same grasp
-    found again on a neighbouring plane's circle, and is dropped."""
-    kept: list[Grasp] = []
-    kept_points: list[np.ndarray] = []
-    for grasp in ranked:
-        points = shape_points(grasp.config[None])[0]
-        if nearest_shape(np.array(kept_points), points, DISTINCT_CM) is None if kept_points else True:
-            kept.append(grasp)
-            kept_points.append(points)
-    return kept
 
 
 def _reason(
@@ -289,14 +280,14 @@ def grasp_object(obj: GraspObject, robot: Robot | None = None, progress: bool = 
         limit = len(queue) if options.max_solves is None else options.max_solves
         jobs = [(i, c, m) for i, (c, m) in enumerate(queue[:limit])]
         searches, cut_short = _search_all(obj, robot, jobs, search, workers, expired)
+        grasps = top_grasps([g for s in searches for g in s.grasps], options.top, workers.hulls)
     finally:
         workers.close()
-    grasps = _distinct(sorted((g for s in searches for g in s.grasps), key=rank_key))
     partial = stopped or cut_short or len(searches) < len(queue)
     status = "partial" if partial else ("ok" if grasps else "infeasible")
     reason = None if grasps or partial else _reason(robot, report, options, len(pairs), searches)
     stats = _stats(report, total, len(pairs), refined, searches)
-    result = GraspResult(status, obj, robot, grasps[: options.top], report, stats, reason=reason)
+    result = GraspResult(status, obj, robot, grasps, report, stats, reason=reason)
     result.seconds = time.perf_counter() - started
     return result
 

@@ -24,7 +24,7 @@ from .crosssections import CutReport
 from .models import GraspModel
 from .objects import GraspObject
 from .plot import plot_grasp
-from .quality import GraspQuality
+from .quality import GraspQuality, QualityParts
 from .results import finite_or_none, without_timing
 from .robot import Robot
 from .scene import write_scene
@@ -48,7 +48,9 @@ class Grasp:
     penetration : (n,) float
         Depth of each section into the object, cm.
     plane_normal : (3,) float
-    quality : GraspQuality
+    parts : QualityParts
+        Its quality but the wrench-space hull; :attr:`quality` is the whole,
+        the hull computed on first use (or given by :meth:`set_hull`).
     family : int
         The configuration's family on its circle.
     plane : int
@@ -66,10 +68,28 @@ class Grasp:
     contact_length: float
     penetration: np.ndarray
     plane_normal: np.ndarray
-    quality: GraspQuality
+    parts: QualityParts
     family: int = 0
     plane: int = 0
     contact_points: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    _quality: GraspQuality | None = field(default=None, init=False, repr=False, compare=False)
+
+    @property
+    def quality(self) -> GraspQuality:
+        """The grasp's quality (:mod:`quality`), its hull computed on first use."""
+        if self._quality is None:
+            self._quality = self.parts.complete()
+        return self._quality
+
+    def set_hull(self, hull: tuple[float, float]) -> None:
+        """Complete the quality with a hull computed elsewhere
+        (:func:`wrenchspace.epsilon_volume` of ``parts.wrenches``)."""
+        self._quality = self.parts.complete(hull)
+
+    @property
+    def hulled(self) -> bool:
+        """Whether the quality is complete (its hull computed)."""
+        return self._quality is not None
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -88,16 +108,16 @@ class Grasp:
         }
 
 
-def rank_key(grasp: Grasp) -> tuple:
+def rank_key(grasp: Grasp, epsilon: float | None = None) -> tuple:
     """The ranking's sort key (smaller first): epsilon, then load margin
     (it only matters where epsilon ties at 0: no force closure), wrap angle
     and contact length, all descending; then plane, model, family and the
     configuration itself, so that no two grasps tie.  Figures are rounded to
-    1e-9 so that round-off cannot reorder equal grasps."""
-    q = grasp.quality
+    1e-9 so that round-off cannot reorder equal grasps.  ``epsilon``: the
+    grasp's, when known without its quality (:mod:`ranking`)."""
     return (
-        -round(q.epsilon, 9),
-        -round(q.load_margin, 9),
+        -round(grasp.quality.epsilon if epsilon is None else epsilon, 9),
+        -round(grasp.parts.load_margin, 9),
         -round(grasp.wrap_angle, 9),
         -round(grasp.contact_length, 9),
         grasp.plane,

@@ -225,6 +225,101 @@ def _torque_scale(points: np.ndarray, centre: np.ndarray, length: float | None) 
     return scale
 
 
+def _bound_directions(count: int = 244, seed: int = 0) -> np.ndarray:
+    """Unit directions of the wrench space for :data:`BOUND_DIRECTIONS`:
+    the 12 axis directions and ``count`` seeded random ones, (12 + count, 6)."""
+    random = np.random.default_rng(seed).normal(size=(count, 6))
+    directions = np.concatenate([np.eye(6), -np.eye(6), random])
+    return directions / np.linalg.norm(directions, axis=1, keepdims=True)
+
+
+#: The support function of a wrench set in these directions bounds its
+#: epsilon from above (epsilon is its smallest value over all directions),
+#: and one negative value proves the origin outside the hull (epsilon 0).
+BOUND_DIRECTIONS = _bound_directions()
+#: What qhull's joggle can move epsilon by (about 1e-9), with a wide margin.
+BOUND_SLACK = 1e-6
+
+
+@dataclass(frozen=True)
+class QualityParts:
+    """A grasp's quality but its wrench-space hull (epsilon and volume, the
+    costly part: about 7 ms), with bounds on epsilon, so that a ranking can
+    leave out the hulls that cannot change it (:mod:`ranking`).
+
+    Attributes
+    ----------
+    wrenches : (k, 6) float
+        The primitive wrenches to hull (at most ``max_contacts`` contacts').
+    epsilon_bound : float
+        Epsilon is at most this.
+    epsilon_is_zero : bool
+        The origin lies outside the hull by more than the joggle: epsilon is 0.
+    load_margin, capstan_ratio, contact_length_cm : float
+    contact_points : int
+        As in :class:`GraspQuality`.
+    """
+
+    wrenches: np.ndarray
+    epsilon_bound: float
+    epsilon_is_zero: bool
+    load_margin: float
+    capstan_ratio: float
+    contact_length_cm: float
+    contact_points: int
+
+    def complete(self, hull: tuple[float, float] | None = None) -> GraspQuality:
+        """The whole quality, with ``hull`` = :func:`wrenchspace.epsilon_volume`
+        of :attr:`wrenches` when the caller computed it (elsewhere), or computed here."""
+        if self.contact_points == 0:
+            return GraspQuality(False, 0.0, 0.0, 0.0, 0.0, 0.0, 0)
+        epsilon, volume = epsilon_volume(self.wrenches) if hull is None else hull
+        return GraspQuality(
+            epsilon > 0,
+            epsilon,
+            volume,
+            self.load_margin,
+            self.capstan_ratio,
+            self.contact_length_cm,
+            self.contact_points,
+        )
+
+
+def quality_parts(
+    points,
+    normals,
+    centre,
+    mu: float = 0.5,
+    length: float | None = None,
+    gravity=(0.0, 0.0, -1.0),
+    wrap_angle: float = 0.0,
+    contact_length_cm: float = 0.0,
+    edges: int = EDGES,
+    max_contacts: int = MAX_CONTACTS,
+) -> QualityParts:
+    """:func:`grasp_quality` but the hull: the same parameters."""
+    points = as_points("points", points)
+    normals = as_unit_normals(normals, len(points))
+    centre = as_vector("centre", centre)
+    mu, edges, wrench = as_friction(mu), as_edges(edges), load_wrench(gravity, None)
+    contact_length = _checked(contact_length_cm, max_contacts)
+    ratio = capstan_ratio(mu, wrap_angle)
+    scale = _torque_scale(points, centre, length)
+    if len(points) == 0:
+        return QualityParts(np.zeros((0, 6)), 0.0, True, 0.0, 0.0, 0.0, 0)
+
+    tangents = tangents_from_points(points, normals)
+    primitives = primitive_wrenches(points, normals, centre, mu, scale, edges, tangents)
+    hulled = primitives[even_indices(len(points), int(max_contacts))].reshape(-1, 6)
+    # The LP is cheap (6 rows), so it sees every contact.  The weight has no
+    # torque, so dividing the torque rows by the length changes nothing.
+    margin = margin_lp(primitives.reshape(-1, 6), wrench)
+    support = float(np.min(np.max(hulled @ BOUND_DIRECTIONS.T, axis=0)))
+    return QualityParts(
+        hulled, max(support, 0.0) + BOUND_SLACK, support < -BOUND_SLACK, margin, ratio, contact_length, len(points)
+    )
+
+
 def grasp_quality(
     points,
     normals,
@@ -272,21 +367,7 @@ def grasp_quality(
         All zeros (and ``contact_points = 0``) without contacts: a grasp that
         touches nothing holds nothing.
     """
-    points = as_points("points", points)
-    normals = as_unit_normals(normals, len(points))
-    centre = as_vector("centre", centre)
-    mu, edges, wrench = as_friction(mu), as_edges(edges), load_wrench(gravity, None)
-    contact_length = _checked(contact_length_cm, max_contacts)
-    ratio = capstan_ratio(mu, wrap_angle)
-    scale = _torque_scale(points, centre, length)
-    if len(points) == 0:
-        return GraspQuality(False, 0.0, 0.0, 0.0, 0.0, 0.0, 0)
-
-    tangents = tangents_from_points(points, normals)
-    primitives = primitive_wrenches(points, normals, centre, mu, scale, edges, tangents)
-    hulled = primitives[even_indices(len(points), int(max_contacts))]
-    epsilon, volume = epsilon_volume(hulled.reshape(-1, 6))
-    # The LP is cheap (6 rows), so it sees every contact.  The weight has no
-    # torque, so dividing the torque rows by the length changes nothing.
-    margin = margin_lp(primitives.reshape(-1, 6), wrench)
-    return GraspQuality(epsilon > 0, epsilon, volume, margin, ratio, contact_length, len(points))
+    parts = quality_parts(
+        points, normals, centre, mu, length, gravity, wrap_angle, contact_length_cm, edges, max_contacts
+    )
+    return parts.complete()

@@ -32,7 +32,7 @@ from .kinematics import backbone_points
 from .models import COSPHERICAL, GraspModel, check_configuration, on_circle_lengths, structure, supported_methods
 from .nlp import cached_nlp
 from .problem import Problem
-from .quality import grasp_quality
+from .quality import quality_parts
 from .representation import fit_to_bounds
 from .robot import Robot
 from .s1grid import s1_families
@@ -267,10 +267,11 @@ def _free(
 def _grasp(
     target: SearchTarget, candidate: Candidate, model: GraspModel, free: _Free, family: int, settings: SearchSettings
 ) -> Grasp:
-    """The grasp of a free configuration, with its quality."""
+    """The grasp of a free configuration, with its quality but the hull
+    (:mod:`ranking` computes the hulls the answer needs)."""
     robot, contact = target.robot, free.contact
     wrap = wrap_angle(robot, model, candidate.circle.radius, free.config)
-    quality = grasp_quality(
+    parts = quality_parts(
         contact.contact_points,
         contact.contact_normals,
         target.centre,
@@ -291,7 +292,7 @@ def _grasp(
         contact.contact_length,
         contact.penetration,
         candidate.plane_normal,
-        quality,
+        parts,
         family,
         candidate.plane,
         contact.contact_points,

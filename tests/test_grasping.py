@@ -1,5 +1,7 @@
 """The grasp search: complete, deterministic, collision inside the search, planes that fit, quality ranking."""
 
+import copy
+import dataclasses
 import json
 import warnings
 
@@ -9,7 +11,7 @@ import trimesh
 from scipy.spatial.transform import Rotation
 
 from helpers import TABLE1, table1_problem
-from octgrasp_nlp import ObjectCircle, grasp_object, octarm, suitable_models
+from octgrasp_nlp import ObjectCircle, grasp_object, grasping, octarm, suitable_models
 from octgrasp_nlp.cli import main
 from octgrasp_nlp.collision import ObjectModel, check_contact
 from octgrasp_nlp.crosssections import Candidate, candidate_circles
@@ -18,6 +20,7 @@ from octgrasp_nlp.grasps import rank_key
 from octgrasp_nlp.kinematics import backbone_points, circle_from_section
 from octgrasp_nlp.objects import make_object
 from octgrasp_nlp.planes import principal_axes
+from octgrasp_nlp.ranking import distinct, serial_hulls, top_grasps
 from octgrasp_nlp.search import SearchSettings, SearchTarget, search_circle
 
 ROW1 = table1_problem(1)
@@ -207,3 +210,45 @@ def test_the_pooled_screen_gives_the_serial_verdicts_and_a_short_one_means_stopp
     short = screened_pairs(mug, robot, candidates, options, verdicts=lambda p: iter(list(screen_all(robot, p))[:3]))
     assert full[3] is False and short[3] is True
     assert short[0] == [pair for pair in full[0][: len(short[0])]] and len(short[0]) <= 3
+
+
+def test_the_lazy_ranking_is_the_full_ranking_with_fewer_hulls(monkeypatch):
+    """top_grasps gives, for any top, the first distinct grasps of the full
+    ranking (every hull computed), to the last field, while computing only
+    some of the hulls."""
+    captured = []
+    original = grasping.top_grasps
+
+    def capture(found, top, hulls):
+        captured.append(copy.deepcopy(found))
+        return original(found, top, hulls)
+
+    monkeypatch.setattr(grasping, "top_grasps", capture)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        bottle = grasping.load_object("problems/objects/bottle.toml")
+    grasp_object(bottle, planes=48)
+    found = captured[0]
+    assert len(found) > 20 and not any(g.hulled for g in found)
+    full = distinct(sorted(copy.deepcopy(found), key=rank_key))
+    for top in (1, 2, 5, 12, len(found)):
+        counted = []
+
+        def counting(sets, counted=counted):
+            counted.extend(sets)
+            return serial_hulls(sets)
+
+        lazy = top_grasps(copy.deepcopy(found), top, counting)
+        assert [g.to_dict() for g in lazy] == [g.to_dict() for g in full[:top]]
+        if top <= 5:
+            assert len(counted) < len(found) - 5, (top, len(counted), len(found))
+    # Any valid bounds give the same answer: loosen them at random (their order no longer epsilon's).
+    epsilon = [g.quality.epsilon for g in copy.deepcopy(found)]
+    rng = np.random.default_rng(1)
+    for _ in range(5):
+        loose = [
+            dataclasses.replace(g, parts=dataclasses.replace(g.parts, epsilon_bound=e + rng.uniform(0, 0.2)))
+            for g, e in zip(copy.deepcopy(found), epsilon)
+        ]
+        for top in (1, 3, 8):
+            assert [g.to_dict() for g in top_grasps(loose, top)] == [g.to_dict() for g in full[:top]]

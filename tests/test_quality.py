@@ -12,7 +12,7 @@ from scipy.spatial import ConvexHull
 from scipy.spatial.transform import Rotation
 
 from octgrasp_nlp import wrenchspace
-from octgrasp_nlp.quality import GraspQuality, capstan_ratio, even_indices, grasp_quality
+from octgrasp_nlp.quality import GraspQuality, capstan_ratio, even_indices, grasp_quality, quality_parts
 from octgrasp_nlp.wrenches import characteristic_length, friction_edges, primitive_wrenches, tangents_from_points
 from octgrasp_nlp.wrenchspace import epsilon_volume, load_margin
 
@@ -435,3 +435,33 @@ def test_quality_needs_only_numpy_and_scipy():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert float(out) == pytest.approx(math.exp(1.0))
+
+
+# -- the bounds the ranking relies on ----------------------------------------
+
+
+def test_the_epsilon_bound_holds_and_a_proved_zero_is_zero():
+    """On arcs of every wrap and random contact sets (helices, scattered
+    points), epsilon from the hull is at most QualityParts' bound, and a set
+    it proves not force-closed has epsilon 0; the parts complete to the
+    same quality as grasp_quality."""
+    rng = np.random.default_rng(4)
+    cases = [arc(degrees) for degrees in range(60, 361, 20)]
+    for _ in range(30):
+        count = int(rng.integers(2, 40))
+        t = np.sort(rng.uniform(0, rng.uniform(1, 9), count))
+        points = np.stack([RADIUS * np.cos(t), RADIUS * np.sin(t), rng.uniform(0.5, 4) * t], axis=1)
+        points += rng.normal(scale=rng.uniform(0, 3), size=points.shape)
+        normals = points * [1, 1, 0] + rng.normal(scale=0.3, size=points.shape)
+        cases.append((points, normals / np.linalg.norm(normals, axis=1, keepdims=True), rng.normal(size=3)))
+    zeros, closed = 0, 0
+    for points, normals, centre in cases:
+        parts = quality_parts(points, normals, centre, 0.5)
+        full = grasp_quality(points, normals, centre, 0.5)
+        assert parts.complete() == full
+        assert full.epsilon <= parts.epsilon_bound
+        if parts.epsilon_is_zero:
+            assert full.epsilon == 0.0
+            zeros += 1
+        closed += full.force_closure
+    assert zeros >= 5 and closed >= 5  # both kinds among the cases
