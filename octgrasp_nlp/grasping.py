@@ -44,7 +44,7 @@ from .placement import placement_warnings
 from .processes import die_with_parent
 from .ranking import serial_hulls, top_grasps
 from .robot import Robot, octarm
-from .screening import deadline_clock, screen_all, screened_pairs
+from .screening import deadline_clock, refine, screen_all, screened_pairs
 from .search import CircleSearch, SearchSettings, SearchTarget, search_circle, wrap_angle
 from .wrenchspace import epsilon_volume
 
@@ -54,11 +54,12 @@ __all__ = ["Grasp", "GraspResult", "grasp", "grasp_object"]
 _WORKER: dict[str, Any] = {}
 
 
-def _start_worker(robot: Robot, mesh: trimesh.Trimesh, settings: SearchSettings) -> None:
+def _start_worker(robot: Robot, obj: GraspObject, settings: SearchSettings) -> None:
     """Pool initializer: die with the parent process (even on its SIGKILL),
     and build the object's collision model once per process."""
     die_with_parent()
-    _WORKER["target"] = SearchTarget.of(robot, ObjectModel(mesh))
+    _WORKER["target"] = SearchTarget.of(robot, ObjectModel(obj.mesh))
+    _WORKER["object"] = obj
     _WORKER["settings"] = settings
 
 
@@ -71,6 +72,11 @@ def _screen_in_worker(pairs: list[tuple[Candidate, int]]) -> list[bool]:
     return list(screen_all(_WORKER["target"].robot, pairs))
 
 
+def _refine_in_worker(job: tuple[Candidate, int, GraspOptions]) -> Candidate | None:
+    candidate, model_number, options = job
+    return refine(_WORKER["object"], _WORKER["target"].robot, candidate, model_number, options)
+
+
 class _Workers:
     """The process pool of one search, shared by the screen and the circles'
     searches, started when first asked for (never for ``count <= 1``)."""
@@ -79,11 +85,11 @@ class _Workers:
         self,
         count: int,
         robot: Robot,
-        mesh: trimesh.Trimesh,
+        obj: GraspObject,
         settings: SearchSettings,
         expired: Callable[[], bool] = lambda: False,
     ) -> None:
-        self.count, self._initargs, self._expired = count, (robot, mesh, settings), expired
+        self.count, self._initargs, self._expired = count, (robot, obj, settings), expired
         self._pool: ProcessPoolExecutor | None = None
 
     def pool(self) -> ProcessPoolExecutor | None:
@@ -113,6 +119,16 @@ class _Workers:
         finally:
             for future in futures:
                 future.cancel()
+
+    def refine(self, jobs: list[tuple[Candidate, int, GraspOptions]]) -> list[Candidate | None]:
+        """:func:`screening.refine` of each (candidate, model number, options), in the pool when
+        there is one: their results in job order."""
+        if self.count <= 1 or len(jobs) < 2:
+            robot, obj = self._initargs[0], self._initargs[1]
+            return [refine(obj, robot, candidate, m, options) for candidate, m, options in jobs]
+        pool = self.pool()
+        assert pool is not None
+        return list(pool.map(_refine_in_worker, jobs))
 
     def hulls(self, wrench_sets: list[np.ndarray]) -> list[tuple[float, float]]:
         """:func:`ranking.serial_hulls`, in the pool when there is one."""
@@ -270,10 +286,10 @@ def grasp_object(obj: GraspObject, robot: Robot | None = None, progress: bool = 
     search = SearchSettings(
         options.method, options.objective, options.starts, options.seed, options.friction, options.gravity
     )
-    workers = _Workers(options.workers, robot, obj.mesh, search, expired)
+    workers = _Workers(options.workers, robot, obj, search, expired)
     try:
         pairs, total, refined, stopped = screened_pairs(
-            obj, robot, candidates, options, progress, expired, workers.screen
+            obj, robot, candidates, options, progress, expired, workers.screen, workers.refine
         )
         stopped = stopped or expired()
         queue = _job_order(pairs, robot)

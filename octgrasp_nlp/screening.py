@@ -16,6 +16,7 @@ over-determined, a generic circle has none).
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 from typing import Callable, Iterable, Iterator
 
 import numpy as np
@@ -66,7 +67,7 @@ def _tilted(obj: GraspObject, robot: Robot, candidate: Candidate, tilt: np.ndarr
 
 
 def refine(
-    obj: GraspObject, robot: Robot, candidate: Candidate, model_number: int, options: GraspOptions, plane: int
+    obj: GraspObject, robot: Robot, candidate: Candidate, model_number: int, options: GraspOptions, plane: int = -1
 ) -> Candidate | None:
     """Tilt a candidate's plane to improve its circle for ``model_number``:
     the cut's fit (Model 1) or the Model-2 measure (Model 2).
@@ -100,6 +101,9 @@ def refine(
     return refined if screen(robot, refined, model_number) else None
 
 
+Refiner = Callable[[list[tuple[Candidate, int, GraspOptions]]], list["Candidate | None"]]
+
+
 def _refined(
     obj: GraspObject,
     robot: Robot,
@@ -107,11 +111,13 @@ def _refined(
     passed: list,
     options: GraspOptions,
     next_plane: int,
+    refiner: Refiner | None = None,
 ) -> list[tuple[Candidate, int]]:
     """Refined circles: per model the ``options.refine`` best candidates (by
     fit for Model 1, the Model-2 measure for the Model-2 circles the screen
-    failed), each tilted once."""
-    out: list[tuple[Candidate, int]] = []
+    failed), each tilted once (all by ``refiner``, a process pool's say; by
+    default :func:`refine` here), then numbered in order, repeats dropped."""
+    jobs: list[tuple[Candidate, int, GraspOptions]] = []
     model2_ok = {id(c) for c, m in passed if m == 2}
     for model_number in (1, 2):
         if model_number > robot.n_sections:
@@ -124,11 +130,16 @@ def _refined(
             pool = sorted(failed, key=lambda c: (model2_measure(c.circle), c.plane))
         else:
             continue
-        for cand in pool[: options.refine]:
-            better = refine(obj, robot, cand, model_number, options, next_plane + len(out))
-            known = [c.circle for c, _ in pairs] + [c.circle for c, _ in out]
-            if better is not None and not any(_same_circle(better.circle, other) for other in known):
-                out.append((better, model_number))
+        jobs.extend((cand, model_number, options) for cand in pool[: options.refine])
+    if refiner is None:
+        results = [refine(obj, robot, cand, m, opts) for cand, m, opts in jobs]
+    else:
+        results = refiner(jobs)
+    out: list[tuple[Candidate, int]] = []
+    for (_, model_number, _), better in zip(jobs, results):
+        known = [c.circle for c, _ in pairs] + [c.circle for c, _ in out]
+        if better is not None and not any(_same_circle(better.circle, other) for other in known):
+            out.append((replace(better, plane=next_plane + len(out)), model_number))
     return out
 
 
@@ -156,6 +167,7 @@ def screened_pairs(
     progress: bool = False,
     expired: Callable[[], bool] = lambda: False,
     verdicts: Callable[[list[tuple[Candidate, int]]], Iterator[bool]] | None = None,
+    refiner: Refiner | None = None,
 ) -> tuple[list[tuple[Candidate, int]], int, int, bool]:
     """Every (circle, model) pair of the candidates that passes the screen,
     plus refined circles.
@@ -170,6 +182,9 @@ def screened_pairs(
         ``verdicts(pairs)`` yields :func:`screen` of each pair in order (a
         process pool's, say; fewer verdicts than pairs: stopped by the time
         limit); by default :func:`screen_all` in this process.
+    refiner : callable, optional
+        ``refiner(jobs)``: :func:`refine` of each (candidate, model number,
+        options) job, in order (a process pool's, say).
 
     Returns
     -------
@@ -198,7 +213,7 @@ def screened_pairs(
     if answered < len(pairs):  # the verdicts stopped at the time limit
         return passed, len(pairs), 0, True
     next_plane = 1 + max((c.plane for c in candidates), default=-1)
-    extra = _refined(obj, robot, pairs, passed, options, next_plane) if options.refine > 0 else []
+    extra = _refined(obj, robot, pairs, passed, options, next_plane, refiner) if options.refine > 0 else []
     return passed + extra, len(pairs), len(extra), False
 
 

@@ -187,7 +187,7 @@ def test_wrap_is_at_least_by_default_and_the_papers_reading_on_request():
     assert grasp_object(_disc_on(ROW1.circle), planes=8, wrap=1.0, wrap_rule="paper").status == "infeasible"
 
 
-def test_the_pooled_screen_gives_the_serial_verdicts_and_a_short_one_means_stopped():
+def test_the_pooled_screen_and_refinement_give_the_serial_answers_and_a_short_screen_means_stopped():
     """The screen runs in the search's pool with two workers: the verdicts,
     in order, are the serial ones; verdicts that end before the pairs do
     (the time limit passed while a chunk ran) make the screen partial."""
@@ -200,13 +200,20 @@ def test_the_pooled_screen_gives_the_serial_verdicts_and_a_short_one_means_stopp
     candidates, _ = candidate_circles(mug, robot, 24, 0.7, "at-least")
     pairs = [(c, m) for c in candidates for m in c.models]
     assert len(pairs) >= 8
-    workers = _Workers(2, robot, mug.mesh, SearchSettings("nlp", "max-wrap", 0, 0, 0.5, (0.0, 0.0, -1.0)))
-    try:
-        assert list(workers.screen(pairs)) == list(screen_all(robot, pairs))
-    finally:
-        workers.close()
+    workers = _Workers(2, robot, mug, SearchSettings("nlp", "max-wrap", 0, 0, 0.5, (0.0, 0.0, -1.0)))
     options = GraspOptions(planes=24)
     full = screened_pairs(mug, robot, candidates, options)
+    try:
+        assert list(workers.screen(pairs)) == list(screen_all(robot, pairs))
+        # the refined planes too: computed in the pool, numbered and deduplicated here
+        pooled = screened_pairs(mug, robot, candidates, options, verdicts=workers.screen, refiner=workers.refine)
+
+        def described(screened):
+            return [(c.plane, m, c.fit, json.dumps(c.circle.to_dict())) for c, m in screened[0]], screened[1:]
+
+        assert full[2] > 0 and described(pooled) == described(full)
+    finally:
+        workers.close()
     short = screened_pairs(mug, robot, candidates, options, verdicts=lambda p: iter(list(screen_all(robot, p))[:3]))
     assert full[3] is False and short[3] is True
     assert short[0] == [pair for pair in full[0][: len(short[0])]] and len(short[0]) <= 3
