@@ -71,7 +71,7 @@ def pin_value(text: str) -> tuple[int, float]:
 def add_problem_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("problem", help="problem file (TOML)")
     p.add_argument("--robot", help="arm description (TOML) replacing the problem's [robot]")
-    p.add_argument("--starts", type=count, default=16, help="Sobol starts besides the map's seeds (default 16)")
+    p.add_argument("--starts", type=count, default=4, help="Sobol starts besides the map's seeds (default 4)")
     p.add_argument("--seed", type=count, default=0, help="seed of the Sobol starts (default 0)")
     p.add_argument("--json", type=path_text, metavar="PATH", help="write JSON to PATH, or - for stdout")
 

@@ -76,7 +76,7 @@ class SolveOptions:
 
     method: str = "nlp"
     objective: str = "feasible"
-    starts: int = 16
+    starts: int = 4
     seed: int = 0
     grid: tuple[int, int] | None = None
     sweep_step: float = 0.03

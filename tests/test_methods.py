@@ -176,3 +176,33 @@ def test_the_s1_grid_finds_families_the_phi1_map_misses():
     assert fmap.n_families >= 1 and len(fmap.nodes.configs) > 100
     result = solve(Problem(robot, GraspModel(1, 3), circle))
     assert result.status == "ok" and result.families == fmap.n_families
+
+
+def test_the_sobol_starts_find_a_family_the_map_misses(monkeypatch):
+    """The independence check of the nlp method: with one of Table I row 1's
+    two families withheld from the family map (its seeds dropped, its
+    members unknown to the map), the default Sobol starts still find it, as
+    a family of its own."""
+    from octgrasp_nlp import multistart
+    from octgrasp_nlp.familymap import family_map
+
+    problem = table1_problem(1)
+    truth = family_map(problem.robot, problem.circle)
+    assert truth.n_families == 2
+    real_seeds = multistart._closed_form_seeds
+
+    class MapMissingFamily1:
+        n_families = 1
+
+        def family_of(self, config):
+            family = truth.family_of(config)
+            return None if family == 1 else family
+
+    def seeds_without_family1(*args):
+        seeds, _, stats = real_seeds(*args)
+        return [s for s in seeds if s.family != 1], MapMissingFamily1(), stats
+
+    monkeypatch.setattr(multistart, "_closed_form_seeds", seeds_without_family1)
+    result = solve(problem, method="nlp")
+    assert result.families == 2 and result.stats["random_successes"] >= 1
+    assert sorted(truth.family_of(s.config) for s in result.solutions) == [0, 1]
