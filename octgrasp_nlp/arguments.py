@@ -12,7 +12,7 @@ import math
 from typing import Any
 
 from .errors import InputError
-from .options import GRASP_OBJECTIVES, METHODS, OBJECTIVES
+from .options import GRASP_OBJECTIVES, METHODS, OBJECTIVES, STARTS_WITH_MAP, STARTS_WITHOUT_MAP
 from .version import VERSION
 
 #: The ``--units`` choices (objects.UNITS; repeated here so that --help imports no numpy).
@@ -71,7 +71,13 @@ def pin_value(text: str) -> tuple[int, float]:
 def add_problem_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("problem", help="problem file (TOML)")
     p.add_argument("--robot", help="arm description (TOML) replacing the problem's [robot]")
-    p.add_argument("--starts", type=count, default=4, help="Sobol starts besides the map's seeds (default 4)")
+    p.add_argument(
+        "--starts",
+        type=count,
+        default=None,
+        help=f"Sobol starts besides the closed-form seeds (default {STARTS_WITH_MAP} where a family map covers the "
+        f"problem, {STARTS_WITHOUT_MAP} otherwise)",
+    )
     p.add_argument("--seed", type=count, default=0, help="seed of the Sobol starts (default 0)")
     p.add_argument("--json", type=path_text, metavar="PATH", help="write JSON to PATH, or - for stdout")
 

@@ -45,7 +45,9 @@ class _UnionFamilies:
         return self.first_extra + known
 
 
-def compare(problem: Problem, methods: tuple[str, ...] = METHODS, seed: int = 0, starts: int = 16) -> Comparison:
+def compare(
+    problem: Problem, methods: tuple[str, ...] = METHODS, seed: int = 0, starts: int | None = None
+) -> Comparison:
     """Run every method on ``problem`` in this process and relate their families.
 
     Parameters
@@ -53,7 +55,7 @@ def compare(problem: Problem, methods: tuple[str, ...] = METHODS, seed: int = 0,
     problem : Problem
     methods : tuple of str
     seed, starts : int
-        For the NLP's Sobol starts.
+        For the NLP's Sobol starts (None: the default, :meth:`options.SolveOptions.sobol_starts`).
     """
     results: dict[str, Result | str] = {}
     for method in methods:

@@ -162,7 +162,8 @@ def solve_nlp(problem: Problem, pins: dict[int, float], options: SolveOptions, d
         }
         return SolutionCollector(problem).result("nlp", options.objective, stats)
     seeds, fmap, stats = _closed_form_seeds(problem, bounds, pins, options)
-    n_random = options.starts if seeds else max(options.starts, STARTS_WITHOUT_SEEDS)
+    n_random = options.sobol_starts(fmap is not None)
+    n_random = n_random if seeds else max(n_random, STARTS_WITHOUT_SEEDS)
     seeds += [Seed(x0.reshape(-1, 3), None, False) for x0 in sobol_starts(*bounds, n_random, options.seed)]
     polisher = _Polisher(problem, nlp, bounds, fmap)
     stopped = False

@@ -108,7 +108,7 @@ def open_seeds(
     if exact:
         dist = np.nan_to_num(config_distance(np.array(exact), ref, robot), nan=np.inf)
         exact = [exact[i] for i in np.argsort(dist, kind="stable")[:SEED_LIMIT]]
-    sobol = [x0.reshape(-1, 3) for x0 in sobol_starts(*bounds, options.starts, options.seed)]
+    sobol = [x0.reshape(-1, 3) for x0 in sobol_starts(*bounds, options.sobol_starts(False), options.seed)]
     return exact, sobol
 
 

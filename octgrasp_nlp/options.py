@@ -46,6 +46,14 @@ def check_seconds(value: object, what: str = "time limit") -> float | None:
     return float(value)
 
 
+#: Sobol starts of the nlp method besides its closed-form seeds, by default:
+#: where a family map enumerates the solutions (Model 1 of a 3-section arm)
+#: they only check that the answer does not depend on the map; elsewhere
+#: (n-section arms, other models) they are one of the sources of seeds.
+STARTS_WITH_MAP = 4
+STARTS_WITHOUT_MAP = 16
+
+
 @dataclass(frozen=True)
 class SolveOptions:
     """How :func:`solver.solve` searches.
@@ -59,9 +67,11 @@ class SolveOptions:
         family (its most interior member on the (k1, phi1) map), ``near`` the
         one grasp nearest a reference (:mod:`near`), the others the
         objective's best configuration found in each family.
-    starts : int
+    starts : int or None
         Sobol starts in the box besides the closed-form seeds (nlp), at most
-        :data:`limits.MAX_STARTS`.
+        :data:`limits.MAX_STARTS`; None: :data:`STARTS_WITH_MAP` where a
+        family map covers the problem, :data:`STARTS_WITHOUT_MAP` elsewhere
+        (:meth:`sobol_starts`).
     seed : int
         Seed of the Sobol sequence.
     grid : (int, int) or None
@@ -76,7 +86,7 @@ class SolveOptions:
 
     method: str = "nlp"
     objective: str = "feasible"
-    starts: int = 4
+    starts: int | None = None
     seed: int = 0
     grid: tuple[int, int] | None = None
     sweep_step: float = 0.03
@@ -85,13 +95,21 @@ class SolveOptions:
     def __post_init__(self) -> None:
         check_choice(self.method, METHODS, "method")
         check_choice(self.objective, OBJECTIVES, "objective")
-        if isinstance(self.starts, bool) or not isinstance(self.starts, int) or self.starts < 0:
-            raise InputError(f"starts must be a non-negative integer, got {self.starts!r}")
-        check_limit(self.starts, MAX_STARTS, "starts")
+        if self.starts is not None:
+            if isinstance(self.starts, bool) or not isinstance(self.starts, int) or self.starts < 0:
+                raise InputError(f"starts must be a non-negative integer, got {self.starts!r}")
+            check_limit(self.starts, MAX_STARTS, "starts")
         check_count(self.seed, "seed")
         object.__setattr__(self, "time_limit", check_seconds(self.time_limit))
         if not (isinstance(self.sweep_step, (int, float)) and 0 < self.sweep_step <= 1):
             raise InputError(f"sweep step must be a fraction in (0, 1], got {self.sweep_step!r}")
+
+    def sobol_starts(self, mapped: bool) -> int:
+        """The Sobol starts to use: :attr:`starts`, or its default for a
+        problem a family map covers (``mapped``) or not."""
+        if self.starts is not None:
+            return self.starts
+        return STARTS_WITH_MAP if mapped else STARTS_WITHOUT_MAP
 
 
 #: How the wrap coefficient a is read (:func:`circle.suitable_models`):

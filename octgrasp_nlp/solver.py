@@ -155,7 +155,7 @@ def solve(
     objective: str = "feasible",
     pin_k1: float | None = None,
     pin_phi1: float | None = None,
-    starts: int = 16,
+    starts: int | None = None,
     seed: int = 0,
     grid: tuple[int, int] | None = None,
     sweep_step: float = 0.03,
@@ -178,7 +178,7 @@ def solve(
         Fix section 1's curvature (1/cm) and orientation (rad), the inputs of
         the paper's Algorithm 1: every solution at the pin is returned.
     starts, seed : int
-        Sobol starts in the box besides the closed-form seeds, and their seed.
+        Sobol starts besides the closed-form seeds (None: 4 with a family map, else 16), and their seed.
     grid : (int, int), optional
         (k1, phi1) points of a full product grid for the family map; by
         default the adaptive map (321 x 720 nodes' resolution, evaluated only
