@@ -95,13 +95,19 @@ def local_cluster(workers: int) -> LocalCluster:
     glibc's trimming of freed memory is left at its default (no ``MALLOC_TRIM_THRESHOLD_``
     unless this process's environment sets one): Dask's 64 kB makes the search's many small
     arrays about 10 % slower, and one job per process has no memory to give back meanwhile.
+    The workers' statistical profiler is off (the dashboard's profile page stays empty).
     """
     # Started with SIGINT ignored, which the spawned workers inherit (a Python
     # handler would not be): none dies of a Ctrl-C before its preload runs.
     main = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
     try:
-        with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}):
+        settings = {
+            "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+            # The statistical profiler samples each worker's thread every 10 ms: CPU a plain run does not spend.
+            "distributed.worker.profile.enabled": False,
+        }
+        with dask.config.set(settings):
             return LocalCluster(
                 n_workers=workers,
                 threads_per_worker=1,
