@@ -351,6 +351,8 @@ def test_a_signal_inside_ipopt_stops_within_a_second(tmp_path, signum, code):
 
 
 def test_a_ctrl_c_inside_ipopt_reaches_a_script():
+    # A script's Ctrl-C handler is Python's own; say so if an earlier test left another one.
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler, signal.getsignal(signal.SIGINT)
     problem = load_problem(ROW1)
     timer = threading.Timer(1.0, os.kill, (os.getpid(), signal.SIGINT))  # the map takes 0.05 s: IPOPT by then
     timer.start()
