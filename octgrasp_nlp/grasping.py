@@ -50,6 +50,9 @@ from .wrenchspace import epsilon_volume
 
 __all__ = ["Grasp", "GraspResult", "grasp", "grasp_object"]
 
+#: Screened pairs a pool worker takes at a time at most (a failing screen is about 5 ms).
+SCREEN_CHUNK = 16
+
 # The search state of a worker process, set once by _start_worker.
 _WORKER: dict[str, Any] = {}
 
@@ -107,7 +110,9 @@ class _Workers:
             return
         pool = self.pool()
         assert pool is not None
-        size = max(1, math.ceil(len(pairs) / (8 * self.count)))  # 8 chunks a worker: balance, little overhead
+        # 8 chunks a worker (balance, little overhead), of at most SCREEN_CHUNK pairs: a chunk still
+        # running at the time limit is waited for when the pool closes.
+        size = max(1, min(SCREEN_CHUNK, math.ceil(len(pairs) / (8 * self.count))))
         futures = [pool.submit(_screen_in_worker, pairs[k : k + size]) for k in range(0, len(pairs), size)]
         try:
             for future in futures:
@@ -122,13 +127,29 @@ class _Workers:
 
     def refine(self, jobs: list[tuple[Candidate, int, GraspOptions]]) -> list[Candidate | None]:
         """:func:`screening.refine` of each (candidate, model number, options), in the pool when
-        there is one: their results in job order."""
+        there is one: their results in job order, those before the time limit."""
+        results: list[Candidate | None] = []
         if self.count <= 1 or len(jobs) < 2:
             robot, obj = self._initargs[0], self._initargs[1]
-            return [refine(obj, robot, candidate, m, options) for candidate, m, options in jobs]
+            for candidate, m, options in jobs:
+                if self._expired():
+                    break
+                results.append(refine(obj, robot, candidate, m, options))
+            return results
         pool = self.pool()
         assert pool is not None
-        return list(pool.map(_refine_in_worker, jobs))
+        futures = [pool.submit(_refine_in_worker, job) for job in jobs]
+        try:
+            for future in futures:
+                while not future.done():  # the time limit holds while a tilt runs
+                    if self._expired():
+                        return results
+                    wait([future], timeout=0.02)
+                results.append(future.result())
+            return results
+        finally:
+            for future in futures:
+                future.cancel()
 
     def hulls(self, wrench_sets: list[np.ndarray]) -> list[tuple[float, float]]:
         """:func:`ranking.serial_hulls`, in the pool when there is one."""
@@ -162,6 +183,8 @@ def _search_all(
                 return [done[i] for i in sorted(done)], True
             done[index] = search_circle(target, candidate, model_number, settings)
         return [done[i] for i in sorted(done)], False
+    if expired():
+        return [], True
     stopped = False
     pending = {pool.submit(_search_in_worker, job) for job in jobs}
     while pending:
@@ -292,10 +315,10 @@ def grasp_object(obj: GraspObject, robot: Robot | None = None, progress: bool = 
             obj, robot, candidates, options, progress, expired, workers.screen, workers.refine
         )
         stopped = stopped or expired()
-        queue = _job_order(pairs, robot)
+        queue = [] if stopped else _job_order(pairs, robot)  # stopped: nothing more is searched
         limit = len(queue) if options.max_solves is None else options.max_solves
         jobs = [(i, c, m) for i, (c, m) in enumerate(queue[:limit])]
-        searches, cut_short = _search_all(obj, robot, jobs, search, workers, expired)
+        searches, cut_short = _search_all(obj, robot, jobs, search, workers, expired) if jobs else ([], stopped)
         grasps = top_grasps([g for s in searches for g in s.grasps], options.top, workers.hulls)
     finally:
         workers.close()

@@ -112,11 +112,13 @@ def _refined(
     options: GraspOptions,
     next_plane: int,
     refiner: Refiner | None = None,
-) -> list[tuple[Candidate, int]]:
+    expired: Callable[[], bool] = lambda: False,
+) -> tuple[list[tuple[Candidate, int]], bool]:
     """Refined circles: per model the ``options.refine`` best candidates (by
     fit for Model 1, the Model-2 measure for the Model-2 circles the screen
     failed), each tilted once (all by ``refiner``, a process pool's say; by
-    default :func:`refine` here), then numbered in order, repeats dropped."""
+    default :func:`refine` here), then numbered in order, repeats dropped;
+    and whether the time limit stopped it (fewer results than jobs)."""
     jobs: list[tuple[Candidate, int, GraspOptions]] = []
     model2_ok = {id(c) for c, m in passed if m == 2}
     for model_number in (1, 2):
@@ -132,7 +134,11 @@ def _refined(
             continue
         jobs.extend((cand, model_number, options) for cand in pool[: options.refine])
     if refiner is None:
-        results = [refine(obj, robot, cand, m, opts) for cand, m, opts in jobs]
+        results = []
+        for cand, m, opts in jobs:
+            if expired():
+                break
+            results.append(refine(obj, robot, cand, m, opts))
     else:
         results = refiner(jobs)
     out: list[tuple[Candidate, int]] = []
@@ -140,7 +146,7 @@ def _refined(
         known = [c.circle for c, _ in pairs] + [c.circle for c, _ in out]
         if better is not None and not any(_same_circle(better.circle, other) for other in known):
             out.append((replace(better, plane=next_plane + len(out)), model_number))
-    return out
+    return out, len(results) < len(jobs)
 
 
 def _same_circle(a: ObjectCircle, b: ObjectCircle, tol_cm: float = 1e-6) -> bool:
@@ -184,7 +190,8 @@ def screened_pairs(
         limit); by default :func:`screen_all` in this process.
     refiner : callable, optional
         ``refiner(jobs)``: :func:`refine` of each (candidate, model number,
-        options) job, in order (a process pool's, say).
+        options) job, in order (a process pool's, say; fewer results than
+        jobs: stopped by the time limit).
 
     Returns
     -------
@@ -194,7 +201,7 @@ def screened_pairs(
     refined : int
         Refined circles that passed.
     stopped : bool
-        Whether the time limit stopped the screen.
+        Whether the time limit stopped the screen or the refinement.
     """
     pairs = [(cand, m) for cand in candidates for m in cand.models]
     answers: Iterable[tuple[tuple[Candidate, int], bool]] = zip(
@@ -213,8 +220,10 @@ def screened_pairs(
     if answered < len(pairs):  # the verdicts stopped at the time limit
         return passed, len(pairs), 0, True
     next_plane = 1 + max((c.plane for c in candidates), default=-1)
-    extra = _refined(obj, robot, pairs, passed, options, next_plane, refiner) if options.refine > 0 else []
-    return passed + extra, len(pairs), len(extra), False
+    if options.refine == 0:
+        return passed, len(pairs), 0, False
+    extra, stopped = _refined(obj, robot, pairs, passed, options, next_plane, refiner, expired)
+    return passed + extra, len(pairs), len(extra), stopped
 
 
 def deadline_clock(time_limit: float | None) -> Callable[[], bool]:

@@ -23,13 +23,14 @@ import subprocess
 import sys
 import threading
 import time
+import warnings
 from pathlib import Path
 
 import pytest
 import trimesh
 
 from helpers import child_pids, is_alive
-from octgrasp_nlp import InputError, grasp_batch, load_problem, solve
+from octgrasp_nlp import InputError, grasp_batch, grasp_object, load_problem, solve
 from octgrasp_nlp.batch import OutputLock
 from octgrasp_nlp.cli import main
 from octgrasp_nlp.objects import load_mesh, load_object
@@ -414,6 +415,19 @@ def test_time_limits_stop_the_sweep_and_the_exact_grid(method, extra):
     result = solve(problem, method=method, time_limit=0.05, **extra)
     assert time.perf_counter() - started < 0.05 + 0.5
     assert result.status == "partial" and result.stats["stopped_by_time_limit"]
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_a_grasp_search_stops_at_its_time_limit_with_a_pool_too(workers):
+    """The limit passes during the screen of a 2048-plane search (the cuts take about 1.2 s): the
+    pool's running chunks are short, refinement and search do not start, the answer is partial."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        bottle = load_object(OBJECTS / "bottle.toml")
+    started = time.perf_counter()
+    result = grasp_object(bottle, planes=2048, workers=workers, time_limit=1.6)
+    assert time.perf_counter() - started < 1.6 + 0.5
+    assert result.status == "partial" and result.stats["searched"] == 0 and result.stats["screened"] > 0
 
 
 # --- input bounds ----------------------------------------------------------
