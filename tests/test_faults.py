@@ -352,8 +352,11 @@ def test_a_signal_inside_ipopt_stops_within_a_second(tmp_path, signum, code):
 
 
 def test_a_ctrl_c_inside_ipopt_reaches_a_script():
-    # A script's Ctrl-C handler is Python's own; say so if an earlier test left another one.
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler, signal.getsignal(signal.SIGINT)
+    # A script's Ctrl-C handler is Python's own. (Once, in a full run, this test's signal was lost:
+    # if an earlier test left another handler, say so, and test with Python's own.)
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    if previous is not signal.default_int_handler:
+        warnings.warn(f"SIGINT's handler was {previous!r} when this test began", stacklevel=1)
     problem = load_problem(ROW1)
     timer = threading.Timer(1.0, os.kill, (os.getpid(), signal.SIGINT))  # the map takes 0.05 s: IPOPT by then
     timer.start()
@@ -363,6 +366,7 @@ def test_a_ctrl_c_inside_ipopt_reaches_a_script():
             solve(problem, starts=5000)
     finally:
         timer.cancel()
+        signal.signal(signal.SIGINT, previous)
     assert time.perf_counter() - started < 2.0
     assert solve(problem, method="exact").status == "ok"  # and the next call runs
 
