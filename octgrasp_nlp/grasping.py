@@ -25,7 +25,7 @@ from __future__ import annotations
 import math
 import time
 from collections import Counter
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import replace
 from pathlib import Path
 from typing import Any, Callable, Iterator
@@ -44,7 +44,7 @@ from .placement import placement_warnings
 from .processes import die_with_parent
 from .ranking import serial_hulls, top_grasps
 from .robot import Robot, octarm
-from .screening import deadline_clock, refine, screen_all, screened_pairs
+from .screening import deadline_clock, refine, refine_all, screen_all, screened_pairs
 from .search import CircleSearch, SearchSettings, SearchTarget, search_circle, wrap_angle
 from .wrenchspace import epsilon_volume
 
@@ -114,13 +114,20 @@ class _Workers:
         # running at the time limit is waited for when the pool closes.
         size = max(1, min(SCREEN_CHUNK, math.ceil(len(pairs) / (8 * self.count))))
         futures = [pool.submit(_screen_in_worker, pairs[k : k + size]) for k in range(0, len(pairs), size)]
+        for verdicts in self._in_order(futures):
+            yield from verdicts
+
+    def _in_order(self, futures: list[Future]) -> Iterator[Any]:
+        """The futures' results in order, ending early (fewer results) once
+        the time limit has passed, the time limit holding while one runs;
+        those not yet started are cancelled when it ends."""
         try:
             for future in futures:
-                while not future.done():  # the time limit holds while a chunk runs
+                while not future.done():
                     if self._expired():
                         return
                     wait([future], timeout=0.02)
-                yield from future.result()
+                yield future.result()
         finally:
             for future in futures:
                 future.cancel()
@@ -128,28 +135,11 @@ class _Workers:
     def refine(self, jobs: list[tuple[Candidate, int, GraspOptions]]) -> list[Candidate | None]:
         """:func:`screening.refine` of each (candidate, model number, options), in the pool when
         there is one: their results in job order, those before the time limit."""
-        results: list[Candidate | None] = []
         if self.count <= 1 or len(jobs) < 2:
-            robot, obj = self._initargs[0], self._initargs[1]
-            for candidate, m, options in jobs:
-                if self._expired():
-                    break
-                results.append(refine(obj, robot, candidate, m, options))
-            return results
+            return refine_all(self._initargs[1], self._initargs[0], jobs, self._expired)
         pool = self.pool()
         assert pool is not None
-        futures = [pool.submit(_refine_in_worker, job) for job in jobs]
-        try:
-            for future in futures:
-                while not future.done():  # the time limit holds while a tilt runs
-                    if self._expired():
-                        return results
-                    wait([future], timeout=0.02)
-                results.append(future.result())
-            return results
-        finally:
-            for future in futures:
-                future.cancel()
+        return list(self._in_order([pool.submit(_refine_in_worker, job) for job in jobs]))
 
     def hulls(self, wrench_sets: list[np.ndarray]) -> list[tuple[float, float]]:
         """:func:`ranking.serial_hulls`, in the pool when there is one."""

@@ -133,14 +133,7 @@ def _refined(
         else:
             continue
         jobs.extend((cand, model_number, options) for cand in pool[: options.refine])
-    if refiner is None:
-        results = []
-        for cand, m, opts in jobs:
-            if expired():
-                break
-            results.append(refine(obj, robot, cand, m, opts))
-    else:
-        results = refiner(jobs)
+    results = refine_all(obj, robot, jobs, expired) if refiner is None else refiner(jobs)
     out: list[tuple[Candidate, int]] = []
     for (_, model_number, _), better in zip(jobs, results):
         known = [c.circle for c, _ in pairs] + [c.circle for c, _ in out]
@@ -158,6 +151,22 @@ def _same_circle(a: ObjectCircle, b: ObjectCircle, tol_cm: float = 1e-6) -> bool
         and abs(a.radius - b.radius) <= tol_cm
         and tilt * a.radius <= tol_cm
     )
+
+
+def refine_all(
+    obj: GraspObject,
+    robot: Robot,
+    jobs: list[tuple[Candidate, int, GraspOptions]],
+    expired: Callable[[], bool] = lambda: False,
+) -> list[Candidate | None]:
+    """:func:`refine` of each (candidate, model number, options) job, in
+    order, those started before ``expired()``."""
+    results: list[Candidate | None] = []
+    for cand, m, opts in jobs:
+        if expired():
+            break
+        results.append(refine(obj, robot, cand, m, opts))
+    return results
 
 
 def screen_all(robot: Robot, pairs: list[tuple[Candidate, int]]) -> Iterator[bool]:

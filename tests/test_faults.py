@@ -305,11 +305,17 @@ def test_a_device_as_batch_output_is_refused_without_reading_it():
     one_error_line(done.stderr, "not a regular file")
 
 
-def test_a_second_batch_on_one_output_is_refused_and_told_who_holds_it(tmp_path):
+def _box_and_disc(tmp_path: Path) -> Path:
+    """A folder of two shipped objects, for batches that run a while."""
     folder = tmp_path / "objs"
     folder.mkdir()
     for name in ("box.toml", "disc.toml"):
         shutil.copy(OBJECTS / name, folder / name)
+    return folder
+
+
+def test_a_second_batch_on_one_output_is_refused_and_told_who_holds_it(tmp_path):
+    folder = _box_and_disc(tmp_path)
     out = tmp_path / "out.jsonl"
     first = octgrasp("batch", str(folder), "--out", str(out), *SLOW_GRASP)
     try:
@@ -373,10 +379,7 @@ def test_a_ctrl_c_inside_ipopt_reaches_a_script():
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 def test_workers_die_with_a_killed_parent(tmp_path):
-    folder = tmp_path / "objs"
-    folder.mkdir()
-    for name in ("box.toml", "disc.toml"):
-        shutil.copy(OBJECTS / name, folder / name)
+    folder = _box_and_disc(tmp_path)
     out = tmp_path / "out.jsonl"
     parent = octgrasp("batch", str(folder), "--out", str(out), "--workers", "2", *SLOW_GRASP)
     workers: list[int] = []
