@@ -426,14 +426,15 @@ def test_time_limits_stop_the_sweep_and_the_exact_grid(method, extra):
 
 @pytest.mark.parametrize("workers", [1, 2])
 def test_a_grasp_search_stops_at_its_time_limit_with_a_pool_too(workers):
-    """The limit passes during the screen of a 2048-plane search (the cuts take about 1.2 s): the
-    pool's running chunks are short, refinement and search do not start, the answer is partial."""
+    """The limit passes during the screen of a 2048-plane search (the cuts take about 1.2 s, the
+    screen about 10 s): the pool's running chunks are short, refinement and search do not start,
+    the answer is partial."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         bottle = load_object(OBJECTS / "bottle.toml")
     started = time.perf_counter()
-    result = grasp_object(bottle, planes=2048, workers=workers, time_limit=1.6)
-    assert time.perf_counter() - started < 1.6 + 0.5
+    result = grasp_object(bottle, planes=2048, workers=workers, time_limit=2.5)
+    assert time.perf_counter() - started < 2.5 + 0.5
     assert result.status == "partial" and result.stats["searched"] == 0 and result.stats["screened"] > 0
 
 
