@@ -40,6 +40,7 @@ import dask
 from dask.distributed import Client, KilledWorker, LocalCluster, as_completed
 
 from .errors import InputError
+from .interrupts import interrupted
 
 #: The scheduler argument that starts a LocalCluster.
 LOCAL = "local"
@@ -64,17 +65,29 @@ def dask_setup(worker: Any) -> None:
 
 @contextlib.contextmanager
 def _quiet(level: int = logging.CRITICAL) -> Iterator[None]:
-    """distributed's loggers at ``level`` within the block (closing a cluster whose
-    workers were stopped by a signal logs what the user asked for as errors)."""
+    """distributed's loggers at ``level`` within the block, and silent on their own
+    handlers once a signal asked the run to stop (closing a cluster whose workers
+    were stopped logs what the user asked for as errors; so does the scheduler,
+    when a result being gathered is lost with its stopped worker)."""
     loggers = [logging.getLogger(name) for name in ("distributed", "tornado", "asyncio")]
     levels = [logger.level for logger in loggers]
+    handlers = [handler for logger in loggers for handler in logger.handlers]
     for logger in loggers:
         logger.setLevel(level)
+    for handler in handlers:
+        handler.addFilter(_before_a_stop)
     try:
         yield
     finally:
         for logger, old in zip(loggers, levels):
             logger.setLevel(old)
+        for handler in handlers:
+            handler.removeFilter(_before_a_stop)
+
+
+def _before_a_stop(record: logging.LogRecord) -> bool:
+    """A logging filter: pass records until a signal asks the run to stop."""
+    return interrupted() is None
 
 
 @contextlib.contextmanager

@@ -252,12 +252,36 @@ def test_ctrl_c_stops_a_local_cluster_run_and_its_workers_cleanly(tmp_path, in_p
     assert proc.returncode == 130
     said = err.splitlines()
     assert said[0].startswith("dask: 2 worker(s)") and said[-1].startswith("error: interrupted by SIGINT")
-    assert all(line.startswith("warning: ") for line in said[1:-1]) and "Traceback" not in err
+    assert all(line.startswith("warning: ") for line in said[1:-1]) and "Traceback" not in err, err
     deadline = time.monotonic() + 5
     while any(is_alive(w) for w in workers) and time.monotonic() < deadline:
         time.sleep(0.05)
     assert workers and not any(is_alive(w) for w in workers)
     assert out.read_text().endswith("\n")  # whole lines only
+
+
+_AFTER_A_STOP = """
+import logging, signal
+from octgrasp_nlp import cluster, interrupts
+log = logging.getLogger("distributed.scheduler")
+with cluster._quiet(logging.ERROR):
+    log.error("before the stop")
+    interrupts._pending = signal.SIGINT
+    log.error("Couldn't gather keys: {'run_job-1': 'queued'}")
+interrupts._pending = None
+log.error("after the block")
+"""
+
+
+def test_distributed_errors_after_a_stop_do_not_reach_stderr():
+    """Once a signal asked the run to stop, the scheduler's errors about what the stop did (a
+    result lost with its stopped worker: "Couldn't gather keys", seen once in the test above) are
+    not the user's; before the stop, and after the block, an error reaches stderr (in a process
+    of its own: distributed's stderr handler, as the command line has it)."""
+    done = subprocess.run([sys.executable, "-c", _AFTER_A_STOP], env=ENV, capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert "before the stop" in done.stderr and "after the block" in done.stderr
+    assert "gather" not in done.stderr
 
 
 def test_a_job_that_kills_every_worker_it_runs_on_is_an_error_record():
