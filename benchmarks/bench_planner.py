@@ -130,7 +130,9 @@ def run(problem: Problem, circles: list, reference: np.ndarray | None) -> dict:
         "equal": equal,
         "worst_gap": worst,
         "apart": apart,
-        "cold_reasons": [(k, a.reason) for k, a in enumerate(answers) if not a.warm],
+        "not_warm": [(k, a.kind, a.reason) for k, a in enumerate(answers) if not a.warm],
+        "full": sum(a.kind == "full" for a in answers),
+        "recovered": sum(a.kind == "recovered" for a in answers),
         "updates": len(answers),
         "unequal": unequal,
     }
@@ -147,12 +149,13 @@ def report_run(problem: Problem, seed: int, steps: int, modes: tuple[str, ...], 
             f"seed {seed} {mode:<6} re-planning: median {out['median_ms']:.2f} ms, "
             f"p99 {out['p99_after_first_ms']:.1f} ms; with the first: p99 {out['p99_ms']:.1f} ms, "
             f"max {out['max_ms']:.0f} ms; first {out['first_ms']:.0f} ms; "
-            f"CPU median {out['cpu_median_ms']:.2f} ms; warm {out['warm']}/{n}; "
+            f"CPU median {out['cpu_median_ms']:.2f} ms; warm {out['warm']}/{n}, recovered {out['recovered']}, "
+            f"full searches {out['full']}; "
             f"verified {out['verified']}/{out['ok']}; "
             f"equal to a cold solve {out['equal']}/{out['ok']} (largest distance gap {out['worst_gap']:.1e}; "
             f"equal answers apart by at most {out['apart']:.1e} in the metric)"
         )
-        say(f"       full searches: {out['cold_reasons']}")
+        say(f"       not warm (step, how, why): {out['not_warm']}")
         if out["unequal"]:
             say(f"       not equal (step, distance gap, metric between the two): {out['unequal']}")
         name = f"seed {seed} {mode}"

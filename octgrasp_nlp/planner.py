@@ -1,24 +1,31 @@
 """Re-planning the nearest grasp as the object moves: :class:`Planner`.
 
-A planner keeps the ``near`` NLP (:func:`nlp.cached_nlp`, built once) and
-*tracks*: the polished local minima of the distance to the reference found
-by the last full ``near`` search (:func:`near.near_search`), one per basin,
-the nearest :data:`MAX_TRACKS`.  Each update warm-starts IPOPT from every
-track's previous grasp with the new circle, and answers with the nearest
+A planner keeps a ``near`` NLP (built once, IPOPT capped at
+:data:`WARM_IPOPT_ITERATIONS`) and *tracks*: the polished local minima of
+the distance to the reference found by the last full ``near`` search
+(:func:`near.near_search`), one per basin, the nearest :data:`MAX_TRACKS`.
+Each update re-solves every track from its previous grasp with the new
+circle (Newton steps, IPOPT when they fail) and answers with the nearest
 track; that is what a cold search gives as long as no basin appears or
-vanishes.  It falls back to the full search (*cold*) when
+vanishes.  New basins are watched for by the sentinel (:mod:`sentinel`).
+
+When the answer's own track is lost -- its re-solve fails (no convergence,
+or no representation inside the ranges), or it *leaves its family* (its
+section end points move by more than :data:`JUMP_CM`, twice the family
+map's link distance, in one update) -- the planner *recovers*: the
+sentinel's closed-form grid is evaluated whole at the new circle and its
+:data:`RECOVERY_MINIMA` nearest local minima are polished beside the
+surviving tracks (the full search's grid candidates, without its family
+map, which takes most of the full search's time).  It runs the full search (*cold*) when
 
 - there are no tracks (the first update, or the last found no grasp);
 - the circle jumped: some point of it moved by more than
   :data:`CIRCLE_JUMP_CM` (centre shift + radius x normal turn + radius
   change), or the reference moved by more than :data:`REFERENCE_JUMP` in
   the metric;
-- a warm start fails: IPOPT does not converge, or the answer has no
-  representation inside the ranges;
-- a track *leaves its family*: its grasp's section end points move by more
-  than :data:`JUMP_CM` (the family map's link distance, :data:`families.LINK_CM`)
-  in one update, i.e. it is no longer the continuation of its own family;
-- the nearest warm answer fails the independent re-check
+- the answer's track is lost and there is no grid (arms and models without
+  a family map) or the recovery found nothing;
+- the nearest answer fails the independent re-check
   (:func:`models.check_configuration`).
 
 Every answer returned has passed :func:`models.check_configuration`.
@@ -38,11 +45,12 @@ from .circle import ObjectCircle
 from .families import LINK_CM
 from .kinematics import casadi_chain, wrap_angle
 from .metric import ZERO_CURVATURE, canonical_distance, canonical_form, representations, squared_distance
-from .models import COSPHERICAL, Check, GraspModel, check_configuration, structure
-from .near import near_search
+from .models import COSPHERICAL, GraspModel, check_configuration, structure
+from .near import PER_FAMILY, near_search
 from .newton import KKTNewton
-from .nlp import cached_nlp
+from .nlp import GraspNLP
 from .options import SolveOptions
+from .plananswer import PlanAnswer
 from .polishing import polish, side_bounds
 from .problem import Problem
 from .reference import check_reference
@@ -77,58 +85,13 @@ NOVELTY = 0.08
 SAME_MINIMUM = 1e-5
 #: Two tracks this close in the metric (as written) are one.
 MERGED = 1e-7
-
-
-@dataclass
-class PlanAnswer:
-    """One update's answer.
-
-    Attributes
-    ----------
-    status : str
-        ``"ok"`` or ``"infeasible"`` (no grasp for this circle).
-    config : (n, 3) float or None
-        The nearest verified grasp, canonical representation.
-    distance : float
-        Its :func:`metric.config_distance` to the reference (NaN if none).
-    check : Check or None
-        The independent re-check it passed.
-    warm : bool
-        Served by the warm tracks (no full search).
-    reason : str
-        Why the full search ran ("" when warm).
-    family : int or None
-        Its family on the map of the last full search.
-    reference : (n, 3) float or None
-        The reference used (canonical).
-    seconds : float
-        Wall time of the update.
-    """
-
-    status: str
-    config: np.ndarray | None
-    distance: float
-    check: Check | None
-    warm: bool
-    reason: str
-    family: int | None = None
-    reference: np.ndarray | None = None
-    seconds: float = 0.0
-
-    def to_dict(self, timing: bool = True) -> dict[str, Any]:
-        """JSON-ready fields (``seconds`` left out without ``timing``)."""
-        out: dict[str, Any] = {
-            "status": self.status,
-            "config": None if self.config is None else [[float(v) for v in row] for row in self.config],
-            "distance": None if not math.isfinite(self.distance) else self.distance,
-            "warm": self.warm,
-            "reason": self.reason,
-            "family": self.family,
-            "residual": None if self.check is None else self.check.residual,
-        }
-        if timing:
-            out["seconds"] = round(self.seconds, 6)
-        return out
+#: IPOPT iterations of a warm re-solve (the full search's: 200).  Of 78
+#: converged re-solves on the benchmark's runs the most took 74 (the 99th
+#: percentile 45); the failed ones ran to 200, 36 ms.
+WARM_IPOPT_ITERATIONS = 80
+#: Grid minima polished when the answer's family ends (the full search's
+#: count, :data:`near.PER_FAMILY` x 2).
+RECOVERY_MINIMA = 2 * PER_FAMILY
 
 
 @dataclass
@@ -181,7 +144,8 @@ class Planner:
         if self.reference is not None:
             self.reference = check_reference(self.reference, self.robot)
         self.options = SolveOptions(objective="near", starts=self.starts, seed=self.seed)
-        self.nlp = cached_nlp(self.robot, self.grasp_model, "near")
+        # IPOPT capped: a re-solve that needs more is a basin that has gone
+        self.nlp = GraspNLP(self.robot, self.grasp_model, "near", {"ipopt.max_iter": WARM_IPOPT_ITERATIONS})
         self.newton = KKTNewton(self.nlp)
         x = ca.SX.sym("x", 3 * self.robot.n_sections)
         points = casadi_chain(x, self.robot.n_sections)[0]
@@ -253,8 +217,9 @@ class Planner:
         readings = representations(ref, self.robot)
         params = self.nlp.parameters(circle, ref)  # x_ref (the tail) set per track below
         moved: list[_Track] = []
+        lost = ""
         for k, track in enumerate(self.tracks):
-            if k and track.age + 1 < LAZY_EVERY and track.distance > moved[0].distance + LAZY_MARGIN:
+            if k and not lost and track.age + 1 < LAZY_EVERY and track.distance > moved[0].distance + LAZY_MARGIN:
                 track.age += 1  # far from the answer: re-solved every LAZY_EVERY updates only
                 moved.append(track)
                 continue
@@ -263,13 +228,16 @@ class Planner:
             jump = math.inf if ends is None else float(np.max(np.linalg.norm(ends - track.ends, axis=-1)))
             if config is None or ends is None or jump > JUMP_CM * (track.age + 1):
                 if k == 0:  # the answer's own track: its family is lost
-                    return None, "the warm start failed" if config is None else f"it moved {jump:.1f} cm"
-                continue  # another track's basin is gone: drop it
+                    lost = "the warm start failed" if config is None else f"it moved {jump:.1f} cm"
+                continue  # a basin is gone: drop its track
             for twin in self._twins(config):
                 kept = self._keep(moved, twin, ends, readings, track.family, lam if twin is config else None)
                 if twin is config:
                     kept.ident = track.ident
-        if not follows:
+        if lost:
+            if not self._recover(circle, bounds, ref, (params, readings), moved):
+                return None, lost
+        elif not follows:
             self._watch(circle, bounds, ref, (params, readings), moved)
         moved.sort(key=lambda t: t.distance)
         best = moved[0]
@@ -277,7 +245,29 @@ class Planner:
         if not check.accepted:
             return None, f"the warm answer failed the re-check (residual {check.residual:.2g} cm)"
         self.tracks = moved[:MAX_TRACKS]
-        return PlanAnswer("ok", best.config, best.distance, check, True, "", best.family), ""
+        kind, why = ("recovered", f"{lost}: recovered from the grid") if lost else ("warm", "")
+        return PlanAnswer("ok", best.config, best.distance, check, kind, why, best.family), ""
+
+    def _recover(
+        self, circle: ObjectCircle, bounds: tuple, ref: np.ndarray, given: tuple, tracks: list[_Track]
+    ) -> bool:
+        """The answer's family has ended: the sentinel's grid evaluated whole
+        at this circle, its nearest :data:`RECOVERY_MINIMA` local minima
+        polished beside the surviving tracks (what the full search does,
+        without the family map).  False (a full search) without a grid, or
+        when nothing is left."""
+        if self.sentinel is None:
+            return False
+        self.sentinel.reset(circle, np.array([t.config[0, 0] for t in tracks]))
+        self._placed, self._explained = self.sentinel.placed, {}
+        samples, _, cells = self.sentinel.minima(given[1])
+        for sample, cell in zip(samples[:RECOVERY_MINIMA], cells):
+            start = _Track(sample, self.end_points(sample), math.inf, -1)
+            config, lam = self._resolve(circle, start, bounds, ref, given)
+            if config is not None:
+                found = self._keep(tracks, config, self.end_points(config), given[1], -1, lam, same=SAME_MINIMUM)
+                self._explained[int(cell)] = found.ident
+        return bool(tracks)
 
     def _twins(self, config: np.ndarray) -> list[np.ndarray]:
         """The configuration, and for each straight section before the circle
@@ -378,7 +368,7 @@ class Planner:
     def _cold(self, problem: Problem, ref: np.ndarray | None, reason: str) -> PlanAnswer:
         self.tracks = []
         if ref is None:
-            return PlanAnswer("infeasible", None, math.nan, None, False, reason)
+            return PlanAnswer("infeasible", None, math.nan, None, "full", reason)
         search = near_search(problem, ref, options=self.options)
         if self.sentinel is not None:  # the search's grid is the sentinel's, evaluated at this circle
             if search.grid is not None:
@@ -387,11 +377,11 @@ class Planner:
                 self.sentinel.reset(problem.circle, search.map_kappa1)
             self._placed, self._explained = self.sentinel.placed, {}
         if not search.answers:
-            return PlanAnswer("infeasible", None, math.nan, None, False, reason)
+            return PlanAnswer("infeasible", None, math.nan, None, "full", reason)
         best = search.answers[0]
         kept = [best] + [a for a in search.answers[1:] if a.polished][: MAX_TRACKS - 1]
         self.tracks = []
         readings = representations(ref, self.robot)
         for a in kept:
             self._keep(self.tracks, a.config, self.end_points(a.config), readings, a.family)
-        return PlanAnswer("ok", best.config, best.distance, best.check, False, reason, best.family)
+        return PlanAnswer("ok", best.config, best.distance, best.check, "full", reason, best.family)

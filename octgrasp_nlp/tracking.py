@@ -3,7 +3,7 @@
 Each input line is a JSON object ``{"center": [x, y, z], "normal": [x, y,
 z], "radius": r}`` (cm), optionally with ``"reference": [k1, s1, phi1,
 ...]`` for that update; blank lines are skipped.  Each output line is the
-:class:`planner.PlanAnswer` as JSON with the input's line number; a line that
+:class:`plananswer.PlanAnswer` as JSON with the input's line number; a line that
 cannot be read becomes ``{"line": k, "status": "error", "error": "..."}``
 and the planner carries on with the next.
 """

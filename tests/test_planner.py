@@ -50,6 +50,24 @@ def test_warm_answers_equal_the_cold_search_over_a_moving_circle(reference):
         assert answer.seconds > 0
 
 
+@pytest.mark.parametrize("reference", [None, REFERENCE], ids=["follow", "fixed"])
+def test_when_the_answers_family_ends_the_grid_recovers_the_cold_answer(reference):
+    # Two steps of bench_planner.py's seed-1 trajectory (steps 94-95): the
+    # answer's family leaves the ranges between them; the next grasp is
+    # another family's, 0.6-0.8 away in the metric.
+    problem = table1_problem(1)
+    before = ObjectCircle([39.916134, 50.740892, 53.60672], [-0.72109048, 0.18480441, 0.66773935], 22.5)
+    after = ObjectCircle([40.280837, 50.257709, 52.810777], [-0.73393717, 0.1878644, 0.65271984], 22.5)
+    planner = Planner(problem.robot, problem.model, reference=reference)
+    first = planner.update(before)
+    answer = planner.update(after)
+    assert first.kind == "full" and answer.kind == "recovered" and not answer.warm
+    assert answer.reason == "the warm start failed: recovered from the grid"
+    assert answer.status == "ok" and answer.check.accepted and same_as_cold(problem, after, answer)
+    assert check_configuration(answer.config, problem.robot, problem.model, after).accepted
+    assert planner.update(after).warm  # the recovered tracks serve the next update
+
+
 def test_a_jump_of_the_circle_or_of_the_reference_forces_the_full_search():
     problem = table1_problem(1)
     planner = Planner(problem.robot, problem.model)
