@@ -310,13 +310,14 @@ class Planner:
         moves, so that a cell is polished once."""
         if self.sentinel is None or not tracks:
             return
-        self.sentinel.update(circle, np.array([t.config[0, 0] for t in tracks]))
+        answer = min(tracks, key=lambda t: t.distance)
+        self.sentinel.update(circle, np.array([t.config[0, 0] for t in tracks]), answer.config[0, 0])
         if self._placed != self.sentinel.placed:
             self._placed, self._explained = self.sentinel.placed, {}
         readings = given[1]
         samples, dist, cells = self.sentinel.minima(readings)
         live = {t.ident for t in tracks}
-        nearest = min(t.distance for t in tracks) + DISCOVERY_MARGIN
+        nearest = answer.distance + DISCOVERY_MARGIN
         fresh = np.array(
             [
                 dist[k] < nearest

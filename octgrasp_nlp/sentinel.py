@@ -9,9 +9,10 @@ on a (k1, s1) grid over the k1 span the tracks occupy, four solutions per
 node (two phi1 roots, two tangent points: four layers).  Each update
 re-evaluates one interleaved slice of the grid's k1 rows (every
 :data:`SLICES`-th), so that every :data:`SLICES` updates the whole grid has
-been seen; the discrete local minima of the distance to the reference over
-the slice just evaluated are the planner's candidates.  When a
-track nears the edge of the span, the grid is moved and evaluated whole.
+been seen, and the :data:`DENSE` rows either side of the answer's k1; the
+discrete local minima of the distance to the reference over the rows just
+evaluated are the planner's candidates.  When a track nears the edge of the
+span, the grid is moved and evaluated whole.
 """
 
 from __future__ import annotations
@@ -34,6 +35,10 @@ from .robot import Robot
 ROWS = 96
 COLUMNS = 57
 SLICES = 16
+#: Rows on each side of the answer's k1 re-evaluated every update as well:
+#: a second minimum can form next to the answer's (0.04-0.11 away in the
+#: metric, in the same rows), too close for the slice's rows to resolve.
+DENSE = 2
 #: The span's reach around the tracks, as a fraction of k1's range (at least
 #: half the span of the last family map); the grid moves when a track comes
 #: within :data:`EDGE` of the span's width from an end.
@@ -99,8 +104,9 @@ class Sentinel:
         self.reach = MARGIN * (k_hi - k_lo) + 0.5 * float(seen.max() - seen.min())
         self._place(circle, 0.5 * float(seen.max() + seen.min()))
 
-    def update(self, circle: ObjectCircle, kappa1_tracks: np.ndarray) -> None:
-        """Refresh this update's slice for the circle, or move the grid to the
+    def update(self, circle: ObjectCircle, kappa1_tracks: np.ndarray, answer_kappa1: float | None = None) -> None:
+        """Refresh this update's slice for the circle, with the :data:`DENSE`
+        rows either side of ``answer_kappa1`` (1/cm), or move the grid to the
         tracks (k1 of each, (T,) float) and evaluate it whole when one of them
         is near the span's edge."""
         k = np.abs(np.asarray(kappa1_tracks, dtype=float))
@@ -113,6 +119,9 @@ class Sentinel:
             return
         rows = np.arange(self.turn % SLICES, ROWS, SLICES)
         self.turn += 1
+        if answer_kappa1 is not None:  # every row near the answer's: a second minimum there
+            at = int(np.argmin(np.abs(self.kappa1 - abs(answer_kappa1))))
+            rows = np.union1d(rows, np.arange(max(0, at - DENSE), min(ROWS, at + DENSE + 1)))
         self._evaluate(circle, rows)
 
     def minima(self, readings: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
