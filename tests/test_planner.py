@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,6 +17,7 @@ from octgrasp_nlp.planner import Planner
 from octgrasp_nlp.problem import Problem
 from octgrasp_nlp.tracking import track_lines
 
+ROOT = Path(__file__).resolve().parents[1]
 REFERENCE = np.array([[0.01, 35.0, 0.5], [0.02, 35.0, 1.0], [0.0444, 53.5, 0.0]])
 
 
@@ -66,6 +69,22 @@ def test_when_the_answers_family_ends_the_grid_recovers_the_cold_answer(referenc
     assert answer.status == "ok" and answer.check.accepted and same_as_cold(problem, after, answer)
     assert check_configuration(answer.config, problem.robot, problem.model, after).accepted
     assert planner.update(after).warm  # the recovered tracks serve the next update
+
+
+def test_a_second_minimum_next_to_the_answer_is_found_at_once():
+    # bench_planner.py's seed-2 trajectory with its fixed reference: at steps
+    # 21-22 a minimum 0.09 from the answer's track (the same k1 rows) becomes
+    # the nearest; the slice's rows alone found it three updates late.
+    spec = importlib.util.spec_from_file_location("bench_planner", ROOT / "benchmarks" / "bench_planner.py")
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    problem = table1_problem(1)
+    circles = bench.trajectory(problem.robot, problem.circle, 23, seed=2)
+    planner = Planner(problem.robot, problem.model, reference=bench.FIXED_REFERENCE)
+    answers = [planner.update(circle) for circle in circles]
+    assert all(a.warm for a in answers[1:])
+    for step in (21, 22):
+        assert same_as_cold(problem, circles[step], answers[step]), step
 
 
 def test_a_jump_of_the_circle_or_of_the_reference_forces_the_full_search():
