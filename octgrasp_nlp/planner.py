@@ -15,8 +15,9 @@ section end points move by more than :data:`JUMP_CM`, twice the family
 map's link distance, in one update) -- the planner *recovers*: the
 sentinel's closed-form grid is evaluated whole at the new circle and its
 :data:`RECOVERY_MINIMA` nearest local minima are polished beside the
-surviving tracks (the full search's grid candidates, without its family
-map, which takes most of the full search's time).  It runs the full search (*cold*) when
+surviving tracks: the full search's grid candidates, without its family
+map (most of the full search's time).  It runs the full search (*cold*)
+when
 
 - there are no tracks (the first update, or the last found no grasp);
 - the circle jumped: some point of it moved by more than
