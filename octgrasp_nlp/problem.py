@@ -117,22 +117,28 @@ def problem_from_dict(data: Mapping[str, Any], robot: Robot | None = None, name:
     extra = set(circle_raw) - {"center", "normal", "radius"}
     if extra:
         raise InputError(f"[circle] has unknown keys: {', '.join(sorted(extra))}")
-    # Beyond 1e6 cm floating point, not the arm, decides (and a normal's norm overflows).
-    center = vector3(circle_raw["center"], "circle.center", MAX_COORDINATE_CM)
-    normal = vector3(circle_raw["normal"], "circle.normal", MAX_COORDINATE_CM)
-    radius = circle_raw["radius"]
-    if isinstance(radius, bool) or not isinstance(radius, (int, float)):
-        raise InputError(f"circle.radius must be a number, got {radius!r}")
-    if not math.isfinite(radius) or radius <= 0 or radius > MAX_COORDINATE_CM:
-        raise InputError(f"circle.radius must be a positive number up to {MAX_COORDINATE_CM:g} cm, got {radius!r}")
-    if np.linalg.norm(normal) <= 1e-9:
-        raise InputError("circle.normal must not be the zero vector")
+    circle = checked_circle(circle_raw["center"], circle_raw["normal"], circle_raw["radius"], "circle.")
     if robot is None:
         robot = robot_from_dict(data["robot"]) if "robot" in data else octarm()
     model = GraspModel(model_number, robot.n_sections, special=(situation == "special"))
-    return Problem(
-        robot=robot, model=model, circle=ObjectCircle(center, normal, float(radius)), name=str(data.get("name", name))
-    )
+    return Problem(robot=robot, model=model, circle=circle, name=str(data.get("name", name)))
+
+
+def checked_circle(center: Any, normal: Any, radius: Any, prefix: str = "") -> ObjectCircle:
+    """An object circle from parsed values (a problem file's ``[circle]``,
+    a ``track`` line), or an InputError naming the value (``prefix`` +
+    its key).  Coordinates and the radius are bounded by
+    :data:`limits.MAX_COORDINATE_CM`: beyond it floating point, not the arm,
+    decides (a normal's norm overflows, the closed form's squares too)."""
+    center = vector3(center, f"{prefix}center", MAX_COORDINATE_CM)
+    normal = vector3(normal, f"{prefix}normal", MAX_COORDINATE_CM)
+    if isinstance(radius, bool) or not isinstance(radius, (int, float)):
+        raise InputError(f"{prefix}radius must be a number, got {radius!r}")
+    if not math.isfinite(radius) or radius <= 0 or radius > MAX_COORDINATE_CM:
+        raise InputError(f"{prefix}radius must be a positive number up to {MAX_COORDINATE_CM:g} cm, got {radius!r}")
+    if np.linalg.norm(normal) <= 1e-9:
+        raise InputError(f"{prefix}normal must not be the zero vector")
+    return ObjectCircle(center, normal, float(radius))
 
 
 def load_robot(path: str | Path) -> Robot:

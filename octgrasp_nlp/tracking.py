@@ -16,7 +16,7 @@ from typing import Any, Iterable, Iterator
 from .circle import ObjectCircle
 from .errors import InputError
 from .planner import Planner
-from .problem import vector3
+from .problem import checked_circle
 
 #: The keys a circle line may hold.
 KEYS = {"center", "normal", "radius", "reference"}
@@ -33,10 +33,7 @@ def circle_from_record(record: Any) -> tuple[ObjectCircle, Any]:
     for key in ("center", "normal", "radius"):
         if key not in record:
             raise InputError(f"missing key: {key}")
-    radius = record["radius"]
-    if isinstance(radius, bool) or not isinstance(radius, (int, float)):
-        raise InputError(f"radius must be a number, got {radius!r}")
-    circle = ObjectCircle(vector3(record["center"], "center"), vector3(record["normal"], "normal"), float(radius))
+    circle = checked_circle(record["center"], record["normal"], record["radius"])
     return circle, record.get("reference")
 
 

@@ -126,6 +126,24 @@ def test_track_lines_answers_every_line_and_reports_bad_ones():
     assert out[6]["config"] is None and "jumped" in out[6]["reason"]
 
 
+def test_track_lines_bound_circles_as_problem_files_do():
+    # A radius of 1e300 overflowed the closed form (a traceback, and the lines
+    # after it unanswered); a centre of 1e9 cm was answered "infeasible".
+    problem = table1_problem(1)
+    good = {"center": problem.circle.center.tolist(), "normal": problem.circle.normal.tolist(), "radius": 22.5}
+    lines = [
+        json.dumps(dict(good, radius=1e300)),
+        json.dumps(dict(good, center=[1e9, 0.0, 0.0])),
+        json.dumps(dict(good, normal=[0.0, 0.0, 0.0])),
+        json.dumps(good),
+    ]
+    out = list(track_lines(Planner(problem.robot, problem.model), lines, timing=False))
+    assert [o["status"] for o in out] == ["error", "error", "error", "ok"]
+    assert out[0]["error"] == "radius must be a positive number up to 1e+06 cm, got 1e+300"
+    assert out[1]["error"].startswith("center [1000000000.0, 0.0, 0.0] is out of range")
+    assert out[2]["error"] == "normal must not be the zero vector"
+
+
 def test_the_track_command_reads_stdin_and_writes_one_line_each():
     problem = table1_problem(2)
     lines = [
