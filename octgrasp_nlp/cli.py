@@ -118,7 +118,17 @@ def _run_solve(args: argparse.Namespace) -> None:
     if args.approach:
         _approach(problem, result, args)
     _emit(result, args)
+    _say_distance(result.stats, args)
     _say_approach(result.stats, args)
+
+
+def _say_distance(stats: dict[str, Any], args: argparse.Namespace) -> None:
+    """One line under the table for ``--objective near``: the answer's
+    distance to the reference, and each family's nearest (the JSON has them)."""
+    if args.objective != "near" or args.json == "-" or stats.get("distance") is None:
+        return
+    families = ", ".join(f"{f['family']}: {f['distance']:.4f}" for f in stats.get("nearest_per_family", []))
+    _say(f"distance to the reference: {stats['distance']:.4f} (nearest per family: {families})")
 
 
 def _approach(problem: Any, result: Any, args: argparse.Namespace) -> None:

@@ -173,6 +173,11 @@ def test_solve_near_on_the_command_line(tmp_path, capsys):
     as_file.write_text(json.dumps({"config": ref.tolist()}))
     assert main(["solve", ROW1, "--objective", "near", "--reference", str(as_file), "--json", "-"]) == 0
     assert json.loads(capsys.readouterr().out)["stats"]["distance"] == pytest.approx(data["stats"]["distance"])
+    assert main(["solve", ROW1, "--objective", "near", "--reference", text]) == 0  # the table, and the distance
+    last = capsys.readouterr().out.splitlines()[-1]
+    per_family = ", ".join(f"{f['family']}: {f['distance']:.4f}" for f in data["stats"]["nearest_per_family"])
+    assert last == f"distance to the reference: {data['stats']['distance']:.4f} (nearest per family: {per_family})"
+    assert len(data["stats"]["nearest_per_family"]) >= 2  # Table I row 1 has two families
     for bad in (["--reference", "1,2,x"], ["--reference", "1,2,3"], []):
         assert main(["solve", ROW1, "--objective", "near", *bad]) == 2
         assert capsys.readouterr().err.startswith("error: ")
