@@ -87,9 +87,12 @@ SAME_MINIMUM = 1e-5
 #: Two tracks this close in the metric (as written) are one.
 MERGED = 1e-7
 #: IPOPT iterations of a warm re-solve (the full search's: 200).  Of 78
-#: converged re-solves on the benchmark's runs the most took 74 (the 99th
-#: percentile 45); the failed ones ran to 200, 36 ms.
-WARM_IPOPT_ITERATIONS = 80
+#: converged re-solves on bench_planner's runs the 99th percentile took 45
+#: (the most 74); the failed ones ran to 200, 36 ms.  A re-solve stopped
+#: here counts as failed (its basin is gone, or the recovery finds it again):
+#: with 50 instead of 80 every answer of six fixed-reference runs was the
+#: same, and their p99 fell from 11.8-52.1 ms to 10.6-33.6 ms.
+WARM_IPOPT_ITERATIONS = 50
 #: Grid minima polished when the answer's family ends (the full search's
 #: count, :data:`near.PER_FAMILY` x 2).
 RECOVERY_MINIMA = 2 * PER_FAMILY
