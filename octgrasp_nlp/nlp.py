@@ -258,8 +258,10 @@ class GraspNLP:
 
 
 @lru_cache(maxsize=32)
-def cached_nlp(robot: Robot, model: GraspModel, objective: str) -> GraspNLP:
-    """The NLP for (robot, model, objective) with the default IPOPT options,
-    built on first use and then shared: building (~40 ms) costs far more
-    than a warm IPOPT call (~1-2 ms)."""
-    return GraspNLP(robot, model, objective)
+def cached_nlp(robot: Robot, model: GraspModel, objective: str, max_iterations: int | None = None) -> GraspNLP:
+    """The NLP for (robot, model, objective) with the default IPOPT options
+    (IPOPT's iterations capped at ``max_iterations`` when given), built on
+    first use and then shared: building (~40 ms) costs far more than a warm
+    IPOPT call (~1-2 ms)."""
+    options = {} if max_iterations is None else {"ipopt.max_iter": int(max_iterations)}
+    return GraspNLP(robot, model, objective, options)

@@ -48,8 +48,8 @@ from .kinematics import casadi_chain, wrap_angle
 from .metric import ZERO_CURVATURE, canonical_distance, canonical_form, representations, squared_distance
 from .models import COSPHERICAL, GraspModel, check_configuration, structure
 from .near import PER_FAMILY, near_search
-from .newton import KKTNewton
-from .nlp import GraspNLP
+from .newton import near_newton
+from .nlp import cached_nlp
 from .options import SolveOptions
 from .plananswer import PlanAnswer
 from .polishing import polish, side_bounds
@@ -149,8 +149,8 @@ class Planner:
             self.reference = check_reference(self.reference, self.robot)
         self.options = SolveOptions(objective="near", starts=self.starts, seed=self.seed)
         # IPOPT capped: a re-solve that needs more is a basin that has gone
-        self.nlp = GraspNLP(self.robot, self.grasp_model, "near", {"ipopt.max_iter": WARM_IPOPT_ITERATIONS})
-        self.newton = KKTNewton(self.nlp)
+        self.nlp = cached_nlp(self.robot, self.grasp_model, "near", WARM_IPOPT_ITERATIONS)
+        self.newton = near_newton(self.robot, self.grasp_model)  # the near search's: the same KKT system
         x = ca.SX.sym("x", 3 * self.robot.n_sections)
         points = casadi_chain(x, self.robot.n_sections)[0]
         self._ends = ca.Function("ends", [x], [ca.horzcat(*points[1:])])
