@@ -266,12 +266,27 @@ class Planner:
         self._placed, self._explained = self.sentinel.placed, {}
         samples, _, cells = self.sentinel.minima(given[1])
         for sample, cell in zip(samples[:RECOVERY_MINIMA], cells):
-            start = _Track(sample, self.end_points(sample), math.inf, -1)
-            config, lam = self._resolve(circle, start, bounds, ref, given)
-            if config is not None:
-                found = self._keep(tracks, config, self.end_points(config), given[1], -1, lam, same=SAME_MINIMUM)
-                self._explained[int(cell)] = found.ident
+            self._polish_sample(circle, sample, int(cell), bounds, ref, given, tracks)
         return bool(tracks)
+
+    def _polish_sample(
+        self,
+        circle: ObjectCircle,
+        sample: np.ndarray,
+        cell: int,
+        bounds: tuple,
+        ref: np.ndarray,
+        given: tuple,
+        tracks: list[_Track],
+    ) -> None:
+        """Polish a sentinel sample ((3, 3), grid cell ``cell``); the minimum
+        it reaches joins the tracks unless one is there already, and the cell
+        is remembered as leading to it."""
+        start = _Track(sample, self.end_points(sample), math.inf, -1)
+        config, lam = self._resolve(circle, start, bounds, ref, given)
+        if config is not None:
+            found = self._keep(tracks, config, self.end_points(config), given[1], -1, lam, same=SAME_MINIMUM)
+            self._explained[cell] = found.ident
 
     def _twins(self, config: np.ndarray) -> list[np.ndarray]:
         """The configuration, and for each straight section before the circle
@@ -338,11 +353,7 @@ class Planner:
         if np.sqrt(novelty.max()) < NOVELTY:
             return
         pick = int(np.nonzero(fresh)[0][np.argmax(novelty)])
-        start = _Track(samples[pick], self.end_points(samples[pick]), math.inf, -1)
-        config, lam = self._resolve(circle, start, bounds, ref, given)
-        if config is not None:
-            found = self._keep(tracks, config, self.end_points(config), readings, -1, lam, same=SAME_MINIMUM)
-            self._explained[int(cells[pick])] = found.ident
+        self._polish_sample(circle, samples[pick], int(cells[pick]), bounds, ref, given, tracks)
 
     def _resolve(
         self, circle: ObjectCircle, track: _Track, bounds: tuple, ref: np.ndarray, given: tuple[np.ndarray, np.ndarray]
