@@ -1,8 +1,8 @@
 """A safe approach to a grasp: a path in configuration space checked against the object.
 
 From a start configuration (by default the straight arm: every kappa 0, the
-grasp's lengths and phis, so that the arm only bends on its way) two plans
-are tried, in this order:
+grasp's lengths and phis, so that the arm only bends on its way) up to three
+plans are tried, in this order, until one is free:
 
 1. ``straight``: the straight line in configuration space (kappa and s
    linear, each phi along the shorter way round);
@@ -11,12 +11,16 @@ are tried, in this order:
    then the wrapping sections curl onto the circle: a straight section
    tangent to the circle at the junction lies outside it, and curling in the
    circle's plane with a curvature growing to 1/r keeps it outside until it
-   lies on it.
+   lies on it;
+3. ``searched`` (:mod:`pathsearch`), when neither is free: RRT-Connect in
+   configuration space with this module's penetration rule as its edge
+   check, then shortcuts; seeded, so the same inputs give the same path.
 
-Neither moves the junction onto the circle from outside: where the sections
-before the circle pass the object's surface on their way, both are refused
-(on the bottle, mug and box examples the first arm width of section 3 sinks
-0.56-0.73 cm during the reach, against delta = 0.5 cm).
+The fixed plans do not move the junction onto the circle from outside:
+where the sections before the circle pass the object's surface on their
+way, both are refused (on the bottle, mug and box examples the first arm
+width of section 3 sinks 0.56-0.73 cm during the reach, against delta =
+0.5 cm), and the searched plan finds a way round (0.4-2.6 s there).
 
 **Resolution.** Each plan is sampled so that between consecutive samples no
 backbone point moves more than :data:`RESOLUTION_CM` (1 cm), measured at
@@ -25,7 +29,7 @@ backbone point moves more than :data:`RESOLUTION_CM` (1 cm), measured at
 (:func:`collision.check_contact`): a section penetrates when it sinks into
 the object deeper than the compliance delta: one FCL collision query with
 capsules of radius ``w/2 - delta`` less the chords' sagitta (less
-:data:`TOUCH_CM`, so that the grasp itself, whose wrap presses by exactly
+:data:`pathcheck.TOUCH_CM`, so that the grasp itself, whose wrap presses by exactly
 delta, does not count).  A plan is *free* when no sample penetrates; its
 *clearance* is the smallest distance, over its samples, of the tube (radius
 w/2) of the sections before the circle to the object, the last arm width
@@ -49,14 +53,28 @@ from .collision import ObjectModel
 from .configpath import backbones, reach_then_wrap, sample_segment
 from .errors import InputError
 from .metric import canonical_form
+from .pathcheck import TOUCH_CM, ApproachPlan, Collision, check_plan, edge_check, first_penetration
+from .pathsearch import search_path
 from .plot import plot_approach
 from .robot import Robot
 
+__all__ = [
+    "RESOLUTION_CM",
+    "TOUCH_CM",
+    "Approach",
+    "ApproachPlan",
+    "Collision",
+    "approach_for_grasp_result",
+    "approach_for_result",
+    "check_start",
+    "disc_obstacle",
+    "plan_approach",
+    "searched_plan",
+    "straight_start",
+]
+
 #: Largest move (cm) of any backbone point between consecutive samples.
 RESOLUTION_CM = 1.0
-#: Slack (cm) by which the penetration test's capsules are shrunk further:
-#: the grasp's wrap touches the shrunken tube exactly.
-TOUCH_CM = 0.05
 
 
 def straight_start(grasp: np.ndarray) -> np.ndarray:
@@ -85,78 +103,14 @@ def disc_obstacle(circle: ObjectCircle, robot: Robot, thickness: float | None = 
 
 
 @dataclass(frozen=True)
-class Collision:
-    """The first penetrating sample of a plan.
-
-    Attributes
-    ----------
-    sample : int
-        Its index along the plan's path.
-    section : int
-        The first penetrating section, 1-based.
-    depth_cm : float
-        How deep that section's tube (radius w/2) sinks into the object, cm
-        (more than delta).
-    config : (n, 3) float
-    """
-
-    sample: int
-    section: int
-    depth_cm: float
-    config: np.ndarray
-
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "sample": self.sample,
-            "section": self.section,
-            "depth_cm": self.depth_cm,
-            "config": [[float(v) for v in row] for row in self.config],
-        }
-
-
-@dataclass(frozen=True)
-class ApproachPlan:
-    """One plan, checked.
-
-    Attributes
-    ----------
-    name : str
-        ``"straight"`` or ``"reach-then-wrap"``.
-    configs : (M, n, 3) float
-        The samples, start first, grasp last.
-    free : bool
-        No sample penetrates the object (the module docstring).
-    clearance_cm : float
-        Smallest distance of the tube of the sections before the circle to
-        the object along the path, cm (NaN without such sections).
-    collision : Collision or None
-        The first penetrating sample.
-    """
-
-    name: str
-    configs: np.ndarray
-    free: bool
-    clearance_cm: float
-    collision: Collision | None
-
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "name": self.name,
-            "free": self.free,
-            "samples": int(len(self.configs)),
-            "clearance_cm": None if math.isnan(self.clearance_cm) else self.clearance_cm,
-            "first_collision": None if self.collision is None else self.collision.to_dict(),
-        }
-
-
-@dataclass(frozen=True)
 class Approach:
     """The plans tried for one grasp, in order, and the one chosen.
 
     Attributes
     ----------
     plans : tuple of ApproachPlan
-        ``straight`` first, then ``reach-then-wrap`` when the first is not free.
+        ``straight`` first, then ``reach-then-wrap`` when the first is not
+        free, then ``searched`` when neither is.
     start : (n, 3) float
     resolution_cm : float
     mesh : trimesh.Trimesh
@@ -205,64 +159,6 @@ class Approach:
         }
 
 
-def box_distance(points: np.ndarray, bounds: np.ndarray) -> np.ndarray:
-    """Distance of points ((..., 3), cm) to an axis-aligned box ((2, 3):
-    lower and upper corners), 0 inside: a lower bound of their distance to
-    whatever the box holds."""
-    outside = np.maximum(bounds[0] - points, 0.0) + np.maximum(points - bounds[1], 0.0)
-    return np.linalg.norm(outside, axis=-1)
-
-
-def nearest_distance(obj: ObjectModel, points: np.ndarray, batch: int = 256) -> float:
-    """The smallest distance (cm) of points ((N, 3)) to the object's surface,
-    negative inside: exact (trimesh) for the points in order of their box
-    distance (:func:`box_distance`), stopping once that lower bound passes
-    the best found."""
-    if len(points) == 0:
-        return math.inf
-    lower = box_distance(points, obj.mesh.bounds)
-    order = np.argsort(lower, kind="stable")
-    best = math.inf
-    for start in range(0, len(order), batch):
-        chunk = order[start : start + batch]
-        if lower[chunk[0]] >= best:
-            break
-        best = min(best, float(np.min(-obj.signed_distance(points[chunk]))))
-    return best
-
-
-def first_penetration(obj: ObjectModel, robot: Robot, configs: np.ndarray, points: np.ndarray) -> Collision | None:
-    """The first sample and section of ``configs`` ((M, n, 3); their
-    backbones ``points`` (M, n, P + 1, 3)) that sink deeper than delta: FCL
-    queries with capsules of radius w/2 - delta - sagitta - TOUCH_CM, for the
-    sections that come near enough to the object's box to touch it."""
-    per = points.shape[2] - 1
-    sagitta = (configs[:, :, 1] / per) ** 2 * np.abs(configs[:, :, 0]) / 8  # (M, n)
-    radius = robot.width / 2 - robot.delta - TOUCH_CM - sagitta
-    half_chord = configs[:, :, 1] / per / 2
-    near = np.min(box_distance(points, obj.mesh.bounds), axis=-1) <= radius + half_chord  # (M, n)
-    for m, i in zip(*np.nonzero(near)):
-        if obj.collides(points[m, i], radius[m, i]):
-            return Collision(int(m), int(i) + 1, obj.depth(points[m, i], robot.width / 2), configs[m])
-    return None
-
-
-def check_plan(obj: ObjectModel, robot: Robot, name: str, configs: np.ndarray, first_on_circle: int) -> ApproachPlan:
-    """Check sampled configurations ((M, n, 3)) against the object (the
-    module docstring's penetration rule and clearance)."""
-    points = backbones(configs)  # (M, n, P + 1, 3)
-    collision = first_penetration(obj, robot, configs, points)
-    clearance = math.nan
-    if first_on_circle > 0:
-        per = points.shape[2] - 1
-        keep = [points[:, i] for i in range(first_on_circle)]
-        # the last arm width before the junction meets the circle there
-        last = float(np.max(configs[:, first_on_circle - 1, 1]))
-        keep[-1] = keep[-1][:, : int(np.floor(per * max(0.0, 1 - robot.width / last))) + 1]
-        clearance = nearest_distance(obj, np.concatenate(keep, axis=1).reshape(-1, 3)) - robot.width / 2
-    return ApproachPlan(name, configs, collision is None, clearance, collision)
-
-
 def plan_approach(
     obj: ObjectModel | trimesh.Trimesh,
     robot: Robot,
@@ -270,6 +166,7 @@ def plan_approach(
     first_on_circle: int,
     start: Any = None,
     resolution_cm: float = RESOLUTION_CM,
+    seed: int = 0,
 ) -> Approach:
     """A path from ``start`` to the grasp that does not push through the object.
 
@@ -288,11 +185,14 @@ def plan_approach(
         :func:`straight_start`: every kappa 0, the grasp's lengths and phis.
     resolution_cm : float
         Largest move of a backbone point between samples, cm.
+    seed : int
+        Seed of the searched plan's draws (:mod:`pathsearch`).
 
     Returns
     -------
     Approach
-        ``straight`` tried first; ``reach-then-wrap`` when it penetrates.
+        ``straight`` tried first; ``reach-then-wrap`` when it penetrates;
+        ``searched`` when both do.
     """
     model = obj if isinstance(obj, ObjectModel) else ObjectModel(obj)
     grasp = np.asarray(grasp_config, dtype=float)
@@ -301,12 +201,51 @@ def plan_approach(
         raise InputError(f"resolution must be a positive number of cm, got {resolution_cm!r}")
     plans = [check_plan(model, robot, "straight", sample_segment(begin, grasp, resolution_cm), first_on_circle)]
     if not plans[0].free:
-        path = [begin[None]]
-        for a, b in zip(*(lambda w: (w[:-1], w[1:]))(reach_then_wrap(begin, grasp, first_on_circle))):
-            if np.any(np.abs(b - a) > 0):
-                path.append(sample_segment(a, b, resolution_cm)[1:])
-        plans.append(check_plan(model, robot, "reach-then-wrap", np.concatenate(path), first_on_circle))
+        waypoints = reach_then_wrap(begin, grasp, first_on_circle)
+        wrap = chain_samples(waypoints, resolution_cm)
+        plans.append(check_plan(model, robot, "reach-then-wrap", wrap, first_on_circle))
+    if not plans[-1].free:
+        plans.append(searched_plan(model, robot, begin, grasp, first_on_circle, resolution_cm, seed))
     return Approach(tuple(plans), begin, resolution_cm, model.mesh)
+
+
+def chain_samples(waypoints: Any, resolution_cm: float) -> np.ndarray:
+    """Samples ((M, n, 3)) of a chain of straight lines through waypoints
+    ((W, n, 3)) at a resolution (:func:`configpath.sample_segment`), each
+    waypoint once; repeated waypoints are skipped."""
+    path = [np.asarray(waypoints[0], dtype=float)[None]]
+    for a, b in zip(waypoints[:-1], waypoints[1:]):
+        if np.any(np.abs(np.asarray(b) - np.asarray(a)) > 0):
+            path.append(sample_segment(a, b, resolution_cm)[1:])
+    return np.concatenate(path)
+
+
+def searched_plan(
+    obj: ObjectModel,
+    robot: Robot,
+    begin: np.ndarray,
+    grasp: np.ndarray,
+    first_on_circle: int,
+    resolution_cm: float,
+    seed: int = 0,
+) -> ApproachPlan:
+    """The ``searched`` plan: :func:`pathsearch.search_path` (RRT-Connect,
+    then shortcuts) with this module's penetration rule at ``resolution_cm``
+    as its edge check; the path found is checked again whole
+    (:func:`check_plan`).  Without one, a refused plan of the start and the
+    grasp, its ``note`` saying why."""
+    ends = np.array([begin, grasp])
+    for k, name in ((0, "the start"), (1, "the grasp")):
+        if first_penetration(obj, robot, ends[k : k + 1], backbones(ends[k : k + 1])) is not None:
+            return ApproachPlan("searched", ends, False, math.nan, None, f"{name} penetrates the object")
+
+    found = search_path(robot, begin, grasp, edge_check(obj, robot, resolution_cm), seed)
+    if found.waypoints is None:
+        why = f"no free path found in {found.edges_checked} edge checks ({found.tree_nodes} tree nodes)"
+        return ApproachPlan("searched", ends, False, math.nan, None, why)
+    plan = check_plan(obj, robot, "searched", chain_samples(found.waypoints, resolution_cm), first_on_circle)
+    note = f"{len(found.waypoints)} waypoints after {found.edges_checked} edge checks"
+    return ApproachPlan(plan.name, plan.configs, plan.free, plan.clearance_cm, plan.collision, note)
 
 
 def check_start(start: Any, robot: Robot) -> np.ndarray:

@@ -214,13 +214,18 @@ def _say_approach(stats: dict[str, Any], args: argparse.Namespace) -> None:
         return
     if approach.get("plan") is None:
         tried = ", ".join(
-            f"{p['name']} penetrates at sample {p['first_collision']['sample']}" for p in approach.get("plans", [])
+            f"{p['name']}: {p['note']}"
+            if p.get("first_collision") is None
+            else f"{p['name']} penetrates at sample {p['first_collision']['sample']}"
+            for p in approach.get("plans", [])
         )
         _say(f"approach: none free ({approach.get('reason') or tried})")
     else:
         clearance = approach["clearance_cm"]
         gap = "" if clearance is None else f", clearance {clearance:.2f} cm"
-        _say(f"approach: {approach['plan']}, free, {len(approach['path'])} samples{gap}")
+        refused = [p["name"] for p in approach.get("plans", []) if not p["free"]]
+        after = f" ({', '.join(refused)} refused)" if refused else ""
+        _say(f"approach: {approach['plan']}, free, {len(approach['path'])} samples{gap}{after}")
 
 
 def _grasp_approach(result: Any, args: argparse.Namespace) -> None:

@@ -347,12 +347,15 @@ class Planner:
         )
         if not fresh.any():
             return
-        # the most novel candidate first: the one farthest from every track
-        flat = samples[fresh].reshape(int(fresh.sum()), -1)
-        novelty = np.min([squared_distance(flat, t.config.reshape(1, -1), self.robot) for t in tracks], axis=0)
-        if np.sqrt(novelty.max()) < NOVELTY:
-            return
-        pick = int(np.nonzero(fresh)[0][np.argmax(novelty)])
+        below = np.nonzero(fresh & (dist < answer.distance))[0]
+        if len(below):  # nearer than the answer: not in its basin, so a nearer minimum; the nearest first
+            pick = int(below[0])
+        else:  # within the margin: the most novel, the one farthest from every track
+            flat = samples[fresh].reshape(int(fresh.sum()), -1)
+            novelty = np.min([squared_distance(flat, t.config.reshape(1, -1), self.robot) for t in tracks], axis=0)
+            if np.sqrt(novelty.max()) < NOVELTY:
+                return
+            pick = int(np.nonzero(fresh)[0][np.argmax(novelty)])
         self._polish_sample(circle, samples[pick], int(cells[pick]), bounds, ref, given, tracks)
 
     def _resolve(

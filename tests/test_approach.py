@@ -120,3 +120,81 @@ def test_grasp_with_approach_plans_to_the_best_grasp_against_the_mesh(tmp_path, 
     assert depths.max() <= data["delta"] + 0.06  # the grasp presses by delta; capsules shrink by TOUCH_CM
     assert main(args + ["--start", "0,40,0,0,40,0,0,50,0"]) == 2  # an option of --approach
     assert "--approach" in capsys.readouterr().err
+
+
+def test_path_search_goes_round_a_wall_in_configuration_space():
+    """RRT-Connect on a made-up obstacle: a wall across k1's range (the middle
+    fifth of it) with a gap at the top of s1's.  The path found starts and ends
+    where asked, every edge clears the wall when re-checked densely, it passes
+    through the gap, the same seed gives the same path, and a search that can
+    never pass ends at its budget with no path."""
+    from octgrasp_nlp import octarm
+    from octgrasp_nlp.configpath import interpolate
+    from octgrasp_nlp.pathsearch import MAX_EDGES, search_path
+
+    robot = octarm()
+    lo, hi = robot.lower, robot.upper
+    unit = lambda c: (c[..., 0, :2] - lo[0, :2]) / (hi[0, :2] - lo[0, :2])  # noqa: E731 (k1, s1) in [0, 1]
+
+    def clear(a, b, count):
+        u = unit(interpolate(a, b, np.linspace(0, 1, count)))
+        return not np.any((np.abs(u[:, 0] - 0.5) < 0.1) & (u[:, 1] < 0.8))
+
+    start = 0.5 * (lo + hi)
+    goal = start.copy()
+    start[0, :2] = lo[0, :2] + [0.1, 0.1] * (hi[0, :2] - lo[0, :2])
+    goal[0, :2] = lo[0, :2] + [0.9, 0.1] * (hi[0, :2] - lo[0, :2])
+    assert not clear(start, goal, 50)
+    # nine dimensions, the wall in two: more edges than the default budget
+    found = search_path(robot, start, goal, lambda a, b: clear(a, b, 50), seed=0, max_edges=10 * MAX_EDGES)
+    path = found.waypoints
+    assert path is not None
+    np.testing.assert_allclose(path[0], start)
+    np.testing.assert_allclose(path[-1], goal)
+    assert all(clear(a, b, 2000) for a, b in zip(path[:-1], path[1:]))
+    crossing = unit(np.concatenate([interpolate(a, b, np.linspace(0, 1, 200)) for a, b in zip(path[:-1], path[1:])]))
+    assert crossing[np.abs(crossing[:, 0] - 0.5) < 0.1, 1].min() >= 0.8  # through the gap
+    again = search_path(robot, start, goal, lambda a, b: clear(a, b, 50), seed=0, max_edges=10 * MAX_EDGES)
+    np.testing.assert_array_equal(again.waypoints, path)
+    blocked = search_path(robot, start, goal, lambda a, b: False, seed=3)
+    assert blocked.waypoints is None and blocked.edges_checked == MAX_EDGES
+
+
+def test_on_the_tilted_bottle_both_fixed_plans_are_refused_and_the_searched_one_is_free(tmp_path, capsys):
+    """The bottle example (a real mesh, posed at a tilt): the straight line
+    and reach-then-wrap from the straight arm sink section 3 into it, the
+    searched plan does not.  Its path runs from the straight arm to the best
+    grasp at the approach's resolution, and no sample of it sinks deeper than
+    delta by trimesh's signed distances (not FCL: the planner's check)."""
+    from octgrasp_nlp.objects import load_object
+
+    args = ["grasp", "problems/objects/bottle.toml", "--planes", "16", "--top", "1", "--no-timing"]
+    assert main(args + ["--approach", "--json", "-"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    approach = data["stats"]["approach"]
+    names = [(p["name"], p["free"]) for p in approach["plans"]]
+    assert names == [("straight", False), ("reach-then-wrap", False), ("searched", True)]
+    assert approach["plan"] == "searched" and approach["free"]
+    assert all(p["first_collision"]["section"] == 3 for p in approach["plans"][:2])
+    path = np.array(approach["path"])
+    np.testing.assert_allclose(path[-1], data["grasps"][0]["config"], atol=1e-12)
+    np.testing.assert_allclose(path[0, :, 0], 0.0)
+    points = np.array([backbone_points(c, 32) for c in path])
+    assert np.max(np.linalg.norm(np.diff(points, axis=0), axis=-1)) <= approach["resolution_cm"] + 1e-9
+    mesh = load_object("problems/objects/bottle.toml").mesh
+    depths = np.array([tube_depth(mesh, c, data["width"] / 2) for c in path])
+    assert depths.max() <= data["delta"] + 0.06  # the grasp presses by delta; capsules shrink by TOUCH_CM
+    assert main(args + ["--approach"]) == 0  # the same seed: the same path, and the line says so
+    assert f"approach: searched, free, {len(path)} samples" in capsys.readouterr().out
+
+
+def test_a_start_inside_the_object_gets_a_searched_plan_that_says_so(case):
+    problem, grasp, _start, disc = case
+    start = grasp.copy()
+    start[2, 0] = problem.robot.upper[2, 0]  # section 3 curled tighter than the circle: through the disc
+    approach = plan_approach(disc, problem.robot, grasp, problem.model.first_on_circle, start=start)
+    assert approach.chosen is None
+    searched = approach.plans[-1]
+    assert searched.name == "searched" and not searched.free
+    assert searched.note == "the start penetrates the object"
+    assert approach.to_dict()["plans"][-1]["note"] == "the start penetrates the object"
