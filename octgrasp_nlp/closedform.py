@@ -34,22 +34,22 @@ def candidates(circle: ObjectCircle, kappa1: np.ndarray, s1: np.ndarray) -> dict
         trailing axis 3), and ``exists`` (bool).
     """
     phi1, exists = phi1_roots(kappa1, s1, circle)  # (N, 2)
-    k_b = np.broadcast_to(kappa1[:, None], phi1.shape)
-    s_b = np.broadcast_to(s1[:, None], phi1.shape)
-    p1, t1, x1 = section1_tip(k_b, s_b, np.nan_to_num(phi1))  # (N, 2, 3)
-    tips, touch = tangent_points(p1, t1, circle)  # (N, 2, 2, 3)
-    kappa2, s2, phi2 = arc_through(p1[:, :, None], t1[:, :, None], x1[:, :, None], tips)
-    ok = (exists & touch)[:, :, None] & np.isfinite(kappa2) & np.isfinite(s2)
-    shape = (len(kappa1), 4)
-    return {
-        "phi1": np.broadcast_to(phi1[:, :, None], ok.shape).reshape(shape),
-        "kappa2": kappa2.reshape(shape),
-        "s2": s2.reshape(shape),
-        "phi2": phi2.reshape(shape),
-        "p1": np.broadcast_to(p1[:, :, None, :], ok.shape + (3,)).reshape(shape + (3,)),
-        "p2": tips.reshape(shape + (3,)),
-        "exists": ok.reshape(shape),
-    }
+    # Section 2 only behind the roots that exist (4-90 % of them on the
+    # sentinel's grids): the rest of the work is per root.
+    node, root = np.nonzero(exists)
+    p1, t1, x1 = section1_tip(kappa1[node], s1[node], phi1[node, root])  # (R, 3)
+    tips, touch = tangent_points(p1, t1, circle)  # (R, 2, 3)
+    kappa2, s2, phi2 = arc_through(p1[:, None], t1[:, None], x1[:, None], tips)  # (R, 2)
+    ok = touch[:, None] & np.isfinite(kappa2) & np.isfinite(s2)
+    shape = (len(kappa1), 2, 2)
+    out = {name: np.full(shape, np.nan) for name in ("kappa2", "s2", "phi2")}
+    out["p1"], out["p2"] = np.full(shape + (3,), np.nan), np.full(shape + (3,), np.nan)
+    out["exists"] = np.zeros(shape, dtype=bool)
+    for name, value in (("kappa2", kappa2), ("s2", s2), ("phi2", phi2), ("p2", tips), ("exists", ok)):
+        out[name][node, root] = value
+    out["p1"][node, root] = p1[:, None]
+    out["phi1"] = np.broadcast_to(phi1[:, :, None], shape)
+    return {name: value.reshape((len(kappa1), 4) + value.shape[3:]) for name, value in out.items()}
 
 
 def first_solution(robot: Robot, circle: ObjectCircle, sizes: tuple[int, ...] = (9, 33, 65)) -> np.ndarray | None:

@@ -322,11 +322,14 @@ class Planner:
         return tracks[-1]
 
     def _watch(self, circle: ObjectCircle, bounds: tuple, ref: np.ndarray, given: tuple, tracks: list[_Track]) -> None:
-        """The sentinel (:mod:`sentinel`): its nearest local minimum within
+        """The sentinel (:mod:`sentinel`): one of its local minima within
         :data:`DISCOVERY_MARGIN` of the nearest track, not yet known to lead
-        to a live track, is polished by IPOPT; a new minimum becomes a track.
-        Which track each polished cell led to is remembered until the grid
-        moves, so that a cell is polished once."""
+        to a live track, is polished; a new minimum becomes a track.  The
+        nearest one below the answer's distance comes first (a sample nearer
+        than a local minimum lies outside its basin: it leads to a nearer
+        minimum); without one, the one farthest from every track, at least
+        :data:`NOVELTY` from them.  Which track each polished cell led to is
+        remembered until the grid moves, so that a cell is polished once."""
         if self.sentinel is None or not tracks:
             return
         answer = min(tracks, key=lambda t: t.distance)
@@ -334,7 +337,10 @@ class Planner:
         if self._placed != self.sentinel.placed:
             self._placed, self._explained = self.sentinel.placed, {}
         readings = given[1]
-        samples, dist, cells = self.sentinel.minima(readings)
+        found = [self.sentinel.minima(readings), self.sentinel.births(readings)]
+        samples, dist, cells = (np.concatenate(parts) for parts in zip(*found))
+        order = np.argsort(dist, kind="stable")
+        samples, dist, cells = samples[order], dist[order], cells[order]
         live = {t.ident for t in tracks}
         nearest = answer.distance + DISCOVERY_MARGIN
         fresh = np.array(

@@ -11,8 +11,12 @@ re-evaluates one interleaved slice of the grid's k1 rows (every
 :data:`SLICES`-th), so that every :data:`SLICES` updates the whole grid has
 been seen, and the :data:`DENSE` rows either side of the answer's k1; the
 discrete local minima of the distance to the reference over the rows just
-evaluated are the planner's candidates.  When a track nears the edge of the
-span, the grid is moved and evaluated whole.
+evaluated are the planner's candidates.  So are the solutions *born* at
+*near* nodes: nodes whose section 2 was just outside its ranges (by at most
+:data:`NEAR`) are re-evaluated every update, since as the circle moves a
+family grows there, at a range's end, where the nearest grasp often lies.
+When a track nears the edge of the span, the grid is moved and evaluated
+whole.
 """
 
 from __future__ import annotations
@@ -28,7 +32,7 @@ from .closedform import candidates
 from .kinematics import chain, wrap_angle
 from .metric import canonical_distance
 from .models import GraspModel, on_circle_curvature, on_circle_lengths
-from .representation import in_bounds_representation, shapes_once_kappa_range
+from .representation import in_bounds_representation, section_slack, shapes_once_kappa_range
 from .robot import Robot
 
 #: The grid: k1 rows, s1 columns over s1's range, interleaved slices of rows.
@@ -39,6 +43,11 @@ SLICES = 16
 #: a second minimum can form next to the answer's (0.04-0.11 away in the
 #: metric, in the same rows), too close for the slice's rows to resolve.
 DENSE = 2
+#: A node whose section 2 is outside its ranges by at most this (fractions
+#: of each range, :func:`representation.section_slack`) is *near*: as the
+#: circle moves a solution can be born there, at a range's end, and be the
+#: nearest at once; near nodes are re-evaluated every update.
+NEAR = 0.1
 #: The span's reach around the tracks, as a fraction of k1's range (at least
 #: half the span of the last family map); the grid moves when a track comes
 #: within :data:`EDGE` of the span's width from an end.
@@ -93,6 +102,8 @@ class Sentinel:
     reach: float = field(default=0.0, init=False)
     placed: int = field(default=0, init=False)
     fresh: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int), init=False)
+    near: np.ndarray = field(default_factory=lambda: np.zeros((ROWS, COLUMNS), dtype=bool), init=False)
+    born: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int), init=False)
 
     def reset(self, circle: ObjectCircle, kappa1_seen: np.ndarray) -> None:
         """Place the grid over the k1 span of a family map's members
@@ -122,7 +133,14 @@ class Sentinel:
         if answer_kappa1 is not None:  # every row near the answer's: a second minimum there
             at = int(np.argmin(np.abs(self.kappa1 - abs(answer_kappa1))))
             rows = np.union1d(rows, np.arange(max(0, at - DENSE), min(ROWS, at + DENSE + 1)))
-        self._evaluate(circle, rows)
+        watched = self.near.copy()
+        watched[rows] = False
+        row, col = np.nonzero(watched)
+        before = np.any(np.isfinite(self.configs[row, col, :, 0, 0]), axis=-1)  # (K,): a solution held
+        self._evaluate(circle, rows, (row, col))  # one evaluation: most of its cost is per call
+        layer = np.isfinite(self.configs[row, col, :, 0, 0]) & ~before[:, None]  # (K, 4): born here
+        k, lay = np.nonzero(layer)
+        self.born = (row[k] * COLUMNS + col[k]) * 4 + lay
 
     def minima(self, readings: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The stored solutions at discrete local minima of the distance to a
@@ -152,14 +170,24 @@ class Sentinel:
         local = local[np.argsort(dist[local], kind="stable")]
         return flat[local], dist[local], cell[local]
 
+    def births(self, readings: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The solutions born at near nodes outside this update's rows (none
+        held there at the last evaluation), nearest the reference first: as
+        :meth:`minima`."""
+        flat = self.configs.reshape(-1, 3, 3)[self.born]
+        dist = canonical_distance(flat, readings, self.robot) if len(flat) else np.zeros(0)
+        order = np.argsort(dist, kind="stable")
+        return flat[order], dist[order], self.born[order]
+
     def neighbours(self, cell: int) -> list[int]:
-        """The flat cell and its neighbours in its slice (rows +-SLICES,
-        columns +-1, the same layer): where its minimum drifts to next time."""
+        """The flat cell and its neighbours (rows +-1 and +-SLICES, columns
+        +-1, the same layer): where its minimum drifts to next time, in its
+        slice or, for a dense row or a near node, beside it."""
         row, rest = divmod(int(cell), COLUMNS * 4)
         col, layer = divmod(rest, 4)
         return [
             (r * COLUMNS + c) * 4 + layer
-            for r in (row - SLICES, row, row + SLICES)
+            for r in (row - SLICES, row - 1, row, row + 1, row + SLICES)
             for c in (col - 1, col, col + 1)
             if 0 <= r < ROWS and 0 <= c < COLUMNS
         ]
@@ -168,21 +196,37 @@ class Sentinel:
         k_lo, k_hi = shapes_once_kappa_range(self.robot.sections[0])
         self.kappa1 = np.linspace(max(k_lo, centre - self.reach), min(k_hi, centre + self.reach), ROWS)
         self.configs = np.full((ROWS, COLUMNS, 4, 3, 3), np.nan)
+        self.near = np.zeros((ROWS, COLUMNS), dtype=bool)
+        self.born = np.zeros(0, dtype=int)
         self.turn = 0
         self.placed += 1
         self._evaluate(circle, np.arange(ROWS))
 
-    def _evaluate(self, circle: ObjectCircle, rows: np.ndarray) -> None:
-        """Every valid solution at the grid's nodes of these rows, stored."""
+    def _evaluate(self, circle: ObjectCircle, rows: np.ndarray, nodes: tuple | None = None) -> None:
+        """Every valid solution at the grid's nodes of these rows, and at
+        ``nodes`` (row and column indices, (K,) each), stored; the rows are
+        this update's fresh ones (:meth:`minima`)."""
         self.fresh = rows
-        self.configs[rows] = np.nan
+        row, col = (a.reshape(-1) for a in np.meshgrid(rows, np.arange(COLUMNS), indexing="ij"))
+        if nodes is not None:
+            row, col = np.concatenate([row, nodes[0]]), np.concatenate([col, nodes[1]])
+        self._evaluate_nodes(circle, row, col)
+
+    def _evaluate_nodes(self, circle: ObjectCircle, row: np.ndarray, col: np.ndarray) -> None:
+        """Every valid solution at these nodes ((K,) row and column indices)
+        stored, and which of them are near (:data:`NEAR`)."""
+        self.configs[row, col] = np.nan
+        self.near[row, col] = False
         kappa3 = on_circle_curvature(self.robot, self.model, circle.radius)
-        if kappa3 is None:
+        if kappa3 is None or len(row) == 0:
             return
         s1_axis = np.linspace(*self.robot.sections[0].length, COLUMNS)
-        row, col = (a.reshape(-1) for a in np.meshgrid(rows, np.arange(COLUMNS), indexing="ij"))
         cand = candidates(circle, self.kappa1[row], s1_axis[col])
-        node, layer = np.nonzero(cand["exists"])
+        slack = np.min(section_slack(self.robot.sections[1], cand["kappa2"], cand["s2"]), axis=-1)  # (K, 4)
+        with np.errstate(invalid="ignore"):
+            self.near[row, col] = np.any(cand["exists"] & (slack < 0) & (slack >= -NEAR), axis=1)
+            # section 2 inside its ranges, loosely: in_bounds_representation decides exactly
+            node, layer = np.nonzero(cand["exists"] & (slack >= -1e-6))
         if len(node) == 0:
             return
         configs = np.zeros((len(node), 3, 3))

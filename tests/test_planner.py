@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from helpers import table1_problem
-from octgrasp_nlp import ObjectCircle, check_configuration, solve
+from octgrasp_nlp import ObjectCircle, check_configuration, sentinel, solve
 from octgrasp_nlp.planner import Planner
 from octgrasp_nlp.problem import Problem
 from octgrasp_nlp.tracking import track_lines
@@ -85,6 +85,28 @@ def test_a_second_minimum_next_to_the_answer_is_found_at_once():
     assert all(a.warm for a in answers[1:])
     for step in (21, 22):
         assert same_as_cold(problem, circles[step], answers[step]), step
+
+
+def test_a_grasp_born_at_a_range_end_is_found_at_once(monkeypatch):
+    # Steps 68-69 of bench_planner.py's seed-5 trajectory with its fixed
+    # reference: between them grasps with s2 at its upper end appear, 0.52
+    # from the answer and 0.056 nearer the reference, at nodes that held no
+    # grasp at step 68 (section 2 just outside its ranges there).  The slice's
+    # rows alone miss them; the near nodes, re-evaluated every update, do not.
+    problem = table1_problem(1)
+    before = ObjectCircle([24.279325, 39.968557, 79.131389], [-0.42124535, -0.21615368, 0.88081209], 22.5)
+    after = ObjectCircle([24.526703, 39.601914, 78.234519], [-0.42427803, -0.19663197, 0.88392535], 22.5)
+    fixed = np.array([[0.01, 35.0, 0.5], [0.02, 35.0, 1.0], [0.0444, 53.5, 0.0]])  # bench_planner's
+    default, answers = sentinel.NEAR, {}
+    for near in (default, 0.0):
+        monkeypatch.setattr(sentinel, "NEAR", near)
+        planner = Planner(problem.robot, problem.model, reference=fixed)
+        planner.update(before)
+        answers[near] = planner.update(after)
+    answer = answers[default]
+    assert answer.kind == "warm" and answer.check.accepted and same_as_cold(problem, after, answer)
+    assert answer.config[1, 1] == pytest.approx(problem.robot.upper[1, 1])
+    assert answers[0.0].distance > answer.distance + 0.05  # without the near nodes: the farther grasp
 
 
 def test_a_jump_of_the_circle_or_of_the_reference_forces_the_full_search():
