@@ -124,9 +124,9 @@ class Approach:
 
     def plot(self, path: str | Path, circle: ObjectCircle | None = None, title: str = "approach") -> Path:
         """Write a PNG of the object and the chosen path as ghosted frames
-        (the last plan tried, its first penetrating sample in red, when none
-        is free): :func:`plot.plot_approach`."""
-        plan = self.chosen or self.plans[-1]
+        (when none is free, the last plan tried that has a path, its first
+        penetrating sample in red): :func:`plot.plot_approach`."""
+        plan = self.chosen or [p for p in self.plans if p.collision is not None][-1]
         hit = None if plan.collision is None else plan.collision.sample
         name = f"{title}: {plan.name}, " + ("free" if plan.free else f"penetrates at sample {hit}")
         return plot_approach(self.mesh, circle, plan.configs, name, path, hit)
@@ -281,7 +281,7 @@ def _into_stats(
     if config is None:
         stats["approach"] = {"free": False, "plan": None, "reason": "no grasp to approach"}
         return None
-    begin = None if start is None else read_reference(start)
+    begin = None if start is None else read_reference(start, "start")
     approach = plan_approach(mesh, robot, config, first_on_circle, begin)
     stats["approach"] = dict(approach.to_dict(), **extra)
     return approach

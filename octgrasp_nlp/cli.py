@@ -103,6 +103,7 @@ def _run_solve(args: argparse.Namespace) -> None:
     problem = _load_problem(args)
     if (args.object or args.start) and not args.approach:
         raise InputError("--object and --start are options of --approach")
+    _check_start(args, problem.robot)
     result = solve(
         problem,
         method=args.method,
@@ -200,6 +201,7 @@ def _run_grasp(args: argparse.Namespace) -> None:
         _warn(f"warning: {note}")
     if args.start and not args.approach:
         raise InputError("--start is an option of --approach")
+    _check_start(args, settings["robot"])
     result = grasp_object(obj, progress=sys.stderr.isatty() and args.json != "-", **settings)
     if args.approach:
         _grasp_approach(result, args)
@@ -226,6 +228,17 @@ def _say_approach(stats: dict[str, Any], args: argparse.Namespace) -> None:
         refused = [p["name"] for p in approach.get("plans", []) if not p["free"]]
         after = f" ({', '.join(refused)} refused)" if refused else ""
         _say(f"approach: {approach['plan']}, free, {len(approach['path'])} samples{gap}{after}")
+
+
+def _check_start(args: argparse.Namespace, robot: Any) -> None:
+    """A bad --start is an error before the search, not after it (``robot``
+    None: the OctArm)."""
+    if args.start:
+        from .approach import check_start  # deferred: trimesh, fcl (see above)
+        from .reference import read_reference
+        from .robot import octarm
+
+        check_start(read_reference(args.start, "start"), octarm() if robot is None else robot)
 
 
 def _grasp_approach(result: Any, args: argparse.Namespace) -> None:

@@ -19,6 +19,41 @@ from .representation import in_bounds_representation, section_slack, shapes_once
 from .robot import Robot
 
 
+def solutions(circle: ObjectCircle, kappa1: np.ndarray, s1: np.ndarray) -> dict[str, np.ndarray]:
+    """Every geometric Model-1 solution at given (k1, s1) pairs, listed:
+    :func:`candidates` without the slots that hold none.
+
+    Parameters
+    ----------
+    kappa1, s1 : (N,) float
+
+    Returns
+    -------
+    dict of (M,) arrays
+        ``node`` (index into the pairs) and ``layer`` (0-3: phi1 root x 2 +
+        tangent point), ``phi1``, ``kappa2`` (>= 0), ``s2``, ``phi2``, and
+        ``p1``, ``p2`` ((M, 3), cm).
+    """
+    phi1, exists = phi1_roots(kappa1, s1, circle)  # (N, 2)
+    # Section 2 only behind the roots that exist (4-90 % of them on the
+    # sentinel's grids): the rest of the work is per root.
+    node, root = np.nonzero(exists)
+    p1, t1, x1 = section1_tip(kappa1[node], s1[node], phi1[node, root])  # (R, 3)
+    tips, touch = tangent_points(p1, t1, circle)  # (R, 2, 3)
+    kappa2, s2, phi2 = arc_through(p1[:, None], t1[:, None], x1[:, None], tips)  # (R, 2)
+    at, branch = np.nonzero(touch[:, None] & np.isfinite(kappa2) & np.isfinite(s2))
+    return {
+        "node": node[at],
+        "layer": 2 * root[at] + branch,
+        "phi1": phi1[node[at], root[at]],
+        "kappa2": kappa2[at, branch],
+        "s2": s2[at, branch],
+        "phi2": phi2[at, branch],
+        "p1": p1[at],
+        "p2": tips[at, branch],
+    }
+
+
 def candidates(circle: ObjectCircle, kappa1: np.ndarray, s1: np.ndarray) -> dict[str, np.ndarray]:
     """Every geometric Model-1 solution at given (k1, s1) pairs: two phi1
     roots, two tangent points each.
@@ -31,25 +66,16 @@ def candidates(circle: ObjectCircle, kappa1: np.ndarray, s1: np.ndarray) -> dict
     -------
     dict of arrays with leading shape (N, 4)
         ``phi1``, ``kappa2`` (>= 0), ``s2``, ``phi2``, ``p1``, ``p2`` (cm,
-        trailing axis 3), and ``exists`` (bool).
+        trailing axis 3), and ``exists`` (bool); NaN where none exists.
     """
-    phi1, exists = phi1_roots(kappa1, s1, circle)  # (N, 2)
-    # Section 2 only behind the roots that exist (4-90 % of them on the
-    # sentinel's grids): the rest of the work is per root.
-    node, root = np.nonzero(exists)
-    p1, t1, x1 = section1_tip(kappa1[node], s1[node], phi1[node, root])  # (R, 3)
-    tips, touch = tangent_points(p1, t1, circle)  # (R, 2, 3)
-    kappa2, s2, phi2 = arc_through(p1[:, None], t1[:, None], x1[:, None], tips)  # (R, 2)
-    ok = touch[:, None] & np.isfinite(kappa2) & np.isfinite(s2)
-    shape = (len(kappa1), 2, 2)
-    out = {name: np.full(shape, np.nan) for name in ("kappa2", "s2", "phi2")}
-    out["p1"], out["p2"] = np.full(shape + (3,), np.nan), np.full(shape + (3,), np.nan)
-    out["exists"] = np.zeros(shape, dtype=bool)
-    for name, value in (("kappa2", kappa2), ("s2", s2), ("phi2", phi2), ("p2", tips), ("exists", ok)):
-        out[name][node, root] = value
-    out["p1"][node, root] = p1[:, None]
-    out["phi1"] = np.broadcast_to(phi1[:, :, None], shape)
-    return {name: value.reshape((len(kappa1), 4) + value.shape[3:]) for name, value in out.items()}
+    found = solutions(circle, kappa1, s1)
+    at = (found["node"], found["layer"])
+    out = {"exists": np.zeros((len(kappa1), 4), dtype=bool)}
+    out["exists"][at] = True
+    for name in ("phi1", "kappa2", "s2", "phi2", "p1", "p2"):
+        out[name] = np.full((len(kappa1), 4) + found[name].shape[1:], np.nan)
+        out[name][at] = found[name]
+    return out
 
 
 def first_solution(robot: Robot, circle: ObjectCircle, sizes: tuple[int, ...] = (9, 33, 65)) -> np.ndarray | None:

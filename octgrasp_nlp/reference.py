@@ -52,8 +52,9 @@ def check_reference(reference: Any, robot: Robot) -> np.ndarray:
     return canon
 
 
-def read_reference(text: str) -> list[float]:
-    """The numbers of a reference given on the command line: ``K1,S1,PHI1,...``
+def read_reference(text: str, what: str = "reference") -> list[float]:
+    """The numbers of a configuration given on the command line (a
+    reference, or ``what`` names it, e.g. ``"start"``): ``K1,S1,PHI1,...``
     or a JSON or TOML file with a ``config`` array (rows or flat)."""
     path = Path(text)
     if path.suffix.lower() in (".json", ".toml") or path.is_file():
@@ -76,5 +77,5 @@ def read_reference(text: str) -> list[float]:
         try:
             out.append(float(value))
         except (TypeError, ValueError):
-            raise InputError(f"reference value {value!r} is not a number") from None
+            raise InputError(f"{what} value {value!r} is not a number") from None
     return out

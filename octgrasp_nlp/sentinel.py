@@ -4,12 +4,13 @@ Between full ``near`` searches the planner (:mod:`planner`) follows the
 local minima of the distance it knows.  A new minimum can form anywhere in
 a family as the circle moves, and only a search over the whole solution set
 sees it.  The sentinel spreads such a search over the updates: Model-1
-solutions in closed form (:func:`closedform.candidates`: no root finding)
+solutions in closed form (:func:`closedform.solutions`: no root finding)
 on a (k1, s1) grid over the k1 span the tracks occupy, four solutions per
 node (two phi1 roots, two tangent points: four layers).  Each update
 re-evaluates one interleaved slice of the grid's k1 rows (every
-:data:`SLICES`-th), so that every :data:`SLICES` updates the whole grid has
-been seen, and the :data:`DENSE` rows either side of the answer's k1; the
+:data:`SLICES`-th: every :data:`SLICES` updates the whole grid has been
+seen), the :data:`DENSE` rows either side of the answer's k1, and the rows
+at k1's range ends (where the nearest grasp is often pressed); the
 discrete local minima of the distance to the reference over the rows just
 evaluated are the planner's candidates.  So are the solutions *born* at
 *near* nodes: nodes whose section 2 was just outside its ranges (by at most
@@ -28,7 +29,7 @@ import numpy as np
 from scipy import ndimage
 
 from .circle import ObjectCircle
-from .closedform import candidates
+from .closedform import solutions
 from .kinematics import chain, wrap_angle
 from .metric import canonical_distance
 from .models import GraspModel, on_circle_curvature, on_circle_lengths
@@ -130,6 +131,9 @@ class Sentinel:
             return
         rows = np.arange(self.turn % SLICES, ROWS, SLICES)
         self.turn += 1
+        # the rows at k1's range ends too: a nearest grasp pressed against k1's bound
+        ends = [r for r, at_end in ((0, lo <= k_lo), (ROWS - 1, hi >= k_hi)) if at_end]
+        rows = np.union1d(rows, np.array(ends, dtype=int))
         if answer_kappa1 is not None:  # every row near the answer's: a second minimum there
             at = int(np.argmin(np.abs(self.kappa1 - abs(answer_kappa1))))
             rows = np.union1d(rows, np.arange(max(0, at - DENSE), min(ROWS, at + DENSE + 1)))
@@ -221,17 +225,17 @@ class Sentinel:
         if kappa3 is None or len(row) == 0:
             return
         s1_axis = np.linspace(*self.robot.sections[0].length, COLUMNS)
-        cand = candidates(circle, self.kappa1[row], s1_axis[col])
-        slack = np.min(section_slack(self.robot.sections[1], cand["kappa2"], cand["s2"]), axis=-1)  # (K, 4)
-        with np.errstate(invalid="ignore"):
-            self.near[row, col] = np.any(cand["exists"] & (slack < 0) & (slack >= -NEAR), axis=1)
-            # section 2 inside its ranges, loosely: in_bounds_representation decides exactly
-            node, layer = np.nonzero(cand["exists"] & (slack >= -1e-6))
+        found = solutions(circle, self.kappa1[row], s1_axis[col])
+        slack = np.min(section_slack(self.robot.sections[1], found["kappa2"], found["s2"]), axis=-1)  # (M,)
+        self.near[row[found["node"]], col[found["node"]]] |= (slack < 0) & (slack >= -NEAR)
+        # section 2 inside its ranges, loosely: in_bounds_representation decides exactly
+        inside = slack >= -1e-6
+        node, layer = found["node"][inside], found["layer"][inside]
         if len(node) == 0:
             return
         configs = np.zeros((len(node), 3, 3))
-        configs[:, 0] = np.stack([self.kappa1[row[node]], s1_axis[col[node]], cand["phi1"][node, layer]], axis=-1)
-        configs[:, 1] = np.stack([cand[k][node, layer] for k in ("kappa2", "s2", "phi2")], axis=-1)
+        configs[:, 0] = np.stack([self.kappa1[row[node]], s1_axis[col[node]], found["phi1"][inside]], axis=-1)
+        configs[:, 1] = np.stack([found[k][inside] for k in ("kappa2", "s2", "phi2")], axis=-1)
         configs[:, 2, :2] = kappa3, on_circle_lengths(self.robot, self.model, circle.radius)[0]
         configs = in_bounds_representation(configs, self.robot)
         ok = np.all(np.isfinite(configs[:, :2]), axis=(1, 2))

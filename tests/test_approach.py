@@ -101,7 +101,7 @@ def test_solve_near_with_approach_on_the_command_line(case, tmp_path, capsys):
     assert "--approach" in capsys.readouterr().err
 
 
-def test_grasp_with_approach_plans_to_the_best_grasp_against_the_mesh(tmp_path, capsys):
+def test_grasp_with_approach_plans_to_the_best_grasp_against_the_mesh(tmp_path, capsys, monkeypatch):
     """On the duck example the straight line from the straight arm is free:
     the JSON path runs from the straight arm to the best grasp, and no sample
     of it sinks deeper than delta (trimesh's signed distances, not FCL)."""
@@ -120,6 +120,16 @@ def test_grasp_with_approach_plans_to_the_best_grasp_against_the_mesh(tmp_path, 
     assert depths.max() <= data["delta"] + 0.06  # the grasp presses by delta; capsules shrink by TOUCH_CM
     assert main(args + ["--start", "0,40,0,0,40,0,0,50,0"]) == 2  # an option of --approach
     assert "--approach" in capsys.readouterr().err
+    import octgrasp_nlp.grasping
+
+    def no_search(*_args, **_kwargs):
+        raise AssertionError("a bad --start is refused before the search")
+
+    monkeypatch.setattr(octgrasp_nlp.grasping, "grasp_object", no_search)
+    assert main(args + ["--approach", "--start", "0,40,x,0,40,0,0,50,0"]) == 2
+    assert capsys.readouterr().err.strip() == "error: start value 'x' is not a number"
+    assert main(args + ["--approach", "--start", "0,100,0,0,40,0,0,50,0"]) == 2
+    assert capsys.readouterr().err.strip() == "error: start is outside the arm's ranges"
 
 
 def test_path_search_goes_round_a_wall_in_configuration_space():
@@ -188,7 +198,7 @@ def test_on_the_tilted_bottle_both_fixed_plans_are_refused_and_the_searched_one_
     assert f"approach: searched, free, {len(path)} samples" in capsys.readouterr().out
 
 
-def test_a_start_inside_the_object_gets_a_searched_plan_that_says_so(case):
+def test_a_start_inside_the_object_gets_a_searched_plan_that_says_so(case, tmp_path):
     problem, grasp, _start, disc = case
     start = grasp.copy()
     start[2, 0] = problem.robot.upper[2, 0]  # section 3 curled tighter than the circle: through the disc
@@ -198,3 +208,5 @@ def test_a_start_inside_the_object_gets_a_searched_plan_that_says_so(case):
     assert searched.name == "searched" and not searched.free
     assert searched.note == "the start penetrates the object"
     assert approach.to_dict()["plans"][-1]["note"] == "the start penetrates the object"
+    # the picture shows the last plan with a path: reach-then-wrap, its first penetrating sample
+    assert approach.plot(tmp_path / "refused.png", problem.circle).stat().st_size > 10_000
