@@ -341,12 +341,16 @@ class Planner:
         samples, dist, cells = (np.concatenate(parts) for parts in zip(*found))
         order = np.argsort(dist, kind="stable")
         samples, dist, cells = samples[order], dist[order], cells[order]
-        live = {t.ident for t in tracks}
+        # a sample can lie in the basin of a track it has led to only if it
+        # is no nearer than that track's minimum
+        live = {t.ident: t.distance for t in tracks}
         nearest = answer.distance + DISCOVERY_MARGIN
         fresh = np.array(
             [
                 dist[k] < nearest
-                and all(self._explained.get(c) not in live for c in self.sentinel.neighbours(cells[k]))
+                and all(
+                    live.get(self._explained.get(c, -1), math.inf) > dist[k] for c in self.sentinel.neighbours(cells[k])
+                )
                 for k in range(len(cells))
             ],
             dtype=bool,
