@@ -36,10 +36,12 @@ from .models import GraspModel, on_circle_curvature, on_circle_lengths
 from .representation import in_bounds_representation, section_slack, shapes_once_kappa_range
 from .robot import Robot
 
-#: The grid: k1 rows, s1 columns over s1's range, interleaved slices of rows.
+#: The grid: k1 rows, s1 columns over s1's range, interleaved slices of rows
+#: (24: on bench_planner's six fixed-reference runs 1195 of 1200 answers were
+#: equal with 16 slices, 1194 with 24, and 24 cost 0.4 ms less per update).
 ROWS = 96
 COLUMNS = 57
-SLICES = 16
+SLICES = 24
 #: Rows on each side of the answer's k1 re-evaluated every update as well:
 #: a second minimum can form next to the answer's (0.04-0.11 away in the
 #: metric, in the same rows), too close for the slice's rows to resolve.
@@ -227,7 +229,8 @@ class Sentinel:
         s1_axis = np.linspace(*self.robot.sections[0].length, COLUMNS)
         found = solutions(circle, self.kappa1[row], s1_axis[col])
         slack = np.min(section_slack(self.robot.sections[1], found["kappa2"], found["s2"]), axis=-1)  # (M,)
-        self.near[row[found["node"]], col[found["node"]]] |= (slack < 0) & (slack >= -NEAR)
+        # a node is near when any of its solutions is (several share a node: or.at, not |=)
+        np.logical_or.at(self.near, (row[found["node"]], col[found["node"]]), (slack < 0) & (slack >= -NEAR))
         # section 2 inside its ranges, loosely: in_bounds_representation decides exactly
         inside = slack >= -1e-6
         node, layer = found["node"][inside], found["layer"][inside]

@@ -191,3 +191,29 @@ def test_the_track_command_reads_stdin_and_writes_one_line_each():
     for record, line in zip(records[:3], lines):
         circle = ObjectCircle(**json.loads(line))
         assert check_configuration(np.array(record["config"]), problem.robot, problem.model, circle).accepted
+
+
+def test_the_sentinels_near_nodes_are_those_with_a_solution_just_outside_section_2s_ranges():
+    """Near nodes (re-evaluated every update) against the rule written out
+    from closedform.candidates: some layer's solution exists with section 2
+    outside its ranges by at most NEAR; and the grid's stored solutions are
+    exactly the candidates inside every range."""
+    from octgrasp_nlp.closedform import candidates
+    from octgrasp_nlp.representation import section_slack
+
+    problem = table1_problem(1)
+    robot = problem.robot
+    s1_axis = np.linspace(*robot.sections[0].length, sentinel.COLUMNS)
+    for circle in moving(problem.circle, 3):
+        grid = sentinel.Sentinel(robot, problem.model)
+        grid.reset(circle, np.array([0.005, 0.02]))
+        row, col = (a.reshape(-1) for a in np.meshgrid(np.arange(sentinel.ROWS), s1_axis, indexing="ij"))
+        cand = candidates(circle, grid.kappa1[row], col)
+        with np.errstate(invalid="ignore"):
+            slack = np.min(section_slack(robot.sections[1], cand["kappa2"], cand["s2"]), axis=-1)  # (N, 4)
+            near = np.any(cand["exists"] & (slack < 0) & (slack >= -sentinel.NEAR), axis=1)
+            inside = cand["exists"] & (slack >= 0)
+        assert near.sum() > 50
+        np.testing.assert_array_equal(grid.near.reshape(-1), near)
+        held = np.isfinite(grid.configs[..., 0, 0]).reshape(-1, 4)
+        np.testing.assert_array_equal(held, inside)
