@@ -50,7 +50,7 @@ import trimesh
 
 from .circle import ObjectCircle
 from .collision import ObjectModel
-from .configpath import backbones, reach_then_wrap, sample_segment
+from .configpath import backbones, chain_samples, reach_then_wrap, sample_segment
 from .errors import InputError
 from .metric import canonical_form
 from .pathcheck import TOUCH_CM, ApproachPlan, Collision, check_plan, edge_check, first_penetration
@@ -207,17 +207,6 @@ def plan_approach(
     if not plans[-1].free:
         plans.append(searched_plan(model, robot, begin, grasp, first_on_circle, resolution_cm, seed))
     return Approach(tuple(plans), begin, resolution_cm, model.mesh)
-
-
-def chain_samples(waypoints: Any, resolution_cm: float) -> np.ndarray:
-    """Samples ((M, n, 3)) of a chain of straight lines through waypoints
-    ((W, n, 3)) at a resolution (:func:`configpath.sample_segment`), each
-    waypoint once; repeated waypoints are skipped."""
-    path = [np.asarray(waypoints[0], dtype=float)[None]]
-    for a, b in zip(waypoints[:-1], waypoints[1:]):
-        if np.any(np.abs(np.asarray(b) - np.asarray(a)) > 0):
-            path.append(sample_segment(a, b, resolution_cm)[1:])
-    return np.concatenate(path)
 
 
 def searched_plan(

@@ -6,13 +6,15 @@ samples one so that between consecutive samples no point of the backbone
 moves more than a given distance (measured at
 :data:`collision.SAMPLES_PER_SECTION` points per section: a uniform pass,
 then every interval split in proportion to its largest move, repeated until
-it holds); :func:`reach_then_wrap` gives the waypoints of the approach plan
+it holds); :func:`chain_samples` samples a chain of them through
+waypoints; :func:`reach_then_wrap` gives the waypoints of the approach plan
 of that name (:mod:`approach`).
 """
 
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -95,3 +97,14 @@ def reach_then_wrap(start: np.ndarray, grasp: np.ndarray, first_on_circle: int) 
     turned = reached.copy()
     turned[j:, 1:] = grasp[j:, 1:]
     return [np.array(start, dtype=float), straight, reached, turned, np.array(grasp, dtype=float)]
+
+
+def chain_samples(waypoints: Any, resolution_cm: float) -> np.ndarray:
+    """Samples ((M, n, 3)) of a chain of straight lines through waypoints
+    ((W, n, 3)) at a resolution (:func:`sample_segment`), each
+    waypoint once; repeated waypoints are skipped."""
+    path = [np.asarray(waypoints[0], dtype=float)[None]]
+    for a, b in zip(waypoints[:-1], waypoints[1:]):
+        if np.any(np.abs(np.asarray(b) - np.asarray(a)) > 0):
+            path.append(sample_segment(a, b, resolution_cm)[1:])
+    return np.concatenate(path)

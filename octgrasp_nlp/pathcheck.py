@@ -120,13 +120,20 @@ def nearest_distance(obj: ObjectModel, points: np.ndarray, batch: int = 256) -> 
     return best
 
 
+def shrunk_radius(robot: Robot, configs: np.ndarray, per_section: int) -> np.ndarray:
+    """The penetration test's capsule radius per sample and section, cm:
+    w/2 - delta - the chords' sagitta - TOUCH_CM ((M, n) for configurations
+    (M, n, 3) sampled at ``per_section`` chords)."""
+    return robot.width / 2 - robot.delta - TOUCH_CM - sagitta(configs, per_section)
+
+
 def first_penetration(obj: ObjectModel, robot: Robot, configs: np.ndarray, points: np.ndarray) -> Collision | None:
     """The first sample and section of ``configs`` ((M, n, 3); their
     backbones ``points`` (M, n, P + 1, 3)) that sink deeper than delta: FCL
     queries with capsules of radius w/2 - delta - sagitta - TOUCH_CM, for the
     sections that come near enough to the object's box to touch it."""
     per = points.shape[2] - 1
-    radius = robot.width / 2 - robot.delta - TOUCH_CM - sagitta(configs, per)  # (M, n)
+    radius = shrunk_radius(robot, configs, per)  # (M, n)
     half_chord = configs[:, :, 1] / per / 2
     near = np.min(box_distance(points, obj.mesh.bounds), axis=-1) <= radius + half_chord  # (M, n)
     for m, i in zip(*np.nonzero(near)):
@@ -162,7 +169,7 @@ def edge_check(obj: ObjectModel, robot: Robot, resolution_cm: float) -> Callable
         samples = sample_segment(a, b, resolution_cm)[1:]  # a: a tree node, already free
         samples = np.concatenate([samples[-1:], samples[:-1]])  # the far end first: most edges fail there
         points = backbones(samples)
-        radius = robot.width / 2 - robot.delta - TOUCH_CM - sagitta(samples, points.shape[2] - 1)
+        radius = shrunk_radius(robot, samples, points.shape[2] - 1)
         if np.any(obj.distance_bounds(points) < radius[..., None]):
             return False
         return first_penetration(obj, robot, samples, points) is None
