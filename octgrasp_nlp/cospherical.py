@@ -39,9 +39,10 @@ from .robot import Robot
 from .roots import bracket_roots, illinois
 
 
-def _planar_tip(kappa1: np.ndarray, s1: np.ndarray) -> tuple[np.ndarray, ...]:
+def planar_tip(kappa1: np.ndarray, s1: np.ndarray) -> tuple[np.ndarray, ...]:
     """Section 1's tip and tangent in the plane of its frame (x, z components):
-    ``radial, axial`` (cm) and ``sin(k s), cos(k s)``."""
+    ``radial, axial`` (cm) and ``sin(k s), cos(k s)``, each of the pins'
+    shape: what F depends on besides phi1 and the circle."""
     radial, _, axial = section_offset(kappa1, s1)  # the kinematics' own sinc form, exact at k = 0
     theta = kappa1 * s1
     return radial, axial, np.sin(theta), np.cos(theta)
@@ -61,7 +62,7 @@ def section1_tip(kappa1: np.ndarray, s1: np.ndarray, phi1: np.ndarray) -> tuple[
     p1, t1, x1 : (..., 3) float
         Tip in cm, unit tangent and unit x-axis of the tip frame.
     """
-    radial, axial, st, ct = _planar_tip(kappa1, s1)
+    radial, axial, st, ct = planar_tip(kappa1, s1)
     c, s = np.cos(phi1), np.sin(phi1)
     p1 = np.stack(np.broadcast_arrays(radial * c, radial * s, axial), axis=-1)
     t1 = np.stack(np.broadcast_arrays(-st * c, -st * s, ct), axis=-1)
@@ -84,7 +85,9 @@ def sphere_tangency(p1: np.ndarray, t1: np.ndarray, circle: ObjectCircle) -> np.
     )
 
 
-def trig_coefficients(kappa1: np.ndarray, s1: np.ndarray, circle: ObjectCircle) -> tuple[np.ndarray, ...]:
+def trig_coefficients(
+    kappa1: np.ndarray, s1: np.ndarray, circle: ObjectCircle, tip: tuple | None = None
+) -> tuple[np.ndarray, ...]:
     """``alpha, A, B`` with ``F(k1, s1, phi1) = alpha + A cos(phi1) + B sin(phi1)``
     (F of :func:`sphere_tangency`, cm^3).
 
@@ -92,9 +95,10 @@ def trig_coefficients(kappa1: np.ndarray, s1: np.ndarray, circle: ObjectCircle) 
     tangent ``(-sin, 0, cos)``; only the x components ``cx``, ``nx`` of C's
     centre and normal depend on phi1 there, F is ``alpha + beta cx + gamma nx``
     (the terms in ``cx nx`` cancel), and ``cx``, ``nx`` are first-order in
-    ``cos(phi1), sin(phi1)``.
+    ``cos(phi1), sin(phi1)``.  ``tip``: :func:`planar_tip` of these pins,
+    when already computed (a fixed grid under a moving circle).
     """
-    radial, axial, st, ct = _planar_tip(kappa1, s1)
+    radial, axial, st, ct = planar_tip(kappa1, s1) if tip is None else tip
     (Cx, Cy, Cz), (Nx, Ny, Nz) = circle.center, circle.normal
     k0 = float(circle.center @ circle.normal)
     e = circle.radius**2 - float(circle.center @ circle.center)
@@ -105,6 +109,21 @@ def trig_coefficients(kappa1: np.ndarray, s1: np.ndarray, circle: ObjectCircle) 
     beta = 2 * lever * st - 2 * radial * ct * Nz
     gamma = 2 * radial * (ct * Cz + q) + power * st
     return alpha, beta * Cx + gamma * Nx, beta * Cy + gamma * Ny
+
+
+def _root_ratio(alpha: np.ndarray, A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``-alpha / hypot(A, B)`` (the roots' cosine about their centre) and
+    whether F has roots: where it is finite and at most 1 in magnitude."""
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):  # inf, NaN: no root (exists)
+        ratio = -alpha / np.hypot(A, B)
+    return ratio, np.isfinite(ratio) & (np.abs(ratio) <= 1.0)
+
+
+def has_phi1_roots(kappa1: np.ndarray, s1: np.ndarray, circle: ObjectCircle, tip: tuple | None = None) -> np.ndarray:
+    """Whether any phi1 satisfies the sphere condition at (k1, s1): the
+    existence test of :func:`phi1_roots` alone, (...) bool.  ``tip`` as for
+    :func:`trig_coefficients`."""
+    return _root_ratio(*trig_coefficients(kappa1, s1, circle, tip))[1]
 
 
 def phi1_roots(kappa1: np.ndarray, s1: np.ndarray, circle: ObjectCircle) -> tuple[np.ndarray, np.ndarray]:
@@ -124,10 +143,7 @@ def phi1_roots(kappa1: np.ndarray, s1: np.ndarray, circle: ObjectCircle) -> tupl
     exists : (..., 2) bool
     """
     alpha, A, B = trig_coefficients(kappa1, s1, circle)
-    rho = np.hypot(A, B)
-    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):  # inf, NaN: no root (exists)
-        ratio = -alpha / rho
-    exists = np.isfinite(ratio) & (np.abs(ratio) <= 1.0)
+    ratio, exists = _root_ratio(alpha, A, B)
     spread = np.arccos(np.clip(ratio, -1.0, 1.0))
     centre = np.arctan2(B, A)
     phi = np.stack([centre + spread, centre - spread], axis=-1)

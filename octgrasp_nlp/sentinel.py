@@ -16,7 +16,11 @@ evaluated are the planner's candidates.  So are the solutions *born* at
 *near* nodes: nodes whose section 2 was just outside its ranges (by at most
 :data:`NEAR`) are re-evaluated every update, since as the circle moves a
 family grows there, at a range's end, where the nearest grasp often lies.
-When a track nears the edge of the span, the grid is moved and evaluated
+A family also grows where phi1's roots appear (F's trigonometric polynomial
+gains a double root): every update the whole grid's roots are tested (a
+few array operations per node, section 1's tip at the nodes kept), and the
+nodes where they have just appeared are evaluated, their solutions born
+there candidates too.  When a track nears the edge of the span, the grid is moved and evaluated
 whole.
 """
 
@@ -30,6 +34,7 @@ from scipy import ndimage
 
 from .circle import ObjectCircle
 from .closedform import solutions
+from .cospherical import has_phi1_roots, planar_tip
 from .kinematics import chain, wrap_angle
 from .metric import canonical_distance
 from .models import GraspModel, on_circle_curvature, on_circle_lengths
@@ -95,6 +100,11 @@ class Sentinel:
     ----------
     configs : (ROWS, COLUMNS, 4, 3, 3) float
         The stored solutions (NaN where none is valid).
+    near : (ROWS, COLUMNS) bool
+        Near nodes (:data:`NEAR`), re-evaluated every update.
+    rooted : (ROWS, COLUMNS) bool
+        Where phi1 had roots at the last update: a node where they appear
+        is evaluated at once.
     """
 
     robot: Robot
@@ -107,6 +117,12 @@ class Sentinel:
     fresh: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int), init=False)
     near: np.ndarray = field(default_factory=lambda: np.zeros((ROWS, COLUMNS), dtype=bool), init=False)
     born: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int), init=False)
+    rooted: np.ndarray = field(default_factory=lambda: np.zeros((ROWS, COLUMNS), dtype=bool), init=False)
+    # every node's (k1, s1), (ROWS * COLUMNS,) each
+    _pins: tuple[np.ndarray, np.ndarray] = field(
+        default_factory=lambda: (np.zeros(0), np.zeros(0)), init=False, repr=False
+    )
+    _tip: tuple = field(default=(), init=False, repr=False)  # cospherical.planar_tip at _pins
 
     def reset(self, circle: ObjectCircle, kappa1_seen: np.ndarray) -> None:
         """Place the grid over the k1 span of a family map's members
@@ -139,7 +155,13 @@ class Sentinel:
         if answer_kappa1 is not None:  # every row near the answer's: a second minimum there
             at = int(np.argmin(np.abs(self.kappa1 - abs(answer_kappa1))))
             rows = np.union1d(rows, np.arange(max(0, at - DENSE), min(ROWS, at + DENSE + 1)))
-        watched = self.near.copy()
+        # Where phi1's roots appear a family grows too, not only at near
+        # nodes; the test is cheap enough for the whole grid every update.
+        rooted = has_phi1_roots(*self._pins, circle, self._tip).reshape(ROWS, COLUMNS)
+        appeared, vanished = rooted & ~self.rooted, self.rooted & ~rooted
+        self.rooted = rooted
+        self.configs[vanished], self.near[vanished] = np.nan, False  # no solution there any more
+        watched = self.near | appeared
         watched[rows] = False
         row, col = np.nonzero(watched)
         before = np.any(np.isfinite(self.configs[row, col, :, 0, 0]), axis=-1)  # (K,): a solution held
@@ -207,6 +229,12 @@ class Sentinel:
         self.turn = 0
         self.placed += 1
         self._evaluate(circle, np.arange(ROWS))
+        # every node's pins, and section 1's tip at them, for the roots' test
+        s1_axis = np.linspace(*self.robot.sections[0].length, COLUMNS)
+        k1, s1 = np.meshgrid(self.kappa1, s1_axis, indexing="ij")
+        self._pins = (k1.reshape(-1), s1.reshape(-1))
+        self._tip = planar_tip(*self._pins)
+        self.rooted = has_phi1_roots(*self._pins, circle, self._tip).reshape(ROWS, COLUMNS)
 
     def _evaluate(self, circle: ObjectCircle, rows: np.ndarray, nodes: tuple | None = None) -> None:
         """Every valid solution at the grid's nodes of these rows, and at

@@ -34,6 +34,14 @@ def moving(circle, steps, step_cm=0.8, turn_rad=0.015):
     return out
 
 
+def _bench_planner():
+    """benchmarks/bench_planner.py as a module (its trajectories and reference)."""
+    spec = importlib.util.spec_from_file_location("bench_planner", ROOT / "benchmarks" / "bench_planner.py")
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    return bench
+
+
 def same_as_cold(problem, circle, answer):
     cold = solve(Problem(problem.robot, problem.model, circle), objective="near", reference=answer.reference)
     return abs(cold.stats["distance"] - answer.distance) <= 1e-6
@@ -75,9 +83,7 @@ def test_a_second_minimum_next_to_the_answer_is_found_at_once():
     # bench_planner.py's seed-2 trajectory with its fixed reference: at steps
     # 21-22 a minimum 0.09 from the answer's track (the same k1 rows) becomes
     # the nearest; the slice's rows alone found it three updates late.
-    spec = importlib.util.spec_from_file_location("bench_planner", ROOT / "benchmarks" / "bench_planner.py")
-    bench = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(bench)
+    bench = _bench_planner()
     problem = table1_problem(1)
     circles = bench.trajectory(problem.robot, problem.circle, 23, seed=2)
     planner = Planner(problem.robot, problem.model, reference=bench.FIXED_REFERENCE)
@@ -107,6 +113,28 @@ def test_a_grasp_born_at_a_range_end_is_found_at_once(monkeypatch):
     assert answer.kind == "warm" and answer.check.accepted and same_as_cold(problem, after, answer)
     assert answer.config[1, 1] == pytest.approx(problem.robot.upper[1, 1])
     assert answers[0.0].distance > answer.distance + 0.05  # without the near nodes: the farther grasp
+
+
+def test_a_grasp_born_where_phi1s_roots_appear_is_found_at_once(monkeypatch):
+    # Steps 93-94 of bench_planner.py's seed-3 trajectory with its fixed
+    # reference: between them phi1's roots appear at nodes of rows the slice
+    # does not hold (F gains a double root near phi1 = pi), and the grasps
+    # born there are nearer than every track.  The whole grid's roots are
+    # tested every update; without that test the farther grasp is kept
+    # until the slice reaches those rows.
+    bench = _bench_planner()
+    problem = table1_problem(1)
+    circles = bench.trajectory(problem.robot, problem.circle, 95, seed=3)
+    answers = {}
+    for watched in (True, False):
+        if not watched:  # roots everywhere, always: none ever appears
+            monkeypatch.setattr(sentinel, "has_phi1_roots", lambda k1, *_: np.ones(k1.shape, dtype=bool))
+        planner = Planner(problem.robot, problem.model, reference=bench.FIXED_REFERENCE)
+        answers[watched] = [planner.update(circle) for circle in circles][-1]
+    answer = answers[True]
+    assert answer.kind == "warm" and answer.check.accepted and same_as_cold(problem, circles[-1], answer)
+    assert abs(answer.config[0, 2]) > 3.0  # phi1 near pi, where the roots appeared
+    assert answers[False].distance > answer.distance + 1e-3
 
 
 def test_a_jump_of_the_circle_or_of_the_reference_forces_the_full_search():
