@@ -85,9 +85,7 @@ def sphere_tangency(p1: np.ndarray, t1: np.ndarray, circle: ObjectCircle) -> np.
     )
 
 
-def trig_coefficients(
-    kappa1: np.ndarray, s1: np.ndarray, circle: ObjectCircle, tip: tuple | None = None
-) -> tuple[np.ndarray, ...]:
+def trig_coefficients(kappa1: np.ndarray, s1: np.ndarray, circle: ObjectCircle) -> tuple[np.ndarray, ...]:
     """``alpha, A, B`` with ``F(k1, s1, phi1) = alpha + A cos(phi1) + B sin(phi1)``
     (F of :func:`sphere_tangency`, cm^3).
 
@@ -95,10 +93,9 @@ def trig_coefficients(
     tangent ``(-sin, 0, cos)``; only the x components ``cx``, ``nx`` of C's
     centre and normal depend on phi1 there, F is ``alpha + beta cx + gamma nx``
     (the terms in ``cx nx`` cancel), and ``cx``, ``nx`` are first-order in
-    ``cos(phi1), sin(phi1)``.  ``tip``: :func:`planar_tip` of these pins,
-    when already computed (a fixed grid under a moving circle).
+    ``cos(phi1), sin(phi1)``.
     """
-    radial, axial, st, ct = planar_tip(kappa1, s1) if tip is None else tip
+    radial, axial, st, ct = planar_tip(kappa1, s1)
     (Cx, Cy, Cz), (Nx, Ny, Nz) = circle.center, circle.normal
     k0 = float(circle.center @ circle.normal)
     e = circle.radius**2 - float(circle.center @ circle.center)
@@ -119,11 +116,45 @@ def _root_ratio(alpha: np.ndarray, A: np.ndarray, B: np.ndarray) -> tuple[np.nda
     return ratio, np.isfinite(ratio) & (np.abs(ratio) <= 1.0)
 
 
-def has_phi1_roots(kappa1: np.ndarray, s1: np.ndarray, circle: ObjectCircle, tip: tuple | None = None) -> np.ndarray:
-    """Whether any phi1 satisfies the sphere condition at (k1, s1): the
-    existence test of :func:`phi1_roots` alone, (...) bool.  ``tip`` as for
-    :func:`trig_coefficients`."""
-    return _root_ratio(*trig_coefficients(kappa1, s1, circle, tip))[1]
+def trig_basis(kappa1: np.ndarray, s1: np.ndarray) -> np.ndarray:
+    """The pins' factors of F's coefficients: ``alpha, A, B`` of
+    :func:`trig_coefficients` are ``trig_basis(k1, s1) @ trig_weights(circle)``.
+
+    Expanding :func:`trig_coefficients`, each coefficient is a sum of nine
+    products of section 1's tip terms (radial, axial, sin, cos and
+    ``q = sin radial - cos axial``) with the circle's; on a fixed grid under
+    a moving circle the tip's part is computed once.
+
+    Returns
+    -------
+    (..., 9) float
+    """
+    radial, axial, st, ct = planar_tip(kappa1, s1)
+    q = st * radial - ct * axial
+    rr = radial * radial + axial * axial
+    return np.stack([ct, q, axial * q, rr * ct, st, axial * st, radial * ct, radial * q, rr * st], axis=-1)
+
+
+def trig_weights(circle: ObjectCircle) -> np.ndarray:
+    """The circle's factors of F's coefficients (:func:`trig_basis`), (9, 3):
+    the columns give ``alpha, A, B``."""
+    (Cx, Cy, Cz), (Nx, Ny, Nz) = circle.center, circle.normal
+    k0 = float(circle.center @ circle.normal)
+    e = circle.radius**2 - float(circle.center @ circle.center)
+    alpha = [-2 * k0 * Cz - e * Nz, -2 * k0, 2 * Nz, Nz, 0.0, 0.0, 0.0, 0.0, 0.0]
+    beta = [0.0, 0.0, 0.0, 0.0, 2 * k0, -2 * Nz, -2 * Nz, 0.0, 0.0]
+    gamma = [0.0, 0.0, 0.0, 0.0, e, 2 * Cz, 2 * Cz, 2.0, -1.0]
+    b, g = np.array(beta), np.array(gamma)
+    return np.stack([np.array(alpha), Cx * b + Nx * g, Cy * b + Ny * g], axis=-1)
+
+
+def has_phi1_roots(basis: np.ndarray, circle: ObjectCircle) -> np.ndarray:
+    """Whether any phi1 satisfies the sphere condition at pins given by their
+    :func:`trig_basis` ((..., 9)): the existence test of :func:`phi1_roots`,
+    (...) bool.  (Rounding differs from :func:`phi1_roots`'s in the last bits:
+    the two can disagree only where F's two roots coincide to rounding.)"""
+    alpha, A, B = np.moveaxis(basis @ trig_weights(circle), -1, 0)
+    return _root_ratio(alpha, A, B)[1]
 
 
 def phi1_roots(kappa1: np.ndarray, s1: np.ndarray, circle: ObjectCircle) -> tuple[np.ndarray, np.ndarray]:

@@ -206,7 +206,7 @@ def casadi_chain(x: Any, n: int) -> tuple[list, list, list]:
     return vec, mat, tips
 
 
-def backbone_points(config: np.ndarray, per_section: int = 16) -> np.ndarray:
+def backbone_points(config: np.ndarray, per_section: int = 16, frames: Frames | None = None) -> np.ndarray:
     """Points along the central axis, for plotting and collision.
 
     Parameters
@@ -215,6 +215,8 @@ def backbone_points(config: np.ndarray, per_section: int = 16) -> np.ndarray:
         One configuration or a batch of them.
     per_section : int
         Samples per section, its base excluded and its tip included.
+    frames : Frames, optional
+        :func:`frames_from_config` of ``config``, when the caller has it.
 
     Returns
     -------
@@ -222,7 +224,7 @@ def backbone_points(config: np.ndarray, per_section: int = 16) -> np.ndarray:
         Row i holds section i from its base ``p_{i-1}`` to its tip ``p_i`` in cm.
     """
     config = np.asarray(config, dtype=float)
-    frames = frames_from_config(config)
+    frames = frames_from_config(config) if frames is None else frames
     fractions = np.linspace(0.0, 1.0, per_section + 1)
     kappa, s = config[..., 0, None], config[..., 1, None]  # (B..., n, 1)
     local = _as_array3(section_offset(kappa, fractions * s), kappa.shape[:-1] + fractions.shape)  # (B..., n, m, 3)

@@ -271,7 +271,7 @@ def check_configuration(config: np.ndarray, robot: Robot, model: GraspModel, cir
     ties = []
     for a, b in model.tied:
         ties.append(_circle_mismatch(circle_from_section(config, a, frames), circle_from_section(config, b, frames)))
-    on_circle_points = backbone_points(config, per_section=32)[list(model.on_circle)].reshape(-1, 3)
+    on_circle_points = backbone_points(config, per_section=32, frames=frames)[list(model.on_circle)].reshape(-1, 3)
     deviation = float(np.max(circle.distance(on_circle_points)))
     residual = float(max(junction + ties + [tangency_cm, deviation]))
     tangency = float(math.hypot(cond["tilt"], cond["radial"]) / r)

@@ -15,6 +15,7 @@ the slack measures (how far inside each range a configuration is).
 
 from __future__ import annotations
 
+import math
 from typing import Sequence
 
 import numpy as np
@@ -101,6 +102,9 @@ def in_bounds_representation(configs: np.ndarray, robot: Robot, tol: float = 1e-
     """
     out = np.array(configs, dtype=float)
     lo, hi = robot.lower, robot.upper
+    if len(out) == 1:  # the planner's per-track calls: the same rule in scalars, a tenth of the time
+        out[0] = _one_in_bounds(out[0].tolist(), lo.tolist(), hi.tolist(), tol)
+        return out
     bad = np.zeros(len(out), dtype=bool)
     for i in range(robot.n_sections):
         # an angle outside its range may still be inside once wrapped (-pi - 0.004 is pi - 0.004)
@@ -117,6 +121,32 @@ def in_bounds_representation(configs: np.ndarray, robot: Robot, tol: float = 1e-
         bad |= ~(keep_ok | flip_ok) | (s < lo[i, 1] - tol) | (s > hi[i, 1] + tol)
         out = flip(out, i, prefer_flip)
     out[bad] = np.nan
+    return out
+
+
+def _wrap(angle: float) -> float:
+    """:func:`kinematics.wrap_angle` of a float (Python's float % is numpy's: the same bits)."""
+    return (angle + math.pi) % (2 * math.pi) - math.pi
+
+
+def _one_in_bounds(config: list, lo: list, hi: list, tol: float) -> list:
+    """:func:`in_bounds_representation` of one configuration ((n, 3) nested
+    lists, the ranges likewise), step for step in floats."""
+    out = [list(row) for row in config]
+    for i, (k_lo, s_lo, p_lo) in enumerate(lo):
+        k_hi, s_hi, p_hi = hi[i]
+        if out[i][2] < p_lo - tol or out[i][2] > p_hi + tol:
+            out[i][2] = _wrap(out[i][2])
+        kappa, s, phi = out[i]
+        turned = _wrap(phi + math.pi)
+        keep_ok = k_lo - tol <= kappa <= k_hi + tol and p_lo - tol <= phi <= p_hi + tol
+        flip_ok = k_lo - tol <= -kappa <= k_hi + tol and p_lo - tol <= turned <= p_hi + tol
+        if not (keep_ok or flip_ok) or s < s_lo - tol or s > s_hi + tol:
+            return [[math.nan] * 3 for _ in out]
+        if flip_ok and (kappa < 0 or not keep_ok):
+            out[i][0], out[i][2] = -kappa, turned
+            if i + 1 < len(out):
+                out[i + 1][2] = _wrap(out[i + 1][2] + math.pi)
     return out
 
 

@@ -34,7 +34,7 @@ from scipy import ndimage
 
 from .circle import ObjectCircle
 from .closedform import solutions
-from .cospherical import has_phi1_roots, planar_tip
+from .cospherical import has_phi1_roots, trig_basis
 from .kinematics import chain, wrap_angle
 from .metric import canonical_distance
 from .models import GraspModel, on_circle_curvature, on_circle_lengths
@@ -118,11 +118,7 @@ class Sentinel:
     near: np.ndarray = field(default_factory=lambda: np.zeros((ROWS, COLUMNS), dtype=bool), init=False)
     born: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int), init=False)
     rooted: np.ndarray = field(default_factory=lambda: np.zeros((ROWS, COLUMNS), dtype=bool), init=False)
-    # every node's (k1, s1), (ROWS * COLUMNS,) each
-    _pins: tuple[np.ndarray, np.ndarray] = field(
-        default_factory=lambda: (np.zeros(0), np.zeros(0)), init=False, repr=False
-    )
-    _tip: tuple = field(default=(), init=False, repr=False)  # cospherical.planar_tip at _pins
+    _basis: np.ndarray = field(default_factory=lambda: np.zeros((0, 9)), init=False, repr=False)  # (ROWS * COLUMNS, 9)
 
     def reset(self, circle: ObjectCircle, kappa1_seen: np.ndarray) -> None:
         """Place the grid over the k1 span of a family map's members
@@ -157,7 +153,7 @@ class Sentinel:
             rows = np.union1d(rows, np.arange(max(0, at - DENSE), min(ROWS, at + DENSE + 1)))
         # Where phi1's roots appear a family grows too, not only at near
         # nodes; the test is cheap enough for the whole grid every update.
-        rooted = has_phi1_roots(*self._pins, circle, self._tip).reshape(ROWS, COLUMNS)
+        rooted = has_phi1_roots(self._basis, circle).reshape(ROWS, COLUMNS)
         appeared, vanished = rooted & ~self.rooted, self.rooted & ~rooted
         self.rooted = rooted
         self.configs[vanished], self.near[vanished] = np.nan, False  # no solution there any more
@@ -229,12 +225,11 @@ class Sentinel:
         self.turn = 0
         self.placed += 1
         self._evaluate(circle, np.arange(ROWS))
-        # every node's pins, and section 1's tip at them, for the roots' test
+        # section 1's tip terms at every node, for the roots' test
         s1_axis = np.linspace(*self.robot.sections[0].length, COLUMNS)
         k1, s1 = np.meshgrid(self.kappa1, s1_axis, indexing="ij")
-        self._pins = (k1.reshape(-1), s1.reshape(-1))
-        self._tip = planar_tip(*self._pins)
-        self.rooted = has_phi1_roots(*self._pins, circle, self._tip).reshape(ROWS, COLUMNS)
+        self._basis = trig_basis(k1.reshape(-1), s1.reshape(-1))
+        self.rooted = has_phi1_roots(self._basis, circle).reshape(ROWS, COLUMNS)
 
     def _evaluate(self, circle: ObjectCircle, rows: np.ndarray, nodes: tuple | None = None) -> None:
         """Every valid solution at the grid's nodes of these rows, and at

@@ -92,3 +92,38 @@ def test_backbone_ends_at_section_tips():
     # arc length of samples: consecutive chords are shorter than s/8 but close
     chords = np.linalg.norm(np.diff(pts[0], axis=0), axis=-1)
     assert np.all(chords <= 30.0 / 8 + 1e-12) and np.all(chords > 30.0 / 8 * 0.99)
+
+
+@pytest.mark.parametrize(
+    "sections",
+    [
+        [((-0.03, 0.03), (20.0, 40.0)), ((-0.04, 0.04), (20.0, 45.0)), ((0.0, 0.05), (30.0, 60.0))],
+        [((0.0, 0.03), (20.0, 40.0), (-1.0, 2.0)), ((-0.04, 0.01), (20.0, 45.0), (0.5, 3.0))],
+    ],
+    ids=["full-turn", "part-turn"],
+)
+def test_one_configurations_representation_is_the_batchs(sections):
+    """in_bounds_representation of one configuration (scalar arithmetic)
+    gives the bits of the same configuration in a batch (array arithmetic):
+    flips, wrapped angles, and NaN where no reading fits."""
+    from octgrasp_nlp.representation import in_bounds_representation
+    from octgrasp_nlp.robot import Robot, Section
+
+    robot = Robot(tuple(Section(*spec) for spec in sections))
+    n = robot.n_sections
+    rng = np.random.default_rng(7)
+    configs = np.stack(
+        [
+            rng.uniform(-0.06, 0.06, (400, n)),
+            rng.uniform(robot.lower[:, 1] - 2.0, robot.upper[:, 1] + 1.0, (400, n)),
+            rng.uniform(-7.0, 7.0, (400, n)),
+        ],
+        axis=-1,
+    )
+    configs[::7, :, 0] = 0.0  # straight sections
+    configs[::11, :, 2] = np.pi  # phi on the range's end
+    configs[::13, 0, 2] = np.nan
+    batch = in_bounds_representation(configs, robot)
+    assert 20 <= np.isfinite(batch[:, 0, 0]).sum() < 390  # both kinds of answer are exercised
+    for config, expected in zip(configs, batch):
+        np.testing.assert_array_equal(in_bounds_representation(config[None], robot)[0], expected)

@@ -81,6 +81,27 @@ def test_trigonometric_form_of_the_sphere_condition():
         )
 
 
+def test_the_sentinels_root_test_is_phi1_roots_existence():
+    """F's coefficients from the pins' basis and the circle's weights (the
+    expansion the sentinel tests the whole grid with) equal
+    trig_coefficients, and has_phi1_roots says where phi1_roots finds roots."""
+    from octgrasp_nlp.cospherical import has_phi1_roots, phi1_roots, trig_basis, trig_coefficients, trig_weights
+
+    rng = np.random.default_rng(4)
+    for _, problem in _random_pinned_problems(5, seed=3):
+        k1, s1 = rng.uniform(-0.03, 0.03, 2000), rng.uniform(20, 50, 2000)
+        basis = trig_basis(k1, s1)
+        expected = np.array(trig_coefficients(k1, s1, problem.circle))
+        np.testing.assert_allclose(
+            (basis @ trig_weights(problem.circle)).T, expected, atol=1e-11 * np.abs(expected).max()
+        )
+        _, exists = phi1_roots(k1, s1, problem.circle)
+        alpha, a, b = expected
+        clear = np.abs(np.abs(alpha) / np.hypot(a, b) - 1.0) > 1e-9  # not a double root to rounding
+        assert 100 < exists[:, 0].sum() < 1900
+        np.testing.assert_array_equal(has_phi1_roots(basis, problem.circle)[clear], exists[clear, 0])
+
+
 def test_tangent_points_touch_the_circle():
     problem = table1_problem(1)
     rng = np.random.default_rng(1)

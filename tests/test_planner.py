@@ -128,7 +128,7 @@ def test_a_grasp_born_where_phi1s_roots_appear_is_found_at_once(monkeypatch):
     answers = {}
     for watched in (True, False):
         if not watched:  # roots everywhere, always: none ever appears
-            monkeypatch.setattr(sentinel, "has_phi1_roots", lambda k1, *_: np.ones(k1.shape, dtype=bool))
+            monkeypatch.setattr(sentinel, "has_phi1_roots", lambda basis, _circle: np.ones(len(basis), dtype=bool))
         planner = Planner(problem.robot, problem.model, reference=bench.FIXED_REFERENCE)
         answers[watched] = [planner.update(circle) for circle in circles][-1]
     answer = answers[True]
