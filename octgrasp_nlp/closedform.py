@@ -32,7 +32,8 @@ def solutions(circle: ObjectCircle, kappa1: np.ndarray, s1: np.ndarray) -> dict[
     dict of (M,) arrays
         ``node`` (index into the pairs) and ``layer`` (0-3: phi1 root x 2 +
         tangent point), ``phi1``, ``kappa2`` (>= 0), ``s2``, ``phi2``, and
-        ``p1``, ``p2`` ((M, 3), cm).
+        ``p1``, ``p2`` ((M, 3), cm), ``t1``, ``x1`` ((M, 3): section 1's tip
+        tangent and x-axis).
     """
     phi1, exists = phi1_roots(kappa1, s1, circle)  # (N, 2)
     # Section 2 only behind the roots that exist (4-90 % of them on the
@@ -51,6 +52,8 @@ def solutions(circle: ObjectCircle, kappa1: np.ndarray, s1: np.ndarray) -> dict[
         "phi2": phi2[at, branch],
         "p1": p1[at],
         "p2": tips[at, branch],
+        "t1": t1[at],
+        "x1": x1[at],
     }
 
 

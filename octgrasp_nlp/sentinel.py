@@ -35,7 +35,7 @@ from scipy import ndimage
 from .circle import ObjectCircle
 from .closedform import solutions
 from .cospherical import has_phi1_roots, trig_basis
-from .kinematics import chain, wrap_angle
+from .kinematics import wrap_angle
 from .metric import canonical_distance
 from .models import GraspModel, on_circle_curvature, on_circle_lengths
 from .representation import in_bounds_representation, section_slack, shapes_once_kappa_range
@@ -63,26 +63,34 @@ MARGIN = 1.0
 EDGE = 0.2
 
 
-def phi_onto(configs: np.ndarray, circle: ObjectCircle, kappa3: float) -> np.ndarray:
+PHI_ONTO_NEEDS = ("t1", "x1", "p2", "kappa2", "s2", "phi2")
+
+
+def phi_onto(found: dict[str, np.ndarray], circle: ObjectCircle, kappa3: float) -> np.ndarray:
     """phi3 turning section 3's plane into the circle's, as
     :func:`cospherical.phi_onto_circle` (its x-axis along ``sign(kappa3)
-    (p2 - c)``), from :func:`kinematics.chain` of sections 1-2 directly: a
-    quarter of the time for the sentinel's few hundred configurations.
+    (p2 - c)``), from the solutions' own vectors (:func:`closedform.solutions`:
+    section 1's tip frame, section 2's arc) rather than the kinematics: a
+    tenth of the time.  For section 2 as the solutions write it (kappa2 >= 0).
 
     Parameters
     ----------
-    configs : (N, 3, 3) float
+    found : dict of (N,) and (N, 3) arrays
+        ``t1``, ``x1``, ``p2``, ``kappa2``, ``s2``, ``phi2``.
 
     Returns
     -------
     (N,) float, rad
     """
-    points, _, tips = chain(*(list(configs[:, :2, k].T) for k in range(3)))
-    tip = tips[2]
-    x3 = math.copysign(1.0, kappa3) * (np.stack(points[2], axis=-1) - circle.center)
-    along_x = sum(x3[:, i] * tip[i][0] for i in range(3))
-    along_y = sum(x3[:, i] * tip[i][1] for i in range(3))
-    return wrap_angle(np.arctan2(along_y, along_x))
+    t1, x1 = found["t1"], found["x1"]
+    turn = found["phi2"][:, None]
+    y1 = np.cross(t1, x1)
+    x2 = np.cos(turn) * x1 + np.sin(turn) * y1  # section 2's base frame: x2, y2, t1
+    y2 = np.cos(turn) * y1 - np.sin(turn) * x1
+    bend = (found["kappa2"] * found["s2"])[:, None]
+    x_tip = np.cos(bend) * x2 + np.sin(bend) * t1  # its tip frame (Ry(-bend)): x_tip, y2
+    x3 = math.copysign(1.0, kappa3) * (found["p2"] - circle.center)
+    return wrap_angle(np.arctan2(np.einsum("ij,ij->i", x3, y2), np.einsum("ij,ij->i", x3, x_tip)))
 
 
 @dataclass
@@ -263,8 +271,8 @@ class Sentinel:
         configs[:, 0] = np.stack([self.kappa1[row[node]], s1_axis[col[node]], found["phi1"][inside]], axis=-1)
         configs[:, 1] = np.stack([found[k][inside] for k in ("kappa2", "s2", "phi2")], axis=-1)
         configs[:, 2, :2] = kappa3, on_circle_lengths(self.robot, self.model, circle.radius)[0]
+        configs[:, 2, 2] = phi_onto({k: found[k][inside] for k in PHI_ONTO_NEEDS}, circle, kappa3)
+        # the flips of the in-range reading turn phi3 with section 2 (representation.flip)
         configs = in_bounds_representation(configs, self.robot)
-        ok = np.all(np.isfinite(configs[:, :2]), axis=(1, 2))
-        configs, node, layer = configs[ok], node[ok], layer[ok]
-        configs[:, 2, 2] = phi_onto(configs, circle, kappa3)
-        self.configs[row[node], col[node], layer] = configs
+        ok = np.all(np.isfinite(configs), axis=(1, 2))
+        self.configs[row[node[ok]], col[node[ok]], layer[ok]] = configs[ok]

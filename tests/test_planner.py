@@ -245,3 +245,6 @@ def test_the_sentinels_near_nodes_are_those_with_a_solution_just_outside_section
         np.testing.assert_array_equal(grid.near.reshape(-1), near)
         held = np.isfinite(grid.configs[..., 0, 0]).reshape(-1, 4)
         np.testing.assert_array_equal(held, inside)
+        # every stored solution is a grasp, by forward kinematics (phi3 too)
+        stored = grid.configs.reshape(-1, 3, 3)[held.reshape(-1)]
+        assert all(check_configuration(c, robot, problem.model, circle).accepted for c in stored[::7])
