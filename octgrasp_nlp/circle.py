@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import InputError
+from .kinematics import cross
 from .options import WRAP_RULES
 from .representation import admits_curvature
 from .robot import Robot, Section
@@ -55,12 +56,18 @@ class ObjectCircle:
 
     def basis(self) -> tuple[np.ndarray, np.ndarray]:
         """Two unit vectors ``u, v`` spanning the circle's plane, with
-        ``u x v = normal``."""
-        n = self.normal
-        helper = np.eye(3)[int(np.argmin(np.abs(n)))]
-        u = np.cross(n, helper)
-        u /= np.linalg.norm(u)
-        return u, np.cross(n, u)
+        ``u x v = normal`` (computed once: the circle is immutable)."""
+        found = self.__dict__.get("_basis")
+        if found is None:
+            n = self.normal
+            helper = np.eye(3)[int(np.argmin(np.abs(n)))]
+            u = cross(n, helper)
+            u /= np.linalg.norm(u)
+            found = (u, cross(n, u))
+            for vector in found:
+                vector.setflags(write=False)  # shared by every caller
+            object.__setattr__(self, "_basis", found)
+        return found
 
     def distance(self, points: np.ndarray) -> np.ndarray:
         """Distance of points to the circle (the curve, not the disc).

@@ -32,7 +32,7 @@ import math
 import numpy as np
 
 from .circle import ObjectCircle
-from .kinematics import frames_from_config, section_offset, sinc, wrap_angle
+from .kinematics import cross, frames_from_config, section_offset, sinc, wrap_angle
 from .models import GraspModel, on_circle_curvature, on_circle_lengths
 from .representation import in_bounds_representation
 from .robot import Robot
@@ -206,7 +206,7 @@ def tangent_points(p1: np.ndarray, t1: np.ndarray, circle: ObjectCircle) -> tupl
         ratio2 = r * r * nt * nt / m2  # (r / |X - c|)^2
         valid = (ratio2 <= 1.0) & (m2 > 0)
         along = (r * r * nt / m2)[..., None] * m
-        across = (r * np.sqrt(np.clip(1.0 - ratio2, 0.0, None)) / np.sqrt(m2))[..., None] * np.cross(n, m)
+        across = (r * np.sqrt(np.clip(1.0 - ratio2, 0.0, None)) / np.sqrt(m2))[..., None] * cross(n, m)
     pts = np.stack([c + along + across, c + along - across], axis=-2)
     pts[~valid] = np.nan
     return pts, valid
@@ -242,7 +242,7 @@ def arc_through(
     s2 = length / sinc(beta)
     # For kappa > 0 the arc bends towards -x of its frame.
     bend = chord - np.einsum("...i,...i->...", chord, t1)[..., None] * t1
-    y1 = np.cross(t1, x1)
+    y1 = cross(t1, x1)
     phi2 = np.arctan2(-np.einsum("...i,...i->...", bend, y1), -np.einsum("...i,...i->...", bend, x1))
     return kappa2, s2, wrap_angle(phi2)
 

@@ -273,6 +273,25 @@ def circle_from_section(config: np.ndarray, index: int, frames: Frames | None = 
     return SectionCircle(center=center, normal=frames.section_frames[..., index, :, 1], radius=radius)
 
 
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.cross`` of 3-vectors on the last axis (broadcast), without its
+    axis handling: the same products and differences, the same bits, in a
+    third of the time for the small arrays of the hot paths.
+
+    Parameters
+    ----------
+    a, b : (..., 3) float
+
+    Returns
+    -------
+    (..., 3) float
+    """
+    a, b = np.asarray(a), np.asarray(b)
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack(np.broadcast_arrays(a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0), axis=-1)
+
+
 def wrap_angle(angle: Any) -> Any:
     """Wrap radians to [-pi, pi)."""
     return (np.asarray(angle) + np.pi) % (2 * np.pi) - np.pi

@@ -28,6 +28,7 @@ its minimiser is not the metric's nearest grasp.
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 from typing import Any
 
 import casadi as ca
@@ -63,9 +64,11 @@ def canonical_form(configs: np.ndarray, robot: Robot) -> np.ndarray:
     return canonical(out, robot)
 
 
+@lru_cache(maxsize=64)
 def metric_weights(robot: Robot) -> np.ndarray:
     """One over each variable's scale: its range's width (kappa in 1/cm, s
-    in cm), a full turn for phi; 0 for a range of zero width.
+    in cm), a full turn for phi; 0 for a range of zero width.  Computed once
+    per robot (a robot is immutable); the array is read-only.
 
     Returns
     -------
@@ -75,6 +78,7 @@ def metric_weights(robot: Robot) -> np.ndarray:
     width = robot.upper - robot.lower
     weights = np.where(width > 1e-12, 1.0 / np.where(width > 1e-12, width, 1.0), 0.0)
     weights[:, 2] = 1.0 / PHI_SCALE
+    weights.setflags(write=False)
     return weights
 
 

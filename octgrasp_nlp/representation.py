@@ -105,6 +105,12 @@ def in_bounds_representation(configs: np.ndarray, robot: Robot, tol: float = 1e-
     if len(out) == 1:  # the planner's per-track calls: the same rule in scalars, a tenth of the time
         out[0] = _one_in_bounds(out[0].tolist(), lo.tolist(), hi.tolist(), tol)
         return out
+    kappa, phi = out[..., 0], out[..., 2]
+    as_written = (kappa >= 0) & (kappa >= lo[:, 0] - tol) & (kappa <= hi[:, 0] + tol)
+    if np.all(as_written & (phi >= lo[:, 2] - tol) & (phi <= hi[:, 2] + tol)):
+        # every section inside as written, kappa >= 0: no wrap, no flip, only the lengths to test
+        out[np.any((out[..., 1] < lo[:, 1] - tol) | (out[..., 1] > hi[:, 1] + tol), axis=1)] = np.nan
+        return out
     bad = np.zeros(len(out), dtype=bool)
     for i in range(robot.n_sections):
         # an angle outside its range may still be inside once wrapped (-pi - 0.004 is pi - 0.004)

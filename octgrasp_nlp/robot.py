@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any, Mapping
 
 import numpy as np
@@ -105,15 +106,17 @@ class Robot:
     def n_sections(self) -> int:
         return len(self.sections)
 
-    @property
+    @cached_property
     def lower(self) -> np.ndarray:
-        """(n, 3) float: lower bounds of ``(kappa, s, phi)`` per section."""
-        return np.array([[s.kappa[0], s.length[0], s.phi[0]] for s in self.sections])
+        """(n, 3) float: lower bounds of ``(kappa, s, phi)`` per section
+        (computed once, read-only: the robot is immutable)."""
+        return _read_only([[s.kappa[0], s.length[0], s.phi[0]] for s in self.sections])
 
-    @property
+    @cached_property
     def upper(self) -> np.ndarray:
-        """(n, 3) float: upper bounds of ``(kappa, s, phi)`` per section."""
-        return np.array([[s.kappa[1], s.length[1], s.phi[1]] for s in self.sections])
+        """(n, 3) float: upper bounds of ``(kappa, s, phi)`` per section
+        (computed once, read-only)."""
+        return _read_only([[s.kappa[1], s.length[1], s.phi[1]] for s in self.sections])
 
     @property
     def reach(self) -> float:
@@ -132,6 +135,12 @@ class Robot:
         """
         config = np.asarray(config, dtype=float)
         return bool(np.all(config >= self.lower - tol) and np.all(config <= self.upper + tol))
+
+
+def _read_only(rows: list) -> np.ndarray:
+    out = np.array(rows, dtype=float)
+    out.setflags(write=False)
+    return out
 
 
 def octarm() -> Robot:

@@ -35,7 +35,7 @@ from scipy import ndimage
 from .circle import ObjectCircle
 from .closedform import solutions
 from .cospherical import has_phi1_roots, trig_basis
-from .kinematics import wrap_angle
+from .kinematics import cross, wrap_angle
 from .metric import canonical_distance
 from .models import GraspModel, on_circle_curvature, on_circle_lengths
 from .representation import in_bounds_representation, section_slack, shapes_once_kappa_range
@@ -84,7 +84,7 @@ def phi_onto(found: dict[str, np.ndarray], circle: ObjectCircle, kappa3: float) 
     """
     t1, x1 = found["t1"], found["x1"]
     turn = found["phi2"][:, None]
-    y1 = np.cross(t1, x1)
+    y1 = cross(t1, x1)
     x2 = np.cos(turn) * x1 + np.sin(turn) * y1  # section 2's base frame: x2, y2, t1
     y2 = np.cos(turn) * y1 - np.sin(turn) * x1
     bend = (found["kappa2"] * found["s2"])[:, None]

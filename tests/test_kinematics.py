@@ -127,3 +127,13 @@ def test_one_configurations_representation_is_the_batchs(sections):
     assert 20 <= np.isfinite(batch[:, 0, 0]).sum() < 390  # both kinds of answer are exercised
     for config, expected in zip(configs, batch):
         np.testing.assert_array_equal(in_bounds_representation(config[None], robot)[0], expected)
+    # batches already in range as written (the shortcut of no flips): lengths out of range, and a
+    # curvature a rounding below 0, which is still flipped
+    inside = batch[np.isfinite(batch[:, 0, 0]) & np.all(batch[:, :, 0] >= 0, axis=1)]
+    assert len(inside) >= 10
+    for change in (None, (1, 1, robot.upper[1, 1] + 0.5), (0, 0, -1e-13)):
+        probe = inside.copy()
+        if change is not None:
+            probe[::3, change[0], change[1]] = change[2]
+        singles = np.array([in_bounds_representation(c[None], robot)[0] for c in probe])
+        np.testing.assert_array_equal(in_bounds_representation(probe, robot), singles)
