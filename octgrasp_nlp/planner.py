@@ -42,6 +42,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from . import watch
 from .circle import ObjectCircle
 from .families import LINK_CM
 from .kinematics import casadi_chain, wrap_angle
@@ -74,13 +75,8 @@ LAZY_EVERY = 4
 LAZY_MARGIN = 0.1
 #: Tracks kept from a cold search (the nearest polished answers).
 MAX_TRACKS = 4
-#: The sentinel's nearest sample is polished when it is at most this much
-#: (metric) farther than the nearest track: a sample of a new minimum's basin
-#: lies above the minimum by about the grid's step times the slope.
-DISCOVERY_MARGIN = 0.03
-#: A sentinel minimum nearer than this to a track (metric, as written) is
-#: taken to be that track's own sample (about a grid step away).
-NOVELTY = 0.08
+#: Updates before the watch polishes again a cell whose polish failed.
+RETRY_AFTER = 24
 #: A polished sentinel minimum this close to a track (metric, as written)
 #: has led to that track (IPOPT's tolerance, with margin).
 SAME_MINIMUM = 1e-5
@@ -161,6 +157,8 @@ class Planner:
         self._idents, self._placed = 0, 0
         self._held: np.ndarray | None = None
         self._explained: dict[int, int] = {}  # sentinel cell -> the track its minimum led to
+        self._failed: dict[int, int] = {}  # sentinel cell -> the watch's update count when its polish failed
+        self._updates = 0  # the watch's updates
 
     def end_points(self, config: np.ndarray) -> np.ndarray:
         """(n, 3) float: the section end points p_1 .. p_n of a configuration, cm."""
@@ -263,7 +261,7 @@ class Planner:
         if self.sentinel is None:
             return False
         self.sentinel.reset(circle, np.array([t.config[0, 0] for t in tracks]))
-        self._placed, self._explained = self.sentinel.placed, {}
+        self._placed, self._explained, self._failed = self.sentinel.placed, {}, {}
         samples, _, cells = self.sentinel.minima(given[1])
         for sample, cell in zip(samples[:RECOVERY_MINIMA], cells):
             self._polish_sample(circle, sample, int(cell), bounds, ref, given, tracks)
@@ -287,6 +285,8 @@ class Planner:
         if config is not None:
             found = self._keep(tracks, config, self.end_points(config), given[1], -1, lam, same=SAME_MINIMUM)
             self._explained[cell] = found.ident
+        else:
+            self._failed[cell] = self._updates
 
     def _twins(self, config: np.ndarray) -> list[np.ndarray]:
         """The configuration, and for each straight section before the circle
@@ -322,51 +322,36 @@ class Planner:
         return tracks[-1]
 
     def _watch(self, circle: ObjectCircle, bounds: tuple, ref: np.ndarray, given: tuple, tracks: list[_Track]) -> None:
-        """The sentinel (:mod:`sentinel`): one of its local minima within
-        :data:`DISCOVERY_MARGIN` of the nearest track, not yet known to lead
-        to a live track, is polished; a new minimum becomes a track.  The
-        nearest one below the answer's distance comes first (a sample nearer
-        than a local minimum lies outside its basin: it leads to a nearer
-        minimum); without one, the one farthest from every track, at least
-        :data:`NOVELTY` from them.  Which track each polished cell led to is
-        remembered until the grid moves, so that a cell is polished once."""
+        """The sentinel (:mod:`sentinel`) refreshed, and one of its samples
+        polished (:func:`watch.choose` says which); a new minimum becomes a
+        track.  Which track each polished cell led to is remembered until the
+        grid moves, so that a cell is polished once; a cell whose polish
+        failed is left for :data:`RETRY_AFTER` updates."""
         if self.sentinel is None or not tracks:
             return
         answer = min(tracks, key=lambda t: t.distance)
         self.sentinel.update(circle, np.array([t.config[0, 0] for t in tracks]), answer.config[0, 0])
         if self._placed != self.sentinel.placed:
-            self._placed, self._explained = self.sentinel.placed, {}
+            self._placed, self._explained, self._failed = self.sentinel.placed, {}, {}
+        self._updates += 1
         readings = given[1]
-        found = [self.sentinel.minima(readings), self.sentinel.births(readings)]
-        samples, dist, cells = (np.concatenate(parts) for parts in zip(*found))
-        order = np.argsort(dist, kind="stable")
-        samples, dist, cells = samples[order], dist[order], cells[order]
-        # a sample can lie in the basin of a track it has led to only if it
-        # is no nearer than that track's minimum
-        live = {t.ident: t.distance for t in tracks}
-        nearest = answer.distance + DISCOVERY_MARGIN
-        fresh = np.array(
-            [
-                dist[k] < nearest
-                and all(
-                    live.get(self._explained.get(c, -1), math.inf) > dist[k] for c in self.sentinel.neighbours(cells[k])
-                )
-                for k in range(len(cells))
-            ],
-            dtype=bool,
-        )
-        if not fresh.any():
-            return
-        below = np.nonzero(fresh & (dist < answer.distance))[0]
-        if len(below):  # nearer than the answer: not in its basin, so a nearer minimum; the nearest first
-            pick = int(below[0])
-        else:  # within the margin: the most novel, the one farthest from every track
-            flat = samples[fresh].reshape(int(fresh.sum()), -1)
-            novelty = np.min([squared_distance(flat, t.config.reshape(1, -1), self.robot) for t in tracks], axis=0)
-            if np.sqrt(novelty.max()) < NOVELTY:
+        grid = self._candidates([self.sentinel.minima(readings), self.sentinel.births(readings)])
+        slivers = self._candidates([watch.novel(self.sentinel.slivers(readings), tracks, answer.distance, self.robot)])
+        # the grid's samples below the answer, then the sliver starts (rarely a grasp), then the grid's others
+        for found, below_only in ((grid, True), (slivers, True), (grid, False)):
+            pick = watch.choose(found, tracks, self._explained, self.sentinel.neighbours, self.robot, below_only)
+            if pick is not None:
+                self._polish_sample(circle, found[0][pick], int(found[2][pick]), bounds, ref, given, tracks)
                 return
-            pick = int(np.nonzero(fresh)[0][np.argmax(novelty)])
-        self._polish_sample(circle, samples[pick], int(cells[pick]), bounds, ref, given, tracks)
+
+    def _candidates(self, parts: list) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Sentinel samples (configs, distances, cells) from several sources,
+        nearest first, without the cells whose polish failed in the last
+        :data:`RETRY_AFTER` updates."""
+        samples, dist, cells = (np.concatenate(group) for group in zip(*parts))
+        order = np.argsort(dist, kind="stable")
+        order = order[[self._updates - self._failed.get(int(c), -RETRY_AFTER) >= RETRY_AFTER for c in cells[order]]]
+        return samples[order], dist[order], cells[order]
 
     def _resolve(
         self, circle: ObjectCircle, track: _Track, bounds: tuple, ref: np.ndarray, given: tuple[np.ndarray, np.ndarray]
@@ -404,7 +389,7 @@ class Planner:
                 self.sentinel = search.grid
             else:
                 self.sentinel.reset(problem.circle, search.map_kappa1)
-            self._placed, self._explained = self.sentinel.placed, {}
+            self._placed, self._explained, self._failed = self.sentinel.placed, {}, {}
         if not search.answers:
             return PlanAnswer("infeasible", None, math.nan, None, "full", reason)
         best = search.answers[0]

@@ -56,6 +56,12 @@ DENSE = 2
 #: circle moves a solution can be born there, at a range's end, and be the
 #: nearest at once; near nodes are re-evaluated every update.
 NEAR = 0.1
+#: A solution whose section 2 is outside its ranges by at most this (a
+#: fraction of each range, as :data:`NEAR`), at a node with no grasp beside
+#: it in its layer, may hide a *sliver*: grasps between the grid's nodes at a
+#: corner of ranges (seen: s1 and s2 at their upper ends, k1 within 1e-4 1/cm
+#: of where phi1's roots appear, narrower than a row).
+SLIVER = 0.01
 #: The span's reach around the tracks, as a fraction of k1's range (at least
 #: half the span of the last family map); the grid moves when a track comes
 #: within :data:`EDGE` of the span's width from an end.
@@ -126,6 +132,8 @@ class Sentinel:
     near: np.ndarray = field(default_factory=lambda: np.zeros((ROWS, COLUMNS), dtype=bool), init=False)
     born: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int), init=False)
     rooted: np.ndarray = field(default_factory=lambda: np.zeros((ROWS, COLUMNS), dtype=bool), init=False)
+    outside: np.ndarray = field(default_factory=lambda: np.zeros((0, 3, 3)), init=False, repr=False)
+    outside_cells: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int), init=False, repr=False)
     _basis: np.ndarray = field(default_factory=lambda: np.zeros((0, 9)), init=False, repr=False)  # (ROWS * COLUMNS, 9)
 
     def reset(self, circle: ObjectCircle, kappa1_seen: np.ndarray) -> None:
@@ -211,6 +219,23 @@ class Sentinel:
         order = np.argsort(dist, kind="stable")
         return flat[order], dist[order], self.born[order]
 
+    def slivers(self, readings: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Starts that may lead to a sliver (:data:`SLIVER`): this update's
+        solutions just outside section 2's ranges, section 2 set onto them,
+        at nodes with no grasp held beside them in their layer; nearest the
+        reference first, as :meth:`minima`."""
+        if len(self.outside_cells) == 0:
+            return np.zeros((0, 3, 3)), np.zeros(0), np.zeros(0, dtype=int)
+        row, rest = np.divmod(self.outside_cells, COLUMNS * 4)
+        col, layer = np.divmod(rest, 4)
+        held = np.isfinite(self.configs[..., 0, 0])
+        beside = ndimage.maximum_filter(held, size=(3, 3, 1), mode="constant", cval=False)
+        lonely = ~beside[row, col, layer]
+        flat, cells = self.outside[lonely], self.outside_cells[lonely]
+        dist = canonical_distance(flat, readings, self.robot) if len(flat) else np.zeros(0)
+        order = np.argsort(dist, kind="stable")
+        return flat[order], dist[order], cells[order]
+
     def neighbours(self, cell: int) -> list[int]:
         """The flat cell and its neighbours (rows +-1 and +-SLICES, columns
         +-1, the same layer): where its minimum drifts to next time, in its
@@ -254,25 +279,51 @@ class Sentinel:
         stored, and which of them are near (:data:`NEAR`)."""
         self.configs[row, col] = np.nan
         self.near[row, col] = False
+        self.outside, self.outside_cells = np.zeros((0, 3, 3)), np.zeros(0, dtype=int)
         kappa3 = on_circle_curvature(self.robot, self.model, circle.radius)
         if kappa3 is None or len(row) == 0:
             return
-        s1_axis = np.linspace(*self.robot.sections[0].length, COLUMNS)
-        found = solutions(circle, self.kappa1[row], s1_axis[col])
+        found = solutions(circle, self.kappa1[row], np.linspace(*self.robot.sections[0].length, COLUMNS)[col])
         slack = np.min(section_slack(self.robot.sections[1], found["kappa2"], found["s2"]), axis=-1)  # (M,)
         # a node is near when any of its solutions is (several share a node: or.at, not |=)
         np.logical_or.at(self.near, (row[found["node"]], col[found["node"]]), (slack < 0) & (slack >= -NEAR))
         # section 2 inside its ranges, loosely: in_bounds_representation decides exactly
-        inside = slack >= -1e-6
-        node, layer = found["node"][inside], found["layer"][inside]
-        if len(node) == 0:
-            return
+        configs, node, layer = self._assemble(circle, found, slack >= -1e-6, (row, col), kappa3)
+        self.configs[row[node], col[node], layer] = configs
+        outside = (slack < -1e-6) & (slack >= -SLIVER)
+        self.outside, node, layer = self._assemble(circle, found, outside, (row, col), kappa3, onto_ranges=True)
+        self.outside_cells = (row[node] * COLUMNS + col[node]) * 4 + layer
+
+    def _assemble(
+        self,
+        circle: ObjectCircle,
+        found: dict,
+        pick: np.ndarray,
+        nodes: tuple,
+        kappa3: float,
+        onto_ranges: bool = False,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The picked closed-form solutions ((M,) bool over ``found``) as
+        configurations in their in-range reading, with their nodes (indices
+        into ``nodes``, the evaluated rows and columns) and layers; those
+        with no such reading left out.  ``onto_ranges``: section 2's
+        curvature and length first set onto their ranges (a start, no
+        longer a solution)."""
+        row, col = nodes
+        node, layer = found["node"][pick], found["layer"][pick]
         configs = np.zeros((len(node), 3, 3))
-        configs[:, 0] = np.stack([self.kappa1[row[node]], s1_axis[col[node]], found["phi1"][inside]], axis=-1)
-        configs[:, 1] = np.stack([found[k][inside] for k in ("kappa2", "s2", "phi2")], axis=-1)
+        if len(node) == 0:
+            return configs, node, layer
+        s1_axis = np.linspace(*self.robot.sections[0].length, COLUMNS)
+        configs[:, 0] = np.stack([self.kappa1[row[node]], s1_axis[col[node]], found["phi1"][pick]], axis=-1)
+        configs[:, 1] = np.stack([found[k][pick] for k in ("kappa2", "s2", "phi2")], axis=-1)
+        if onto_ranges:
+            second = self.robot.sections[1]
+            configs[:, 1, 0] = np.clip(configs[:, 1, 0], *shapes_once_kappa_range(second))
+            configs[:, 1, 1] = np.clip(configs[:, 1, 1], *second.length)
         configs[:, 2, :2] = kappa3, on_circle_lengths(self.robot, self.model, circle.radius)[0]
-        configs[:, 2, 2] = phi_onto({k: found[k][inside] for k in PHI_ONTO_NEEDS}, circle, kappa3)
+        configs[:, 2, 2] = phi_onto({k: found[k][pick] for k in PHI_ONTO_NEEDS}, circle, kappa3)
         # the flips of the in-range reading turn phi3 with section 2 (representation.flip)
         configs = in_bounds_representation(configs, self.robot)
         ok = np.all(np.isfinite(configs), axis=(1, 2))
-        self.configs[row[node[ok]], col[node[ok]], layer[ok]] = configs[ok]
+        return configs[ok], node[ok], layer[ok]

@@ -112,7 +112,7 @@ def test_a_grasp_born_at_a_range_end_is_found_at_once(monkeypatch):
     answer = answers[default]
     assert answer.kind == "warm" and answer.check.accepted and same_as_cold(problem, after, answer)
     assert answer.config[1, 1] == pytest.approx(problem.robot.upper[1, 1])
-    assert answers[0.0].distance > answer.distance + 0.05  # without the near nodes: the farther grasp
+    assert answers[False].distance > answer.distance + 0.05  # without the near nodes: the farther grasp
 
 
 def test_a_grasp_born_where_phi1s_roots_appear_is_found_at_once(monkeypatch):
@@ -135,6 +135,48 @@ def test_a_grasp_born_where_phi1s_roots_appear_is_found_at_once(monkeypatch):
     assert answer.kind == "warm" and answer.check.accepted and same_as_cold(problem, circles[-1], answer)
     assert abs(answer.config[0, 2]) > 3.0  # phi1 near pi, where the roots appeared
     assert answers[False].distance > answer.distance + 1e-3
+
+
+def test_a_second_minimum_beside_the_answers_track_is_polished(monkeypatch):
+    # Step 135 of bench_planner.py's seed-4 trajectory with its fixed
+    # reference: the sentinel holds two minima within NOVELTY of the one
+    # track, its own and one 0.03 from it; that one leads to a minimum 0.043
+    # from the track's and 0.0007 nearer.  Without TWIN the track is kept.
+    from octgrasp_nlp import watch
+
+    bench = _bench_planner()
+    problem = table1_problem(1)
+    circles = bench.trajectory(problem.robot, problem.circle, 136, seed=4)
+    answers = {}
+    for twin in (watch.TWIN, np.inf):
+        monkeypatch.setattr(watch, "TWIN", twin)
+        planner = Planner(problem.robot, problem.model, reference=bench.FIXED_REFERENCE)
+        answers[np.isfinite(twin)] = [planner.update(circle) for circle in circles][-1]
+    answer = answers[True]
+    assert answer.kind == "warm" and answer.check.accepted and same_as_cold(problem, circles[-1], answer)
+    assert answers[False].distance > answer.distance + 5e-4
+
+
+def test_a_sliver_of_grasps_between_the_grids_nodes_is_found(monkeypatch):
+    # Step 25 of bench_planner.py's seed-4 trajectory with its fixed
+    # reference: the nearest grasps, 0.07 nearer than every track, have s1
+    # and s2 at their upper ends and k1 within 1e-4 1/cm of where phi1's
+    # roots appear: between two rows of the grid, whose nodes there hold
+    # section 2 just past its length.  Polished from such a node, they are
+    # found; without the sliver starts the farther grasp is kept.
+    bench = _bench_planner()
+    problem = table1_problem(1)
+    circles = bench.trajectory(problem.robot, problem.circle, 26, seed=4)
+    answers = {}
+    for sliver in (sentinel.SLIVER, 0.0):
+        monkeypatch.setattr(sentinel, "SLIVER", sliver)
+        planner = Planner(problem.robot, problem.model, reference=bench.FIXED_REFERENCE)
+        answers[sliver > 0] = [planner.update(circle) for circle in circles][-1]
+    answer = answers[True]
+    assert answer.kind == "warm" and answer.check.accepted and same_as_cold(problem, circles[-1], answer)
+    upper = problem.robot.upper
+    assert answer.config[0, 1] == pytest.approx(upper[0, 1]) and answer.config[1, 1] == pytest.approx(upper[1, 1])
+    assert answers[False].distance > answer.distance + 0.05
 
 
 def test_a_jump_of_the_circle_or_of_the_reference_forces_the_full_search():
@@ -248,3 +290,38 @@ def test_the_sentinels_near_nodes_are_those_with_a_solution_just_outside_section
         # every stored solution is a grasp, by forward kinematics (phi3 too)
         stored = grid.configs.reshape(-1, 3, 3)[held.reshape(-1)]
         assert all(check_configuration(c, robot, problem.model, circle).accepted for c in stored[::7])
+
+
+def test_the_watch_chooses_below_the_answer_first_then_novel_then_a_twin():
+    """watch.choose on made-up samples around one track (metric units: a
+    step of the range's width / 100 in s1)."""
+    from types import SimpleNamespace
+
+    from octgrasp_nlp import watch
+
+    robot = table1_problem(1).robot
+    track_config = np.array([[0.01, 35.0, 0.5], [0.02, 35.0, 1.0], [0.0444, 53.5, 0.0]])
+    track = SimpleNamespace(ident=1, distance=0.5, config=track_config)
+    width = robot.upper[0, 1] - robot.lower[0, 1]
+
+    def sample(steps):  # s1 moved by steps hundredths of its range: metric steps / 100
+        config = track_config.copy()
+        config[0, 1] += steps * width / 100
+        return config
+
+    def choose(offsets, dists, explained=None):
+        samples = np.array([sample(k) for k in offsets])
+        found = (samples, np.array(dists), np.arange(len(offsets)))
+        return watch.choose(found, [track], explained or {}, lambda c: [c], robot)
+
+    assert choose([0.5, 20], [0.51, 0.49]) == 1  # below the answer: taken first
+    assert choose([0.5, 20], [0.51, 0.52]) == 1  # the novel one (0.2 from the track)
+    assert choose([0.5], [0.51]) is None  # the track's own sample
+    assert choose([0.5, 3], [0.51, 0.515]) == 1  # a second one beside the track, 0.03 from it
+    assert choose([0.5, 0.8], [0.51, 0.515]) is None  # both within TWIN: one minimum
+    assert choose([20], [0.6]) is None  # beyond the discovery margin
+    assert choose([0.5, 20], [0.51, 0.52], explained={1: 1}) is None  # led to the track before
+    assert choose([0.5, 20], [0.51, 0.49], explained={1: 1}) == 1  # ... but nearer than it: another basin
+    starts = (np.array([sample(20), sample(2)]), np.array([0.4, 0.45]), np.arange(2))
+    kept, _, cells = watch.novel(starts, [track], 0.5, robot)
+    assert list(cells) == [0] and kept[0][0, 1] == pytest.approx(sample(20)[0, 1])  # only the novel sliver start
