@@ -132,8 +132,7 @@ class Sentinel:
     near: np.ndarray = field(default_factory=lambda: np.zeros((ROWS, COLUMNS), dtype=bool), init=False)
     born: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int), init=False)
     rooted: np.ndarray = field(default_factory=lambda: np.zeros((ROWS, COLUMNS), dtype=bool), init=False)
-    outside: np.ndarray = field(default_factory=lambda: np.zeros((0, 3, 3)), init=False, repr=False)
-    outside_cells: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int), init=False, repr=False)
+    _outside: tuple | None = field(default=None, init=False, repr=False)  # the last evaluation's, for slivers()
     _basis: np.ndarray = field(default_factory=lambda: np.zeros((0, 9)), init=False, repr=False)  # (ROWS * COLUMNS, 9)
 
     def reset(self, circle: ObjectCircle, kappa1_seen: np.ndarray) -> None:
@@ -220,18 +219,26 @@ class Sentinel:
         return flat[order], dist[order], self.born[order]
 
     def slivers(self, readings: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Starts that may lead to a sliver (:data:`SLIVER`): this update's
-        solutions just outside section 2's ranges, section 2 set onto them,
-        at nodes with no grasp held beside them in their layer; nearest the
-        reference first, as :meth:`minima`."""
-        if len(self.outside_cells) == 0:
-            return np.zeros((0, 3, 3)), np.zeros(0), np.zeros(0, dtype=int)
-        row, rest = np.divmod(self.outside_cells, COLUMNS * 4)
-        col, layer = np.divmod(rest, 4)
+        """Starts that may lead to a sliver (:data:`SLIVER`): the last
+        evaluation's solutions just outside section 2's ranges, section 2 set
+        onto them, at nodes with no grasp held beside them in their layer;
+        nearest the reference first, as :meth:`minima`."""
+        none = np.zeros((0, 3, 3)), np.zeros(0), np.zeros(0, dtype=int)
+        if self._outside is None or not self._outside[2].any():
+            return none
+        circle, found, pick, (row, col), kappa3 = self._outside
+        r, c, layer = row[found["node"][pick]], col[found["node"][pick]], found["layer"][pick]
         held = np.isfinite(self.configs[..., 0, 0])
-        beside = ndimage.maximum_filter(held, size=(3, 3, 1), mode="constant", cval=False)
-        lonely = ~beside[row, col, layer]
-        flat, cells = self.outside[lonely], self.outside_cells[lonely]
+        beside = np.zeros(len(r), dtype=bool)
+        for dr in (-1, 0, 1):
+            for dc in (-1, 0, 1):
+                beside |= held[np.clip(r + dr, 0, ROWS - 1), np.clip(c + dc, 0, COLUMNS - 1), layer]
+        if beside.all():
+            return none
+        lonely = pick.copy()
+        lonely[pick] = ~beside
+        flat, node, layer = self._assemble(circle, found, lonely, (row, col), kappa3, onto_ranges=True)
+        cells = (row[node] * COLUMNS + col[node]) * 4 + layer
         dist = canonical_distance(flat, readings, self.robot) if len(flat) else np.zeros(0)
         order = np.argsort(dist, kind="stable")
         return flat[order], dist[order], cells[order]
@@ -279,7 +286,7 @@ class Sentinel:
         stored, and which of them are near (:data:`NEAR`)."""
         self.configs[row, col] = np.nan
         self.near[row, col] = False
-        self.outside, self.outside_cells = np.zeros((0, 3, 3)), np.zeros(0, dtype=int)
+        self._outside = None
         kappa3 = on_circle_curvature(self.robot, self.model, circle.radius)
         if kappa3 is None or len(row) == 0:
             return
@@ -290,9 +297,8 @@ class Sentinel:
         # section 2 inside its ranges, loosely: in_bounds_representation decides exactly
         configs, node, layer = self._assemble(circle, found, slack >= -1e-6, (row, col), kappa3)
         self.configs[row[node], col[node], layer] = configs
-        outside = (slack < -1e-6) & (slack >= -SLIVER)
-        self.outside, node, layer = self._assemble(circle, found, outside, (row, col), kappa3, onto_ranges=True)
-        self.outside_cells = (row[node] * COLUMNS + col[node]) * 4 + layer
+        # kept for slivers(), which assembles only the few it offers
+        self._outside = (circle, found, (slack < -1e-6) & (slack >= -SLIVER), (row, col), kappa3)
 
     def _assemble(
         self,

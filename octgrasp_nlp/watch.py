@@ -4,7 +4,8 @@ Each update the sentinel (:mod:`sentinel`) offers samples of the solution
 set: the discrete local minima of the distance over the rows it has just
 evaluated, the solutions born at near nodes, and starts that may lead to a
 sliver of grasps between its nodes.  The planner (:mod:`planner`) can afford
-one polish an update; :func:`choose` says which sample is worth it:
+one polish an update; :func:`worth` says which samples are worth one and
+:func:`choose` which of them gets it:
 
 - only samples within :data:`DISCOVERY_MARGIN` of the answer's distance;
 - not a sample beside a cell already polished to a live track no farther
@@ -12,9 +13,11 @@ one polish an update; :func:`choose` says which sample is worth it:
 - the nearest sample below the answer's distance first: a sample nearer than
   a local minimum lies outside its basin, so it leads to a nearer minimum;
 - else the one farthest from every track, if it is at least :data:`NOVELTY`
-  from them (nearer, it is taken for that track's own sample), or a second
-  sample beside one track (a track's nearest sample is its own; another one
-  :data:`TWIN` or more from it may be another minimum's).
+  from them (nearer, it is taken for that track's own sample) and from every
+  sample polished before into a live track no farther than it (a family
+  steep in some variable holds samples far from its minimum that lead to
+  it), or a second sample beside one track (a track's nearest sample is its
+  own; another one :data:`TWIN` or more from it may be another minimum's).
 
 Sliver starts are offered only when they are nearer than the answer and
 :data:`NOVELTY` from every track (:func:`novel`): beside the answer, just
@@ -55,10 +58,11 @@ class Track(Protocol):
     config: np.ndarray
 
 
-def _gaps(samples: np.ndarray, tracks: Sequence[Track], robot: Robot) -> np.ndarray:
-    """(T, M) float: the metric from each track to each sample, as written."""
+def _gaps(samples: np.ndarray, configs: Sequence[np.ndarray], robot: Robot) -> np.ndarray:
+    """(T, M) float: the metric from each of T configurations (tracks',
+    say) to each of M samples, as written."""
     flat = samples.reshape(len(samples), -1)
-    return np.sqrt([squared_distance(flat, t.config.reshape(1, -1), robot) for t in tracks])
+    return np.sqrt([squared_distance(flat, c.reshape(1, -1), robot) for c in configs])
 
 
 def novel(
@@ -70,20 +74,19 @@ def novel(
     samples, dist, cells = found
     keep = dist < answer
     if keep.any():
-        keep[keep] = _gaps(samples[keep], tracks, robot).min(axis=0) >= NOVELTY
+        keep[keep] = _gaps(samples[keep], [t.config for t in tracks], robot).min(axis=0) >= NOVELTY
     return samples[keep], dist[keep], cells[keep]
 
 
-def choose(
+def worth(
     found: tuple[np.ndarray, np.ndarray, np.ndarray],
     tracks: Sequence[Track],
     explained: dict[int, int],
     neighbours: Callable[[int], list[int]],
-    robot: Robot,
-    below_only: bool = False,
-) -> int | None:
-    """The index of the sample to polish (the module docstring says which),
-    or None.
+) -> np.ndarray:
+    """Which samples are worth a polish at all, (M,) bool: within
+    :data:`DISCOVERY_MARGIN` of the answer's distance, and not beside a cell
+    already polished to a live track no farther than the sample.
 
     Parameters
     ----------
@@ -95,15 +98,13 @@ def choose(
         Sentinel cell -> the ident of the track its polish led to.
     neighbours : callable
         A cell -> the cells beside it (:meth:`sentinel.Sentinel.neighbours`).
-    below_only : bool
-        Only a sample nearer than the answer (the first rule).
     """
-    samples, dist, cells = found
+    _, dist, cells = found
     answer = min(t.distance for t in tracks)
     # a sample can lie in the basin of a track it has led to only if it is
     # no nearer than that track's minimum
     live = {t.ident: t.distance for t in tracks}
-    fresh = np.array(
+    return np.array(
         [
             dist[k] < answer + DISCOVERY_MARGIN
             and all(live.get(explained.get(c, -1), math.inf) > dist[k] for c in neighbours(int(cells[k])))
@@ -111,16 +112,48 @@ def choose(
         ],
         dtype=bool,
     )
+
+
+def choose(
+    found: tuple[np.ndarray, np.ndarray, np.ndarray],
+    fresh: np.ndarray,
+    tracks: Sequence[Track],
+    robot: Robot,
+    below_only: bool = False,
+    led: tuple[np.ndarray, np.ndarray] | None = None,
+) -> int | None:
+    """The index of the sample to polish among those worth it (``fresh``,
+    from :func:`worth`), by the rules of the module docstring, or None.
+
+    Parameters
+    ----------
+    below_only : bool
+        Only a sample nearer than the answer (the first rule).
+    led : (P, 3, 3) and (P,) arrays, optional
+        Samples polished before and the idents of the tracks they led to.
+        For the novelty rule a sample is measured from them too (when their
+        track is live and no farther than the sample): a family steep in
+        some variable holds samples far from its minimum that lead to it.
+    """
+    samples, dist, _ = found
     if not fresh.any():
         return None
-    below = np.nonzero(fresh & (dist < answer))[0]
+    below = np.nonzero(fresh & (dist < min(t.distance for t in tracks)))[0]
     if len(below) or below_only:
         return int(below[0]) if len(below) else None
-    gaps = _gaps(samples[fresh], tracks, robot)  # (T, F)
+    gaps = _gaps(samples[fresh], [t.config for t in tracks], robot)  # (T, F)
     novelty = gaps.min(axis=0)
     own = np.zeros(len(novelty), dtype=bool)
     own[np.argmin(gaps, axis=1)] = True
-    novelty = np.where(~own & (novelty >= TWIN), np.maximum(novelty, NOVELTY), novelty)
+    twin = ~own & (novelty >= TWIN)
+    if led is not None and len(led[1]):
+        live = {t.ident: t.distance for t in tracks}
+        reached = np.array([live.get(int(i), math.inf) for i in led[1]])  # (P,)
+        from_led = np.where(
+            reached[:, None] <= dist[fresh][None, :], _gaps(samples[fresh], list(led[0]), robot), np.inf
+        )
+        novelty = np.minimum(novelty, from_led.min(axis=0))
+    novelty = np.where(twin, np.maximum(novelty, NOVELTY), novelty)
     if novelty.max() < NOVELTY:
         return None
     return int(np.nonzero(fresh)[0][np.argmax(novelty)])

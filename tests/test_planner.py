@@ -312,7 +312,8 @@ def test_the_watch_chooses_below_the_answer_first_then_novel_then_a_twin():
     def choose(offsets, dists, explained=None):
         samples = np.array([sample(k) for k in offsets])
         found = (samples, np.array(dists), np.arange(len(offsets)))
-        return watch.choose(found, [track], explained or {}, lambda c: [c], robot)
+        fresh = watch.worth(found, [track], explained or {}, lambda c: [c])
+        return watch.choose(found, fresh, [track], robot)
 
     assert choose([0.5, 20], [0.51, 0.49]) == 1  # below the answer: taken first
     assert choose([0.5, 20], [0.51, 0.52]) == 1  # the novel one (0.2 from the track)
