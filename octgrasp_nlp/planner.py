@@ -75,8 +75,6 @@ LAZY_EVERY = 4
 LAZY_MARGIN = 0.1
 #: Tracks kept from a cold search (the nearest polished answers).
 MAX_TRACKS = 4
-#: Polished samples remembered (the last ones), for :func:`watch.choose`.
-LED_KEPT = 64
 #: Updates before the watch polishes again a cell whose polish failed.
 RETRY_AFTER = 24
 #: A polished sentinel minimum this close to a track (metric, as written)
@@ -159,7 +157,6 @@ class Planner:
         self._idents, self._placed = 0, 0
         self._held: np.ndarray | None = None
         self._explained: dict[int, int] = {}  # sentinel cell -> the track its minimum led to
-        self._led: list[tuple[np.ndarray, int]] = []  # polished samples and the tracks they led to
         self._failed: dict[int, int] = {}  # sentinel cell -> the watch's update count when its polish failed
         self._updates = 0  # the watch's updates
 
@@ -264,7 +261,7 @@ class Planner:
         if self.sentinel is None:
             return False
         self.sentinel.reset(circle, np.array([t.config[0, 0] for t in tracks]))
-        self._placed, self._explained, self._failed, self._led = self.sentinel.placed, {}, {}, []
+        self._placed, self._explained, self._failed = self.sentinel.placed, {}, {}
         samples, _, cells = self.sentinel.minima(given[1])
         for sample, cell in zip(samples[:RECOVERY_MINIMA], cells):
             self._polish_sample(circle, sample, int(cell), bounds, ref, given, tracks)
@@ -288,7 +285,6 @@ class Planner:
         if config is not None:
             found = self._keep(tracks, config, self.end_points(config), given[1], -1, lam, same=SAME_MINIMUM)
             self._explained[cell] = found.ident
-            self._led = self._led[-LED_KEPT + 1 :] + [(sample, found.ident)]
         else:
             self._failed[cell] = self._updates
 
@@ -336,11 +332,10 @@ class Planner:
         answer = min(tracks, key=lambda t: t.distance)
         self.sentinel.update(circle, np.array([t.config[0, 0] for t in tracks]), answer.config[0, 0])
         if self._placed != self.sentinel.placed:
-            self._placed, self._explained, self._failed, self._led = self.sentinel.placed, {}, {}, []
+            self._placed, self._explained, self._failed = self.sentinel.placed, {}, {}
         self._updates += 1
         readings = given[1]
         grid = self._candidates([self.sentinel.minima(readings), self.sentinel.births(readings)])
-        led = (np.array([c for c, _ in self._led]), np.array([i for _, i in self._led])) if self._led else None
         grid_worth = watch.worth(grid, tracks, self._explained, self.sentinel.neighbours)
         # the grid's samples below the answer, then the sliver starts (rarely a grasp), then the grid's others
         found, pick = grid, watch.choose(grid, grid_worth, tracks, self.robot, below_only=True)
@@ -351,7 +346,7 @@ class Planner:
             fresh = watch.worth(found, tracks, self._explained, self.sentinel.neighbours)
             pick = watch.choose(found, fresh, tracks, self.robot, below_only=True)
         if pick is None:
-            found, pick = grid, watch.choose(grid, grid_worth, tracks, self.robot, led=led)
+            found, pick = grid, watch.choose(grid, grid_worth, tracks, self.robot)
         if pick is not None:
             self._polish_sample(circle, found[0][pick], int(found[2][pick]), bounds, ref, given, tracks)
 
@@ -400,7 +395,7 @@ class Planner:
                 self.sentinel = search.grid
             else:
                 self.sentinel.reset(problem.circle, search.map_kappa1)
-            self._placed, self._explained, self._failed, self._led = self.sentinel.placed, {}, {}, []
+            self._placed, self._explained, self._failed = self.sentinel.placed, {}, {}
         if not search.answers:
             return PlanAnswer("infeasible", None, math.nan, None, "full", reason)
         best = search.answers[0]

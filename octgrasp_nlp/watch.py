@@ -13,11 +13,9 @@ one polish an update; :func:`worth` says which samples are worth one and
 - the nearest sample below the answer's distance first: a sample nearer than
   a local minimum lies outside its basin, so it leads to a nearer minimum;
 - else the one farthest from every track, if it is at least :data:`NOVELTY`
-  from them (nearer, it is taken for that track's own sample) and from every
-  sample polished before into a live track no farther than it (a family
-  steep in some variable holds samples far from its minimum that lead to
-  it), or a second sample beside one track (a track's nearest sample is its
-  own; another one :data:`TWIN` or more from it may be another minimum's).
+  from them (nearer, it is taken for that track's own sample), or a second
+  sample beside one track (a track's nearest sample is its own; another one
+  :data:`TWIN` or more from it may be another minimum's).
 
 Sliver starts are offered only when they are nearer than the answer and
 :data:`NOVELTY` from every track (:func:`novel`): beside the answer, just
@@ -120,21 +118,10 @@ def choose(
     tracks: Sequence[Track],
     robot: Robot,
     below_only: bool = False,
-    led: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> int | None:
     """The index of the sample to polish among those worth it (``fresh``,
     from :func:`worth`), by the rules of the module docstring, or None.
-
-    Parameters
-    ----------
-    below_only : bool
-        Only a sample nearer than the answer (the first rule).
-    led : (P, 3, 3) and (P,) arrays, optional
-        Samples polished before and the idents of the tracks they led to.
-        For the novelty rule a sample is measured from them too (when their
-        track is live and no farther than the sample): a family steep in
-        some variable holds samples far from its minimum that lead to it.
-    """
+    ``below_only``: only a sample nearer than the answer (the first rule)."""
     samples, dist, _ = found
     if not fresh.any():
         return None
@@ -145,15 +132,7 @@ def choose(
     novelty = gaps.min(axis=0)
     own = np.zeros(len(novelty), dtype=bool)
     own[np.argmin(gaps, axis=1)] = True
-    twin = ~own & (novelty >= TWIN)
-    if led is not None and len(led[1]):
-        live = {t.ident: t.distance for t in tracks}
-        reached = np.array([live.get(int(i), math.inf) for i in led[1]])  # (P,)
-        from_led = np.where(
-            reached[:, None] <= dist[fresh][None, :], _gaps(samples[fresh], list(led[0]), robot), np.inf
-        )
-        novelty = np.minimum(novelty, from_led.min(axis=0))
-    novelty = np.where(twin, np.maximum(novelty, NOVELTY), novelty)
+    novelty = np.where(~own & (novelty >= TWIN), np.maximum(novelty, NOVELTY), novelty)
     if novelty.max() < NOVELTY:
         return None
     return int(np.nonzero(fresh)[0][np.argmax(novelty)])
