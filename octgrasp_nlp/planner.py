@@ -378,7 +378,7 @@ class Planner:
             config, lam = found.x.reshape(-1, 3), found.lam
             config[:, 2] = wrap_angle(config[:, 2])
         else:
-            out = polish(self.nlp, self.robot, circle, start, bounds, ref)
+            out = polish(self.nlp, self.robot, circle, start, bounds, ref, newton=False)  # Newton failed just now
             if not out.success:
                 return None, None
             config = out.config

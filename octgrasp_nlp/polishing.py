@@ -58,7 +58,13 @@ def side_bounds(
 
 
 def polish(
-    nlp: GraspNLP, robot: Robot, circle: Any, start: np.ndarray, bounds: tuple[np.ndarray, np.ndarray], ref: np.ndarray
+    nlp: GraspNLP,
+    robot: Robot,
+    circle: Any,
+    start: np.ndarray,
+    bounds: tuple[np.ndarray, np.ndarray],
+    ref: np.ndarray,
+    newton: bool = True,
 ) -> Outcome:
     """The ``near`` NLP solved from ``start`` ((n, 3)), inside
     :func:`side_bounds`, to the reading of ``ref`` nearest the start
@@ -66,13 +72,19 @@ def polish(
     (:mod:`newton`: a fifth of the time, to the same strict local minimum),
     one IPOPT call when they do not converge.  The answer is held inside
     those bounds (IPOPT may leave them by rounding: kappa = -1e-17 would flip
-    the canonical form) and its angles are wrapped to [-pi, pi)."""
+    the canonical form) and its angles are wrapped to [-pi, pi).
+    ``newton=False``: IPOPT alone (the caller's Newton steps from this start
+    have failed already)."""
     canon = canonical_form(start, robot)[0]
     start = fit_to_bounds(canon if np.all(np.isfinite(canon)) else start, *bounds)
     side = side_bounds(bounds, start, robot)
     reading = nearest_reading(start, ref, robot)
     started = time.perf_counter()
-    found = near_newton(robot, nlp.model).solve(start.reshape(-1), nlp.parameters(circle, reading), *side)
+    found = (
+        near_newton(robot, nlp.model).solve(start.reshape(-1), nlp.parameters(circle, reading), *side)
+        if newton
+        else None
+    )
     if found is not None:
         value = float(squared_distance(found.x, reading.reshape(-1), robot))
         out = Outcome(found.x.reshape(-1, 3), True, "Newton", found.iterations, time.perf_counter() - started, value)
