@@ -138,7 +138,13 @@ class KKTNewton:
         return NewtonResult(x, lam, -1)
 
     def solve(
-        self, x0: np.ndarray, params: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, lam0: np.ndarray | None = None
+        self,
+        x0: np.ndarray,
+        params: np.ndarray,
+        lbx: np.ndarray,
+        ubx: np.ndarray,
+        lam0: np.ndarray | None = None,
+        fast: bool = True,
     ) -> NewtonResult | None:
         """A KKT point near ``x0`` ((3n,) float) with these parameters and
         bounds, or None (the module docstring says when).
@@ -148,6 +154,10 @@ class KKTNewton:
         lam0 : (m,) float, optional
             The constraints' multipliers at ``x0`` (a previous result's);
             least squares at ``x0`` by default.
+        fast : bool
+            Try the compiled rootfinder over the start's active set first
+            (:meth:`_fast`): near a KKT point it takes a third of the
+            active-set iteration's time; from farther it mostly fails.
         """
         if not self.equalities:
             return None
@@ -162,9 +172,9 @@ class KKTNewton:
             out = self._first(x, params).full().ravel()
             grad_f, jac = out[: self.n], out[self.n :].reshape(self.n, self.m).T
             lam = np.linalg.lstsq(jac[:, free].T, -grad_f[free], rcond=None)[0]
-        fast = self._fast(x, lam, params, ~(fixed | held_lo | held_hi), lbx, ubx)
-        if fast is not None:
-            return fast
+        found = self._fast(x, lam, params, ~(fixed | held_lo | held_hi), lbx, ubx) if fast else None
+        if found is not None:
+            return found
         for iteration in range(MAX_ITERATIONS):
             free = ~(fixed | held_lo | held_hi)
             grad_f, g, jac, hess = self._evaluate(x, params, lam)
