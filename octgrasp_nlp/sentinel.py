@@ -17,11 +17,14 @@ evaluated are the planner's candidates.  So are the solutions *born* at
 :data:`NEAR`) are re-evaluated every update, since as the circle moves a
 family grows there, at a range's end, where the nearest grasp often lies.
 A family also grows where phi1's roots appear (F's trigonometric polynomial
-gains a double root): every update the whole grid's roots are tested (a
-few array operations per node, section 1's tip at the nodes kept), and the
+gains a double root): every update the whole grid's roots are tested (one
+product of the nodes' section-1 terms, kept, with the circle's), and the
 nodes where they have just appeared are evaluated, their solutions born
-there candidates too.  When a track nears the edge of the span, the grid is moved and evaluated
-whole.
+there candidates too.  Grasps can also lie between the nodes, in a sliver
+at a corner of ranges; the nodes beside such a sliver hold section 2 just
+outside its ranges, and :meth:`Sentinel.slivers` offers them (section 2
+set onto its ranges) as starts.  When a track nears the edge of the span,
+the grid is moved and evaluated whole.
 """
 
 from __future__ import annotations
