@@ -156,8 +156,7 @@ class KKTNewton:
             least squares at ``x0`` by default.
         fast : bool
             Try the compiled rootfinder over the start's active set first
-            (:meth:`_fast`): near a KKT point it takes a third of the
-            active-set iteration's time; from farther it mostly fails.
+            (:meth:`_fast`: quick near a KKT point, from farther it mostly fails).
         """
         if not self.equalities:
             return None
@@ -166,12 +165,7 @@ class KKTNewton:
         fixed = ubx - lbx <= 1e-15
         held_lo = ~fixed & (x - lbx <= AT_BOUND * scale)
         held_hi = ~fixed & (ubx - x <= AT_BOUND * scale)
-        lam = lam0
-        if lam is None:  # least-squares multipliers at the start
-            free = ~(fixed | held_lo | held_hi)
-            out = self._first(x, params).full().ravel()
-            grad_f, jac = out[: self.n], out[self.n :].reshape(self.n, self.m).T
-            lam = np.linalg.lstsq(jac[:, free].T, -grad_f[free], rcond=None)[0]
+        lam = self._least_squares_multipliers(x, params, ~(fixed | held_lo | held_hi)) if lam0 is None else lam0
         found = self._fast(x, lam, params, ~(fixed | held_lo | held_hi), lbx, ubx) if fast else None
         if found is not None:
             return found
@@ -206,6 +200,13 @@ class KKTNewton:
                     strict = self._strict_minimum(jac[:, free], hess[np.ix_(free, free)])
                     return NewtonResult(x, lam, iteration + 1) if strict else None
         return None
+
+    def _least_squares_multipliers(self, x: np.ndarray, params: np.ndarray, free: np.ndarray) -> np.ndarray:
+        """(m,) float: the multipliers that best cancel the objective's
+        gradient over the free variables at ``x``."""
+        out = self._first(x, params).full().ravel()
+        grad_f, jac = out[: self.n], out[self.n :].reshape(self.n, self.m).T
+        return np.linalg.lstsq(jac[:, free].T, -grad_f[free], rcond=None)[0]
 
     def _evaluate(
         self, x: np.ndarray, params: np.ndarray, lam: np.ndarray
