@@ -115,26 +115,35 @@ def test_a_grasp_born_at_a_range_end_is_found_at_once(monkeypatch):
     assert answers[False].distance > answer.distance + 0.05  # without the near nodes: the farther grasp
 
 
+def _with_and_without(monkeypatch, seed, steps, module, name, off):
+    """The planner's last answer over the first ``steps`` circles of
+    bench_planner.py's ``seed`` trajectory with its fixed reference: as it
+    is, and with ``module.name`` set to ``off`` (a mechanism switched off).
+    Returns (the circles, the answer as it is, the answer without)."""
+    bench = _bench_planner()
+    problem = table1_problem(1)
+    circles = bench.trajectory(problem.robot, problem.circle, steps, seed=seed)
+    answers = []
+    for value in (getattr(module, name), off):
+        monkeypatch.setattr(module, name, value)
+        planner = Planner(problem.robot, problem.model, reference=bench.FIXED_REFERENCE)
+        answers.append([planner.update(circle) for circle in circles][-1])
+    answer = answers[0]
+    assert answer.kind == "warm" and answer.check.accepted and same_as_cold(problem, circles[-1], answer)
+    return circles, answer, answers[1]
+
+
 def test_a_grasp_born_where_phi1s_roots_appear_is_found_at_once(monkeypatch):
     # Steps 93-94 of bench_planner.py's seed-3 trajectory with its fixed
     # reference: between them phi1's roots appear at nodes of rows the slice
     # does not hold (F gains a double root near phi1 = pi), and the grasps
     # born there are nearer than every track.  The whole grid's roots are
-    # tested every update; without that test the farther grasp is kept
-    # until the slice reaches those rows.
-    bench = _bench_planner()
-    problem = table1_problem(1)
-    circles = bench.trajectory(problem.robot, problem.circle, 95, seed=3)
-    answers = {}
-    for watched in (True, False):
-        if not watched:  # roots everywhere, always: none ever appears
-            monkeypatch.setattr(sentinel, "has_phi1_roots", lambda basis, _circle: np.ones(len(basis), dtype=bool))
-        planner = Planner(problem.robot, problem.model, reference=bench.FIXED_REFERENCE)
-        answers[watched] = [planner.update(circle) for circle in circles][-1]
-    answer = answers[True]
-    assert answer.kind == "warm" and answer.check.accepted and same_as_cold(problem, circles[-1], answer)
+    # tested every update; without that test (roots everywhere, always: none
+    # ever appears) the farther grasp is kept until the slice reaches those rows.
+    everywhere = lambda basis, _circle: np.ones(len(basis), dtype=bool)  # noqa: E731
+    _, answer, without = _with_and_without(monkeypatch, 3, 95, sentinel, "has_phi1_roots", everywhere)
     assert abs(answer.config[0, 2]) > 3.0  # phi1 near pi, where the roots appeared
-    assert answers[False].distance > answer.distance + 1e-3
+    assert without.distance > answer.distance + 1e-3
 
 
 def test_a_second_minimum_beside_the_answers_track_is_polished(monkeypatch):
@@ -144,17 +153,8 @@ def test_a_second_minimum_beside_the_answers_track_is_polished(monkeypatch):
     # from the track's and 0.0007 nearer.  Without TWIN the track is kept.
     from octgrasp_nlp import watch
 
-    bench = _bench_planner()
-    problem = table1_problem(1)
-    circles = bench.trajectory(problem.robot, problem.circle, 136, seed=4)
-    answers = {}
-    for twin in (watch.TWIN, np.inf):
-        monkeypatch.setattr(watch, "TWIN", twin)
-        planner = Planner(problem.robot, problem.model, reference=bench.FIXED_REFERENCE)
-        answers[np.isfinite(twin)] = [planner.update(circle) for circle in circles][-1]
-    answer = answers[True]
-    assert answer.kind == "warm" and answer.check.accepted and same_as_cold(problem, circles[-1], answer)
-    assert answers[False].distance > answer.distance + 5e-4
+    _, answer, without = _with_and_without(monkeypatch, 4, 136, watch, "TWIN", np.inf)
+    assert without.distance > answer.distance + 5e-4
 
 
 def test_a_sliver_of_grasps_between_the_grids_nodes_is_found(monkeypatch):
@@ -164,19 +164,10 @@ def test_a_sliver_of_grasps_between_the_grids_nodes_is_found(monkeypatch):
     # roots appear: between two rows of the grid, whose nodes there hold
     # section 2 just past its length.  Polished from such a node, they are
     # found; without the sliver starts the farther grasp is kept.
-    bench = _bench_planner()
-    problem = table1_problem(1)
-    circles = bench.trajectory(problem.robot, problem.circle, 26, seed=4)
-    answers = {}
-    for sliver in (sentinel.SLIVER, 0.0):
-        monkeypatch.setattr(sentinel, "SLIVER", sliver)
-        planner = Planner(problem.robot, problem.model, reference=bench.FIXED_REFERENCE)
-        answers[sliver > 0] = [planner.update(circle) for circle in circles][-1]
-    answer = answers[True]
-    assert answer.kind == "warm" and answer.check.accepted and same_as_cold(problem, circles[-1], answer)
-    upper = problem.robot.upper
+    _, answer, without = _with_and_without(monkeypatch, 4, 26, sentinel, "SLIVER", 0.0)
+    upper = table1_problem(1).robot.upper
     assert answer.config[0, 1] == pytest.approx(upper[0, 1]) and answer.config[1, 1] == pytest.approx(upper[1, 1])
-    assert answers[False].distance > answer.distance + 0.05
+    assert without.distance > answer.distance + 0.05
 
 
 def test_a_jump_of_the_circle_or_of_the_reference_forces_the_full_search():
