@@ -337,7 +337,7 @@ class Planner:
         readings = given[1]
         grid = self._candidates([self.sentinel.minima(readings), self.sentinel.births(readings)])
         grid_worth = watch.worth(grid, tracks, self._explained, self.sentinel.neighbours)
-        # the grid's samples below the answer, then the sliver starts (rarely a grasp), then the grid's others
+        # the grid's samples below the answer, then the sliver starts (rarely a new grasp), then the grid's others
         found, pick = grid, watch.choose(grid, grid_worth, tracks, self.robot, below_only=True)
         if pick is None:
             found = self._candidates(

@@ -72,6 +72,7 @@ MARGIN = 1.0
 EDGE = 0.2
 
 
+#: The fields of :func:`closedform.solutions` that :func:`phi_onto` reads.
 PHI_ONTO_NEEDS = ("t1", "x1", "p2", "kappa2", "s2", "phi2")
 
 

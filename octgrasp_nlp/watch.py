@@ -21,7 +21,8 @@ Sliver starts are offered only when they are nearer than the answer and
 :data:`NOVELTY` from every track (:func:`novel`): beside the answer, just
 past a range's end, the distance goes on falling, and those are the answer's.
 They rank after the grid's samples below the answer and before its novel
-ones (a sliver start is rarely a grasp: its polish often fails).
+ones: a sliver start rarely leads to a new grasp (of 10 such polishes on
+bench_planner.py's seeds 3-4, 8 led to a known track and 1 failed).
 """
 
 from __future__ import annotations
