@@ -120,6 +120,8 @@ class Sentinel:
         The stored solutions (NaN where none is valid).
     near : (ROWS, COLUMNS) bool
         Near nodes (:data:`NEAR`), re-evaluated every update.
+    s1_axis : (COLUMNS,) float
+        The grid's s1 values over section 1's length range, cm.
     rooted : (ROWS, COLUMNS) bool
         Where phi1 had roots at the last update: a node where they appear
         is evaluated at once.
@@ -138,6 +140,9 @@ class Sentinel:
     rooted: np.ndarray = field(default_factory=lambda: np.zeros((ROWS, COLUMNS), dtype=bool), init=False)
     _outside: tuple | None = field(default=None, init=False, repr=False)  # the last evaluation's, for slivers()
     _basis: np.ndarray = field(default_factory=lambda: np.zeros((0, 9)), init=False, repr=False)  # (ROWS * COLUMNS, 9)
+
+    def __post_init__(self) -> None:
+        self.s1_axis = np.linspace(*self.robot.sections[0].length, COLUMNS)  # (COLUMNS,) cm: the grid's s1
 
     def reset(self, circle: ObjectCircle, kappa1_seen: np.ndarray) -> None:
         """Place the grid over the k1 span of a family map's members
@@ -270,8 +275,7 @@ class Sentinel:
         self.placed += 1
         self._evaluate(circle, np.arange(ROWS))
         # section 1's tip terms at every node, for the roots' test
-        s1_axis = np.linspace(*self.robot.sections[0].length, COLUMNS)
-        k1, s1 = np.meshgrid(self.kappa1, s1_axis, indexing="ij")
+        k1, s1 = np.meshgrid(self.kappa1, self.s1_axis, indexing="ij")
         self._basis = trig_basis(k1.reshape(-1), s1.reshape(-1))
         self.rooted = has_phi1_roots(self._basis, circle).reshape(ROWS, COLUMNS)
 
@@ -294,7 +298,7 @@ class Sentinel:
         kappa3 = on_circle_curvature(self.robot, self.model, circle.radius)
         if kappa3 is None or len(row) == 0:
             return
-        found = solutions(circle, self.kappa1[row], np.linspace(*self.robot.sections[0].length, COLUMNS)[col])
+        found = solutions(circle, self.kappa1[row], self.s1_axis[col])
         slack = np.min(section_slack(self.robot.sections[1], found["kappa2"], found["s2"]), axis=-1)  # (M,)
         # a node is near when any of its solutions is (several share a node: or.at, not |=)
         np.logical_or.at(self.near, (row[found["node"]], col[found["node"]]), (slack < 0) & (slack >= -NEAR))
@@ -324,8 +328,7 @@ class Sentinel:
         configs = np.zeros((len(node), 3, 3))
         if len(node) == 0:
             return configs, node, layer
-        s1_axis = np.linspace(*self.robot.sections[0].length, COLUMNS)
-        configs[:, 0] = np.stack([self.kappa1[row[node]], s1_axis[col[node]], found["phi1"][pick]], axis=-1)
+        configs[:, 0] = np.stack([self.kappa1[row[node]], self.s1_axis[col[node]], found["phi1"][pick]], axis=-1)
         configs[:, 1] = np.stack([found[k][pick] for k in ("kappa2", "s2", "phi2")], axis=-1)
         if onto_ranges:
             second = self.robot.sections[1]
