@@ -27,7 +27,7 @@ import threading
 import time
 import warnings
 from pathlib import Path
-from types import SimpleNamespace
+from typing import Callable
 
 import pytest
 import trimesh
@@ -36,10 +36,11 @@ from helpers import HANG_GUARD_S, child_pids, is_alive, wait_until
 from octgrasp_nlp import InputError, grasp_batch, grasp_object, load_problem, solve
 from octgrasp_nlp.batch.runner import OutputLock
 from octgrasp_nlp.cli.commands import main
+from octgrasp_nlp.core.options import GraspOptions, SolveOptions
 from octgrasp_nlp.grasping import pipeline as grasping
 from octgrasp_nlp.grasping.pipeline import SCREEN_CHUNK
 from octgrasp_nlp.objects.loading import load_mesh, load_object
-from octgrasp_nlp.core.options import GraspOptions, SolveOptions
+from octgrasp_nlp.runtime import deadline
 
 ROOT = Path(__file__).resolve().parents[1]
 ROW1 = str(ROOT / "problems" / "table1-row1.toml")
@@ -474,20 +475,21 @@ def _lock_free(out: Path) -> bool:
 # --- time limits -----------------------------------------------------------
 
 
-def late_clock(real_readings: int) -> SimpleNamespace:
-    """A stand-in for a module's ``time`` whose ``perf_counter`` reads the real clock
-    ``real_readings`` times and is infinitely late after: a time limit then passes once the
-    search has reached that stage (the sweep reads the clock before each k1 row, the exact
-    grid before each block of k1 rows after its first), whatever the machine's speed."""
+def late_clock(real_readings: int) -> Callable[[], float]:
+    """A stand-in for the deadlines' clock (:data:`runtime.deadline.clock`) that reads the real
+    clock ``real_readings`` times and is infinitely late after: a time limit then passes once the
+    search has reached that stage, whatever the machine's speed.  ``solve`` reads it once to set
+    its limit; then the sweep reads it before each k1 row, the exact grid before each block of k1
+    rows after its first."""
     readings = itertools.count()
-    return SimpleNamespace(perf_counter=lambda: time.perf_counter() if next(readings) < real_readings else math.inf)
+    return lambda: time.perf_counter() if next(readings) < real_readings else math.inf
 
 
 def test_a_time_limit_stops_the_sweep_after_the_row_it_passes_in(monkeypatch):
     from octgrasp_nlp.exact import sweep
 
     problem = load_problem(ROW1)
-    monkeypatch.setattr(sweep, "time", late_clock(1))  # the limit passes during the first k1 row
+    monkeypatch.setattr(deadline, "clock", late_clock(2))  # set, then the limit passes during the first k1 row
     result = solve(problem, method="sweep", sweep_step=0.1, time_limit=3600.0)
     monkeypatch.undo()
     kappa1, phi1 = sweep.sweep_grid(problem.robot, 0.1)
@@ -498,12 +500,11 @@ def test_a_time_limit_stops_the_sweep_after_the_row_it_passes_in(monkeypatch):
 
 
 def test_a_time_limit_stops_the_exact_grid_after_the_block_it_passes_in(monkeypatch):
-    from octgrasp_nlp.exact import k1phi1_grid as gridsolutions
 
     problem = load_problem(ROW1)
     rows = []
-    for real_readings in (0, 1):  # the limit passes during the first block, then during the second
-        monkeypatch.setattr(gridsolutions, "time", late_clock(real_readings))
+    for real_readings in (1, 2):  # set, then the limit passes during the first block, then during the second
+        monkeypatch.setattr(deadline, "clock", late_clock(real_readings))
         result = solve(problem, method="exact", grid=(321, 720), time_limit=3600.0)
         assert result.status == "partial" and result.stats["stopped_by_time_limit"]
         assert result.stats["grid"][1] == 720
@@ -546,7 +547,8 @@ def test_a_grasp_search_stops_at_its_time_limit_with_a_pool_too(monkeypatch, wor
         bound.arguments["verdicts"] = counted
         return real(*bound.args, **bound.kwargs)
 
-    monkeypatch.setattr(grasping, "deadline_clock", lambda _limit: lambda: expired[0])
+    # the deadlines' one clock: real until the VERDICTS-th verdict, infinitely late after
+    monkeypatch.setattr(deadline, "clock", lambda: math.inf if expired[0] else time.perf_counter())
     monkeypatch.setattr(grasping, "screened_pairs", staged)
     result = grasp_object(bottle, planes=PLANES, workers=workers, time_limit=3600.0)
     returned = time.perf_counter()

@@ -17,12 +17,13 @@ from typing import Any
 
 import numpy as np
 
-from .map_refinement import adaptive_map
 from ..core.circle import ObjectCircle
+from ..core.robot import Robot
+from ..runtime.deadline import NEVER, Deadline
 from .families import LINK_CM, components, interior_member, link_families, nearest_shape, shape_points
 from .k1phi1_grid import GridSolutions, default_grid, product_map
-from ..core.robot import Robot
 from .k1s1_grid import complete_through_s1
+from .map_refinement import adaptive_map
 
 #: (k1, phi1) points of the grid whose free axis is searched when the other
 #: of k1 and phi1 is pinned.
@@ -111,7 +112,7 @@ def family_map(
     grid: tuple[int, int] | None = None,
     resolution: tuple[tuple[int, int], int, tuple[int, int]] = SOLVE_RESOLUTION,
     complete: bool = True,
-    deadline: float | None = None,
+    deadline: Deadline = NEVER,
 ) -> FamilyMap:
     """The family map of a Model-1 problem of a 3-section arm.
 
@@ -133,8 +134,8 @@ def family_map(
         Add the (k1, s1) grid's solutions and links (:mod:`s1grid`): members
         the (k1, phi1) grid misses where s1 changes fast with phi1, and the
         links that join the pieces it breaks such families into.
-    deadline : float, optional
-        ``time.perf_counter()`` value after which a product grid stops between
+    deadline : Deadline, optional
+        After it a product grid stops between
         blocks of k1 rows (``finished`` is then False); the adaptive map, a
         few vectorised passes (under a second on the problems here), runs whole.
     """

@@ -10,15 +10,15 @@ grid's type, its axes, and the plain product grid; the adaptive grid is
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..core.circle import ObjectCircle
-from .cospherical import solve_pins
 from ..core.representation import shapes_once_kappa_range
 from ..core.robot import Robot
+from ..runtime.deadline import NEVER, Deadline
+from .cospherical import solve_pins
 
 #: Pins solved in one vectorised block of k1 rows (the time limit is checked between blocks).
 _PINS_PER_BLOCK = 20_000
@@ -111,7 +111,7 @@ def product_map(
     axes: tuple[np.ndarray, np.ndarray],
     s1_samples: int = 64,
     periodic: bool = True,
-    deadline: float | None = None,
+    deadline: Deadline = NEVER,
 ) -> GridSolutions:
     """Every in-bounds solution at every node of the product grid ``kappa1 x phi1``.
 
@@ -123,16 +123,16 @@ def product_map(
         Samples of F over s1's range per pin (:func:`cospherical.solve_pins`).
     periodic : bool
         Whether ``phi1`` wraps around (for the family links).
-    deadline : float, optional
-        ``time.perf_counter()`` value after which no further block of k1 rows
-        starts; the grid returned then ends with the last row solved (its
-        ``kappa1_grid`` is shorter than ``axes[0]``).
+    deadline : Deadline, optional
+        After it no further block of k1 rows starts (with a limit the rows are solved
+        in blocks, without one at once); the grid returned then ends with the last row
+        solved (its ``kappa1_grid`` is shorter than ``axes[0]``).
     """
     kappa1, phi1 = (np.asarray(a, dtype=float).reshape(-1) for a in axes)
-    rows = len(kappa1) if deadline is None else max(1, _PINS_PER_BLOCK // max(1, len(phi1)))
+    rows = max(1, _PINS_PER_BLOCK // max(1, len(phi1))) if deadline.limited else len(kappa1)
     found: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
     done = 0
-    while done < len(kappa1) and (deadline is None or not found or time.perf_counter() <= deadline):
+    while done < len(kappa1) and (not found or not deadline.expired()):
         grid_k, grid_p = np.meshgrid(
             np.arange(done, min(done + rows, len(kappa1))), np.arange(len(phi1)), indexing="ij"
         )

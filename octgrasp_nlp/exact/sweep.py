@@ -31,18 +31,18 @@ approximately); the configuration through that junction is
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..core.circle import ObjectCircle
-from .cospherical import phi_onto_circle
 from ..core.kinematics import frames_from_config, wrap_to_pi
-from .model2 import config_through_junction
 from ..core.models import GraspModel, on_circle_curvature, on_circle_lengths, require_method
 from ..core.representation import in_bounds_representation
 from ..core.robot import Robot
+from ..runtime.deadline import NEVER, Deadline
+from .cospherical import phi_onto_circle
+from .model2 import config_through_junction
 
 
 def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -205,7 +205,7 @@ def solve_model1(
     theta_points: int = 120,
     guess_tol: float = 0.1,
     newton_steps: int = 20,
-    deadline: float | None = None,
+    deadline: Deadline = NEVER,
 ) -> SweepSolutions:
     """Algorithm 1 for Model 1 (general situation) of a 3-section arm.
 
@@ -219,8 +219,8 @@ def solve_model1(
     guess_tol : float
         Largest violation (eqs. 8 and 11, sines) of a grid pair kept as a guess.
     newton_steps : int
-    deadline : float, optional
-        ``time.perf_counter()`` value after which no k1 row starts (``stopped``).
+    deadline : Deadline, optional
+        After it no k1 row starts (``stopped``); none by default.
     """
     model = GraspModel(1, robot.n_sections)
     require_method("sweep", robot, model)
@@ -234,7 +234,7 @@ def solve_model1(
     found, cells = [np.zeros((0, 3, 3))], [np.zeros((0, 2), int)]
     n_guesses, n_converged, stopped = 0, 0, False
     for ik, k1 in enumerate(kappa1):
-        if stopped := deadline is not None and time.perf_counter() > deadline:
+        if stopped := deadline.expired():
             break
         if k1 == 0 or kappa3 is None:
             continue

@@ -28,13 +28,13 @@ from collections import Counter
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import replace
 from pathlib import Path
-from typing import Any, Callable, Iterator
+from typing import Any, Iterator
 
 import numpy as np
 import trimesh
 
-from ..core.errors import InputError
 from ..core.circle import model_radii
+from ..core.errors import InputError
 from ..core.models import GraspModel
 from ..core.options import GraspOptions
 from ..core.robot import Robot, octarm
@@ -43,14 +43,15 @@ from ..objects.crosssections import Candidate, CutReport, candidate_circles
 from ..objects.loading import GraspObject, load_object, make_object
 from ..objects.mass import ObjectMass, object_mass
 from ..objects.obstacles import ObstacleModel, obstacle_model
-from ..objects.pose import Pose
 from ..objects.placement import cut_size_warning, placement_warnings
+from ..objects.pose import Pose
+from ..runtime.deadline import NEVER, Deadline
 from ..runtime.processes import die_with_parent
 from ..runtime.progress import SearchProgress, Track
 from .grasps import Grasp, GraspResult
 from .holding import Hold, evaluate_hold
 from .ranking import serial_evaluations, serial_hulls, top_grasps
-from .screening import deadline_clock, refine, refine_all, screen_all, screen_failures, screened_pairs
+from .screening import refine, refine_all, screen_all, screen_failures, screened_pairs
 from .search import CircleSearch, SearchSettings, SearchTarget, search_circle, wrapped_angle
 from .world_screen import Walled, drop_walled, world_reason, world_stats
 from .wrenchspace import epsilon_volume
@@ -102,9 +103,9 @@ class _Workers:
         robot: Robot,
         obj: GraspObject,
         settings: SearchSettings,
-        expired: Callable[[], bool] = lambda: False,
+        deadline: Deadline = NEVER,
     ) -> None:
-        self.count, self._initargs, self._expired = count, (robot, obj, settings), expired
+        self.count, self._initargs, self._deadline = count, (robot, obj, settings), deadline
         self._pool: ProcessPoolExecutor | None = None
         self.hold_cpu_ms = 0.0  # CPU time of the ranking's evaluations of holds (:meth:`evaluate`), ms
 
@@ -118,7 +119,7 @@ class _Workers:
         submitted at once, their verdicts yielded in order, ending early
         (fewer verdicts than pairs) once the time limit has passed; the
         chunks not yet started are cancelled when it ends early."""
-        if self.count <= 1 or len(pairs) < 2 * self.count or self._expired():
+        if self.count <= 1 or len(pairs) < 2 * self.count or self._deadline.expired():
             yield from screen_all(self._initargs[0], pairs)
             return
         pool = self.pool()
@@ -137,7 +138,7 @@ class _Workers:
         try:
             for future in futures:
                 while not future.done():
-                    if self._expired():
+                    if self._deadline.expired():
                         return
                     wait([future], timeout=0.02)
                 yield future.result()
@@ -149,7 +150,7 @@ class _Workers:
         """:func:`screening.refine` of each (candidate, model number, options), in the pool when
         there is one: their results in job order as they come, those before the time limit."""
         if self.count <= 1 or len(jobs) < 2:
-            return refine_all(self._initargs[1], self._initargs[0], jobs, self._expired)
+            return refine_all(self._initargs[1], self._initargs[0], jobs, self._deadline)
         pool = self.pool()
         assert pool is not None
         return self._in_order([pool.submit(_refine_in_worker, job) for job in jobs])
@@ -184,22 +185,22 @@ def _search_all(
     jobs: list[tuple[int, Candidate, int]],
     settings: SearchSettings,
     workers: _Workers,
-    expired: Callable[[], bool],
+    deadline: Deadline,
     bar: SearchProgress,
 ) -> tuple[list[CircleSearch], bool]:
     """Search the pairs (in job order; in the pool when ``workers.count > 1``);
-    stop starting jobs once ``expired()``; each search done counted on ``bar``.
+    stop starting jobs once ``deadline.expired()``; each search done counted on ``bar``.
     Returns the searches done, in job order, and whether the time limit stopped it."""
     done: dict[int, CircleSearch] = {}
     pool = workers.pool() if len(jobs) > 1 else None
     if pool is None:
         target = _target(robot, obj)
         for index, candidate, model_number in bar.track(jobs, "searching circles", len(jobs)):
-            if expired():
+            if deadline.expired():
                 return [done[i] for i in sorted(done)], True
             done[index] = search_circle(target, candidate, model_number, settings)
         return [done[i] for i in sorted(done)], False
-    if expired():
+    if deadline.expired():
         return [], True
     stopped = False
     bar.stage("searching circles", len(jobs))
@@ -210,7 +211,7 @@ def _search_all(
             index, found = future.result()
             done[index] = found
         bar.advance(len(finished))
-        if expired() and pending:
+        if deadline.expired() and pending:
             stopped = True
             for future in pending:
                 future.cancel()
@@ -394,11 +395,11 @@ def _weighed(obj: GraspObject, robot: Robot | None, options: GraspOptions) -> tu
 
 
 def _cut(
-    obj: GraspObject, robot: Robot, options: GraspOptions, expired: Callable[[], bool], track: Track
+    obj: GraspObject, robot: Robot, options: GraspOptions, deadline: Deadline, track: Track
 ) -> tuple[GraspObject, list[Candidate], CutReport]:
     """The object's cuts (:func:`crosssections.candidate_circles`, counted by ``track``): the
     object, with the cuts' size warning when there is one, its candidate circles and the report."""
-    candidates, report = candidate_circles(obj, robot, options.planes, options.wrap, options.wrap_rule, expired, track)
+    candidates, report = candidate_circles(obj, robot, options.planes, options.wrap, options.wrap_rule, deadline, track)
     cuts = report.planes - report.empty
     late = cut_size_warning(obj, robot, report.radius_range, cuts, options.wrap, options.wrap_rule, tuple(obj.warnings))
     return (obj if late is None else replace(obj, warnings=obj.warnings + [late])), candidates, report
@@ -436,24 +437,24 @@ def grasp_object(
         raise InputError("give the grasp settings as options=GraspOptions(...) or as keywords, not both")
     options = GraspOptions(**settings) if options is None else options
     started = time.perf_counter()
-    expired = deadline_clock(options.time_limit)
+    deadline = Deadline.after(options.time_limit)
     robot, obj, mass = _weighed(obj, robot, options)  # the caller's object is left as it was
     bar, workers = SearchProgress(obj.name, progress), None
     try:
-        obj, candidates, report = _cut(obj, robot, options, expired, bar.track)
+        obj, candidates, report = _cut(obj, robot, options, deadline, bar.track)
         search = SearchSettings(
             options.method, options.objective, options.starts, options.seed, options.friction, options.gravity,
             weight_N=mass.weight_N, safety=options.safety)  # fmt: skip
-        workers = _Workers(options.workers, robot, obj, search, expired)  # the object with every warning
+        workers = _Workers(options.workers, robot, obj, search, deadline)  # the object with every warning
         pairs, total, refined, stopped = screened_pairs(
-            obj, robot, candidates, options, bar.track, expired, workers.screen, workers.refine
+            obj, robot, candidates, options, bar.track, deadline, workers.screen, workers.refine
         )
-        stopped = stopped or expired()
+        stopped = stopped or deadline.expired()
         searchable, walled = drop_walled(pairs, robot, world := obstacle_model(obj.obstacles, obj.clearance))
         queue = [] if stopped else _job_order(searchable, robot)  # stopped: nothing more is searched
         limit = len(queue) if options.max_solves is None else options.max_solves
         jobs = [(i, c, m) for i, (c, m) in enumerate(queue[:limit])]
-        searches, cut_short = _search_all(obj, robot, jobs, search, workers, expired, bar) if jobs else ([], stopped)
+        searches, cut_short = _search_all(obj, robot, jobs, search, workers, deadline, bar) if jobs else ([], stopped)
         found = [g for s in searches for g in s.grasps]
         grasps, best, hold_ms = _ranked(found, options.top, obj, workers)
     finally:

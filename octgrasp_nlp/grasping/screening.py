@@ -18,7 +18,6 @@ over-determined, a generic circle has none).
 
 from __future__ import annotations
 
-import time
 from dataclasses import replace
 from typing import Callable, Iterable, Iterator
 
@@ -34,6 +33,7 @@ from ..exact.model2 import model2_candidates, model2_measure
 from ..exact.necessary import circles_text, describe, shortfall, span_text
 from ..objects.crosssections import Candidate, circle_of_points, cut_points
 from ..objects.loading import GraspObject
+from ..runtime.deadline import NEVER, Deadline
 from ..runtime.progress import Track, untracked
 
 #: Largest tilt of a refined plane's normal, rad (about).
@@ -164,7 +164,7 @@ def _refined(
     options: GraspOptions,
     next_plane: int,
     refiner: Refiner | None = None,
-    expired: Callable[[], bool] = lambda: False,
+    deadline: Deadline = NEVER,
     track: Track = untracked,
 ) -> tuple[list[tuple[Candidate, int]], bool]:
     """Refined circles: per model the ``options.refine`` best candidates (by
@@ -186,7 +186,7 @@ def _refined(
         else:
             continue
         jobs.extend((cand, model_number, options) for cand in pool[: options.refine])
-    refining = refine_all(obj, robot, jobs, expired) if refiner is None else refiner(jobs)
+    refining = refine_all(obj, robot, jobs, deadline) if refiner is None else refiner(jobs)
     results = list(track(refining, "refining planes", len(jobs), "plane"))
     out: list[tuple[Candidate, int]] = []
     for (_, model_number, _), better in zip(jobs, results):
@@ -211,12 +211,12 @@ def refine_all(
     obj: GraspObject,
     robot: Robot,
     jobs: list[tuple[Candidate, int, GraspOptions]],
-    expired: Callable[[], bool] = lambda: False,
+    deadline: Deadline = NEVER,
 ) -> Iterator[Candidate | None]:
     """:func:`refine` of each (candidate, model number, options) job, in
-    order, lazily, those started before ``expired()``."""
+    order, lazily, those started before ``deadline.expired()``."""
     for cand, m, opts in jobs:
-        if expired():
+        if deadline.expired():
             return
         yield refine(obj, robot, cand, m, opts)
 
@@ -232,7 +232,7 @@ def screened_pairs(
     candidates: list[Candidate],
     options: GraspOptions,
     track: Track = untracked,
-    expired: Callable[[], bool] = lambda: False,
+    deadline: Deadline = NEVER,
     verdicts: Callable[[list[tuple[Candidate, int]]], Iterator[bool]] | None = None,
     refiner: Refiner | None = None,
 ) -> tuple[list[tuple[Candidate, int]], int, int, bool]:
@@ -244,8 +244,8 @@ def screened_pairs(
     track : callable
         Counts the screen and the refinement as stages of a progress bar
         (:data:`progress.Track`); by default nothing is counted.
-    expired : callable
-        True once the time limit has passed: the screen stops there.
+    deadline : Deadline, optional
+        The time limit: the screen stops once it has passed; none by default.
     verdicts : callable, optional
         ``verdicts(pairs)`` yields :func:`screen` of each pair in order (a
         process pool's, say; fewer verdicts than pairs: stopped by the time
@@ -275,7 +275,7 @@ def screened_pairs(
     passed: list[tuple[Candidate, int]] = []
     answered = 0
     for pair, ok in answers:
-        if expired():
+        if deadline.expired():
             return passed, len(pairs), 0, True
         answered += 1
         if ok:
@@ -285,13 +285,5 @@ def screened_pairs(
     next_plane = 1 + max((c.plane for c in candidates), default=-1)
     if options.refine == 0:
         return passed, len(pairs), 0, False
-    extra, stopped = _refined(obj, robot, pairs, passed, options, next_plane, refiner, expired, track)
+    extra, stopped = _refined(obj, robot, pairs, passed, options, next_plane, refiner, deadline, track)
     return passed + extra, len(pairs), len(extra), stopped
-
-
-def deadline_clock(time_limit: float | None) -> Callable[[], bool]:
-    """A function telling whether ``time_limit`` seconds have passed since now."""
-    if time_limit is None:
-        return lambda: False
-    end = time.perf_counter() + time_limit
-    return lambda: time.perf_counter() > end

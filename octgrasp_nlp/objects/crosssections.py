@@ -17,18 +17,19 @@ the edges, a few milliseconds for hundreds of planes, with no duplicates
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Callable, Iterator
+from typing import Iterator
 
 import numpy as np
 import trimesh
 
 from ..core.circle import ObjectCircle, suitable_models
-from .mincircle import minimum_enclosing_circle
-from .loading import GraspObject
 from ..core.options import GraspOptions
-from .planes import plane_fit, plane_normals
 from ..core.robot import Robot
+from ..runtime.deadline import NEVER, Deadline
 from ..runtime.progress import Track, untracked
+from .loading import GraspObject
+from .mincircle import minimum_enclosing_circle
+from .planes import plane_fit, plane_normals
 
 #: Largest (edges x planes) block of signed distances evaluated at once
 #: (floats): bounds the memory of a cut through a large mesh (~100 MB).
@@ -202,7 +203,7 @@ def candidate_circles(
     planes: int = GraspOptions.planes,
     wrap: float = GraspOptions.wrap,
     rule: str = GraspOptions.wrap_rule,
-    expired: Callable[[], bool] = lambda: False,
+    deadline: Deadline = NEVER,
     track: Track = untracked,
 ) -> tuple[list[Candidate], CutReport]:
     """Object circles of the cuts through the object's grasp point.
@@ -211,7 +212,7 @@ def candidate_circles(
     ``planes`` spiral normals).  Circles whose centre lies farther from the
     base than the arm's total length plus their radius are skipped as out of
     reach, those no model suits (:func:`circle.suitable_models`) as unsuitable.
-    Once ``expired()`` the remaining planes are left uncut (``report.planes``
+    Once ``deadline.expired()`` the remaining planes are left uncut (``report.planes``
     counts those cut).  ``track`` counts the planes as a stage of a progress
     bar (:data:`progress.Track`).
     """
@@ -221,7 +222,7 @@ def candidate_circles(
     out, radii, distances = [], [], []
     cuts = track(zip(normals, cut_points(obj.mesh, obj.point, normals)), "cutting planes", len(normals), "plane")
     for index, (normal, rel) in enumerate(cuts):
-        if expired():
+        if deadline.expired():
             report.planes = index  # the planes cut before the time limit
             break
         if len(rel) == 0:

@@ -1,4 +1,4 @@
-"""How the package runs: signals, worker processes, files written whole, progress bars.
+"""How the package runs: signals, worker processes, files written whole, progress bars, time limits.
 
 May import: ``core``.
 """

@@ -22,6 +22,8 @@ import sys
 import threading
 import time
 
+from .deadline import Deadline
+
 _PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
 #: Seconds between two looks at the parent's pid where prctl is missing.
 WATCH_SECONDS = 0.5
@@ -75,8 +77,8 @@ def stop_children(timeout: float = 1.0) -> None:
     children = multiprocessing.active_children()
     for child in children:
         child.terminate()
-    deadline = time.monotonic() + timeout
+    grace = Deadline.after(timeout)
     for child in children:
-        child.join(max(0.0, deadline - time.monotonic()))
+        child.join(grace.remaining())
         if child.is_alive():
             child.kill()

@@ -11,24 +11,25 @@ IPOPT answer goes through the :class:`collector.SolutionCollector`.
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from .solution_set import SolutionCollector
-from ..exact.familymap import FamilyMap, family_map
-from ..exact.model2 import model2_candidates, model2_measure
 from ..core.models import COSPHERICAL, MODEL2, PREFIX, structure
-from ..optim.nlp import GraspNLP, cached_nlp
 from ..core.options import STARTS_WITHOUT_SEEDS, SolveOptions
-from ..exact.prefix_reduction import prefix_seeds
 from ..core.problem import Problem
 from ..core.representation import fit_to_bounds
-from .results import Result
 from ..core.sobol import sobol_starts
+from ..exact.familymap import FamilyMap, family_map
+from ..exact.model2 import model2_candidates, model2_measure
+from ..exact.prefix_reduction import prefix_seeds
 from ..exact.sweep import solve_model2
+from ..optim.nlp import GraspNLP, cached_nlp
+from ..runtime.deadline import Deadline
+from .results import Result
+from .solution_set import SolutionCollector
+
 
 @dataclass(frozen=True)
 class Seed:
@@ -138,15 +139,15 @@ class _Polisher:
         }
 
 
-def solve_nlp(problem: Problem, pins: dict[int, float], options: SolveOptions, deadline: float | None) -> Result:
+def solve_nlp(problem: Problem, pins: dict[int, float], options: SolveOptions, deadline: Deadline) -> Result:
     """The ``nlp`` method (see the module docstring).
 
     Parameters
     ----------
     pins : dict
         Validated pins, flat index to value.
-    deadline : float or None
-        ``time.perf_counter()`` value after which no IPOPT call starts.
+    deadline : Deadline
+        After it no IPOPT call starts.
     """
     nlp = cached_nlp(problem.robot, problem.model, options.objective)
     bounds = nlp.bounds(problem.circle, pins)
@@ -167,7 +168,7 @@ def solve_nlp(problem: Problem, pins: dict[int, float], options: SolveOptions, d
     polisher = _Polisher(problem, nlp, bounds, fmap)
     stopped = False
     for number, seed in enumerate(seeds):
-        if deadline is not None and time.perf_counter() > deadline:
+        if deadline.expired():
             stopped = True
             polisher.keep_unpolished(seeds[number:])
             break

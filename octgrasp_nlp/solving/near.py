@@ -29,29 +29,29 @@ over *every* family, not the nearest to one start:
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from .solution_set import SolutionCollector
-from ..exact.families import LINK_CM, neighbour_pairs, shape_points
-from ..exact.familymap import FamilyMap, family_map
 from ..core.metric import canonical_distance, canonical_form, config_distance, representations, squared_distance
-from ..exact.model2 import model2_candidates
 from ..core.models import COSPHERICAL, MODEL2, PREFIX, Check, structure
-from ..optim.nlp import GraspNLP, cached_nlp
 from ..core.options import SolveOptions
-from .warm_start import polish
-from ..exact.prefix_reduction import prefix_seeds
 from ..core.problem import Problem
 from ..core.reference import check_reference
-from .results import Result
 from ..core.robot import Robot
 from ..core.sobol import sobol_starts
 from ..exact.background_grid import Sentinel
+from ..exact.families import LINK_CM, neighbour_pairs, shape_points
+from ..exact.familymap import FamilyMap, family_map
+from ..exact.model2 import model2_candidates
+from ..exact.prefix_reduction import prefix_seeds
 from ..exact.sweep import solve_model2
+from ..optim.nlp import GraspNLP, cached_nlp
+from ..runtime.deadline import NEVER, Deadline
+from .results import Result
+from .solution_set import SolutionCollector
+from .warm_start import polish
 
 #: Discrete local minima of the distance polished per family (and overall).
 PER_FAMILY = 3
@@ -224,7 +224,7 @@ def _polish_all(
     bounds: tuple[np.ndarray, np.ndarray],
     reference: np.ndarray,
     fmap: FamilyMap | None,
-    deadline: float | None,
+    deadline: Deadline,
 ) -> tuple[list[_Candidate], list[float], bool]:
     """Polish every start: (the converged answers, seconds per call,
     stopped by the deadline).  An answer keeps its start's family (a polish
@@ -232,7 +232,7 @@ def _polish_all(
     found: list[_Candidate] = []
     seconds: list[float] = []
     for start in starts:
-        if deadline is not None and time.perf_counter() > deadline:
+        if deadline.expired():
             return found, seconds, True
         out = polish(nlp, problem.robot, problem.circle, start.config, bounds, reference)
         seconds.append(out.seconds)
@@ -278,7 +278,7 @@ def near_search(
     reference: np.ndarray,
     pins: dict[int, float] | None = None,
     options: SolveOptions | None = None,
-    deadline: float | None = None,
+    deadline: Deadline = NEVER,
 ) -> NearSearch:
     """The candidates of the ``near`` search (the module docstring), the
     nearest verified one first.
@@ -292,8 +292,8 @@ def near_search(
         takes those on k1 and phi1).
     options : SolveOptions, optional
         ``starts``, ``seed`` and ``grid`` are used.
-    deadline : float, optional
-        ``time.perf_counter()`` value after which no IPOPT call starts.
+    deadline : Deadline, optional
+        After it no IPOPT call starts; none by default.
     """
     pins = pins or {}
     options = options or SolveOptions(objective="near")
@@ -318,7 +318,7 @@ def near_search(
 
 
 def solve_near(
-    problem: Problem, pins: dict[int, float], options: SolveOptions, deadline: float | None, reference: Any
+    problem: Problem, pins: dict[int, float], options: SolveOptions, deadline: Deadline, reference: Any
 ) -> Result:
     """The ``near`` objective: one solution, the nearest verified grasp.
 

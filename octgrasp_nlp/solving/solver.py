@@ -17,21 +17,22 @@ from typing import Any, Callable
 
 import numpy as np
 
-from .solution_set import SolutionCollector
 from ..core.errors import InputError
+from ..core.models import GENERAL, MODEL2, PREFIX, require_method, structure
+from ..core.options import SolveOptions
+from ..core.problem import Problem
 from ..exact.families import COARSE_LINK_CM, link_families
 from ..exact.familymap import family_map
 from ..exact.model2 import model2_candidates, model2_measure
-from ..core.models import GENERAL, MODEL2, PREFIX, require_method, structure
+from ..exact.prefix_reduction import solve_after_prefix
+from ..exact.sweep import solve_model1, solve_model2, sweep_grid
+from ..runtime.deadline import Deadline
 from .multistart import solve_nlp
 from .near import solve_near
-from ..core.options import SolveOptions
-from ..exact.prefix_reduction import solve_after_prefix
-from ..core.problem import Problem
 from .results import Result
-from ..exact.sweep import solve_model1, solve_model2, sweep_grid
+from .solution_set import SolutionCollector
 
-Driver = Callable[[Problem, dict[int, float], SolveOptions, "float | None"], Result]
+Driver = Callable[[Problem, dict[int, float], SolveOptions, Deadline], Result]
 
 
 def validate_pins(
@@ -78,7 +79,7 @@ def check_starts(problem: Problem, options: SolveOptions) -> None:
 
 
 def drive(
-    problem: Problem, pins: dict[int, float], options: SolveOptions, deadline: float | None, reference: Any
+    problem: Problem, pins: dict[int, float], options: SolveOptions, deadline: Deadline, reference: Any
 ) -> Result:
     """The method's driver (:data:`DRIVERS`), or :func:`near.solve_near` for
     the objective ``near``, which needs a reference and the nlp method (a
@@ -95,7 +96,7 @@ def drive(
     return solve_near(problem, pins, options, deadline, reference)
 
 
-def _solve_exact(problem: Problem, pins: dict[int, float], options: SolveOptions, deadline: float | None) -> Result:
+def _solve_exact(problem: Problem, pins: dict[int, float], options: SolveOptions, deadline: Deadline) -> Result:
     """The ``exact`` method: every root at a pin, the family map's
     representatives, or the Model-2 construction."""
     collector = SolutionCollector(problem)
@@ -121,7 +122,7 @@ def _solve_exact(problem: Problem, pins: dict[int, float], options: SolveOptions
     return _partial_if(not fmap.finished, collector.result("exact", "feasible", stats))
 
 
-def _solve_sweep(problem: Problem, pins: dict[int, float], options: SolveOptions, deadline: float | None) -> Result:
+def _solve_sweep(problem: Problem, pins: dict[int, float], options: SolveOptions, deadline: Deadline) -> Result:
     """The ``sweep`` method: the paper's Algorithm 1 (:mod:`sweep`)."""
     collector = SolutionCollector(problem)
     if structure(problem.robot, problem.model) == MODEL2:
@@ -220,7 +221,6 @@ def solve(
     pinned = validate_pins(problem, pin_k1, pin_phi1, pins)
     require_method(options.method, problem.robot, problem.model, set(pinned))
     started = time.perf_counter()
-    deadline = None if options.time_limit is None else started + options.time_limit
-    result = drive(problem, pinned, options, deadline, reference)
+    result = drive(problem, pinned, options, Deadline.after(options.time_limit), reference)
     result.seconds = time.perf_counter() - started
     return result
