@@ -15,15 +15,15 @@ import signal
 import sys
 import warnings
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Mapping, Sequence
 
-from .arguments import build_parser
 from ..core.errors import InputError, UnsupportedMethod
 from ..core.limits import MAX_WORKERS
 from ..core.options import GraspOptions
 from ..runtime.atomicio import write_atomic
 from ..runtime.interrupts import interrupted, stop_on_signals
 from ..runtime.processes import usable_cpus
+from .arguments import build_parser
 from .batch_commands import progress_shown, run_batch_command, run_reach_command
 from .bugreport import print_bug, said_in_one_line
 from .simulate_command import run_simulate_command
@@ -128,7 +128,7 @@ def _run_solve(args: argparse.Namespace) -> None:
     _say_approach(result.stats, args)
 
 
-def _say_distance(stats: dict[str, Any], args: argparse.Namespace) -> None:
+def _say_distance(stats: Mapping[str, Any], args: argparse.Namespace) -> None:
     """One line under the table for ``--objective near``: the answer's
     distance to the reference, and each family's nearest (the JSON has them)."""
     if args.objective != "near" or args.json == "-" or stats.get("distance") is None:
@@ -221,7 +221,7 @@ def _run_grasp(args: argparse.Namespace) -> None:
     _say_approach(result.stats, args)
 
 
-def _say_approach(stats: dict[str, Any], args: argparse.Namespace) -> None:
+def _say_approach(stats: Mapping[str, Any], args: argparse.Namespace) -> None:
     """One line under the table on the approach planned (the JSON has the path)."""
     approach = stats.get("approach")
     if approach is None or args.json == "-":
@@ -246,9 +246,10 @@ def _check_start(args: argparse.Namespace, robot: Any) -> None:
     """A bad --start is an error before the search, not after it (``robot``
     None: the OctArm)."""
     if args.start:
-        from ..motion.approach import check_start  # deferred: trimesh, fcl (see above)
+        # deferred: trimesh, fcl, numpy (see above)
         from ..core.reference import read_reference
         from ..core.robot import octarm
+        from ..motion.approach import check_start
 
         check_start(read_reference(args.start, "start"), octarm() if robot is None else robot)
 
@@ -278,10 +279,10 @@ def _run_simulate(args: argparse.Namespace) -> None:
 
 def _run_track(args: argparse.Namespace) -> None:
     from ..core.models import GraspModel  # deferred: casadi (see above)
-    from ..online.planner import Planner  # deferred: casadi, scipy (see above)
     from ..core.problem import load_robot  # deferred: casadi (see above)
     from ..core.reference import read_reference  # deferred: casadi, scipy (see above)
     from ..core.robot import octarm  # deferred: numpy (see above)
+    from ..online.planner import Planner  # deferred: casadi, scipy (see above)
     from ..online.tracking import json_lines  # deferred: casadi, scipy (see above)
 
     robot = load_robot(args.robot) if args.robot else octarm()

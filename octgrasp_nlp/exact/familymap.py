@@ -13,12 +13,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Any
 
 import numpy as np
 
 from ..core.circle import ObjectCircle
 from ..core.robot import Robot
+from ..core.stats import Stats
 from ..runtime.deadline import NEVER, Deadline
 from .families import LINK_CM, components, interior_member, link_families, nearest_shape, shape_points
 from .k1phi1_grid import GridSolutions, default_grid, product_map
@@ -28,6 +28,14 @@ from .map_refinement import adaptive_map
 #: (k1, phi1) points of the grid whose free axis is searched when the other
 #: of k1 and phi1 is pinned.
 PINNED_GRID = (481, 720)
+
+
+@dataclass(eq=False)
+class MapStats(Stats):
+    """A family map's counts: its solutions (nodes) and families."""
+
+    map_solutions: int
+    map_families: int
 
 
 @dataclass(frozen=True)
@@ -57,9 +65,9 @@ class FamilyMap:
         """``"pin"`` (every root at one pin its own family) or ``"map"``."""
         return "pin" if self.nodes.single_pin else "map"
 
-    def stats(self) -> dict[str, Any]:
+    def stats(self) -> MapStats:
         """Counts for a result's ``stats``."""
-        return {"map_solutions": int(len(self.nodes.configs)), "map_families": self.n_families}
+        return MapStats(int(len(self.nodes.configs)), self.n_families)
 
     def representatives(self, per_family: int) -> list[tuple[int, int]]:
         """(node index, family) pairs: at a single pin every root; otherwise

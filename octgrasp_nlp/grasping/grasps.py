@@ -20,18 +20,19 @@ from typing import Any
 import numpy as np
 
 from ..core.circle import ObjectCircle
-from ..objects.crosssections import CutReport
 from ..core.errors import InputError
 from ..core.models import GraspModel
+from ..core.robot import Robot
+from ..core.stats import Stats
+from ..objects.crosssections import CutReport
 from ..objects.loading import GraspObject
+from ..objects.mass import GRAVITY_M_S2, ObjectMass
+from ..solving.results import finite_or_none, without_timing
 from ..viz.plot import grasp_figure, plot_grasp
+from ..viz.scene import write_scene
 from .holding import Hold
 from .quality import GraspQuality, QualityParts
-from ..solving.results import finite_or_none, without_timing
-from ..core.robot import Robot
-from ..objects.mass import GRAVITY_M_S2, ObjectMass
 from .rodstatics import arm_limits
-from ..viz.scene import write_scene
 
 
 @dataclass
@@ -227,9 +228,9 @@ class GraspResult:
     grasps : list of Grasp
         Best first (:func:`rank_key`).
     report : CutReport
-    stats : dict
-        Counts of each stage (planes, pairs, screened, searched, families,
-        free members, ...).
+    stats : Stats
+        Counts of each stage (:class:`stats.GraspStats`: pairs, screened, searched, families,
+        free members, ...; read like a dict, ``stats["searched"]``).
     seconds : float
     reason : str or None
         Why nothing was found or holds, in words with numbers; None otherwise.
@@ -244,7 +245,7 @@ class GraspResult:
     robot: Robot
     grasps: list[Grasp]
     report: CutReport
-    stats: dict[str, Any] = field(default_factory=dict)
+    stats: Stats = field(default_factory=Stats)
     seconds: float = 0.0
     reason: str | None = None
     mass: ObjectMass | None = None
@@ -272,7 +273,7 @@ class GraspResult:
             "out_of_reach": self.report.out_of_reach,
             "unsuitable": self.report.unsuitable,
             "suitable_per_model": {str(k): v for k, v in sorted(self.report.suitable.items())},
-            "stats": self.stats,
+            "stats": self.stats.to_dict(),
             "grasps": [g.to_dict() for g in self.grasps],
         }
         return out if timing else without_timing(out)

@@ -53,6 +53,7 @@ from .holding import Hold, evaluate_hold
 from .ranking import serial_evaluations, serial_hulls, top_grasps
 from .screening import refine, refine_all, screen_all, screen_failures, screened_pairs
 from .search import CircleSearch, SearchSettings, SearchTarget, search_circle, wrapped_angle
+from .stats import GraspStats, WorldStats
 from .world_screen import Walled, drop_walled, world_reason, world_stats
 from .wrenchspace import epsilon_volume
 
@@ -323,35 +324,36 @@ def _hold_reason(best: Grasp, found: int, mass: ObjectMass, safety: float) -> st
 
 
 def _stats(
-    report: CutReport, pairs: int, screened: int, refined: int, searches: list[CircleSearch], uncertified: int,
-    hold_ms: float = 0.0,
-) -> dict:  # fmt: skip
+    pairs: int, screened: int, refined: int, searches: list[CircleSearch], uncertified: int,
+    hold_ms: float = 0.0, world: WorldStats | None = None,
+) -> GraspStats:  # fmt: skip
     """The counts of every stage, for the result's ``stats``; ``uncertified``:
     the object circles (cuts' and refined) not proved minimal; ``hold_cpu_ms``: the searches'
     holding bounds' CPU time and ``hold_ms``, the rest of the holding analysis's; ``member_sources``: per model
     (a string key, as JSON has them), the circles searched per source of their members
-    (:attr:`search.CircleSearch.source`)."""
+    (:attr:`search.CircleSearch.source`); ``world``: the obstacles' counts."""
     sources: dict[str, Counter] = {}
     for s in searches:
         sources.setdefault(str(s.model), Counter())[s.source] += 1
-    return {
-        "pairs": pairs,
-        "screened": screened,
-        "refined": refined,
-        "searched": len(searches),
-        "not_searched": screened - len(searches),
-        "families": sum(s.families for s in searches),
-        "configurations_tried": sum(s.tried for s in searches),
-        "discarded_by_bounds": sum(s.discarded for s in searches),
-        "fcl_checks": sum(s.checked for s in searches),
-        "free_members": sum(s.free for s in searches),
-        "touchless_dropped": sum(s.touchless for s in searches),
-        "grasps_found": sum(len(s.grasps) for s in searches),
-        "uncertified_circles": uncertified,
-        "member_sources": {m: dict(sorted(c.items())) for m, c in sorted(sources.items())},
-        "polished": sum(s.polished for s in searches),
-        "hold_cpu_ms": round(sum(s.hold_cpu_ms for s in searches) + hold_ms, 1),
-    }
+    return GraspStats(
+        pairs=pairs,
+        screened=screened,
+        refined=refined,
+        searched=len(searches),
+        not_searched=screened - len(searches),
+        families=sum(s.families for s in searches),
+        configurations_tried=sum(s.tried for s in searches),
+        discarded_by_bounds=sum(s.discarded for s in searches),
+        fcl_checks=sum(s.checked for s in searches),
+        free_members=sum(s.free for s in searches),
+        touchless_dropped=sum(s.touchless for s in searches),
+        grasps_found=sum(len(s.grasps) for s in searches),
+        uncertified_circles=uncertified,
+        member_sources={m: dict(sorted(c.items())) for m, c in sorted(sources.items())},
+        polished=sum(s.polished for s in searches),
+        hold_cpu_ms=round(sum(s.hold_cpu_ms for s in searches) + hold_ms, 1),
+        world=world,
+    )
 
 
 def _uncertified(report: CutReport, pairs: list[tuple[Candidate, int]], refined: int) -> tuple[int, list[str]]:
@@ -466,7 +468,7 @@ def grasp_object(
     if not partial and not found:
         reason = _reason(robot, report, options, candidates, len(pairs), searches, (world, walled))
     uncertified, notes = _uncertified(report, pairs, refined)
-    stats = _stats(report, total, len(pairs), refined, searches, uncertified, hold_ms) | world_stats(world, walled, searches)
+    stats = _stats(total, len(pairs), refined, searches, uncertified, hold_ms, world_stats(world, walled, searches))
     obj = replace(obj, warnings=obj.warnings + notes)
     seconds = time.perf_counter() - started
     return GraspResult(status, obj, robot, grasps, report, stats, seconds, reason, mass=mass, safety=options.safety)

@@ -25,6 +25,7 @@ from ..core.robot import Robot
 from ..objects.crosssections import Candidate
 from ..objects.obstacles import ObstacleModel
 from .search import CircleSearch, wrapped_angle
+from .stats import WorldStats
 
 #: Largest spacing of the samples of a circle tested against the obstacles, cm.
 CIRCLE_STEP_CM = 0.5
@@ -128,15 +129,12 @@ def world_reason(
     return None
 
 
-def world_stats(world: ObstacleModel | None, walled: Walled, searches: list[CircleSearch]) -> dict:
-    """The world's counts for the result's ``stats`` (none without obstacles): pairs dropped by
+def world_stats(world: ObstacleModel | None, walled: Walled, searches: list[CircleSearch]) -> WorldStats | None:
+    """The world's counts for the result's ``stats`` (None without obstacles): pairs dropped by
     the screen, and per obstacle the members it blocked."""
     if world is None:
-        return {}
+        return None
     blocked = Counter[str]()
     for s in searches:
         blocked.update(s.blocked)
-    return {
-        "walled_pairs": walled.pairs,
-        "blocked_members": {n: blocked.get(n, 0) for n in world.names},
-    }
+    return WorldStats(walled.pairs, {n: blocked.get(n, 0) for n in world.names})

@@ -52,15 +52,16 @@ import numpy as np
 import trimesh
 
 from ..core.circle import ObjectCircle
-from ..objects.collision import ObjectModel
-from ..objects.obstacles import ObstacleModel, obstacle_model
-from .configpath import backbones, chain_samples, reach_then_wrap, sample_segment
 from ..core.errors import InputError
 from ..core.metric import canonical_form
+from ..core.robot import Robot
+from ..core.stats import Stats
+from ..objects.collision import ObjectModel
+from ..objects.obstacles import ObstacleModel, obstacle_model
+from ..viz.plot import plot_approach
+from .configpath import backbones, chain_samples, reach_then_wrap, sample_segment
 from .pathcheck import TOUCH_CM, ApproachPlan, Collision, check_plan, edge_check, first_penetration
 from .pathsearch import search_path
-from ..viz.plot import plot_approach
-from ..core.robot import Robot
 
 __all__ = [
     "RESOLUTION_CM",
@@ -270,7 +271,7 @@ def check_start(start: Any, robot: Robot) -> np.ndarray:
 
 
 def _into_stats(
-    stats: dict[str, Any],
+    stats: Stats,
     mesh: Any,
     robot: Robot,
     config: np.ndarray | None,

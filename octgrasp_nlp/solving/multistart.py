@@ -12,7 +12,6 @@ IPOPT answer goes through the :class:`collector.SolutionCollector`.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
@@ -29,6 +28,7 @@ from ..optim.nlp import GraspNLP, cached_nlp
 from ..runtime.deadline import Deadline
 from .results import Result
 from .solution_set import SolutionCollector
+from .stats import NlpStats, NoFitStats, PolishStats
 
 
 @dataclass(frozen=True)
@@ -51,7 +51,7 @@ class Seed:
 
 def _closed_form_seeds(
     problem: Problem, bounds: tuple[np.ndarray, np.ndarray], pins: dict[int, float], options: SolveOptions
-) -> tuple[list[Seed], FamilyMap | None, dict[str, Any]]:
+) -> tuple[list[Seed], FamilyMap | None, NlpStats]:
     """The seeds from closed-form methods, the family map (Model 1 of a
     3-section arm) and the stats they add."""
     robot, model, circle = problem.robot, problem.model, problem.circle
@@ -61,17 +61,17 @@ def _closed_form_seeds(
         fmap = family_map(robot, circle, pins, options.grid)
         picks = fmap.representatives(1 if options.objective == "feasible" else 5)
         seeds = [Seed(fmap.nodes.configs[i], fam, True) for i, fam in picks]
-        return seeds, fmap, dict(fmap.stats(), family_method=fmap.family_method)
-    stats: dict[str, Any] = {"family_method": "distinct"}
+        return seeds, fmap, NlpStats(fmap.stats(), fmap.family_method)
+    stats = NlpStats()
     if kind == MODEL2:
         # The co-spherical construction and the paper's theta2 solution are
         # both close to the least-violation configurations.
         closed = list(model2_candidates(robot, circle)) + list(solve_model2(robot, circle))
-        stats["model2_measure"] = model2_measure(circle)
+        stats.model2_measure = model2_measure(circle)
         return [Seed(c, None, True) for c in closed], None, stats
     if kind == PREFIX:
         exact = prefix_seeds(robot, model, circle, bounds, pins, options.seed)
-        stats["prefix_seeds"] = len(exact)
+        stats.prefix_seeds = len(exact)
         return [Seed(c, None, True) for c in exact], None, stats
     return [], None, stats
 
@@ -118,25 +118,25 @@ class _Polisher:
                 if kept is not None:
                     self.best[seed.family] = kept
 
-    def stats(self) -> dict[str, Any]:
+    def stats(self) -> PolishStats:
         every = self.calls[True] + self.calls[False]
         total = self.successes[True] + self.successes[False]
 
         def median_ms(values: list[float]) -> float | None:
             return round(1000 * float(np.median(values)), 3) if values else None
 
-        return {
-            "ipopt_calls": len(every),
-            "ipopt_successes": total,
-            "ipopt_success_rate": round(total / len(every), 4) if every else None,
-            "ipopt_median_ms": median_ms(every),
-            "seeded_calls": len(self.calls[True]),
-            "seeded_successes": self.successes[True],
-            "seeded_median_ms": median_ms(self.calls[True]),
-            "random_calls": len(self.calls[False]),
-            "random_successes": self.successes[False],
-            "random_median_ms": median_ms(self.calls[False]),
-        }
+        return PolishStats(
+            ipopt_calls=len(every),
+            ipopt_successes=total,
+            ipopt_success_rate=round(total / len(every), 4) if every else None,
+            ipopt_median_ms=median_ms(every),
+            seeded_calls=len(self.calls[True]),
+            seeded_successes=self.successes[True],
+            seeded_median_ms=median_ms(self.calls[True]),
+            random_calls=len(self.calls[False]),
+            random_successes=self.successes[False],
+            random_median_ms=median_ms(self.calls[False]),
+        )
 
 
 def solve_nlp(problem: Problem, pins: dict[int, float], options: SolveOptions, deadline: Deadline) -> Result:
@@ -152,18 +152,13 @@ def solve_nlp(problem: Problem, pins: dict[int, float], options: SolveOptions, d
     nlp = cached_nlp(problem.robot, problem.model, options.objective)
     bounds = nlp.bounds(problem.circle, pins)
     if bounds is None:
-        stats = {
-            "ipopt_calls": 0,
-            "ipopt_successes": 0,
-            "reason": "no curvature of the on-circle sections fits the circle",
-        }
-        return SolutionCollector(problem).result("nlp", options.objective, stats)
+        return SolutionCollector(problem).result("nlp", options.objective, NoFitStats())
     seeds, fmap, stats = _closed_form_seeds(problem, bounds, pins, options)
     n_random = options.sobol_starts(fmap is not None)
     if not seeds and options.starts is None:
         n_random = STARTS_WITHOUT_SEEDS
     if not seeds and n_random == 0:
-        stats["reason"] = "no closed-form seed for this circle and starts = 0: no IPOPT start was made"
+        stats.reason = "no closed-form seed for this circle and starts = 0: no IPOPT start was made"
     seeds += [Seed(x0.reshape(-1, 3), None, False) for x0 in sobol_starts(*bounds, n_random, options.seed)]
     polisher = _Polisher(problem, nlp, bounds, fmap)
     stopped = False
@@ -177,7 +172,7 @@ def solve_nlp(problem: Problem, pins: dict[int, float], options: SolveOptions, d
         # One representative per family.  Families found only by random
         # starts (none of the map's) keep their first solution too.
         polisher.collector.keep_only(sorted(set(polisher.best.values())))
-    stats.update(polisher.stats())
+    stats.polish = polisher.stats()
     result = polisher.collector.result("nlp", options.objective, stats)
     if stopped:
         result.status = "partial"

@@ -51,6 +51,7 @@ from ..optim.nlp import GraspNLP, cached_nlp
 from ..runtime.deadline import NEVER, Deadline
 from .results import Result
 from .solution_set import SolutionCollector
+from .stats import NearFitStats, NearSearchStats, NearStats
 from .warm_start import polish
 
 #: Discrete local minima of the distance polished per family (and overall).
@@ -153,7 +154,7 @@ class NearSearch:
         unverified; empty when none passed.
     collector : SolutionCollector
         Holds the verified first answer (and counts the rejected).
-    stats : dict
+    stats : NearSearchStats or NearFitStats
     stopped : bool
         The deadline stopped the polishing.
     map_kappa1 : (N,) float
@@ -164,7 +165,7 @@ class NearSearch:
 
     answers: list[NearAnswer]
     collector: SolutionCollector
-    stats: dict[str, Any] = field(default_factory=dict)
+    stats: NearSearchStats | NearFitStats = field(default_factory=NearSearchStats)
     stopped: bool = False
     map_kappa1: np.ndarray = field(default_factory=lambda: np.zeros(0))
     grid: Sentinel | None = None
@@ -183,7 +184,7 @@ def _starts(
     pins: dict[int, float],
     options: SolveOptions,
     ref: np.ndarray,
-) -> tuple[list[_Start], FamilyMap | None, Sentinel | None, dict[str, Any]]:
+) -> tuple[list[_Start], FamilyMap | None, Sentinel | None, NearSearchStats]:
     """The starts of a search, the map, the closed-form (k1, s1) grid at the circle (with a map and
     no pins) and the map's stats.  Without a map the
     reference itself is the first start; with one it is not needed (the map
@@ -195,7 +196,7 @@ def _starts(
         fmap = family_map(robot, circle, pins, options.grid)
         nodes = map_candidates(fmap, ref, robot)
         starts += [_Start(fmap.nodes.configs[i], int(fmap.labels[i]), True) for i in nodes]
-        stats: dict[str, Any] = dict(fmap.stats(), family_method=fmap.family_method)
+        stats = NearSearchStats(fmap.stats(), fmap.family_method)
         grid = None
         if not pins:  # closed-form minima over (k1, s1) too: where the map misses solutions
             grid = Sentinel(robot, problem.model)
@@ -207,7 +208,7 @@ def _starts(
     starts += (
         [_Start(ref, None, False)] + [_Start(c, None, True) for c in exact] + [_Start(c, None, False) for c in sobol]
     )
-    return starts, None, None, {"family_method": "distinct", "exact_seeds": len(exact)}
+    return starts, None, None, NearSearchStats(family_method="distinct", exact_seeds=len(exact))
 
 
 @dataclass
@@ -300,19 +301,14 @@ def near_search(
     nlp = cached_nlp(problem.robot, problem.model, "near")
     bounds = nlp.bounds(problem.circle, pins)
     if bounds is None:
-        reason = "no curvature of the on-circle sections fits the circle"
-        return NearSearch([], SolutionCollector(problem), {"reason": reason, "ipopt_calls": 0})
+        return NearSearch([], SolutionCollector(problem), NearFitStats())
     starts, fmap, grid, stats = _starts(problem, bounds, pins, options, reference)
     exact_ok = set(pins) <= {0, 2}  # exact seeds meet such pins; others bound only the NLP
     candidates = [_Candidate(s.config, s.family, False) for s in starts if s.exact and exact_ok]
     found, seconds, stopped = _polish_all(nlp, problem, starts, bounds, reference, fmap, deadline)
     answers, collector = _rank(problem, candidates + found, reference)
-    stats.update(
-        candidates=len(candidates),
-        ipopt_calls=len(seconds),
-        ipopt_successes=len(found),
-        ipopt_median_ms=round(1000 * float(np.median(seconds)), 3) if seconds else None,
-    )
+    stats.candidates, stats.ipopt_calls, stats.ipopt_successes = len(candidates), len(seconds), len(found)
+    stats.ipopt_median_ms = round(1000 * float(np.median(seconds)), 3) if seconds else None
     kappa1 = fmap.nodes.configs[:, 0, 0] if fmap is not None else np.zeros(0)
     return NearSearch(answers, collector, stats, stopped, kappa1, grid)
 
@@ -328,20 +324,19 @@ def solve_near(
     """
     ref = check_reference(reference, problem.robot)
     search = near_search(problem, ref, pins, options, deadline)
-    stats = dict(search.stats)
-    stats["reference"] = [[float(v) for v in row] for row in ref]
     per_family: dict[int, float] = {}
     for answer in search.answers:
         per_family.setdefault(answer.family, answer.distance)
-    stats["nearest_per_family"] = [{"family": f, "distance": d} for f, d in sorted(per_family.items())]
+    stats = NearStats(
+        search.stats,
+        reference=[[float(v) for v in row] for row in ref],
+        nearest_per_family=[{"family": f, "distance": d} for f, d in sorted(per_family.items())],
+    )
     collector = search.collector
     if search.answers:
         best = search.answers[0]
-        stats["distance"] = best.distance
-        stats["polished"] = best.polished
+        stats.distance, stats.polished = best.distance, best.polished
         collector.keep_only([best.index])
-    else:
-        stats["distance"] = None
     result = collector.result("nlp", "near", stats)
     if search.answers:
         result.solutions[0].family = search.answers[0].family  # the map's label, not a renumbering

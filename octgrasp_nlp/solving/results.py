@@ -16,8 +16,9 @@ from typing import Any
 import numpy as np
 
 from ..core.models import Check
-from ..viz.plot import plot_family_map, plot_solutions, plot_violation
 from ..core.problem import Problem
+from ..core.stats import Stats
+from ..viz.plot import plot_family_map, plot_solutions, plot_violation
 
 
 def without_timing(data: Any) -> Any:
@@ -92,8 +93,9 @@ class Result:
     solutions : list of Solution
     rejected : int
         Configurations a solver produced that failed the re-check.
-    stats : dict
-        Method-specific counts (IPOPT calls, successes, median ms ...) and
+    stats : Stats
+        Method-specific counts (:mod:`solving.stats`: IPOPT calls, successes, median ms ...;
+        read like a dict, ``stats["ipopt_calls"]``) and
         ``family_method``: ``"map"`` (families are connected pieces of the
         exact (k1, phi1) map: Model 1 of a 3-section arm), ``"pin"`` (every
         root at a pin is its own family) or ``"distinct"`` (no map: each
@@ -108,7 +110,7 @@ class Result:
     seconds: float
     solutions: list[Solution] = field(default_factory=list)
     rejected: int = 0
-    stats: dict[str, Any] = field(default_factory=dict)
+    stats: Stats = field(default_factory=Stats)
 
     @property
     def families(self) -> int:
@@ -128,7 +130,7 @@ class Result:
             "rejected": self.rejected,
             "circle": self.problem.circle.to_dict(),
             "solutions": [s.to_dict() for s in self.solutions],
-            "stats": self.stats,
+            "stats": self.stats.to_dict(),
         }
         return out if timing else without_timing(out)
 

@@ -14,10 +14,11 @@ import math
 
 import numpy as np
 
-from ..exact.families import SAME_SHAPE_CM, nearest_shape, shape_points
 from ..core.models import Check, check_configuration
 from ..core.problem import Problem
 from ..core.representation import canonical
+from ..core.stats import Stats
+from ..exact.families import SAME_SHAPE_CM, nearest_shape, shape_points
 from .results import Result, Solution
 
 _log = logging.getLogger("octgrasp_nlp")
@@ -89,7 +90,7 @@ class SolutionCollector:
             values = getattr(self, attr)
             setattr(self, attr, [values[i] for i in indices])
 
-    def result(self, method: str, objective: str, stats: dict) -> Result:
+    def result(self, method: str, objective: str, stats: Stats) -> Result:
         """The kept solutions as a :class:`Result` (status ``ok`` or
         ``infeasible``; ``seconds`` is set by the caller): families renumbered
         0.. in order of their labels, solutions sorted by family, then by

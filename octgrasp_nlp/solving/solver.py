@@ -31,6 +31,7 @@ from .multistart import solve_nlp
 from .near import solve_near
 from .results import Result
 from .solution_set import SolutionCollector
+from .stats import ExactStats, SweepStats
 
 Driver = Callable[[Problem, dict[int, float], SolveOptions, Deadline], Result]
 
@@ -109,16 +110,16 @@ def _solve_exact(problem: Problem, pins: dict[int, float], options: SolveOptions
         kappa, phi = pins[3 * (j - 2)], pins[3 * (j - 2) + 2]
         for config in solve_after_prefix(problem.robot, model, problem.circle, prefix, kappa, phi):
             collector.add(config, len(collector.configs))
-        return collector.result("exact", "feasible", {"family_method": "pin"})
+        return collector.result("exact", "feasible", ExactStats(family_method="pin"))
     if kind == MODEL2:
         for config in model2_candidates(problem.robot, problem.circle):
             collector.add(config, len(collector.configs))
-        stats = {"model2_measure": model2_measure(problem.circle), "family_method": "distinct"}
+        stats = ExactStats(model2_measure=model2_measure(problem.circle), family_method="distinct")
         return collector.result("exact", "feasible", stats)
     fmap = family_map(problem.robot, problem.circle, pins, options.grid, deadline=deadline)
     for node, fam in fmap.representatives(1):
         collector.add(fmap.nodes.configs[node], fam)
-    stats = dict(fmap.stats(), grid=list(map(int, fmap.nodes.grid_shape)), family_method=fmap.family_method)
+    stats = ExactStats(fmap.stats(), grid=list(map(int, fmap.nodes.grid_shape)), family_method=fmap.family_method)
     return _partial_if(not fmap.finished, collector.result("exact", "feasible", stats))
 
 
@@ -129,7 +130,7 @@ def _solve_sweep(problem: Problem, pins: dict[int, float], options: SolveOptions
         candidates = solve_model2(problem.robot, problem.circle)
         for config in candidates:
             collector.add(config, len(collector.configs))
-        stats = {"candidates": int(len(candidates)), "family_method": "distinct"}
+        stats = SweepStats(candidates=int(len(candidates)), family_method="distinct")
         return collector.result("sweep", "feasible", stats)
     kg, pg = sweep_grid(problem.robot, options.sweep_step)
     kappa1 = np.array([pins[0]]) if 0 in pins else kg
@@ -144,12 +145,12 @@ def _solve_sweep(problem: Problem, pins: dict[int, float], options: SolveOptions
     )
     for config, fam in zip(found.configs, labels):
         collector.add(config, int(fam))
-    stats = {
-        "grid": list(found.grid_shape),
-        "guesses": found.guesses,
-        "newton_converged": found.converged,
-        "family_method": "pin" if single else "map",
-    }
+    stats = SweepStats(
+        grid=list(found.grid_shape),
+        guesses=found.guesses,
+        newton_converged=found.converged,
+        family_method="pin" if single else "map",
+    )
     return _partial_if(found.stopped, collector.result("sweep", "feasible", stats))
 
 
