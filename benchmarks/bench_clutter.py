@@ -91,7 +91,8 @@ def scene(k: int):
     turn = (0.0, 0.0, float(rng.uniform(-np.pi, np.pi)))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        obj = load_object(ROOT / "problems" / "objects" / f"{name}.toml", at=AT, rotation=turn, world=World(support=True))
+        toml = ROOT / "problems" / "objects" / f"{name}.toml"
+        obj = load_object(toml, at=AT, rotation=turn, world=World(support=True))
     support = obj.obstacles[0]
     top = support.mesh.bounds[1][2]
     lo, hi = obj.mesh.bounds

@@ -41,9 +41,9 @@ from pathlib import Path
 from dask.distributed import Client
 
 from octgrasp_nlp import grasp_batch
-from octgrasp_nlp.batch.runner import run_job
 from octgrasp_nlp.batch.cluster import local_cluster
 from octgrasp_nlp.batch.jobs import Job
+from octgrasp_nlp.batch.runner import run_job
 from octgrasp_nlp.solving.results import without_timing
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -60,14 +60,14 @@ from typing import Callable  # noqa: E402
 import numpy as np  # noqa: E402
 
 from octgrasp_nlp import ObjectCircle, Robot, check_configuration, load_problem, solve  # noqa: E402
-from octgrasp_nlp.exact.closedform import first_solution  # noqa: E402
-from octgrasp_nlp.core.metric import config_distance  # noqa: E402
-from octgrasp_nlp.online.planner import Planner  # noqa: E402
 from octgrasp_nlp.core.kinematics import wrap_to_pi  # noqa: E402
+from octgrasp_nlp.core.metric import config_distance  # noqa: E402
 from octgrasp_nlp.core.models import GraspModel  # noqa: E402
+from octgrasp_nlp.core.problem import Problem  # noqa: E402
+from octgrasp_nlp.exact.closedform import first_solution  # noqa: E402
+from octgrasp_nlp.online.planner import Planner  # noqa: E402
 from octgrasp_nlp.optim.nlp import GraspNLP  # noqa: E402
 from octgrasp_nlp.solving.warm_start import nearest_reading, side_bounds  # noqa: E402
-from octgrasp_nlp.core.problem import Problem  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 #: The standing reference of the ``fixed`` run (1/cm, cm, rad).

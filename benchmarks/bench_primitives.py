@@ -34,7 +34,6 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
 from helpers import tilted_primitives  # noqa: E402  (tests/helpers.py: the acceptance set)
-
 from octgrasp_nlp.cli.commands import main  # noqa: E402
 
 

@@ -29,6 +29,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
 from paper import FIG14, TABLE1, TABLE2, mapped  # noqa: E402  (tests/paper.py: the paper's tables, test data)
+
 COMMAND = "`python benchmarks/make_results.py`"
 
 

@@ -8,9 +8,9 @@ from pathlib import Path
 
 import numpy as np
 import trimesh
+from paper import FIG14, TABLE1, TABLE2, mapped
 
 from octgrasp_nlp import problem_from_dict
-from paper import FIG14, TABLE1, TABLE2, mapped
 
 # Paper, Table II: (Table I row, configuration as printed).
 TABLE2_MODEL1 = [(row, config) for _label, row, config in TABLE2]

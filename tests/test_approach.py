@@ -20,8 +20,8 @@ import trimesh
 
 from helpers import TABLE2_MODEL1, mapped, table1_problem
 from octgrasp_nlp import backbone_points, solve
-from octgrasp_nlp.motion.approach import disc_obstacle, plan_approach, straight_start
 from octgrasp_nlp.cli.commands import main
+from octgrasp_nlp.motion.approach import disc_obstacle, plan_approach, straight_start
 from octgrasp_nlp.objects.collision import ObjectModel
 
 

@@ -21,9 +21,9 @@ import trimesh
 
 from helpers import HANG_GUARD_S, child_pids, is_alive, wait_until
 from octgrasp_nlp import InputError, grasp_batch
-from octgrasp_nlp.cli.commands import main
 from octgrasp_nlp.batch.jobs import ManifestError, collect_jobs, job_keys, object_key
 from octgrasp_nlp.batch.reach import reach_map
+from octgrasp_nlp.cli.commands import main
 
 distributed = pytest.importorskip("dask.distributed")
 dask = pytest.importorskip("dask")
@@ -104,7 +104,9 @@ def test_bad_manifest_lines_are_all_reported_by_number_before_anything_runs(tmp_
         grasp_batch(path, out)
     errors = caught.value.errors
     assert [e.split(":")[0] for e in errors] == [f"line {n}" for n in (3, 4, 5, 6, 7, 8)]
-    assert errors[0].startswith("line 3: unknown key 'plnes' (did you mean planes? known: mesh, units, scale, translation, rotation, at, ")
+    assert errors[0].startswith(
+        "line 3: unknown key 'plnes' (did you mean planes? known: mesh, units, scale, translation, rotation, at, "
+    )
     assert errors[1] == f"line 4: mesh not found: objects/none.stl (looked for {tmp_path}/objects/none.stl)"
     assert errors[2].startswith("line 5: at and translation both given")
     assert errors[4] == "line 7: the same job as line 1 (same mesh, pose and options)"

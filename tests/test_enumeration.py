@@ -5,11 +5,11 @@ import pytest
 
 from helpers import table1_problem
 from octgrasp_nlp import ObjectCircle, check_configuration, frames_from_config, solve
-from octgrasp_nlp.exact.closedform import first_solution
 from octgrasp_nlp.core.kinematics import circle_from_section
 from octgrasp_nlp.core.models import GraspModel
 from octgrasp_nlp.core.problem import random_problem
 from octgrasp_nlp.core.robot import octarm
+from octgrasp_nlp.exact.closedform import first_solution
 
 
 @pytest.mark.parametrize("row", [1, 2])

@@ -29,10 +29,10 @@ from hypothesis import strategies as st
 
 from octgrasp_nlp import InputError, load_problem, problem_from_dict, solve
 from octgrasp_nlp.cli.commands import main
-from octgrasp_nlp.grasping.pipeline import grasp_object
 from octgrasp_nlp.core.models import GraspModel, check_configuration
-from octgrasp_nlp.objects.loading import load_object, make_object
 from octgrasp_nlp.core.robot import robot_from_dict
+from octgrasp_nlp.grasping.pipeline import grasp_object
+from octgrasp_nlp.objects.loading import load_object, make_object
 
 ODD_FLOATS = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True),

@@ -12,19 +12,19 @@ from scipy.spatial.transform import Rotation
 
 from helpers import TABLE1, table1_problem
 from octgrasp_nlp import ObjectCircle, grasp_object, octarm, suitable_models
-from octgrasp_nlp.grasping import pipeline as grasping
-from octgrasp_nlp.objects import mincircle
-from octgrasp_nlp.grasping import search
 from octgrasp_nlp.cli.commands import main
-from octgrasp_nlp.objects.collision import ObjectModel, check_contact
-from octgrasp_nlp.objects.crosssections import Candidate, candidate_circles
-from octgrasp_nlp.exact.familymap import SEARCH_RESOLUTION, family_map
-from octgrasp_nlp.grasping.grasps import rank_key
 from octgrasp_nlp.core.kinematics import backbone_points, circle_from_section
-from octgrasp_nlp.objects.loading import make_object
-from octgrasp_nlp.objects.planes import principal_axes
+from octgrasp_nlp.exact.familymap import SEARCH_RESOLUTION, family_map
+from octgrasp_nlp.grasping import pipeline as grasping
+from octgrasp_nlp.grasping import search
+from octgrasp_nlp.grasping.grasps import rank_key
 from octgrasp_nlp.grasping.ranking import distinct, serial_evaluations, serial_hulls, top_grasps
 from octgrasp_nlp.grasping.search import SearchSettings, SearchTarget, search_circle
+from octgrasp_nlp.objects import mincircle
+from octgrasp_nlp.objects.collision import ObjectModel, check_contact
+from octgrasp_nlp.objects.crosssections import Candidate, candidate_circles
+from octgrasp_nlp.objects.loading import make_object
+from octgrasp_nlp.objects.planes import principal_axes
 
 ROW1 = table1_problem(1)
 
@@ -194,8 +194,8 @@ def test_the_pooled_screen_and_refinement_give_the_serial_answers_and_a_short_sc
     """The screen runs in the search's pool with two workers: the verdicts,
     in order, are the serial ones; verdicts that end before the pairs do
     (the time limit passed while a chunk ran) make the screen partial."""
-    from octgrasp_nlp.grasping.pipeline import _Workers
     from octgrasp_nlp.core.options import GraspOptions
+    from octgrasp_nlp.grasping.pipeline import _Workers
     from octgrasp_nlp.grasping.screening import screen_all, screened_pairs
 
     robot = octarm()

@@ -15,8 +15,8 @@ import trimesh
 from scipy.spatial.transform import Rotation
 
 from octgrasp_nlp import InputError, load_object, load_problem, octarm, solve, suitable_models
-from octgrasp_nlp.core.circle import model_radii, wrappable_radii
 from octgrasp_nlp.cli.commands import COMMANDS, main
+from octgrasp_nlp.core.circle import model_radii, wrappable_radii
 from octgrasp_nlp.grasping.pipeline import grasp_object
 from octgrasp_nlp.objects.loading import make_object, to_cm
 from octgrasp_nlp.objects.placement import placement_warnings
@@ -320,9 +320,9 @@ def test_bare_octgrasp_prints_the_usage_on_stderr():
 
 def test_the_argument_module_repeats_the_numerical_modules_constants_exactly():
     """arguments.py repeats a few constants so that --help imports no numpy; they must not drift."""
+    from octgrasp_nlp.batch import reach
     from octgrasp_nlp.cli import arguments
     from octgrasp_nlp.objects import loading as objects
-    from octgrasp_nlp.batch import reach
 
     assert arguments.REACH_PLANES == reach.REACH_PLANES
     assert set(arguments.UNIT_CHOICES) == set(objects.UNITS)

@@ -9,12 +9,12 @@ import pytest
 from helpers import TABLE2_MODEL1, mapped, table1_problem
 from octgrasp_nlp import frames_from_config, solve
 from octgrasp_nlp.cli.commands import main
-from octgrasp_nlp.solving.comparison import compare
-from octgrasp_nlp.exact.cospherical import section1_tip, sphere_tangency, tangent_points
-from octgrasp_nlp.exact.model2 import model2_measure
 from octgrasp_nlp.core.models import GraspModel
 from octgrasp_nlp.core.problem import Problem, random_problem
 from octgrasp_nlp.core.robot import octarm
+from octgrasp_nlp.exact.cospherical import section1_tip, sphere_tangency, tangent_points
+from octgrasp_nlp.exact.model2 import model2_measure
+from octgrasp_nlp.solving.comparison import compare
 
 ROW1 = str(Path(__file__).resolve().parents[1] / "problems" / "table1-row1.toml")
 
@@ -148,10 +148,10 @@ def test_families_broken_on_the_phi1_grid_are_merged_through_s1():
     the (k1, s1) grid's members and links join the pieces.  Table I's two
     families stay two."""
     from octgrasp_nlp import ObjectCircle
-    from octgrasp_nlp.exact.map_refinement import adaptive_map
-    from octgrasp_nlp.exact.families import components
     from octgrasp_nlp.core.kinematics import circle_from_section
+    from octgrasp_nlp.exact.families import components
     from octgrasp_nlp.exact.k1s1_grid import complete_through_s1
+    from octgrasp_nlp.exact.map_refinement import adaptive_map
 
     robot = octarm()
     rng = np.random.default_rng(7)
@@ -181,10 +181,10 @@ def test_the_s1_grid_finds_families_the_phi1_map_misses():
     import warnings
 
     from octgrasp_nlp import load_object
-    from octgrasp_nlp.exact.map_refinement import adaptive_map
-    from octgrasp_nlp.objects.crosssections import candidate_circles
     from octgrasp_nlp.exact.familymap import family_map
     from octgrasp_nlp.exact.k1phi1_grid import default_grid, product_map
+    from octgrasp_nlp.exact.map_refinement import adaptive_map
+    from octgrasp_nlp.objects.crosssections import candidate_circles
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -204,8 +204,8 @@ def test_the_sobol_starts_find_a_family_the_map_misses(monkeypatch):
     two families withheld from the family map (its seeds dropped, its
     members unknown to the map), the default Sobol starts still find it, as
     a family of its own."""
-    from octgrasp_nlp.solving import multistart
     from octgrasp_nlp.exact.familymap import family_map
+    from octgrasp_nlp.solving import multistart
 
     problem = table1_problem(1)
     truth = family_map(problem.robot, problem.circle)

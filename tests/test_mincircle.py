@@ -17,8 +17,8 @@ import pytest
 import shapely
 import trimesh
 
-from octgrasp_nlp.objects import mincircle
 from octgrasp_nlp.core.circle import ObjectCircle
+from octgrasp_nlp.objects import mincircle
 from octgrasp_nlp.objects.crosssections import bounding_circle_of_cut, circle_of_points, cut_points
 from octgrasp_nlp.objects.mincircle import enclosing_radius_error, minimum_enclosing_circle
 from octgrasp_nlp.objects.planes import hemisphere_normals

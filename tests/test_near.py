@@ -16,11 +16,11 @@ import pytest
 from helpers import table1_problem
 from octgrasp_nlp import InputError, check_configuration, load_robot, solve
 from octgrasp_nlp.cli.commands import main
-from octgrasp_nlp.exact.familymap import family_map
 from octgrasp_nlp.core.metric import config_distance
 from octgrasp_nlp.core.models import GraspModel
 from octgrasp_nlp.core.problem import random_problem
 from octgrasp_nlp.core.representation import flip
+from octgrasp_nlp.exact.familymap import family_map
 
 ROW1 = "problems/table1-row1.toml"
 REFERENCE = [0.01, 35.0, 0.5, 0.02, 35.0, 1.0, 0.0444, 53.5, 0.0]

@@ -10,14 +10,14 @@ from scipy.spatial.transform import Rotation
 
 from octgrasp_nlp import check_configuration, load_problem, solve
 from octgrasp_nlp.cli.commands import main
+from octgrasp_nlp.core.errors import InputError
+from octgrasp_nlp.core.kinematics import backbone_points, circle_from_section
+from octgrasp_nlp.core.robot import octarm
+from octgrasp_nlp.grasping.pipeline import grasp_object
 from octgrasp_nlp.objects.collision import ObjectModel, check_contact
 from octgrasp_nlp.objects.crosssections import bounding_circle_of_cut, candidate_circles
-from octgrasp_nlp.core.errors import InputError
-from octgrasp_nlp.grasping.pipeline import grasp_object
-from octgrasp_nlp.core.kinematics import backbone_points, circle_from_section
 from octgrasp_nlp.objects.loading import make_object
 from octgrasp_nlp.objects.planes import hemisphere_normals
-from octgrasp_nlp.core.robot import octarm
 
 ROOT = Path(__file__).resolve().parents[1]
 ROW1 = load_problem(ROOT / "problems" / "table1-row1.toml")
@@ -219,8 +219,8 @@ def test_model2_plane_refinement_finds_an_exact_model2_circle():
         rotvec,
         name="disc3",
     )
-    from octgrasp_nlp.exact.model2 import model2_measure
     from octgrasp_nlp.core.models import GraspModel
+    from octgrasp_nlp.exact.model2 import model2_measure
 
     pole = candidate_circles(disc, octarm(), planes=16)[0][0]
     assert model2_measure(pole.circle) > 0.04

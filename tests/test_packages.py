@@ -19,9 +19,9 @@ import trimesh
 from PIL import Image
 
 from octgrasp_nlp import InputError, grasp_batch, load_object
+from octgrasp_nlp.batch.jobs import ManifestError, collect_jobs, job_keys
 from octgrasp_nlp.cli.commands import main
 from octgrasp_nlp.grasping.pipeline import grasp
-from octgrasp_nlp.batch.jobs import ManifestError, collect_jobs, job_keys
 from octgrasp_nlp.objects.loading import make_object, mesh_file, object_kind, to_cm
 from octgrasp_nlp.objects.placement import placement_warnings
 
@@ -120,7 +120,7 @@ def test_only_side_files_is_an_error_naming_them(tmp_path, capsys):
 
 
 def test_a_manifest_naming_a_side_file_still_errors_for_it(tmp_path):
-    folder = tray_folder(tmp_path)
+    tray_folder(tmp_path)  # the files the manifest names
     manifest = tmp_path / "jobs.jsonl"
     manifest.write_text('{"mesh": "tray/tray.jpg"}\n{"mesh": "tray/tray.obj"}\n')
     written = grasp_batch(manifest, tmp_path / "out.jsonl", planes=4)

@@ -13,9 +13,9 @@ import pytest
 
 from helpers import table1_problem
 from octgrasp_nlp import ObjectCircle, check_configuration, solve
+from octgrasp_nlp.core.problem import Problem
 from octgrasp_nlp.exact import background_grid as sentinel
 from octgrasp_nlp.online.planner import Planner
-from octgrasp_nlp.core.problem import Problem
 from octgrasp_nlp.online.tracking import track_lines
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -295,8 +295,8 @@ def test_the_sentinels_near_nodes_are_those_with_a_solution_just_outside_section
     from closedform.candidates: some layer's solution exists with section 2
     outside its ranges by at most NEAR; and the grid's stored solutions are
     exactly the candidates inside every range."""
-    from octgrasp_nlp.exact.closedform import candidates
     from octgrasp_nlp.core.representation import section_slack
+    from octgrasp_nlp.exact.closedform import candidates
 
     problem = table1_problem(1)
     robot = problem.robot

@@ -14,7 +14,12 @@ from scipy.spatial.transform import Rotation
 
 from octgrasp_nlp.grasping import wrenchspace
 from octgrasp_nlp.grasping.quality import GraspQuality, capstan_ratio, even_indices, grasp_quality, quality_parts
-from octgrasp_nlp.grasping.wrenches import characteristic_length, friction_edges, primitive_wrenches, tangents_from_points
+from octgrasp_nlp.grasping.wrenches import (
+    characteristic_length,
+    friction_edges,
+    primitive_wrenches,
+    tangents_from_points,
+)
 from octgrasp_nlp.grasping.wrenchspace import epsilon_volume, load_margin
 
 RADIUS = 22.5  # cm, Table I's object circles

@@ -260,8 +260,8 @@ def test_obstacle_tables_scene_targets_and_the_support(tmp_path):
 
 
 def test_support_warnings_say_when_the_slab_holds_the_base_or_cuts_the_straight_pose(capsys):
-    from octgrasp_nlp.objects.placement import support_warnings
     from octgrasp_nlp.core.robot import octarm
+    from octgrasp_nlp.objects.placement import support_warnings
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
