@@ -156,30 +156,30 @@ def __dir__() -> list[str]:
 
 
 if TYPE_CHECKING:  # what the lazy names are, for type checkers and IDEs
-    from .motion.approach import Approach, disc_obstacle, plan_approach
+    from .batch.jobs import ManifestError
+    from .batch.reach import ReachMap, reach_map
     from .batch.runner import grasp_batch
     from .core.circle import ObjectCircle, model_radii, suitable_models, wrappable_radii
-    from .exact.closedform import first_solution
-    from .solving.comparison import compare
     from .core.errors import InputError, UnsupportedMethod
-    from .grasping.holding import ContactForces, Hold, contact_forces
-    from .grasping.pipeline import Grasp, GraspResult, grasp, grasp_object
-    from .objects.mass import ObjectMass, object_mass
-    from .batch.jobs import ManifestError
     from .core.kinematics import backbone_points, circle_from_section, frames_from_config
     from .core.metric import config_distance
     from .core.models import Check, GraspModel, check_configuration, supported_methods
-    from .objects.loading import GraspObject, load_object
     from .core.options import GraspOptions, SolveOptions
+    from .core.problem import Problem, load_problem, load_robot, problem_from_dict
+    from .core.robot import Robot, Section, octarm
+    from .exact.closedform import first_solution
+    from .grasping.holding import ContactForces, Hold, contact_forces
+    from .grasping.pipeline import Grasp, GraspResult, grasp, grasp_object
+    from .motion.approach import Approach, disc_obstacle, plan_approach
+    from .objects.loading import GraspObject, load_object
+    from .objects.mass import ObjectMass, object_mass
     from .objects.placement import placement_warnings
     from .online.plananswer import PlanAnswer
     from .online.planner import Planner
-    from .core.problem import Problem, load_problem, load_robot, problem_from_dict
-    from .batch.reach import ReachMap, reach_map
-    from .solving.results import Comparison, Result, Solution
-    from .core.robot import Robot, Section, octarm
-    from .solving.solver import solve
     from .physics.check import GraspCheck
     from .physics.cylinder import ObjectCylinder
     from .physics.settings import SimulationSettings
     from .physics.simulation import HoldSimulation, simulate_hold
+    from .solving.comparison import compare
+    from .solving.results import Comparison, Result, Solution
+    from .solving.solver import solve

@@ -53,11 +53,11 @@ from ..core.limits import (
     read_regular_file,
     regular_file_size,
 )
+from ..core.options import GraspOptions
+from ..core.problem import read_toml
 from ..objects.loading import mesh_file
 from ..objects.pose import KEYS as POSE_KEYS
 from ..objects.world import WORLD_KEYS, World
-from ..core.options import GraspOptions
-from ..core.problem import read_toml
 
 #: Suffixes that make a batch's target a manifest.
 MANIFEST_SUFFIXES = (".jsonl", ".csv")

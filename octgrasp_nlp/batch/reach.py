@@ -44,16 +44,16 @@ from typing import Any, Callable
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ..runtime.atomicio import write_atomic
-from ..objects.pose import Pose
-from .runner import Engine, run_batch, run_job, run_options
-from .batchfile import check_output
 from ..core.errors import InputError
-from .jobs import Job, job_keys
 from ..core.limits import MAX_COORDINATE_CM, MAX_MESH_BYTES, bounded_vector, regular_file_size
-from ..objects.loading import object_table
 from ..core.problem import read_toml, vector3
 from ..core.robot import Robot, octarm
+from ..objects.loading import object_table
+from ..objects.pose import Pose
+from ..runtime.atomicio import write_atomic
+from .batchfile import check_output
+from .jobs import Job, job_keys
+from .runner import Engine, run_batch, run_job, run_options
 
 #: Cutting planes of a map's searches unless given.
 REACH_PLANES = 32

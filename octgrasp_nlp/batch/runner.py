@@ -53,19 +53,19 @@ from typing import Any, Callable, Generator, Sequence
 
 import numpy as np
 
-from .batchfile import OutputLock, append_line, check_output, lock_path, open_appending, read_output, start_output
 from ..core.errors import InputError
-from ..grasping.pipeline import grasp_object
-from ..runtime.interrupts import interrupted
-from .jobs import Job, collect_jobs, job_keys, job_options
 from ..core.limits import MAX_WORKERS
-from ..objects.pose import Pose
-from ..objects.world import World
 from ..core.options import GraspOptions, check_address, check_count
 from ..core.robot import Robot, octarm
+from ..grasping.pipeline import grasp_object
 from ..objects.loading import load_object
+from ..objects.pose import Pose
+from ..objects.world import World
+from ..runtime.interrupts import interrupted
 from ..runtime.processes import usable_cpus
 from ..runtime.progress import BatchProgress
+from .batchfile import OutputLock, append_line, check_output, lock_path, open_appending, read_output, start_output
+from .jobs import Job, collect_jobs, job_keys, job_options
 
 _log = logging.getLogger("octgrasp_nlp")
 

@@ -36,13 +36,13 @@ import numpy as np
 from scipy import ndimage
 
 from ..core.circle import ObjectCircle
-from .closedform import solutions
-from .cospherical import has_phi1_roots, trig_basis
 from ..core.kinematics import cross, wrap_to_pi
 from ..core.metric import canonical_distance
 from ..core.models import GraspModel, on_circle_curvature, on_circle_lengths
 from ..core.representation import in_bounds_representation, section_slack, shapes_once_kappa_range
 from ..core.robot import Robot
+from .closedform import solutions
+from .cospherical import has_phi1_roots, trig_basis
 
 #: The grid: k1 rows, s1 columns over s1's range, interleaved slices of rows
 #: (24: on bench_planner's six fixed-reference runs 1195 of 1200 answers were

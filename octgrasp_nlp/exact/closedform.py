@@ -13,10 +13,10 @@ from __future__ import annotations
 import numpy as np
 
 from ..core.circle import ObjectCircle
-from .cospherical import arc_through, phi1_roots, phi_onto_circle, section1_tip, tangent_points
 from ..core.models import COSPHERICAL, GraspModel, on_circle_curvature, on_circle_lengths, structure
 from ..core.representation import in_bounds_representation, section_slack, shapes_once_kappa_range
 from ..core.robot import Robot
+from .cospherical import arc_through, phi1_roots, phi_onto_circle, section1_tip, tangent_points
 
 
 def solutions(circle: ObjectCircle, kappa1: np.ndarray, s1: np.ndarray) -> dict[str, np.ndarray]:

@@ -21,13 +21,13 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ..core.circle import ObjectCircle
+from ..core.models import GraspModel, on_circle_curvature, on_circle_lengths
+from ..core.representation import in_bounds_representation, shapes_once_kappa_range
+from ..core.robot import Robot
 from .closedform import candidates
 from .cospherical import phi_onto_circle
 from .families import LINK_CM, components, neighbour_pairs, shape_points
 from .k1phi1_grid import GridSolutions
-from ..core.models import GraspModel, on_circle_curvature, on_circle_lengths
-from ..core.representation import in_bounds_representation, shapes_once_kappa_range
-from ..core.robot import Robot
 
 #: k1 values of the (k1, s1) grid at most (every so many of the map's own) and s1 values.
 K1_POINTS = 81

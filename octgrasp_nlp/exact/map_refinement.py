@@ -24,12 +24,12 @@ import numpy as np
 from scipy import ndimage
 
 from ..core.circle import ObjectCircle
-from .cospherical import phi_onto_circle, pin_solutions
-from .families import COARSE_LINK_CM, LINK_CM, neighbour_pairs
-from .k1phi1_grid import GridSolutions, default_grid
 from ..core.kinematics import wrap_to_pi
 from ..core.representation import bound_slack, in_bounds_representation
 from ..core.robot import Robot, Section
+from .cospherical import phi_onto_circle, pin_solutions
+from .families import COARSE_LINK_CM, LINK_CM, neighbour_pairs
+from .k1phi1_grid import GridSolutions, default_grid
 
 
 def feasible_interval(slack_a: np.ndarray, slack_b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -15,11 +15,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..core.circle import ObjectCircle
-from .cospherical import tangent_points
 from ..core.kinematics import frames_from_config, wrap_to_pi
 from ..core.models import MODEL2, GraspModel, on_circle_curvature, on_circle_lengths, structure
 from ..core.representation import in_bounds_representation
 from ..core.robot import Robot
+from .cospherical import tangent_points
 
 
 def section1_through(p1: np.ndarray) -> np.ndarray:

@@ -15,12 +15,12 @@ from __future__ import annotations
 import numpy as np
 
 from ..core.circle import ObjectCircle
-from .cospherical import solve_pins
 from ..core.kinematics import frames_from_config
 from ..core.models import GraspModel, on_circle_curvature, on_circle_lengths
 from ..core.representation import flip, in_bounds_representation
 from ..core.robot import Robot
 from ..core.sobol import sobol_unit
+from .cospherical import solve_pins
 
 #: Prefixes sampled for exact seeds on arms without a family map.
 PREFIX_SAMPLES = 64

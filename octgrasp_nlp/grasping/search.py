@@ -35,12 +35,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..objects.collision import SAMPLES_PER_SECTION, ContactReport, ObjectModel, check_contact, sagitta
-from ..objects.crosssections import Candidate
-from ..objects.mass import mass_centre
-from ..objects.obstacles import ObstacleModel
-from ..exact.familymap import SEARCH_RESOLUTION, family_map
-from .grasps import Grasp
 from ..core.kinematics import backbone_points
 from ..core.models import (
     COSPHERICAL,
@@ -51,15 +45,21 @@ from ..core.models import (
     structure,
     supported_methods,
 )
-from ..optim.nlp import cached_nlp
 from ..core.options import STARTS_WITHOUT_SEEDS
 from ..core.problem import Problem
-from .holding import hold_bound
-from .quality import quality_parts
 from ..core.representation import fit_to_bounds
 from ..core.robot import Robot
+from ..exact.familymap import SEARCH_RESOLUTION, family_map
 from ..exact.k1s1_grid import s1_families
+from ..objects.collision import SAMPLES_PER_SECTION, ContactReport, ObjectModel, check_contact, sagitta
+from ..objects.crosssections import Candidate
+from ..objects.mass import mass_centre
+from ..objects.obstacles import ObstacleModel
+from ..optim.nlp import cached_nlp
 from ..solving.solver import solve
+from .grasps import Grasp
+from .holding import hold_bound
+from .quality import quality_parts
 from .wrenches import characteristic_length
 
 #: The (k1, s1) grid of closed-form solutions that gives a circle's members.

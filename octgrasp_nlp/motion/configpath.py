@@ -18,8 +18,8 @@ from typing import Any
 
 import numpy as np
 
-from ..objects.collision import SAMPLES_PER_SECTION
 from ..core.kinematics import frames_from_config, section_offset, wrap_to_pi
+from ..objects.collision import SAMPLES_PER_SECTION
 
 #: Subdivision passes at most (each pass can only split intervals).
 MAX_PASSES = 8

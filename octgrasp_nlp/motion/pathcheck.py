@@ -15,10 +15,10 @@ from typing import Any, Callable
 
 import numpy as np
 
+from ..core.robot import Robot
 from ..objects.collision import ObjectModel, sagitta
 from ..objects.obstacles import ObstacleModel, box_distance
 from .configpath import backbones, sample_segment
-from ..core.robot import Robot
 
 #: Slack (cm) by which the penetration test's capsules are shrunk further:
 #: the grasp's wrap touches the shrunken tube exactly.

@@ -28,9 +28,9 @@ from typing import Callable
 
 import numpy as np
 
-from .configpath import interpolate
 from ..core.metric import squared_distance
 from ..core.robot import Robot
+from .configpath import interpolate
 
 #: Longest edge of a tree, in the metric (a twentieth of every range at once
 #: moves the arm's tip about 10 cm).

@@ -27,10 +27,10 @@ import numpy as np
 import trimesh
 
 from ..core.circle import model_radii
-from .loading import UNIT_NAMES, UNITS, GraspObject
-from .world import SUPPORT_NAME
 from ..core.options import GraspOptions
 from ..core.robot import Robot, octarm
+from .loading import UNIT_NAMES, UNITS, GraspObject
+from .world import SUPPORT_NAME
 
 #: cm: where to put a graspable object's grasp point for the OctArm (``--at 30 37.5 60``).  Tried
 #: with the default options (256 planes, wrap at least a = 0.7) on eight objects in metres centred

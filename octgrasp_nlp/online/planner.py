@@ -42,24 +42,24 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from . import polish_choice as watch
 from ..core.circle import ObjectCircle
-from ..exact.families import LINK_CM
 from ..core.kinematics import casadi_chain, wrap_to_pi
 from ..core.metric import ZERO_CURVATURE, canonical_distance, canonical_form, representations, squared_distance
 from ..core.models import COSPHERICAL, GraspModel, check_configuration, structure
-from ..solving.near import PER_FAMILY, near_search
-from ..optim.newton import near_newton
-from ..optim.nlp import cached_nlp
 from ..core.options import SolveOptions
-from .plananswer import PlanAnswer
-from ..solving.warm_start import polish, side_bounds
 from ..core.problem import Problem
 from ..core.reference import check_reference
 from ..core.representation import flip
 from ..core.robot import Robot
 from ..exact.background_grid import Sentinel
+from ..exact.families import LINK_CM
+from ..optim.newton import near_newton
+from ..optim.nlp import cached_nlp
+from ..solving.near import PER_FAMILY, near_search
 from ..solving.solver import solve
+from ..solving.warm_start import polish, side_bounds
+from . import polish_choice as watch
+from .plananswer import PlanAnswer
 
 #: Largest move (cm) of a track's section end points in one update: twice
 #: the family map's link distance (neighbouring map nodes of one family are

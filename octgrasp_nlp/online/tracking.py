@@ -18,8 +18,8 @@ from typing import Any, Iterable, Iterator
 
 from ..core.circle import ObjectCircle
 from ..core.errors import InputError
-from .planner import Planner
 from ..core.problem import checked_circle
+from .planner import Planner
 
 _log = logging.getLogger(__name__)
 

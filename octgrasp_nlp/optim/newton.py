@@ -28,8 +28,8 @@ import casadi as ca
 import numpy as np
 
 from ..core.models import GraspModel
-from .nlp import GraspNLP, cached_nlp
 from ..core.robot import Robot
+from .nlp import GraspNLP, cached_nlp
 
 #: Converged when the Lagrangian's gradient and the constraints are below these.
 GRADIENT_TOL = 1e-10

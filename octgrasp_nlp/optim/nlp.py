@@ -33,12 +33,12 @@ import casadi as ca
 import numpy as np
 
 from ..core.circle import ObjectCircle
-from ..runtime.interrupts import native_call
 from ..core.kinematics import casadi_chain, section_offset
 from ..core.metric import squared_distance
 from ..core.models import GraspModel, circle_conditions, on_circle_curvature, on_circle_lengths
 from ..core.options import OBJECTIVES, check_choice
 from ..core.robot import Robot
+from ..runtime.interrupts import native_call
 
 #: Quiet IPOPT; tolerances tight enough for 1e-6 cm residuals.  Most starts
 #: are exact seeds, many of them at a bound (k1's upper bound): a small

@@ -15,11 +15,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..core.errors import UnsupportedMethod
-from ..exact.families import LINK_CM, nearest_shape, shape_points
-from ..exact.familymap import FamilyMap, family_map
 from ..core.models import COSPHERICAL, structure
 from ..core.options import METHODS
 from ..core.problem import Problem
+from ..exact.families import LINK_CM, nearest_shape, shape_points
+from ..exact.familymap import FamilyMap, family_map
 from .results import Comparison, Result
 from .solver import solve
 

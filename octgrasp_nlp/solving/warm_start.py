@@ -17,10 +17,10 @@ import numpy as np
 
 from ..core.kinematics import wrap_to_pi
 from ..core.metric import canonical_form, representations, squared_distance
-from ..optim.newton import near_newton
-from ..optim.nlp import GraspNLP, Outcome
 from ..core.representation import fit_to_bounds
 from ..core.robot import Robot
+from ..optim.newton import near_newton
+from ..optim.nlp import GraspNLP, Outcome
 
 
 def side_bounds(

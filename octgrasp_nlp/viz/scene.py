@@ -32,11 +32,11 @@ from typing import Any, Sequence
 import numpy as np
 import trimesh
 
-from ..runtime.atomicio import write_atomic
 from ..core.circle import ObjectCircle
 from ..core.errors import InputError
 from ..core.kinematics import backbone_points
 from ..core.robot import Robot
+from ..runtime.atomicio import write_atomic
 from .tubes import circle_tube, section_tubes, spheres
 
 RGBA = tuple[int, int, int, int]

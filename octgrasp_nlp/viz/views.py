@@ -19,10 +19,10 @@ from typing import Any, Callable
 
 import numpy as np
 
-from ..runtime.atomicio import write_atomic
 from ..core.circle import ObjectCircle
 from ..core.errors import InputError
 from ..core.kinematics import cross
+from ..runtime.atomicio import write_atomic
 
 #: Section colours, base first (the scenes' palette: dark grey, red, green, blue, orange).
 SECTION_COLOURS = ("dimgray", "tab:red", "tab:green", "tab:blue", "tab:orange")
