@@ -49,6 +49,7 @@ from ..core.limits import (
     MAX_MESH_BYTES,
     MAX_ROTATION_RAD,
     bounded_vector,
+    cell_number,
     check_scale,
     read_regular_file,
     regular_file_size,
@@ -229,12 +230,7 @@ def _scalar(value: Any, key: str) -> Any:
 
 def _scale(value: Any) -> float:
     """A job's scale as a float (a CSV cell parsed), checked: ``1`` and ``1.0`` give one key."""
-    if isinstance(value, str):
-        try:
-            value = float(value)
-        except ValueError:
-            raise InputError(f"scale must be a number, got {value!r}") from None
-    return check_scale(value)
+    return check_scale(cell_number(value, "scale must be a number"))
 
 
 def _key_name(raw: Any) -> str:

@@ -102,6 +102,17 @@ def check_limit(value: int, cap: int, what: str) -> int:
     return value
 
 
+def cell_number(value: Any, what: str) -> Any:
+    """A CSV cell's number: a string parsed as a float (else an InputError, ``"{what}, got ..."``);
+    any other value as it is, for the caller's own check."""
+    if not isinstance(value, str):
+        return value
+    try:
+        return float(value)
+    except ValueError:
+        raise InputError(f"{what}, got {value!r}") from None
+
+
 def check_scale(value: Any, what: str = "scale") -> float:
     """``value`` as a float if it is a number in [:data:`MIN_SCALE`, :data:`MAX_SCALE`] (a factor,
     no unit), else an InputError naming ``what`` and the range; a bool is not a number here."""

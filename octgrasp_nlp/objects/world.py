@@ -31,7 +31,7 @@ import numpy as np
 import trimesh
 
 from ..core.errors import InputError
-from ..core.limits import MAX_COORDINATE_CM
+from ..core.limits import MAX_COORDINATE_CM, cell_number
 
 #: The support slab: its thickness (cm) and how many times the object's footprint it spans.
 SUPPORT_THICKNESS_CM = 2.0
@@ -117,10 +117,7 @@ def check_support(value: Any) -> bool | float | None:
     if isinstance(value, str):  # a CSV cell
         if value.strip().lower() in ("true", "false"):
             return check_support(value.strip().lower() == "true")
-        try:
-            value = float(value)
-        except ValueError:
-            raise InputError(f"support must be true or a height in cm, got {value!r}") from None
+        value = cell_number(value, "support must be true or a height in cm")
     if isinstance(value, (int, float)) and math.isfinite(value) and abs(value) <= MAX_COORDINATE_CM:
         return float(value)
     raise InputError(f"support must be true or a finite height in cm, got {value!r}")
@@ -128,11 +125,7 @@ def check_support(value: Any) -> bool | float | None:
 
 def check_clearance(value: Any) -> float:
     """A clearance in cm: a finite number >= 0 (a CSV cell parsed)."""
-    if isinstance(value, str):
-        try:
-            value = float(value)
-        except ValueError:
-            raise InputError(f"clearance must be a number of cm, got {value!r}") from None
+    value = cell_number(value, "clearance must be a number of cm")
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not (0 <= value <= MAX_COORDINATE_CM):
         raise InputError(f"clearance must be a number of cm >= 0, got {value!r}")
     return float(value)
