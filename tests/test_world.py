@@ -23,7 +23,7 @@ from octgrasp_nlp.motion.approach import plan_approach
 from octgrasp_nlp.objects.loading import load_object
 from octgrasp_nlp.objects.obstacles import ObstacleModel
 from octgrasp_nlp.objects.pose import Pose
-from octgrasp_nlp.objects.world import Obstacle, World
+from octgrasp_nlp.objects.world import Obstacle, World, check_clearance, check_support
 
 ROOT = Path(__file__).resolve().parents[1]
 DISC = ROOT / "problems" / "objects" / "disc.toml"
@@ -379,3 +379,13 @@ def test_pictures_and_scenes_draw_the_obstacles_in_grey(disc, tmp_path):
     figure = result.figure()
     labels = [c.get_label() for ax in figure.axes for c in ax.collections]
     assert "obstacles" in labels and "object" in labels
+
+
+def test_csv_cells_of_the_world_are_parsed_or_named_in_one_line():
+    assert check_clearance("1.5") == 1.5 and check_support("2") == 2.0 and check_support(" TRUE ") is True
+    with pytest.raises(InputError, match=r"^clearance must be a number of cm, got 'a'$"):
+        check_clearance("a")
+    with pytest.raises(InputError, match=r"^support must be true or a height in cm, got 'high'$"):
+        check_support("high")
+    with pytest.raises(InputError, match=r"^clearance must be a number of cm >= 0, got -1.0$"):
+        check_clearance("-1")
