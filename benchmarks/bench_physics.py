@@ -255,7 +255,6 @@ def _grasp_lines(records: list[dict]) -> list[str]:
     return lines
 
 
-
 def picture(records: list[dict], path: Path) -> None:
     """Each run's slip against its weight over mu times the squeeze, the squeeze before the weight
     (left: the prediction) and under it (right); the prediction's line at 1, the limit at 1 cm."""
@@ -389,7 +388,8 @@ def markdown(records: list[dict], quick: bool) -> str:
         "",
         "Cylinders of radius 12-28.4 cm (and 15-17.5 cm for wraps under 180 degrees), mu 0.3, 0.5, 0.8, each "
         "grasp actuated to a squeeze S0 and loaded with weights of f x mu x S0, f = "
-        + ", ".join(f"{f:g}" for f in FACTORS) + ": the closed form W / mu says it holds for f <= 1. "
+        + ", ".join(f"{f:g}" for f in FACTORS)
+        + ": the closed form W / mu says it holds for f <= 1. "
         f"Settings: time step {settings.time_step_s:g} s, elements of {settings.element_cm:g} cm, contact "
         f"{settings.contact_stiffness_N_m:g} N/m per element, {settings.settle_s:g} s of settling before the "
         f"weight, the weight ramped over the first {SimulationSettings(seconds=run_s).ramp_s:g} s of the {run_s:g} s "

@@ -73,8 +73,12 @@ def _tilt(rng: np.random.Generator) -> np.ndarray:
 def discs(rng: np.random.Generator) -> list[tuple[str, trimesh.Trimesh, np.ndarray, list[str]]]:
     options = ["--at", "45", "37.5", "60", "--planes", "32", "--wrap", "0.7"]
     return [
-        (f"disc-{radius:g}-{sections}", trimesh.creation.cylinder(radius=radius, height=4.0, sections=sections),
-         _tilt(rng), options)
+        (
+            f"disc-{radius:g}-{sections}",
+            trimesh.creation.cylinder(radius=radius, height=4.0, sections=sections),
+            _tilt(rng),
+            options,
+        )
         for radius in (12.0, 15.0, 18.0, 21.0)
         for sections in (32, 64, 96, 128)
     ]

@@ -42,7 +42,7 @@ def test_starts_are_used_as_given_and_zero_is_refused_where_nothing_could_start(
     with pytest.raises(InputError, match="starts = 0 leaves the nlp method no start: model 3 of a 3-section arm"):
         solve(problem_from_dict(MODEL3), starts=0)
     path = tmp_path / "model3.toml"
-    path.write_text('model = 3\n[circle]\ncenter = [45.0, 0.0, 0.0]\nnormal = [0.0, 1.0, 0.0]\nradius = 45.0\n')
+    path.write_text("model = 3\n[circle]\ncenter = [45.0, 0.0, 0.0]\nnormal = [0.0, 1.0, 0.0]\nradius = 45.0\n")
     assert main(["solve", str(path), "--starts", "0"]) == 2
     out, err = capsys.readouterr()
     assert out == "" and err.count("\n") == 1 and err.startswith("error: starts = 0 leaves the nlp method no start")

@@ -156,9 +156,10 @@ def dask_client(scheduler: Any, workers: int, dashboard: str | None = None) -> I
         return
     if not isinstance(scheduler, str) or not scheduler:
         raise InputError(f"scheduler must be 'local' or a Dask scheduler's address, got {scheduler!r}")
-    with _quiet(logging.ERROR), _closing(
-        local_cluster(workers, dashboard or DASHBOARD) if scheduler == LOCAL else None
-    ) as cluster:
+    with (
+        _quiet(logging.ERROR),
+        _closing(local_cluster(workers, dashboard or DASHBOARD) if scheduler == LOCAL else None) as cluster,
+    ):
         client, reason = None, ""
         try:
             client = Client(cluster if cluster is not None else scheduler, timeout=CONNECT_SECONDS)

@@ -85,9 +85,7 @@ def _settings(args: argparse.Namespace) -> Any:
     from ..physics.simulation import check_actuation  # deferred: numpy
 
     check_actuation(args.squeeze, args.tighten, one=False)
-    return SimulationSettings(
-        seconds=args.seconds, bending_stiffness_Nm2=args.stiffness, time_step_s=args.time_step
-    )
+    return SimulationSettings(seconds=args.seconds, bending_stiffness_Nm2=args.stiffness, time_step_s=args.time_step)
 
 
 def _check_from_file(args: argparse.Namespace, obj: Any, robot: Any, settings: dict, simulation: Any) -> tuple:

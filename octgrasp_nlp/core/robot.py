@@ -258,9 +258,7 @@ def robot_from_dict(table: Mapping[str, Any]) -> Robot:
         if preset not in PRESETS:
             raise InputError(f"unknown robot preset {preset!r} (known: {', '.join(PRESETS)})")
         base = PRESETS[preset]()
-        return Robot(
-            sections=base.sections, width=width, delta=delta, name=base.name, limits_source=base.limits_source
-        )
+        return Robot(sections=base.sections, width=width, delta=delta, name=base.name, limits_source=base.limits_source)
     sections_raw = table.get("sections")
     if not isinstance(sections_raw, list) or not sections_raw:
         raise InputError('[robot] needs preset = "octarm" or a non-empty list of [[robot.sections]]')

@@ -332,9 +332,7 @@ class ContactSet:
         s = self.stretches
         return np.any((sigma[:, None] >= s[None, :, 0] - 1e-12) & (sigma[:, None] <= s[None, :, 1] + 1e-12), axis=1)
 
-    def between(
-        self, samples: ContactSamples, pairs: np.ndarray, spacing: float = 2 * TOLERANCE_CM
-    ) -> ContactSamples:
+    def between(self, samples: ContactSamples, pairs: np.ndarray, spacing: float = 2 * TOLERANCE_CM) -> ContactSamples:
         """The samples with the midpoint of each pair of neighbours ``pairs`` marks ((k - 1,)
         bool) added, where the midpoint lies in a stretch and the pair over ``spacing`` (cm)
         apart."""

@@ -396,7 +396,6 @@ class GraspResult:
         weight = "weightless" if mass.weightless else f"{mass.mass_kg:.4g} kg ({how}), weight {mass.weight_N:.4g} N"
         return f"object {weight}, safety factor {self.safety:g}; arm limits: {self.robot.limits_source}"
 
-
     def _world_line(self) -> list[str]:
         """The table's line on the obstacles (none without): their names, what they blocked, the
         grasps' nearest clearance to them."""

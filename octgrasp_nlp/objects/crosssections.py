@@ -148,9 +148,7 @@ def cut_points(mesh: trimesh.Trimesh, point: np.ndarray, normals: np.ndarray) ->
             yield np.concatenate([points, on_plane]) if len(on_plane) else points
 
 
-def circle_of_points(
-    point: np.ndarray, normal: np.ndarray, rel: np.ndarray
-) -> tuple[np.ndarray, float, float, bool]:
+def circle_of_points(point: np.ndarray, normal: np.ndarray, rel: np.ndarray) -> tuple[np.ndarray, float, float, bool]:
     """The minimum bounding circle of a cut and how well the cut fills it.
 
     Parameters

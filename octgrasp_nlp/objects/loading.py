@@ -504,9 +504,7 @@ def load_scene(path: Path, target: str) -> tuple[trimesh.Trimesh, list[tuple[str
     return _as_mesh(parts[target], f"{path}:{target}"), [(n, m) for n, m in parts.items() if n != target]
 
 
-def obstacle_tables(
-    data: Mapping[str, Any], path: Path, units: str, scale: float
-) -> list[tuple[str, trimesh.Trimesh]]:
+def obstacle_tables(data: Mapping[str, Any], path: Path, units: str, scale: float) -> list[tuple[str, trimesh.Trimesh]]:
     """An object file's ``[[obstacle]]`` tables as (name, mesh) in the object's frame, cm: a
     primitive (``shape`` and its sizes) or a mesh (``file``, relative to the file), its sizes,
     vertices and ``translation`` in the object's ``units`` times ``scale``, turned by

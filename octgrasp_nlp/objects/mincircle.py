@@ -399,7 +399,6 @@ def _support_radius(points: np.ndarray) -> float:
     return max(half, sides[0] * sides[1] * sides[2] / (2 * cross))
 
 
-
 def _small_circle(points: np.ndarray) -> tuple[np.ndarray, float, np.ndarray]:
     """Minimum circle of 1 to 4 points, by enumeration.
 

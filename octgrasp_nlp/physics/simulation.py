@@ -151,9 +151,7 @@ def wrapped_sections(shape: RodShape, cylinder: ObjectCylinder, rod_radius_cm: f
     """The sections that lie on the cylinder: at least :data:`WRAPPED_FRACTION` of their elements'
     midpoints within :data:`ON_SURFACE_CM` of the surface the rod's axis touches it on."""
     distance, height = cylinder.radial(shape.midpoints_m() / M_PER_CM)
-    on = (np.abs(distance - cylinder.radius - rod_radius_cm) <= ON_SURFACE_CM) & (
-        np.abs(height) <= cylinder.length / 2
-    )
+    on = (np.abs(distance - cylinder.radius - rod_radius_cm) <= ON_SURFACE_CM) & (np.abs(height) <= cylinder.length / 2)
     count = int(shape.section.max()) + 1
     return tuple(i for i in range(count) if np.mean(on[shape.section == i]) >= WRAPPED_FRACTION)
 
@@ -351,8 +349,13 @@ class _Run:
         system = System()
         nodes = shape.positions_m
         rod = ea.CosseratRod.straight_rod(
-            shape.n_elements, nodes[0], shape.directors[0, 2], shape.directors[0, 0], shape.length_m,
-            self.radius_m, rod_density_kg_m3(s, self.radius_m),
+            shape.n_elements,
+            nodes[0],
+            shape.directors[0, 2],
+            shape.directors[0, 0],
+            shape.length_m,
+            self.radius_m,
+            rod_density_kg_m3(s, self.radius_m),
             youngs_modulus=s.bending_stiffness_Nm2 / (math.pi * self.radius_m**4 / 4),
             position=np.ascontiguousarray(nodes.T),
             directors=np.ascontiguousarray(np.transpose(shape.directors, (1, 2, 0))),
@@ -362,22 +365,32 @@ class _Run:
         radius = self._body_radius_m()
         side = np.cross(axis, np.eye(3)[int(np.argmin(np.abs(axis)))])
         body = ea.Cylinder(
-            self.cylinder.center * M_PER_CM - axis * length / 2, axis, side / np.linalg.norm(side), length, radius,
+            self.cylinder.center * M_PER_CM - axis * length / 2,
+            axis,
+            side / np.linalg.norm(side),
+            length,
+            radius,
             self.inertia_kg / (math.pi * radius**2 * length),
         )
         system.append(rod)
         system.append(body)
         system.constrain(rod).using(ea.OneEndFixedBC, constrained_position_idx=(0,), constrained_director_idx=(0,))
         system.constrain(body).using(
-            ea.GeneralConstraint, constrained_position_idx=(0,), constrained_director_idx=(0,),
+            ea.GeneralConstraint,
+            constrained_position_idx=(0,),
+            constrained_director_idx=(0,),
             translational_constraint_selector=np.array([False, False, False]),
             rotational_constraint_selector=np.array([True, True, True]),
         )
         weight = GRAVITY_M_S2 * self.mass_kg * self.down
         system.add_forcing_to(body).using(_weight_forcing(ea), force_N=weight, start_s=s.settle_s, ramp_s=s.ramp_s)
         system.detect_contact_between(rod, body).using(
-            _recording_contact(ea), recorder=self.recorder, k=s.contact_stiffness_N_m, nu=s.contact_damping_Ns_m,
-            velocity_damping_coefficient=self.damping, friction_coefficient=self.friction,
+            _recording_contact(ea),
+            recorder=self.recorder,
+            k=s.contact_stiffness_N_m,
+            nu=s.contact_damping_Ns_m,
+            velocity_damping_coefficient=self.damping,
+            friction_coefficient=self.friction,
         )
         system.dampen(rod).using(
             ea.AnalyticalLinearDamper, uniform_damping_constant=s.rod_damping_per_s, time_step=s.time_step_s
