@@ -340,14 +340,39 @@ def test_load_margin_of_an_arc_across_its_plane():
 
 
 def test_load_margin_solver_failure_is_zero_and_logged(monkeypatch, caplog):
-    class Failed:
-        status, message, x = 4, "numerical difficulties", None
-
-    monkeypatch.setattr(wrenchspace, "linprog", lambda *args, **kwargs: Failed())
+    monkeypatch.setattr(wrenchspace, "_solve", lambda *args: (4, "numerical difficulties", None))
     points, normals, centre = SQUEEZE
     with caplog.at_level("WARNING", logger="octgrasp_nlp"):
         assert load_margin(points, normals, centre, 0.5) == 0.0
     assert "load margin LP failed" in caplog.text
+
+
+@pytest.mark.parametrize("degrees, mu", [(200.0, 0.5), (150.0, 0.3), (90.0, 0.8), (300.0, 0.0)])
+def test_margin_lp_is_linprogs_to_the_bit(degrees, mu, monkeypatch):
+    # HiGHS called directly (wrenchspace._solve) is given what linprog(method="highs") gives
+    # it: the whole solution, not only t, equals linprog's bit for bit, and so does t without
+    # the direct call (the fallback for a scipy without its HiGHS module).
+    points, normals, centre = arc(degrees)
+    tilt = Rotation.from_rotvec([0.3, -0.2, 0.1]).as_matrix()  # a generic load direction: no zero rows
+    primitives = primitive_wrenches(points @ tilt.T, normals @ tilt.T, centre, mu, 1.0).reshape(-1, 6)
+    load = np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0])
+    count = len(primitives)
+    t_max = float(np.max(np.linalg.norm(primitives, axis=1)))
+    expected = linprog(
+        np.append(np.zeros(count), -1.0),
+        A_ub=np.append(np.ones(count), 0.0)[None, :],
+        b_ub=[1.0],
+        A_eq=np.hstack([primitives.T, load[:, None]]),
+        b_eq=np.zeros(6),
+        bounds=[(0.0, None)] * count + [(0.0, t_max)],
+        method="highs",
+    )
+    status, _, x = wrenchspace._solve(primitives, load, t_max)
+    assert status == expected.status == 0
+    assert x.tobytes() == expected.x.tobytes()
+    direct = wrenchspace.margin_lp(primitives, load)
+    monkeypatch.setattr(wrenchspace, "_highs", None)
+    assert wrenchspace.margin_lp(primitives, load) == direct
 
 
 # -- capstan and the result type -----------------------------------------------
