@@ -19,7 +19,7 @@ import trimesh
 
 from octgrasp_nlp.objects import mincircle
 from octgrasp_nlp.core.circle import ObjectCircle
-from octgrasp_nlp.objects.crosssections import bounding_circle_of_cut, circle_of_points, cut_points
+from octgrasp_nlp.objects.crosssections import PlaneCuts, bounding_circle_of_cut, circle_of_points, cut_points
 from octgrasp_nlp.objects.mincircle import enclosing_radius_error, minimum_enclosing_circle
 from octgrasp_nlp.objects.planes import hemisphere_normals
 
@@ -353,6 +353,25 @@ def test_cylinder_cuts_through_the_centre_of_3_to_512_sections():
                 assert radius == pytest.approx(brute_force_radius(flat), rel=1e-9), sections
             else:
                 assert radius == pytest.approx(minimum_enclosing_circle(flat).radius, rel=1e-12), sections
+
+
+def test_plane_cuts_reused_give_each_plane_the_crossings_of_a_fresh_cut():
+    # PlaneCuts finds the edges once for many calls (a refined plane is cut dozens of times):
+    # each call's crossings equal, to the bit, those of cut_points on that plane alone, and
+    # those of one block of planes; and each crossing lies on its plane and on a mesh edge's line.
+    mesh = trimesh.creation.icosphere(subdivisions=2, radius=7.0)
+    point = np.array([0.5, -0.3, 0.2])
+    normals = hemisphere_normals(9)
+    cuts = PlaneCuts(mesh, point)
+    block = list(cut_points(mesh, point, normals))
+    for normal, together in zip(normals, block):
+        again = next(cuts(normal[None]))
+        alone = next(cut_points(mesh, point, normal[None]))
+        assert again.tobytes() == alone.tobytes() and len(again) >= 3
+        np.testing.assert_allclose(again, together, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(again @ normal, 0.0, atol=1e-12)
+        radius = np.linalg.norm(again + point, axis=1)  # chords of the sphere's faces: inside it
+        assert np.all(radius <= 7.0 + 1e-12) and np.all(radius >= 6.0)
 
 
 def test_a_failed_certificate_falls_back_to_an_uncertified_enclosing_circle(monkeypatch, caplog):

@@ -32,7 +32,7 @@ from ..core.robot import Robot
 from ..exact.closedform import first_solution
 from ..exact.model2 import model2_candidates, model2_measure
 from ..exact.necessary import circles_text, describe, shortfall, span_text
-from ..objects.crosssections import Candidate, circle_of_points, cut_points
+from ..objects.crosssections import Candidate, PlaneCuts, circle_of_points
 from ..objects.loading import GraspObject
 from ..runtime.progress import Track, untracked
 
@@ -103,14 +103,17 @@ def screen_failures(robot: Robot, pairs: list[tuple[Candidate, int]]) -> list[st
     return out
 
 
-def _tilted(obj: GraspObject, robot: Robot, candidate: Candidate, tilt: np.ndarray) -> Candidate | None:
-    """The candidate of the plane tilted by ``tilt`` (2 angles, rad), no models set."""
+def _tilted(
+    obj: GraspObject, robot: Robot, candidate: Candidate, tilt: np.ndarray, cuts: PlaneCuts
+) -> Candidate | None:
+    """The candidate of the plane tilted by ``tilt`` (2 angles, rad), no models set; ``cuts``
+    cuts the object's mesh through its grasp point."""
     if np.linalg.norm(tilt) > MAX_TILT:
         return None
     u, v = ObjectCircle(np.zeros(3), candidate.plane_normal, 1.0).basis()
     normal = candidate.plane_normal + tilt[0] * u + tilt[1] * v
     normal = normal / np.linalg.norm(normal)
-    rel = next(cut_points(obj.mesh, obj.point, normal[None]))
+    rel = next(cuts(normal[None]))
     if len(rel) == 0:
         return None
     centre, radius, fit, certified = circle_of_points(obj.point, normal, rel)
@@ -130,9 +133,17 @@ def refine(
         The refined candidate (numbered ``plane``) when it suits the model
         and passes the screen, else None.
     """
+    cuts = PlaneCuts(obj.mesh, obj.point)
+    seen: dict[bytes, Candidate | None] = {}  # tilt -> its candidate: the start and the best are asked again
+
+    def tilted_by(tilt: np.ndarray) -> Candidate | None:
+        key = np.asarray(tilt, dtype=float).tobytes()
+        if key not in seen:
+            seen[key] = _tilted(obj, robot, candidate, tilt, cuts)
+        return seen[key]
 
     def score(tilt: np.ndarray) -> float:
-        tilted = _tilted(obj, robot, candidate, tilt)
+        tilted = tilted_by(tilt)
         if tilted is None:
             return 2.0
         return -tilted.fit if model_number == 1 else model2_measure(tilted.circle)
@@ -143,7 +154,7 @@ def refine(
         method="Nelder-Mead",
         options={"xatol": 1e-4, "fatol": 1e-7, "maxfev": 60, "initial_simplex": [[0, 0], [0.05, 0], [0, 0.05]]},
     )
-    tilted = _tilted(obj, robot, candidate, best.x)
+    tilted = tilted_by(best.x)
     if tilted is None or score(best.x) >= score(np.zeros(2)) - 1e-9:
         return None
     models = tuple(suitable_models(tilted.circle.radius, robot, options.wrap, options.wrap_rule))

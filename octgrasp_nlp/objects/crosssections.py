@@ -115,9 +115,40 @@ def unique_edges(faces: np.ndarray, vertices: int) -> np.ndarray:
     return np.stack([keys // vertices, keys % vertices], axis=-1)
 
 
+class PlaneCuts:
+    """A mesh's crossings with planes through one point, its edges found once (a plane
+    refined by tilting is cut dozens of times; finding the edges cost more than a cut).
+
+    Parameters
+    ----------
+    mesh : trimesh.Trimesh
+    point : (3,) float
+    """
+
+    def __init__(self, mesh: trimesh.Trimesh, point: np.ndarray) -> None:
+        self.rel = np.asarray(mesh.vertices, dtype=float) - point
+        self.edges = unique_edges(mesh.faces, len(self.rel))
+
+    def __call__(self, normals: np.ndarray) -> Iterator[np.ndarray]:
+        """:func:`cut_points` of these planes."""
+        rel, edges = self.rel, self.edges
+        a, b = rel[edges[:, 0]], rel[edges[:, 1]]
+        block = max(1, CUT_BLOCK // max(len(edges), 1))
+        for start in range(0, len(normals), block):
+            chunk = normals[start : start + block]
+            height = rel @ chunk.T  # (V, P): signed distance of each vertex to each plane
+            ha, hb = height[edges[:, 0]], height[edges[:, 1]]
+            for p in range(len(chunk)):
+                cross = (ha[:, p] * hb[:, p]) < 0
+                t = ha[cross, p] / (ha[cross, p] - hb[cross, p])
+                points = a[cross] + t[:, None] * (b[cross] - a[cross])
+                on_plane = rel[height[:, p] == 0]
+                yield np.concatenate([points, on_plane]) if len(on_plane) else points
+
+
 def cut_points(mesh: trimesh.Trimesh, point: np.ndarray, normals: np.ndarray) -> Iterator[np.ndarray]:
     """Where each plane through ``point`` meets the mesh's edges, plane by
-    plane (computed a block of planes at a time).
+    plane (computed a block of planes at a time; :class:`PlaneCuts` for many calls).
 
     Parameters
     ----------
@@ -131,20 +162,7 @@ def cut_points(mesh: trimesh.Trimesh, point: np.ndarray, normals: np.ndarray) ->
     (M_p, 3) float
         Each plane's crossing points relative to ``point``, cm (empty where it misses).
     """
-    rel = np.asarray(mesh.vertices, dtype=float) - point
-    edges = unique_edges(mesh.faces, len(rel))
-    a, b = rel[edges[:, 0]], rel[edges[:, 1]]
-    block = max(1, CUT_BLOCK // max(len(edges), 1))
-    for start in range(0, len(normals), block):
-        chunk = normals[start : start + block]
-        height = rel @ chunk.T  # (V, P): signed distance of each vertex to each plane
-        ha, hb = height[edges[:, 0]], height[edges[:, 1]]
-        for p in range(len(chunk)):
-            cross = (ha[:, p] * hb[:, p]) < 0
-            t = ha[cross, p] / (ha[cross, p] - hb[cross, p])
-            points = a[cross] + t[:, None] * (b[cross] - a[cross])
-            on_plane = rel[height[:, p] == 0]
-            yield np.concatenate([points, on_plane]) if len(on_plane) else points
+    return PlaneCuts(mesh, point)(normals)
 
 
 def circle_of_points(
