@@ -5,7 +5,7 @@ import pytest
 
 from helpers import table1_problem
 from octgrasp_nlp import ObjectCircle, check_configuration, frames_from_config, solve
-from octgrasp_nlp.exact.closedform import first_solution
+from octgrasp_nlp.exact.closedform import first_solution, solutions
 from octgrasp_nlp.core.kinematics import circle_from_section
 from octgrasp_nlp.core.models import GraspModel
 from octgrasp_nlp.core.problem import random_problem
@@ -72,3 +72,36 @@ def test_the_first_solution_reads_its_finer_grids_from_the_finest():
         assert check_configuration(nested, robot, model, circle).accepted
         found_at.append(next(size for size, c in zip((9, 33, 65), one_by_one) if c is not None))
     assert None in found_at and 9 in found_at and ({33, 65} & set(found_at))
+
+
+def _rows(found):
+    """(node, layer) -> row of a solutions() listing."""
+    return {(int(n), int(k)): i for i, (n, k) in enumerate(zip(found["node"], found["layer"]))}
+
+
+def test_solutions_within_reach_are_the_solutions_whose_section_2_is_that_short():
+    """solutions(..., reach) leaves out the tips beyond reach of the circle and the chords
+    longer than it (first_solution's screen: section 2 can be no longer): what it keeps are,
+    to the bit, the solutions without it whose s2 is at most reach (and a few longer, kept for
+    rounding's sake), and every one it drops has a longer s2."""
+    robot, model, rng = octarm(), GraspModel(1, 3), np.random.default_rng(5)
+    k1, s1 = (a.ravel() for a in np.meshgrid(np.linspace(-0.0189, 0.0228, 33), np.linspace(28.0, 42.0, 33)))
+    reach = robot.sections[1].length[1]
+    dropped = 0
+    for _ in range(12):
+        _, problem = random_problem(robot, model, rng)
+        moved = problem.circle.center + rng.normal(size=3) * 10.0
+        circle = ObjectCircle(moved, problem.circle.normal, problem.circle.radius)
+        full, near = solutions(circle, k1, s1), solutions(circle, k1, s1, reach)
+        every, kept = _rows(full), _rows(near)
+        assert set(kept) <= set(every)
+        for key, i in every.items():
+            if key not in kept:
+                assert full["s2"][i] > reach
+                dropped += 1
+                continue
+            j = kept[key]
+            for name in full:
+                assert np.asarray(full[name][i]).tobytes() == np.asarray(near[name][j]).tobytes(), name
+        assert all(key in kept for key, i in every.items() if full["s2"][i] <= reach)
+    assert dropped > 100

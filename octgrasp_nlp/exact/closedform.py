@@ -10,6 +10,8 @@ a dense sampling of families steep in phi1 (:mod:`s1grid`).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..core.circle import ObjectCircle
@@ -19,13 +21,28 @@ from ..core.representation import in_bounds_representation, section_slack, shape
 from ..core.robot import Robot
 
 
-def solutions(circle: ObjectCircle, kappa1: np.ndarray, s1: np.ndarray) -> dict[str, np.ndarray]:
+#: Relative margin over rounding of :func:`solutions`' ``reach``: a section 2 is dropped for
+#: its length only when its chord (or the tip's distance to the circle) exceeds the reach by this.
+REACH_RTOL = 1e-9
+
+
+def solutions(
+    circle: ObjectCircle, kappa1: np.ndarray, s1: np.ndarray, reach: float | None = None
+) -> dict[str, np.ndarray]:
     """Every geometric Model-1 solution at given (k1, s1) pairs, listed:
     :func:`candidates` without the slots that hold none.
 
     Parameters
     ----------
     kappa1, s1 : (N,) float
+    reach : float, optional
+        Leave out the solutions whose section 2 is surely longer than this (cm): an arc is at
+        least as long as its chord, and the chord from section 1's tip to a point of the circle
+        at least the tip's distance to the circle, so the roots whose tip lies farther than
+        ``reach`` from the circle are dropped before the tangent points, and the tangent
+        points farther than it from the tip before the arcs (both with :data:`REACH_RTOL`
+        over rounding).  A caller that rejects section 2 beyond ``reach`` sees the same
+        solutions; on the screen's failing circles most tips lie out of reach.
 
     Returns
     -------
@@ -40,9 +57,19 @@ def solutions(circle: ObjectCircle, kappa1: np.ndarray, s1: np.ndarray) -> dict[
     # sentinel's grids): the rest of the work is per root.
     node, root = np.nonzero(exists)
     p1, t1, x1 = section1_tip(kappa1[node], s1[node], phi1[node, root])  # (R, 3)
+    longest = math.inf if reach is None else reach * (1 + REACH_RTOL)
+    if reach is not None:
+        near = ~(circle.distance(p1) > longest)  # NaN kept: decided as before
+        node, root, p1, t1, x1 = node[near], root[near], p1[near], t1[near], x1[near]
     tips, touch = tangent_points(p1, t1, circle)  # (R, 2, 3)
+    short = np.ones(tips.shape[:2], dtype=bool)
+    if reach is not None:
+        short = ~(np.linalg.norm(tips - p1[:, None], axis=-1) > longest)  # (R, 2)
+        rows = np.any(short, axis=1)
+        node, root, p1, t1, x1 = node[rows], root[rows], p1[rows], t1[rows], x1[rows]
+        tips, touch, short = tips[rows], touch[rows], short[rows]
     kappa2, s2, phi2 = arc_through(p1[:, None], t1[:, None], x1[:, None], tips)  # (R, 2)
-    at, branch = np.nonzero(touch[:, None] & np.isfinite(kappa2) & np.isfinite(s2))
+    at, branch = np.nonzero(touch[:, None] & short & np.isfinite(kappa2) & np.isfinite(s2))
     return {
         "node": node[at],
         "layer": 2 * root[at] + branch,
@@ -57,13 +84,17 @@ def solutions(circle: ObjectCircle, kappa1: np.ndarray, s1: np.ndarray) -> dict[
     }
 
 
-def candidates(circle: ObjectCircle, kappa1: np.ndarray, s1: np.ndarray) -> dict[str, np.ndarray]:
+def candidates(
+    circle: ObjectCircle, kappa1: np.ndarray, s1: np.ndarray, reach: float | None = None
+) -> dict[str, np.ndarray]:
     """Every geometric Model-1 solution at given (k1, s1) pairs: two phi1
     roots, two tangent points each.
 
     Parameters
     ----------
     kappa1, s1 : (N,) float
+    reach : float, optional
+        As in :func:`solutions` (the solutions left out are as those that do not exist).
 
     Returns
     -------
@@ -71,7 +102,7 @@ def candidates(circle: ObjectCircle, kappa1: np.ndarray, s1: np.ndarray) -> dict
         ``phi1``, ``kappa2`` (>= 0), ``s2``, ``phi2``, ``p1``, ``p2`` (cm,
         trailing axis 3), and ``exists`` (bool); NaN where none exists.
     """
-    found = solutions(circle, kappa1, s1)
+    found = solutions(circle, kappa1, s1, reach)
     at = (found["node"], found["layer"])
     out = {"exists": np.zeros((len(kappa1), 4), dtype=bool)}
     out["exists"][at] = True
@@ -140,6 +171,6 @@ def _grid_candidates(
     kg = np.linspace(k_hi, k_lo, size)
     sg = np.linspace(*robot.sections[0].length, size)
     k1, s1 = (a.reshape(-1) for a in np.meshgrid(kg, sg, indexing="ij"))
-    cand = candidates(circle, k1, s1)
+    cand = candidates(circle, k1, s1, robot.sections[1].length[1])  # longer section-2 arcs are out of range
     slack = section_slack(robot.sections[1], cand["kappa2"], cand["s2"])
     return k1, s1, cand, cand["exists"] & np.all(slack >= 0, axis=-1)
