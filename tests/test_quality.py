@@ -370,6 +370,10 @@ def test_margin_lp_is_linprogs_to_the_bit(degrees, mu, monkeypatch):
     status, _, x = wrenchspace._solve(primitives, load, t_max)
     assert status == expected.status == 0
     assert x.tobytes() == expected.x.tobytes()
+    # the solver is shared: another program solved in between leaves no trace (passModel clears the basis)
+    other = primitive_wrenches(*arc(120.0), 0.5, 1.0).reshape(-1, 6)
+    wrenchspace._solve(other, load, float(np.max(np.linalg.norm(other, axis=1))))
+    assert wrenchspace._solve(primitives, load, t_max)[2].tobytes() == x.tobytes()
     direct = wrenchspace.margin_lp(primitives, load)
     monkeypatch.setattr(wrenchspace, "_highs", None)
     assert wrenchspace.margin_lp(primitives, load) == direct

@@ -13,7 +13,9 @@ their cones per unit of total normal force.
 
 from __future__ import annotations
 
+import functools
 import logging
+from typing import Any
 
 import numpy as np
 from scipy.optimize import linprog
@@ -206,6 +208,17 @@ def margin_lp(primitives: np.ndarray, load: np.ndarray) -> float:
     return margin if margin > 1e-9 else 0.0
 
 
+@functools.cache
+def _solver() -> Any:
+    """This process's HiGHS solver with linprog's options (making one costs a fifth of a solve)."""
+    highs = _highs._Highs()
+    options = _highs.HighsOptions()
+    options.presolve = "on"
+    options.output_flag = options.log_to_console = False
+    highs.passOptions(options)
+    return highs
+
+
 def _solve(primitives: np.ndarray, load: np.ndarray, t_max: float) -> tuple[int, str, np.ndarray | None]:
     """:func:`margin_lp`'s program solved: linprog's status (0: optimal), message and solution
     ``[c, t]`` ((N + 1,) float; None unless optimal).
@@ -244,12 +257,8 @@ def _solve(primitives: np.ndarray, load: np.ndarray, t_max: float) -> tuple[int,
     matrix.start_ = np.concatenate([[0], np.cumsum(nonzero.sum(axis=1))]).astype(np.int32)
     matrix.index_ = np.nonzero(nonzero)[1].astype(np.int32)
     matrix.value_ = columns[nonzero]
-    highs = _highs._Highs()
-    options = _highs.HighsOptions()
-    options.presolve = "on"
-    options.output_flag = options.log_to_console = False
-    highs.passOptions(options)
-    highs.passModel(lp)
+    highs = _solver()
+    highs.passModel(lp)  # which clears the last program's basis and solution: as a new solver
     highs.run()
     status = highs.getModelStatus()
     if status != _highs.HighsModelStatus.kOptimal:
