@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..objects.collision import SAMPLES_PER_SECTION, ContactReport, ObjectModel, check_contact, sagitta
+from ..objects.collision import SAMPLES_PER_SECTION, ContactReport, ObjectModel, check_contact, completed, sagitta
 from ..objects.crosssections import Candidate
 from ..objects.mass import mass_centre
 from ..objects.obstacles import ObstacleModel
@@ -69,16 +69,6 @@ SEARCH_S1_GRID = (41, 29)
 #: the exact check's samples, so that a bound below the shrunk radius proves
 #: the exact check would fail).
 SCREEN_SAMPLES = 8
-
-#: Linear interpolation of the screened samples' bounds onto the exact
-#: check's samples ((SCREEN_SAMPLES + 1, SAMPLES_PER_SECTION + 1)): the
-#: estimates that order its queries.
-_UPSAMPLE = np.array(
-    [
-        np.interp(np.linspace(0, SCREEN_SAMPLES, SAMPLES_PER_SECTION + 1), np.arange(SCREEN_SAMPLES + 1), row)
-        for row in np.eye(SCREEN_SAMPLES + 1)
-    ]
-)
 
 #: Members whose exact-check backbones are computed together, in the order
 #: they are tried (a family has hundreds; a dozen or so are tried).
@@ -288,10 +278,21 @@ def _screen(target: SearchTarget, configs: np.ndarray) -> _Screen:
 
 @dataclass(frozen=True)
 class _Free:
-    """A penetration-free configuration and its contact report."""
+    """A penetration-free configuration, its contact report (partial: see
+    :func:`collision.check_contact`) and its backbone samples ((n, m, 3), cm)."""
 
     config: np.ndarray
     contact: ContactReport
+    backbone: np.ndarray
+
+    def completed(self, target: SearchTarget, model: GraspModel) -> _Free:
+        """The same, its report with every sample measured (:func:`collision.completed`)."""
+        robot = target.robot
+        report = completed(
+            target.object_model, self.contact, self.backbone, self.config, robot.width, robot.delta,
+            model.first_on_circle,
+        )  # fmt: skip
+        return _Free(self.config, report, self.backbone)
 
     @property
     def proxy(self) -> tuple:
@@ -307,16 +308,17 @@ def _free(
     model: GraspModel,
     config: np.ndarray,
     backbone: np.ndarray | None = None,
-    estimate: np.ndarray | None = None,
+    floor: np.ndarray | None = None,
 ) -> tuple[_Free | None, int | None, str | None]:
     """The configuration with its contact report if it is free (else None),
     the section (0-based) found sinking deeper than delta (None if free of the object or
     blocked), and the obstacle whose clearance its tube breaks, checked first (None if none);
-    ``backbone`` and ``estimate`` as in :func:`collision.check_contact`."""
+    ``backbone`` and ``floor`` as in :func:`collision.check_contact` (with a floor the
+    report is partial)."""
     robot = target.robot
+    backbone = backbone_points(config, SAMPLES_PER_SECTION) if backbone is None else backbone
     if target.obstacles is not None:  # first: a blocked tube is found in a query or two, the object takes dozens
-        bone = backbone_points(config, SAMPLES_PER_SECTION) if backbone is None else backbone
-        hit = target.obstacles.blocker(bone, np.asarray(config, dtype=float), robot.width)
+        hit = target.obstacles.blocker(backbone, np.asarray(config, dtype=float), robot.width)
         if hit is not None:
             return None, None, target.obstacles.names[hit[0]]
     contact = check_contact(
@@ -327,9 +329,10 @@ def _free(
         model.first_on_circle,
         complete=False,
         backbone=backbone,
-        estimate=estimate,
+        floor=floor,
     )
-    return (_Free(np.asarray(config, dtype=float), contact) if contact.accepted else None), contact.sunk, None
+    free = _Free(np.asarray(config, dtype=float), contact, backbone) if contact.accepted else None
+    return free, contact.sunk, None
 
 
 def _grasp(
@@ -409,16 +412,18 @@ def _free_members(
     found.penetrating.update(int(i) + 1 for i in np.nonzero(screen.sinks)[1])
     tried: set[int] = set()
     free: list[_Free] = []
-    backbones: dict[int, np.ndarray] = {}  # member -> its (n, m, 3) backbone, computed in batches
+    # member -> its (n, m, 3) backbone and the floors of its samples' distances, in batches
+    backbones: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
     def attempt(order: list[int], position: int) -> None:
         index = order[position]
         if index not in backbones:  # this member and the next ones to be tried, at once
             batch = order[position : position + BACKBONE_BATCH]
-            backbones.update(zip(batch, backbone_points(configs[batch], SAMPLES_PER_SECTION)))
+            bones = backbone_points(configs[batch], SAMPLES_PER_SECTION)
+            backbones.update(zip(batch, zip(bones, target.object_model.distance_floor(bones))))
         tried.add(index)
         found.checked += 1
-        member, sunk, blocker = _free(target, model, configs[index], backbones[index], screen.bounds[index] @ _UPSAMPLE)
+        member, sunk, blocker = _free(target, model, configs[index], *backbones[index])
         if sunk is not None:
             found.penetrating[sunk + 1] += 1
         if blocker is not None:
@@ -468,7 +473,7 @@ def search_circle(
             if polished is not None and polished.proxy < best.proxy:
                 best = polished
                 found.polished += 1
-        grasp, hold_cpu_ms = _grasp(target, candidate, model, best, fam, settings)
+        grasp, hold_cpu_ms = _grasp(target, candidate, model, best.completed(target, model), fam, settings)
         found.grasps.append(grasp)
         found.hold_cpu_ms += hold_cpu_ms
     return found

@@ -38,6 +38,7 @@ from functools import cached_property
 import fcl
 import numpy as np
 import trimesh
+from scipy import ndimage
 from scipy.spatial import cKDTree
 
 from ..core.kinematics import backbone_points
@@ -47,6 +48,15 @@ SAMPLES_PER_SECTION = 32
 #: seeded): about one per ``SURFACE_SPACING_CM`` squared, within these counts.
 SURFACE_SPACING_CM = 0.5
 SURFACE_SAMPLES = (2_000, 60_000)
+#: The voxel grid of distance floors (:meth:`ObjectModel.distance_floor`): its cells (cm,
+#: larger where the grid would have more than ``FLOOR_CELLS``) and how far (cm) it reaches
+#: beyond the object's bounding box (the box's own distance bounds it beyond).
+FLOOR_CELL_CM = 1.0
+FLOOR_CELLS = 100_000
+FLOOR_MARGIN_CM = 8.0
+#: How far (cm) a two-sided bound must clear a threshold before it decides without FCL: far
+#: above FCL's rounding (its distances carry a 1e-9 cm offset and about 1e-12 cm of error).
+BOUND_MARGIN_CM = 1e-6
 
 
 def _rotations_to(directions: np.ndarray) -> np.ndarray:
@@ -103,6 +113,24 @@ def _areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     return 0.5 * np.linalg.norm(np.cross(vertices[faces[:, 1]] - a, vertices[faces[:, 2]] - a), axis=-1)
 
 
+def _fine_vertices(vertices: np.ndarray, faces: np.ndarray, edge: float) -> np.ndarray:
+    """The vertices of the faces ((F, 3) int) bisected at their longest edge until no edge is
+    longer than ``edge`` (cm): (V, 3) float, cm, the mesh's own vertices first."""
+    out = [vertices]
+    for k in range(0, len(faces), 200_000):  # chunks: a big mesh's faces are small already
+        tri = vertices[faces[k : k + 200_000]]  # (f, 3, 3)
+        while len(tri):
+            sides = np.linalg.norm(tri[:, [1, 2, 0]] - tri, axis=-1)  # side j from corner j to j + 1
+            long = np.max(sides, axis=1) > edge
+            tri, longest = tri[long], np.argmax(sides[long], axis=1)
+            rows = np.arange(len(tri))
+            a, b, c = (tri[rows, (longest + j) % 3] for j in range(3))
+            middle = 0.5 * (a + b)
+            out.append(middle)
+            tri = np.concatenate([np.stack([a, middle, c], axis=1), np.stack([middle, b, c], axis=1)])
+    return np.concatenate(out)
+
+
 class ObjectModel:
     """A mesh ready for repeated queries: an FCL BVH and surface samples.
 
@@ -139,6 +167,39 @@ class ObjectModel:
         samples = a + u * (vertices[chosen[:, 1]] - a) + v * (vertices[chosen[:, 2]] - a)
         # a small mesh's vertices too (its corners: tighter bounds); a large one's samples suffice
         return cKDTree(samples if len(vertices) > count else np.concatenate([samples, vertices]))
+
+    @cached_property
+    def _floor_grid(self) -> tuple[np.ndarray, float, np.ndarray, np.ndarray]:
+        """The voxel grid behind :meth:`distance_floor`: its origin ((3,) cm), its cell size
+        (cm), each cell's lower bound on the distance to the surface (cm, (nx, ny, nz)), and
+        the mesh's bounding box ((2, 3) cm)."""
+        vertices, faces = np.asarray(self.mesh.vertices, dtype=float), np.asarray(self.mesh.faces)
+        lo, hi = vertices.min(axis=0) - FLOOR_MARGIN_CM, vertices.max(axis=0) + FLOOR_MARGIN_CM
+        cell = max(FLOOR_CELL_CM, float(np.prod(hi - lo) / FLOOR_CELLS) ** (1 / 3))
+        shape = np.ceil((hi - lo) / cell).astype(int) + 1
+        occupied = np.ones(shape, dtype=bool)  # the transform measures to the False cells
+        fine = _fine_vertices(vertices, faces, cell)
+        occupied[tuple(np.floor((fine - lo) / cell).astype(int).T)] = False
+        centres = ndimage.distance_transform_edt(occupied, sampling=cell)
+        # A point of a cell is within sqrt(3)/2 cells of its centre, a vertex as near to its
+        # cell's, and a surface point within 0.6 of a cell of a vertex (a triangle's farthest
+        # point from its corners is at most its longest side over sqrt(3)).
+        box = np.stack([vertices.min(axis=0), vertices.max(axis=0)])
+        return lo, cell, centres - (math.sqrt(3) + 0.6) * cell, box
+
+    def distance_floor(self, points: np.ndarray) -> np.ndarray:
+        """Lower bounds on the distances of points to the surface, cm ((...) float for
+        ``points`` (..., 3) cm): a voxel grid's (a cell or so below the distance near the
+        object) and the bounding box's beyond it; vectorised, a lookup a point."""
+        points = np.asarray(points, dtype=float)
+        origin, cell, floor, box = self._floor_grid
+        outside = np.maximum(np.maximum(box[0] - points, points - box[1]), 0.0)
+        beyond = np.sqrt(np.einsum("...i,...i->...", outside, outside))  # the surface lies in its bounding box
+        index = np.floor((points - origin) / cell).astype(int)
+        inside = np.all((index >= 0) & (index < floor.shape), axis=-1)
+        np.clip(index, 0, np.array(floor.shape) - 1, out=index)
+        grid = np.where(inside, floor[index[..., 0], index[..., 1], index[..., 2]], -np.inf)
+        return np.maximum(beyond, grid) - BOUND_MARGIN_CM
 
     def _distance(self, point: np.ndarray) -> tuple[float, np.ndarray]:
         """Exact distance (cm, unsigned) of one point to the surface, and the nearest surface point."""
@@ -214,6 +275,51 @@ class ObjectModel:
                 if capsule is not None and fcl.collide(self.object, capsule, request, fcl.CollisionResult()):
                     return distance, nearest, True
         return distance, nearest, False
+
+    def bounded_touch(
+        self, points: np.ndarray, radius: float, lower: np.ndarray, distance: np.ndarray, nearest: np.ndarray
+    ) -> bool:
+        """:meth:`first_touch`'s verdict, FCL queried only where lower bounds leave it open.
+
+        A sample whose lower bound clears ``radius`` does not touch, and a capsule whose
+        ends' lower bounds clear it by the Lipschitz test of :meth:`tube_touches` is clear;
+        the rest are measured (the samples, on first need) and tested (the capsules, the
+        least clear by the bounds first) as :meth:`first_touch` does, with its capsules:
+        the same verdict, from fewer queries.
+
+        Parameters
+        ----------
+        points : (m, 3) float
+            The polyline, cm.
+        radius : float
+            The tube's radius, cm.
+        lower : (m,) float
+            Lower bounds on the points' distances (:meth:`distance_floor`), cm.
+        distance, nearest : (m,) float, (m, 3) float
+            Filled in place where measured (FCL, :meth:`distances`); NaN marks the rest.
+
+        Returns
+        -------
+        bool
+        """
+
+        def touches(i: int) -> bool:  # whether sample i is nearer than the radius, measured on first need
+            if np.isnan(distance[i]):
+                distance[i], nearest[i] = self._distance(points[i])
+            return bool(distance[i] < radius)
+
+        if len(points) > 1:
+            length = np.linalg.norm(np.diff(points, axis=0), axis=-1)
+            clear = (lower[:-1] + lower[1:] - length) / 2
+            request = fcl.CollisionRequest()
+            for j in (int(j) for j in np.argsort(clear, kind="stable") if clear[j] < radius):
+                if touches(j) or touches(j + 1):
+                    return True
+                if (distance[j] + distance[j + 1] - length[j]) / 2 < radius:
+                    capsule = _capsule(points[j], points[j + 1], radius)
+                    if capsule is not None and fcl.collide(self.object, capsule, request, fcl.CollisionResult()):
+                        return True
+        return any(touches(int(i)) for i in np.nonzero(lower < radius)[0])
 
     def distance_bounds(self, points: np.ndarray) -> np.ndarray:
         """Upper bounds on the distances of points to the surface (to the
@@ -301,6 +407,12 @@ class ContactReport:
     distance : (n, per_section + 1) float or None
         The exact distances of the backbone samples (:func:`kinematics.backbone_points`)
         to the object's surface, cm (NaN where not measured); None when not kept.
+    partial : bool
+        Measured only where bounds left the verdict or the contact open
+        (:func:`check_contact` with ``floor``): ``penetration`` and ``clearance``
+        are then not known (NaN), and :func:`completed` gives the full report.
+    nearest : (n, per_section + 1, 3) float or None
+        A partial report's nearest surface points of the measured samples (NaN elsewhere).
     """
 
     penetration: np.ndarray
@@ -311,6 +423,8 @@ class ContactReport:
     contact_normals: np.ndarray
     sunk: int | None = None
     distance: np.ndarray | None = None
+    partial: bool = False
+    nearest: np.ndarray | None = None
 
 
 def sagitta(config: np.ndarray, per_section: int = SAMPLES_PER_SECTION) -> np.ndarray:
@@ -326,12 +440,15 @@ def _tubes(
     first_on_circle: int,
     complete: bool,
     estimate: np.ndarray | None = None,
+    floor: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, int | None]:
     """Exact sample distances and the first section whose shrunk tube
     touches the object, section by section: the on-circle ones first (a wrap
     that presses exactly delta into the object is decided there, and a cut
     whose circle the object bulges over fails every member there), stopping
-    at the first that touches unless ``complete``.
+    at the first that touches unless ``complete``; with ``floor`` (lower
+    bounds on the distances, (n, m), cm) only the samples it leaves open are
+    measured (:meth:`ObjectModel.bounded_touch`).
 
     Returns
     -------
@@ -348,6 +465,8 @@ def _tubes(
         if complete:
             distance[i], nearest[i] = model.distances(backbone[i])
             touches = model.tube_touches(backbone[i], distance[i], shrunk[i])
+        elif floor is not None:
+            touches = model.bounded_touch(backbone[i], shrunk[i], floor[i], distance[i], nearest[i])
         else:
             guess = None if estimate is None else estimate[i]
             distance[i], nearest[i], touches = model.first_touch(backbone[i], shrunk[i], guess)
@@ -368,6 +487,7 @@ def check_contact(
     complete: bool = True,
     backbone: np.ndarray | None = None,
     estimate: np.ndarray | None = None,
+    floor: np.ndarray | None = None,
 ) -> ContactReport:
     """Penetration filter and contact figures for one configuration.
 
@@ -389,12 +509,57 @@ def check_contact(
     estimate : (n, per_section + 1) float, optional
         Estimated distances of the backbone samples (cm), when the caller
         has them: they only order the fast rejection's queries.
+    floor : (n, per_section + 1) float, optional
+        Lower bounds on the samples' distances (cm,
+        :meth:`ObjectModel.distance_floor`), with ``complete`` False: only
+        the samples they leave open are measured, for the verdict and for the
+        contact (the samples that may lie within delta of the tube's surface).
+        The report's verdict, sunk section, contact length, points and normals
+        are then exact and the rest NaN where not measured (``partial``);
+        :func:`completed` measures the rest.
     """
     backbone = backbone_points(config, per_section) if backbone is None else backbone  # (n, m, 3)
     radius = width / 2
     # One shrunk tube per section decides acceptance.
     shrunk = radius - delta - sagitta(config, per_section)
-    distance, nearest, sunk = _tubes(model, backbone, shrunk, first_on_circle, complete, estimate)
+    floor = None if complete else floor
+    distance, nearest, sunk = _tubes(model, backbone, shrunk, first_on_circle, complete, estimate, floor)
+    if floor is not None and sunk is None:  # the samples that may be in contact, measured
+        band = np.isnan(distance) & (floor <= radius + delta)
+        if np.any(band):
+            distance[band], nearest[band] = model.distances(backbone[band])
+    return _report(config, backbone, distance, nearest, sunk, width, delta, first_on_circle, complete, floor is not None)
+
+
+def completed(model: ObjectModel, report: ContactReport, backbone: np.ndarray, config: np.ndarray, width: float,
+              delta: float, first_on_circle: int) -> ContactReport:  # fmt: skip
+    """An accepted ``partial`` report (:func:`check_contact` with a floor) with every sample
+    measured: the report the check without bounds gives (the same FCL queries, at the same
+    ``backbone`` points (n, m, 3)); any other report as it is."""
+    if not report.partial or not report.accepted:
+        return report
+    distance, nearest = report.distance.copy(), report.nearest.copy()
+    missing = np.isnan(distance)
+    if np.any(missing):
+        distance[missing], nearest[missing] = model.distances(backbone[missing])
+    return _report(config, backbone, distance, nearest, None, width, delta, first_on_circle, False, False)
+
+
+def _report(
+    config: np.ndarray,
+    backbone: np.ndarray,
+    distance: np.ndarray,
+    nearest: np.ndarray,
+    sunk: int | None,
+    width: float,
+    delta: float,
+    first_on_circle: int,
+    complete: bool,
+    partial: bool,
+) -> ContactReport:
+    """The :class:`ContactReport` of measured samples (see :func:`check_contact`)."""
+    per_section = backbone.shape[1] - 1
+    radius = width / 2
     deep = sunk is not None
     with np.errstate(invalid="ignore"):
         penetration = radius - np.min(distance, axis=1)
@@ -408,11 +573,15 @@ def check_contact(
         keep = int(np.floor(per_section * max(0.0, 1 - width / config[first_on_circle - 1, 1])))
         before[-1] = before[-1][: keep + 1]
     clearance = min((float(np.min(d)) - radius for d in before if len(d) > 1), default=float("nan"))
-    near = np.abs(radius - distance) <= delta  # tube surface within delta of the object's
+    with np.errstate(invalid="ignore"):
+        near = np.abs(radius - distance) <= delta  # tube surface within delta of the object's
     steps = np.linalg.norm(np.diff(backbone, axis=1), axis=-1)
     contact = float(np.sum(steps * (near[:, 1:] | near[:, :-1])))
     points = backbone.reshape(-1, 3)[near.reshape(-1)]
     surface = nearest.reshape(-1, 3)[near.reshape(-1)]
     normals = points - surface
     normals /= np.maximum(np.linalg.norm(normals, axis=-1, keepdims=True), 1e-12)
-    return ContactReport(penetration, clearance, contact, not deep, surface, normals, sunk, distance)
+    return ContactReport(
+        penetration, clearance, contact, not deep, surface, normals, sunk, distance, partial,
+        nearest if partial else None,
+    )  # fmt: skip
