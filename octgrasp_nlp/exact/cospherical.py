@@ -260,7 +260,7 @@ def phi_onto_circle(configs: np.ndarray, circle: ObjectCircle, kappa3: float) ->
     -------
     (N,) float, rad
     """
-    frames = frames_from_config(configs)
+    frames = frames_from_config(configs[:, :2])  # sections 1 and 2 give p2 and its frame: the same floats
     p2 = frames.points[:, 2]
     tip = frames.tip_frames[:, 2]
     x3 = math.copysign(1.0, kappa3) * (p2 - circle.center)

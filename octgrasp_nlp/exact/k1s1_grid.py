@@ -21,7 +21,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ..core.circle import ObjectCircle
-from .closedform import candidates
+from .closedform import solutions
 from .cospherical import phi_onto_circle
 from .families import LINK_CM, components, neighbour_pairs, shape_points
 from .k1phi1_grid import GridSolutions
@@ -61,20 +61,21 @@ def s1_solutions(
         return none
     sg = np.linspace(*robot.sections[0].length, s1_points)
     ik, js = (a.reshape(-1) for a in np.meshgrid(np.arange(len(kappa1)), np.arange(s1_points), indexing="ij"))
-    cand = candidates(circle, kappa1[ik], sg[js])
-    node, branch = np.nonzero(cand["exists"])
+    # listed by (node, branch), as candidates' slots are: the same solutions in the same order
+    found = solutions(circle, kappa1[ik], sg[js])
+    node, branch = found["node"], found["layer"]
     if len(node) == 0:
         return none
     configs = np.zeros((len(node), 3, 3))
-    configs[:, 0] = np.stack([kappa1[ik[node]], sg[js[node]], cand["phi1"][node, branch]], axis=-1)
-    configs[:, 1] = np.stack([cand[k][node, branch] for k in ("kappa2", "s2", "phi2")], axis=-1)
+    configs[:, 0] = np.stack([kappa1[ik[node]], sg[js[node]], found["phi1"]], axis=-1)
+    configs[:, 1] = np.stack([found[k] for k in ("kappa2", "s2", "phi2")], axis=-1)
     configs[:, 2, :2] = [kappa3, on_circle_lengths(robot, GraspModel(1, 3), circle.radius)[0]]
     configs[:, 2, 2] = phi_onto_circle(configs, circle, kappa3)
     configs = in_bounds_representation(configs, robot)
     valid = np.all(np.isfinite(configs), axis=(-2, -1))
     # Links are made with every branch present (valid or not), so that the
     # nearest candidate is a branch's own continuation; then kept between valid ones.
-    points = np.stack([cand["p1"][node, branch], cand["p2"][node, branch]], axis=1)
+    points = np.stack([found["p1"], found["p2"]], axis=1)
     cells = np.stack([ik[node], js[node]], axis=-1)
     pairs = neighbour_pairs(points, cells, (len(kappa1), s1_points), False, LINK_CM, all_branches=True)
     pairs = pairs[valid[pairs[:, 0]] & valid[pairs[:, 1]]]
