@@ -158,14 +158,23 @@ def _nearest_two(
     within = np.arange(total) - np.repeat(group_start, counts)
     candidate = order[np.repeat(lo, counts) + within]
     diff = feats[candidate] - feats[source]
-    dist = np.sqrt(np.max(np.einsum("...i,...i->...", diff, diff), axis=-1))
-    # Sort by (source, distance) with one float key: sources are already
-    # grouped in ascending order, so each group keeps its place.
-    by_source = np.argsort(source + dist / (2.0 * float(dist.max()) + 1.0), kind="stable")
+    squares = np.einsum("...i,...i->...", diff, diff)  # (total, m)
+    largest = squares[:, 0].copy()
+    for k in range(1, squares.shape[1]):  # a reduction over a short last axis costs more than this
+        np.maximum(largest, squares[:, k], out=largest)
+    dist = np.sqrt(largest)
+    # Order each source's candidates by (source, distance) in one float key, stably: the
+    # sources' groups are contiguous and ascending, so that this is the order one stable sort
+    # of all the keys gives; sorted row by row, a row a group, padded with inf.
+    key = source + dist / (2.0 * float(dist.max()) + 1.0)
     nonempty = counts > 0
     starts, sizes = group_start[nonempty], counts[nonempty]
-    first = by_source[starts]
-    second = np.where(sizes > 1, dist[by_source[np.minimum(starts + 1, total - 1)]], np.inf)
+    rows = np.full((len(sizes), int(sizes.max())), np.inf)
+    rows[np.repeat(np.arange(len(sizes)), sizes), within] = key
+    ranked = np.argsort(rows, axis=1, kind="stable")
+    first = starts + ranked[:, 0]
+    after = np.minimum(starts + (ranked[:, 1] if rows.shape[1] > 1 else 0), total - 1)  # a padding's: unused
+    second = np.where(sizes > 1, dist[after], np.inf)
     return source[first], candidate[first], dist[first], second
 
 
