@@ -10,7 +10,7 @@ from scipy.spatial.transform import Rotation
 
 from octgrasp_nlp import check_configuration, load_problem, solve
 from octgrasp_nlp.cli.commands import main
-from octgrasp_nlp.objects.collision import ObjectModel, check_contact
+from octgrasp_nlp.objects.collision import ObjectModel, check_contact, completed
 from octgrasp_nlp.objects.crosssections import bounding_circle_of_cut, candidate_circles
 from octgrasp_nlp.core.errors import InputError
 from octgrasp_nlp.grasping.pipeline import grasp_object
@@ -285,6 +285,69 @@ def test_the_lazy_tube_test_agrees_with_the_complete_one():
         verdicts.append((expected, expected and np.all(distance >= radius)))
     touching, between = np.mean(verdicts, axis=0)
     assert 0.2 < touching < 0.8 and between > 0.02  # both verdicts, and touches between samples
+
+
+def test_distance_floors_bound_the_exact_distances_from_below():
+    """The voxel grid's floors lie below FCL's distances everywhere (near the
+    surface, far from it, beyond the grid), within a few cells near it."""
+    box, lines = _edged_box_and_polylines(count=60)
+    model = ObjectModel(box)
+    points = np.concatenate(lines + [np.random.default_rng(1).uniform(-60, 60, (200, 3))])
+    floor = model.distance_floor(points)
+    distance, _ = model.distances(points)
+    assert np.all(floor <= distance)
+    # outside the box and near it, within the cells' play: a point's and a vertex's offsets
+    # from their cells' centres (sqrt(3)/2 each) and the vertices' spacing (0.6) twice over
+    outside = np.any(np.abs(points) > np.array([5.0, 7.0, 4.0]), axis=1)
+    near = outside & (distance < 6.0)
+    assert np.any(near) and np.max(distance[near] - floor[near]) <= (2 * np.sqrt(3) + 1.2) * model._floor_grid[1]
+
+
+def test_the_bounded_tube_test_agrees_with_the_complete_one():
+    """bounded_touch (queries only where the floors leave the verdict open)
+    gives tube_touches's verdict on every polyline, and the distances it
+    measures are FCL's."""
+    box, lines = _edged_box_and_polylines()
+    model = ObjectModel(box)
+    rng = np.random.default_rng(0)
+    measured = []
+    for points in lines:
+        radius = rng.uniform(0.3, 2.0)
+        distance, _ = model.distances(points)
+        expected = model.tube_touches(points, distance, radius)
+        lazy, nearest = np.full(len(points), np.nan), np.full((len(points), 3), np.nan)
+        assert model.bounded_touch(points, radius, model.distance_floor(points), lazy, nearest) == expected
+        known = ~np.isnan(lazy)
+        np.testing.assert_array_equal(lazy[known], distance[known])
+        measured.append(known.mean())
+    assert np.mean(measured) < 0.9  # the floors spare queries
+
+
+def test_a_partial_report_completes_to_the_full_one():
+    """check_contact with floors: the same verdict, sunk section and contact
+    as the full check (its contact samples measured), and completed() gives
+    the full check's report, every figure the same."""
+    model = ObjectModel(trimesh.creation.icosphere(subdivisions=3, radius=10.0).apply_translation([25.0, 0.0, 55.0]))
+    rng = np.random.default_rng(2)
+    verdicts, touching = [], 0
+    for _ in range(40):
+        config = np.stack([rng.uniform(0, 0.04, 3), rng.uniform(20, 45, 3), rng.uniform(-np.pi, np.pi, 3)], axis=1)
+        backbone = backbone_points(config, 32)
+        full = check_contact(model, config, 6.0, 0.5, 2, complete=False, backbone=backbone)
+        part = check_contact(model, config, 6.0, 0.5, 2, complete=False, backbone=backbone,
+                             floor=model.distance_floor(backbone))  # fmt: skip
+        assert (part.accepted, part.sunk) == (full.accepted, full.sunk)
+        verdicts.append(full.accepted)
+        if not full.accepted:
+            continue
+        assert part.partial and part.contact_length == full.contact_length
+        touching += len(full.contact_points) > 0
+        np.testing.assert_array_equal(part.contact_points, full.contact_points)
+        done = completed(model, part, backbone, config, 6.0, 0.5, 2)
+        assert not done.partial and done.clearance == full.clearance and done.contact_length == full.contact_length
+        for name in ("penetration", "contact_points", "contact_normals", "distance"):
+            np.testing.assert_array_equal(getattr(done, name), getattr(full, name))
+    assert 0 < np.mean(verdicts) < 1 and touching > 0
 
 
 def test_a_tube_that_sinks_only_between_samples_is_caught():

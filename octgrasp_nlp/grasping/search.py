@@ -14,7 +14,8 @@ between and chooses as ``feasible`` does.  In each
 family the members are tried against the object, the safest first: the k-d
 bounds of :class:`collision.ObjectModel` discard those that surely sink
 deeper than delta, the rest are checked exactly (FCL, stopping at the first
-sample that proves a penetration), until one is free; so a family is
+sample that proves a penetration, and measuring only what the distance floors
+of :meth:`collision.ObjectModel.distance_floor` leave open), until one is free; so a family is
 rejected only when none of its members is.  A few more, in most estimated
 contact, are then tried, and the free member with the most contact is the
 family's grasp (under the NLP's min-s1 objective, polished once by IPOPT and

@@ -26,7 +26,13 @@ many configurations at once (a sample nearer than the shrunk radius proves a
 collision), to discard members of a family before any exact query.  The
 search's rejection (:meth:`ObjectModel.first_touch`) visits the capsules in
 the order those bounds suggest and stops at the first that touches: most
-members it rejects sink between samples, at an edge of the object.
+members it rejects sink between samples, at an edge of the object.  A voxel
+grid gives lower bounds (:meth:`ObjectModel.distance_floor`, a lookup a
+sample): the search's check (:meth:`ObjectModel.bounded_touch`) measures only
+the samples and tests only the capsules they leave open, and of a member it
+accepts, only the samples that may be in contact; the member a family keeps
+is measured in full afterwards (:func:`completed`), so that every figure of
+a grasp is FCL's, as before, from about half the queries.
 """
 
 from __future__ import annotations
