@@ -302,7 +302,7 @@ def test_the_sentinels_near_nodes_are_those_with_a_solution_just_outside_section
     robot = problem.robot
     s1_axis = np.linspace(*robot.sections[0].length, sentinel.COLUMNS)
     for circle in moving(problem.circle, 3):
-        grid = sentinel.Sentinel(robot, problem.model)
+        grid = sentinel.BackgroundGrid(robot, problem.model)
         grid.reset(circle, np.array([0.005, 0.02]))
         row, col = (a.reshape(-1) for a in np.meshgrid(np.arange(sentinel.ROWS), s1_axis, indexing="ij"))
         cand = candidates(circle, grid.kappa1[row], col)

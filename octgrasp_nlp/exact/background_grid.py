@@ -3,8 +3,8 @@
 Between full ``near`` searches the planner (:mod:`planner`) follows the
 local minima of the distance it knows.  A new minimum can form anywhere in
 a family as the circle moves, and only a search over the whole solution set
-sees it.  The sentinel spreads such a search over the updates: Model-1
-solutions in closed form (:func:`closedform.solutions`: no root finding)
+sees it.  :class:`BackgroundGrid` spreads such a search over the updates: Model-1
+solutions in closed form (the grid of :mod:`k1s1_grid`: no root finding)
 on a (k1, s1) grid over the k1 span the tracks occupy, four solutions per
 node (two phi1 roots, two tangent points: four layers).  Each update
 re-evaluates one interleaved slice of the grid's k1 rows (every
@@ -22,33 +22,32 @@ product of the nodes' section-1 terms, kept, with the circle's), and the
 nodes where they have just appeared are evaluated, their solutions born
 there candidates too.  Grasps can also lie between the nodes, in a sliver
 at a corner of ranges; the nodes beside such a sliver hold section 2 just
-outside its ranges, and :meth:`Sentinel.slivers` offers them (section 2
+outside its ranges, and :meth:`BackgroundGrid.slivers` offers them (section 2
 set onto its ranges) as starts.  When a track nears the edge of the span,
 the grid is moved and evaluated whole.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
 from scipy import ndimage
 
 from ..core.circle import ObjectCircle
-from ..core.kinematics import cross, wrap_to_pi
 from ..core.metric import canonical_distance
-from ..core.models import GraspModel, on_circle_curvature, on_circle_lengths
-from ..core.representation import in_bounds_representation, section_slack, shapes_once_kappa_range
+from ..core.models import GraspModel, on_circle_curvature
+from ..core.representation import section_slack, shapes_once_kappa_range
 from ..core.robot import Robot
-from .closedform import solutions
 from .cospherical import has_phi1_roots, trig_basis
+from .k1s1_grid import K1S1Grid
+from .resolutions import BACKGROUND_GRID
 
-#: The grid: k1 rows, s1 columns over s1's range, interleaved slices of rows
-#: (24: on bench_planner's six fixed-reference runs 1195 of 1200 answers were
-#: equal with 16 slices, 1194 with 24, and 24 cost 0.4 ms less per update).
-ROWS = 96
-COLUMNS = 57
+#: The grid: k1 rows, s1 columns over s1's range (:data:`resolutions.BACKGROUND_GRID`).
+ROWS, COLUMNS = BACKGROUND_GRID
+#: Interleaved slices of rows, one refreshed per update (24: on
+#: bench_planner's six fixed-reference runs 1195 of 1200 answers were equal
+#: with 16 slices, 1194 with 24, and 24 cost 0.4 ms less per update).
 SLICES = 24
 #: Rows on each side of the answer's k1 re-evaluated every update as well:
 #: a second minimum can form next to the answer's (0.04-0.11 away in the
@@ -72,41 +71,10 @@ MARGIN = 1.0
 EDGE = 0.2
 
 
-#: The fields of :func:`closedform.solutions` that :func:`phi_onto` reads.
-PHI_ONTO_NEEDS = ("t1", "x1", "p2", "kappa2", "s2", "phi2")
-
-
-def phi_onto(found: dict[str, np.ndarray], circle: ObjectCircle, kappa3: float) -> np.ndarray:
-    """phi3 turning section 3's plane into the circle's, as
-    :func:`cospherical.phi_onto_circle` (its x-axis along ``sign(kappa3)
-    (p2 - c)``), from the solutions' own vectors (:func:`closedform.solutions`:
-    section 1's tip frame, section 2's arc) rather than the kinematics: a
-    tenth of the time.  For section 2 as the solutions write it (kappa2 >= 0).
-
-    Parameters
-    ----------
-    found : dict of (N,) and (N, 3) arrays
-        ``t1``, ``x1``, ``p2``, ``kappa2``, ``s2``, ``phi2``.
-
-    Returns
-    -------
-    (N,) float, rad
-    """
-    t1, x1 = found["t1"], found["x1"]
-    turn = found["phi2"][:, None]
-    y1 = cross(t1, x1)
-    x2 = np.cos(turn) * x1 + np.sin(turn) * y1  # section 2's base frame: x2, y2, t1
-    y2 = np.cos(turn) * y1 - np.sin(turn) * x1
-    bend = (found["kappa2"] * found["s2"])[:, None]
-    x_tip = np.cos(bend) * x2 + np.sin(bend) * t1  # its tip frame (Ry(-bend)): x_tip, y2
-    x3 = math.copysign(1.0, kappa3) * (found["p2"] - circle.center)
-    return wrap_to_pi(np.arctan2(np.einsum("ij,ij->i", x3, y2), np.einsum("ij,ij->i", x3, x_tip)))
-
-
 @dataclass
-class Sentinel:
+class BackgroundGrid:
     """Closed-form samples of a 3-section arm's Model-1 solutions on a
-    (k1, s1) grid, refreshed one slice per update.
+    (k1, s1) grid (:class:`k1s1_grid.K1S1Grid`), refreshed one slice per update.
 
     Parameters
     ----------
@@ -116,6 +84,8 @@ class Sentinel:
 
     Attributes
     ----------
+    grid : K1S1Grid
+        The grid's axes: :attr:`kappa1` over the tracks' span, :attr:`s1_axis`.
     configs : (ROWS, COLUMNS, 4, 3, 3) float
         The stored solutions (NaN where none is valid).
     near : (ROWS, COLUMNS) bool
@@ -129,7 +99,7 @@ class Sentinel:
 
     robot: Robot
     model: GraspModel
-    kappa1: np.ndarray = field(default_factory=lambda: np.zeros(0), init=False)
+    grid: K1S1Grid = field(init=False)
     configs: np.ndarray = field(default_factory=lambda: np.zeros(0), init=False)
     turn: int = field(default=0, init=False)
     reach: float = field(default=0.0, init=False)
@@ -142,7 +112,17 @@ class Sentinel:
     _basis: np.ndarray = field(default_factory=lambda: np.zeros((0, 9)), init=False, repr=False)  # (ROWS * COLUMNS, 9)
 
     def __post_init__(self) -> None:
-        self.s1_axis = np.linspace(*self.robot.sections[0].length, COLUMNS)  # (COLUMNS,) cm: the grid's s1
+        self.grid = K1S1Grid.over(self.robot, np.zeros(0), COLUMNS, self.model)  # placed by reset()
+
+    @property
+    def kappa1(self) -> np.ndarray:
+        """(ROWS,) float, 1/cm: the grid's k1 rows (none before it is placed)."""
+        return self.grid.kappa1
+
+    @property
+    def s1_axis(self) -> np.ndarray:
+        """(COLUMNS,) float, cm: the grid's s1 values over section 1's length range."""
+        return self.grid.s1
 
     def reset(self, circle: ObjectCircle, kappa1_seen: np.ndarray) -> None:
         """Place the grid over the k1 span of a family map's members
@@ -235,7 +215,7 @@ class Sentinel:
         none = np.zeros((0, 3, 3)), np.zeros(0), np.zeros(0, dtype=int)
         if self._outside is None or not self._outside[2].any():
             return none
-        circle, found, pick, (row, col), kappa3 = self._outside
+        circle, found, pick, (row, col) = self._outside
         r, c, layer = row[found["node"][pick]], col[found["node"][pick]], found["layer"][pick]
         held = np.isfinite(self.configs[..., 0, 0])
         beside = np.zeros(len(r), dtype=bool)
@@ -246,7 +226,7 @@ class Sentinel:
             return none
         lonely = pick.copy()
         lonely[pick] = ~beside
-        flat, node, layer = self._assemble(circle, found, lonely, (row, col), kappa3, onto_ranges=True)
+        flat, node, layer = self._assemble(circle, found, lonely, (row, col), onto_ranges=True)
         cells = (row[node] * COLUMNS + col[node]) * 4 + layer
         dist = canonical_distance(flat, readings, self.robot) if len(flat) else np.zeros(0)
         order = np.argsort(dist, kind="stable")
@@ -267,7 +247,8 @@ class Sentinel:
 
     def _place(self, circle: ObjectCircle, centre: float) -> None:
         k_lo, k_hi = shapes_once_kappa_range(self.robot.sections[0])
-        self.kappa1 = np.linspace(max(k_lo, centre - self.reach), min(k_hi, centre + self.reach), ROWS)
+        kappa1 = np.linspace(max(k_lo, centre - self.reach), min(k_hi, centre + self.reach), ROWS)
+        self.grid = K1S1Grid(self.robot, kappa1, self.grid.s1, self.model)
         self.configs = np.full((ROWS, COLUMNS, 4, 3, 3), np.nan)
         self.near = np.zeros((ROWS, COLUMNS), dtype=bool)
         self.born = np.zeros(0, dtype=int)
@@ -298,45 +279,27 @@ class Sentinel:
         kappa3 = on_circle_curvature(self.robot, self.model, circle.radius)
         if kappa3 is None or len(row) == 0:
             return
-        found = solutions(circle, self.kappa1[row], self.s1_axis[col])
+        found = self.grid.solutions(circle, row, col)
         slack = np.min(section_slack(self.robot.sections[1], found["kappa2"], found["s2"]), axis=-1)  # (M,)
         # a node is near when any of its solutions is (several share a node: or.at, not |=)
         np.logical_or.at(self.near, (row[found["node"]], col[found["node"]]), (slack < 0) & (slack >= -NEAR))
         # section 2 inside its ranges, loosely: in_bounds_representation decides exactly
-        configs, node, layer = self._assemble(circle, found, slack >= -1e-6, (row, col), kappa3)
+        configs, node, layer = self._assemble(circle, found, slack >= -1e-6, (row, col))
         self.configs[row[node], col[node], layer] = configs
         # kept for slivers(), which assembles only the few it offers
-        self._outside = (circle, found, (slack < -1e-6) & (slack >= -SLIVER), (row, col), kappa3)
+        self._outside = (circle, found, (slack < -1e-6) & (slack >= -SLIVER), (row, col))
 
     def _assemble(
-        self,
-        circle: ObjectCircle,
-        found: dict,
-        pick: np.ndarray,
-        nodes: tuple,
-        kappa3: float,
-        onto_ranges: bool = False,
+        self, circle: ObjectCircle, found: dict, pick: np.ndarray, nodes: tuple, onto_ranges: bool = False
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The picked closed-form solutions ((M,) bool over ``found``) as
-        configurations in their in-range reading, with their nodes (indices
+        configurations in their in-range reading (phi3 from the solutions'
+        vectors: :meth:`K1S1Grid.configurations`), with their nodes (indices
         into ``nodes``, the evaluated rows and columns) and layers; those
         with no such reading left out.  ``onto_ranges``: section 2's
         curvature and length first set onto their ranges (a start, no
         longer a solution)."""
-        row, col = nodes
         node, layer = found["node"][pick], found["layer"][pick]
-        configs = np.zeros((len(node), 3, 3))
-        if len(node) == 0:
-            return configs, node, layer
-        configs[:, 0] = np.stack([self.kappa1[row[node]], self.s1_axis[col[node]], found["phi1"][pick]], axis=-1)
-        configs[:, 1] = np.stack([found[k][pick] for k in ("kappa2", "s2", "phi2")], axis=-1)
-        if onto_ranges:
-            second = self.robot.sections[1]
-            configs[:, 1, 0] = np.clip(configs[:, 1, 0], *shapes_once_kappa_range(second))
-            configs[:, 1, 1] = np.clip(configs[:, 1, 1], *second.length)
-        configs[:, 2, :2] = kappa3, on_circle_lengths(self.robot, self.model, circle.radius)[0]
-        configs[:, 2, 2] = phi_onto({k: found[k][pick] for k in PHI_ONTO_NEEDS}, circle, kappa3)
-        # the flips of the in-range reading turn phi3 with section 2 (representation.flip)
-        configs = in_bounds_representation(configs, self.robot)
+        configs = self.grid.configurations(circle, found, nodes, pick, "tip vectors", onto_ranges)
         ok = np.all(np.isfinite(configs), axis=(1, 2))
         return configs[ok], node[ok], layer[ok]

@@ -36,6 +36,7 @@ from ..core.kinematics import cross, frames_from_config, section_offset, sinc, w
 from ..core.models import GraspModel, on_circle_curvature, on_circle_lengths
 from ..core.representation import in_bounds_representation
 from ..core.robot import Robot
+from .resolutions import ROOT_ITERATIONS, S1_SAMPLES
 from .roots import bracket_roots, illinois
 
 
@@ -261,10 +262,22 @@ def phi_onto_circle(configs: np.ndarray, circle: ObjectCircle, kappa3: float) ->
     (N,) float, rad
     """
     frames = frames_from_config(configs[:, :2])  # sections 1 and 2 give p2 and its frame: the same floats
-    p2 = frames.points[:, 2]
     tip = frames.tip_frames[:, 2]
+    return phi_onto_frame(frames.points[:, 2], tip[:, :, 0], tip[:, :, 1], circle, kappa3)
+
+
+def phi_onto_frame(
+    p2: np.ndarray, x_tip: np.ndarray, y_tip: np.ndarray, circle: ObjectCircle, kappa3: float
+) -> np.ndarray:
+    """phi3 as :func:`phi_onto_circle`, from section 2's tip ``p2`` (cm) and
+    its tip frame's x- and y-axes (each (N, 3) float) however computed.
+
+    Returns
+    -------
+    (N,) float, rad
+    """
     x3 = math.copysign(1.0, kappa3) * (p2 - circle.center)
-    return wrap_to_pi(np.arctan2(np.einsum("ni,ni->n", x3, tip[:, :, 1]), np.einsum("ni,ni->n", x3, tip[:, :, 0])))
+    return wrap_to_pi(np.arctan2(np.einsum("ni,ni->n", x3, y_tip), np.einsum("ni,ni->n", x3, x_tip)))
 
 
 def _s1_roots(
@@ -339,8 +352,8 @@ def solve_pins(
     circle: ObjectCircle,
     kappa1: np.ndarray,
     phi1: np.ndarray,
-    s1_samples: int = 64,
-    iterations: int = 16,
+    s1_samples: int = S1_SAMPLES,
+    iterations: int = ROOT_ITERATIONS,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Every Model-1 (general situation) configuration inside the bounds at each of N pins.
 

@@ -51,7 +51,7 @@ from ..core.problem import Problem
 from ..core.reference import check_reference
 from ..core.representation import flip
 from ..core.robot import Robot
-from ..exact.background_grid import Sentinel
+from ..exact.background_grid import BackgroundGrid
 from ..exact.families import LINK_CM
 from ..optim.newton import near_newton
 from ..optim.nlp import cached_nlp
@@ -151,7 +151,7 @@ class Planner:
         points = casadi_chain(x, self.robot.n_sections)[0]
         self._ends = ca.Function("ends", [x], [ca.horzcat(*points[1:])])
         mapped = structure(self.robot, self.grasp_model) == COSPHERICAL
-        self.sentinel = Sentinel(self.robot, self.grasp_model) if mapped else None
+        self.sentinel = BackgroundGrid(self.robot, self.grasp_model) if mapped else None
         self._circle: ObjectCircle | None = None
         self._ref: np.ndarray | None = None
         self._idents, self._placed = 0, 0

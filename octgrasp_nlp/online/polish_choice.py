@@ -96,7 +96,7 @@ def worth(
     explained : dict
         Sentinel cell -> the ident of the track its polish led to.
     neighbours : callable
-        A cell -> the cells beside it (:meth:`sentinel.Sentinel.neighbours`).
+        A cell -> the cells beside it (:meth:`background_grid.BackgroundGrid.neighbours`).
     """
     _, dist, cells = found
     answer = min(t.distance for t in tracks)

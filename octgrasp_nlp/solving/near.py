@@ -41,7 +41,7 @@ from ..core.problem import Problem
 from ..core.reference import check_reference
 from ..core.robot import Robot
 from ..core.sobol import sobol_starts
-from ..exact.background_grid import Sentinel
+from ..exact.background_grid import BackgroundGrid
 from ..exact.families import LINK_CM, neighbour_pairs, shape_points
 from ..exact.familymap import FamilyMap, family_map
 from ..exact.model2 import model2_candidates
@@ -159,7 +159,7 @@ class NearSearch:
         The deadline stopped the polishing.
     map_kappa1 : (N,) float
         k1 of the family map's members (1/cm; empty without a map).
-    grid : Sentinel or None
+    grid : BackgroundGrid or None
         The closed-form (k1, s1) grid evaluated at the circle (with a map).
     """
 
@@ -168,7 +168,7 @@ class NearSearch:
     stats: NearSearchStats | NearFitStats = field(default_factory=NearSearchStats)
     stopped: bool = False
     map_kappa1: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    grid: Sentinel | None = None
+    grid: BackgroundGrid | None = None
 
 
 @dataclass
@@ -184,7 +184,7 @@ def _starts(
     pins: dict[int, float],
     options: SolveOptions,
     ref: np.ndarray,
-) -> tuple[list[_Start], FamilyMap | None, Sentinel | None, NearSearchStats]:
+) -> tuple[list[_Start], FamilyMap | None, BackgroundGrid | None, NearSearchStats]:
     """The starts of a search, the map, the closed-form (k1, s1) grid at the circle (with a map and
     no pins) and the map's stats.  Without a map the
     reference itself is the first start; with one it is not needed (the map
@@ -199,7 +199,7 @@ def _starts(
         stats = NearSearchStats(fmap.stats(), fmap.family_method)
         grid = None
         if not pins:  # closed-form minima over (k1, s1) too: where the map misses solutions
-            grid = Sentinel(robot, problem.model)
+            grid = BackgroundGrid(robot, problem.model)
             grid.reset(circle, np.zeros(0))
             for config in grid.minima(representations(ref, robot))[0][: 2 * PER_FAMILY]:
                 starts.append(_Start(config, fmap.family_of(config), True))
