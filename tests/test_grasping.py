@@ -14,7 +14,8 @@ from helpers import TABLE1, table1_problem
 from octgrasp_nlp import ObjectCircle, grasp_object, octarm, suitable_models
 from octgrasp_nlp.cli.commands import main
 from octgrasp_nlp.core.kinematics import backbone_points, circle_from_section
-from octgrasp_nlp.exact.familymap import SEARCH_RESOLUTION, family_map
+from octgrasp_nlp.exact.familymap import family_map
+from octgrasp_nlp.exact.resolutions import SEARCH_RESOLUTION
 from octgrasp_nlp.grasping import pipeline as grasping
 from octgrasp_nlp.grasping import search
 from octgrasp_nlp.grasping.grasps import rank_key

@@ -19,9 +19,9 @@ from octgrasp_nlp.cli.commands import main
 from octgrasp_nlp.core.models import on_circle_lengths
 from octgrasp_nlp.core.options import GraspOptions
 from octgrasp_nlp.exact.k1s1_grid import s1_families
+from octgrasp_nlp.exact.resolutions import SEARCH_S1_GRID
 from octgrasp_nlp.grasping import search
 from octgrasp_nlp.grasping.pipeline import grasp_object
-from octgrasp_nlp.grasping.search import SEARCH_S1_GRID
 from octgrasp_nlp.objects.loading import make_object
 from octgrasp_nlp.online.plananswer import PlanAnswer
 from octgrasp_nlp.online.planner import Planner

@@ -19,6 +19,7 @@ from ..core.models import COSPHERICAL, GraspModel, on_circle_curvature, on_circl
 from ..core.representation import in_bounds_representation, section_slack, shapes_once_kappa_range
 from ..core.robot import Robot
 from .cospherical import arc_through, phi1_roots, phi_onto_circle, section1_tip, tangent_points
+from .resolutions import FIRST_SOLUTION_SIZES
 
 #: Relative margin over rounding of :func:`solutions`' ``reach``: a section 2 is dropped for
 #: its length only when its chord (or the tip's distance to the circle) exceeds the reach by this.
@@ -111,7 +112,9 @@ def candidates(
     return out
 
 
-def first_solution(robot: Robot, circle: ObjectCircle, sizes: tuple[int, ...] = (9, 33, 65)) -> np.ndarray | None:
+def first_solution(
+    robot: Robot, circle: ObjectCircle, sizes: tuple[int, ...] = FIRST_SOLUTION_SIZES
+) -> np.ndarray | None:
     """One valid Model-1 configuration, as fast as possible (about 1 ms).
 
     Closed-form candidates (:func:`phi1_roots`, tangent points) on ever finer

@@ -24,10 +24,7 @@ from .families import LINK_CM, components, interior_member, link_families, neare
 from .k1phi1_grid import GridSolutions, default_grid, product_map
 from .k1s1_grid import complete_through_s1
 from .map_refinement import adaptive_map
-
-#: (k1, phi1) points of the grid whose free axis is searched when the other
-#: of k1 and phi1 is pinned.
-PINNED_GRID = (481, 720)
+from .resolutions import PIN_S1_SAMPLES, PINNED_GRID, S1_SAMPLES, SOLVE_RESOLUTION
 
 
 @dataclass(eq=False)
@@ -103,16 +100,6 @@ class FamilyMap:
         return shape_points(self.nodes.configs)
 
 
-#: The resolution of a map: the adaptive map's (coarse grid, refinement) and
-#: the (k1, s1) grid's (k1 values at most, s1 values).  A solve's; and the
-#: grasp search's, the same coarse pass (it is what finds the families the
-#: (k1, phi1) grid can see: a 21 x 45 one missed families on 3 of 32 circles
-#: of a bottle) refined less, and a coarser (k1, s1) grid: members to try,
-#: not a census.
-SOLVE_RESOLUTION = ((41, 90), 8, (81, 57))
-SEARCH_RESOLUTION = ((41, 90), 2, (41, 29))
-
-
 def family_map(
     robot: Robot,
     circle: ObjectCircle,
@@ -153,7 +140,7 @@ def family_map(
         kg, pg = default_grid(robot, *(grid or PINNED_GRID), shapes_once=2 not in pins)
         axes = (np.array([pins[0]]) if 0 in pins else kg, np.array([pins[2]]) if 2 in pins else pg)
         single = len(axes[0]) * len(axes[1]) == 1
-        samples = 256 if single else 64
+        samples = PIN_S1_SAMPLES if single else S1_SAMPLES
         sol = product_map(robot, circle, axes, samples, periodic and 2 not in pins, deadline)
         if single:
             return FamilyMap(sol, np.arange(len(sol.configs)))

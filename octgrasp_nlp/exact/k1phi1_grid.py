@@ -19,6 +19,7 @@ from ..core.representation import shapes_once_kappa_range
 from ..core.robot import Robot
 from ..runtime.deadline import NEVER, Deadline
 from .cospherical import solve_pins
+from .resolutions import PRODUCT_GRID, S1_SAMPLES
 
 #: Pins solved in one vectorised block of k1 rows (the time limit is checked between blocks).
 _PINS_PER_BLOCK = 20_000
@@ -80,7 +81,7 @@ class GridSolutions:
 
 
 def default_grid(
-    robot: Robot, k1_points: int = 121, phi1_points: int = 180, shapes_once: bool = True
+    robot: Robot, k1_points: int = PRODUCT_GRID[0], phi1_points: int = PRODUCT_GRID[1], shapes_once: bool = True
 ) -> tuple[np.ndarray, np.ndarray]:
     """A (k1, phi1) grid that includes k1's bounds (thin families sit at k1's
     upper bound: one of Table I row 2's spans only k1 in [0.0225, 0.0228]) and
@@ -109,7 +110,7 @@ def product_map(
     robot: Robot,
     circle: ObjectCircle,
     axes: tuple[np.ndarray, np.ndarray],
-    s1_samples: int = 64,
+    s1_samples: int = S1_SAMPLES,
     periodic: bool = True,
     deadline: Deadline = NEVER,
 ) -> GridSolutions:

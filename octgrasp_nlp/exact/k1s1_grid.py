@@ -133,6 +133,8 @@ class K1S1Grid:
             For the P picked; NaN rows where a solution has no in-bounds reading
             (section 3 has none: the circle is out of its reach).
         """
+        if phi3_from not in PHI3_SOURCES:
+            raise ValueError(f"phi3_from must be one of {PHI3_SOURCES}, got {phi3_from!r}")
         row, col = nodes
         if pick is None:
             pick = np.ones(len(found["node"]), dtype=bool)

@@ -30,6 +30,7 @@ from ..core.robot import Robot, Section
 from .cospherical import phi_onto_circle, pin_solutions
 from .families import COARSE_LINK_CM, LINK_CM, neighbour_pairs
 from .k1phi1_grid import GridSolutions, default_grid
+from .resolutions import MAP_COARSE, ROOT_ITERATIONS, S1_SAMPLES, SOLVE_REFINE
 
 
 def feasible_interval(slack_a: np.ndarray, slack_b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -77,7 +78,12 @@ def _coarse_activity(
     # The coarse pass looks far beyond s1's range: in steep families s1 moves
     # by tens of cm over one coarse phi1 step.
     raw, pin, _, raw_pts = pin_solutions(
-        wider_s1(robot, 3 * s1_margin), circle, kc[nodes_c[:, 0]], pc[nodes_c[:, 1]], max(24, s1_samples), 16
+        wider_s1(robot, 3 * s1_margin),
+        circle,
+        kc[nodes_c[:, 0]],
+        pc[nodes_c[:, 1]],
+        max(24, s1_samples),
+        ROOT_ITERATIONS,
     )
     cells = nodes_c[pin]
     active = np.zeros(coarse, dtype=bool)
@@ -136,7 +142,7 @@ def _fill_slivers(
     a, b = raw[gap[:, 0]], raw[gap[:, 1]]
     k_mid = a[:, 0, 0] + t_mid * (b[:, 0, 0] - a[:, 0, 0])
     p_mid = wrap_to_pi(a[:, 0, 2] + t_mid * wrap_to_pi(b[:, 0, 2] - a[:, 0, 2]))  # phi1 in [-pi, pi)
-    extra, epin, _, extra_pts = pin_solutions(wide, circle, k_mid, p_mid, s1_samples, 16)
+    extra, epin, _, extra_pts = pin_solutions(wide, circle, k_mid, p_mid, s1_samples, ROOT_ITERATIONS)
     if len(extra) == 0:
         return
     guess = pts[gap[:, 0]] * (1 - t_mid[:, None, None]) + pts[gap[:, 1]] * t_mid[:, None, None]
@@ -152,9 +158,9 @@ def _fill_slivers(
 def adaptive_map(
     robot: Robot,
     circle: ObjectCircle,
-    coarse: tuple[int, int] = (41, 90),
-    refine: int = 8,
-    s1_samples: int = 64,
+    coarse: tuple[int, int] = MAP_COARSE,
+    refine: int = SOLVE_REFINE,
+    s1_samples: int = S1_SAMPLES,
     s1_margin: float = 0.5,
 ) -> GridSolutions:
     """Every Model-1 solution on a fine (k1, phi1) grid, evaluated only where

@@ -21,6 +21,7 @@ from ..core.representation import flip, in_bounds_representation
 from ..core.robot import Robot
 from ..core.sobol import sobol_unit
 from .cospherical import solve_pins
+from .resolutions import PIN_S1_SAMPLES
 
 #: Prefixes sampled for exact seeds on arms without a family map.
 PREFIX_SAMPLES = 64
@@ -46,7 +47,7 @@ def solve_after_prefix(
     prefix: np.ndarray,
     kappa: float,
     phi: float,
-    s_samples: int = 256,
+    s_samples: int = PIN_S1_SAMPLES,
 ) -> np.ndarray:
     """Every configuration behind a fixed prefix.
 

@@ -50,8 +50,9 @@ from ..core.options import STARTS_WITHOUT_SEEDS
 from ..core.problem import Problem
 from ..core.representation import fit_to_bounds
 from ..core.robot import Robot
-from ..exact.familymap import SEARCH_RESOLUTION, family_map
+from ..exact.familymap import family_map
 from ..exact.k1s1_grid import s1_families
+from ..exact.resolutions import SEARCH_RESOLUTION, SEARCH_S1_GRID
 from ..objects.collision import SAMPLES_PER_SECTION, ContactReport, ObjectModel, check_contact, completed, sagitta
 from ..objects.crosssections import Candidate
 from ..objects.mass import mass_centre
@@ -62,9 +63,6 @@ from .grasps import Grasp
 from .holding import hold_bound
 from .quality import quality_parts
 from .wrenches import characteristic_length
-
-#: The (k1, s1) grid of closed-form solutions that gives a circle's members.
-SEARCH_S1_GRID = (41, 29)
 
 #: Bound samples per section for the k-d screen of many members (a subset of
 #: the exact check's samples, so that a bound below the shrunk radius proves
