@@ -29,7 +29,7 @@ printed) at the same distance.  Distinct local minima differ by more than
 the initial full search, is reported on its own): median <= 5 ms,
 p99 <= 50 ms, every answer verified and equal.
 
-The cold search shares the planner's closed-form grid (:mod:`sentinel`)
+The cold search shares the planner's closed-form grid (:mod:`background_grid`)
 and family map (:mod:`familymap`): a grasp that both miss is missed by
 both, and they agree.  ``--multistart N`` adds a reference independent of
 both (:class:`MultistartReference`): IPOPT alone, from the reference

@@ -7,6 +7,7 @@ geometric necessary conditions (``necessary``: can the sections before the circl
 sweep (``sweep``), and the family map: solutions over (k1, phi1) (``k1phi1_grid``), refined where
 needed (``map_refinement``), completed by the (k1, s1) grid (``k1s1_grid``), joined into families
 (``families``, ``familymap``), and the grid the on-line planner keeps current (``background_grid``).
+Every grid's size is named once, in ``resolutions``.
 
 May import: ``core``. Independent of ``optim``.
 """

@@ -7,13 +7,13 @@ the distance to the reference found by the last full ``near`` search
 Each update re-solves every track from its previous grasp with the new
 circle (Newton steps, IPOPT when they fail) and answers with the nearest
 track; that is what a cold search gives as long as no basin appears or
-vanishes.  New basins are watched for by the sentinel (:mod:`sentinel`).
+vanishes.  New basins are watched for by the background grid (:mod:`background_grid`).
 
 When the answer's own track is lost -- its re-solve fails (no convergence,
 or no representation inside the ranges), or it *leaves its family* (its
 section end points move by more than :data:`JUMP_CM`, twice the family
-map's link distance, in one update) -- the planner *recovers*: the
-sentinel's closed-form grid is evaluated whole at the new circle and its
+map's link distance, in one update) -- the planner *recovers*:
+the background grid is evaluated whole at the new circle and its
 :data:`RECOVERY_MINIMA` nearest local minima are polished beside the
 surviving tracks: the full search's grid candidates, without its family
 map (most of the full search's time).  It runs the full search (*cold*)
@@ -77,7 +77,7 @@ LAZY_MARGIN = 0.1
 MAX_TRACKS = 4
 #: Updates before the watch polishes again a cell whose polish failed.
 RETRY_AFTER = 24
-#: A polished sentinel minimum this close to a track (metric, as written)
+#: A polished background-grid minimum this close to a track (metric, as written)
 #: has led to that track (IPOPT's tolerance, with margin).
 SAME_MINIMUM = 1e-5
 #: Two tracks this close in the metric (as written) are one.
@@ -151,13 +151,13 @@ class Planner:
         points = casadi_chain(x, self.robot.n_sections)[0]
         self._ends = ca.Function("ends", [x], [ca.horzcat(*points[1:])])
         mapped = structure(self.robot, self.grasp_model) == COSPHERICAL
-        self.sentinel = BackgroundGrid(self.robot, self.grasp_model) if mapped else None
+        self.background_grid = BackgroundGrid(self.robot, self.grasp_model) if mapped else None
         self._circle: ObjectCircle | None = None
         self._ref: np.ndarray | None = None
         self._idents, self._placed = 0, 0
         self._held: np.ndarray | None = None
-        self._explained: dict[int, int] = {}  # sentinel cell -> the track its minimum led to
-        self._failed: dict[int, int] = {}  # sentinel cell -> the watch's update count when its polish failed
+        self._explained: dict[int, int] = {}  # background-grid cell -> the track its minimum led to
+        self._failed: dict[int, int] = {}  # background-grid cell -> the watch's update count when its polish failed
         self._updates = 0  # the watch's updates
 
     def end_points(self, config: np.ndarray) -> np.ndarray:
@@ -253,16 +253,16 @@ class Planner:
     def _recover(
         self, circle: ObjectCircle, bounds: tuple, ref: np.ndarray, given: tuple, tracks: list[_Track]
     ) -> bool:
-        """The answer's family has ended: the sentinel's grid evaluated whole
+        """The answer's family has ended: the background grid evaluated whole
         at this circle, its nearest :data:`RECOVERY_MINIMA` local minima
         polished beside the surviving tracks (what the full search does,
         without the family map).  False (a full search) without a grid, or
         when nothing is left."""
-        if self.sentinel is None:
+        if self.background_grid is None:
             return False
-        self.sentinel.reset(circle, np.array([t.config[0, 0] for t in tracks]))
-        self._placed, self._explained, self._failed = self.sentinel.placed, {}, {}
-        samples, _, cells = self.sentinel.minima(given[1])
+        self.background_grid.reset(circle, np.array([t.config[0, 0] for t in tracks]))
+        self._placed, self._explained, self._failed = self.background_grid.placed, {}, {}
+        samples, _, cells = self.background_grid.minima(given[1])
         for sample, cell in zip(samples[:RECOVERY_MINIMA], cells):
             self._polish_sample(circle, sample, int(cell), bounds, ref, given, tracks)
         return bool(tracks)
@@ -277,7 +277,7 @@ class Planner:
         given: tuple,
         tracks: list[_Track],
     ) -> None:
-        """Polish a sentinel sample ((3, 3), grid cell ``cell``); the minimum
+        """Polish a background-grid sample ((3, 3), grid cell ``cell``); the minimum
         it reaches joins the tracks unless one is there already, and the cell
         is remembered as leading to it."""
         start = _Track(sample, self.end_points(sample), math.inf, -1)
@@ -322,28 +322,28 @@ class Planner:
         return tracks[-1]
 
     def _watch(self, circle: ObjectCircle, bounds: tuple, ref: np.ndarray, given: tuple, tracks: list[_Track]) -> None:
-        """The sentinel (:mod:`sentinel`) refreshed, and one of its samples
+        """The background grid (:mod:`background_grid`) refreshed, and one of its samples
         polished (:mod:`watch` says which); a new minimum becomes a
         track.  Which track each polished cell led to is remembered until the
         grid moves, so that a cell is polished once; a cell whose polish
         failed is left for :data:`RETRY_AFTER` updates."""
-        if self.sentinel is None or not tracks:
+        if self.background_grid is None or not tracks:
             return
         answer = min(tracks, key=lambda t: t.distance)
-        self.sentinel.update(circle, np.array([t.config[0, 0] for t in tracks]), answer.config[0, 0])
-        if self._placed != self.sentinel.placed:
-            self._placed, self._explained, self._failed = self.sentinel.placed, {}, {}
+        self.background_grid.update(circle, np.array([t.config[0, 0] for t in tracks]), answer.config[0, 0])
+        if self._placed != self.background_grid.placed:
+            self._placed, self._explained, self._failed = self.background_grid.placed, {}, {}
         self._updates += 1
         readings = given[1]
-        grid = self._candidates([self.sentinel.minima(readings), self.sentinel.births(readings)])
-        grid_worth = watch.worth(grid, tracks, self._explained, self.sentinel.neighbours)
+        grid = self._candidates([self.background_grid.minima(readings), self.background_grid.births(readings)])
+        grid_worth = watch.worth(grid, tracks, self._explained, self.background_grid.neighbours)
         # the grid's samples below the answer, then the sliver starts (rarely a new grasp), then the grid's others
         found, pick = grid, watch.choose(grid, grid_worth, tracks, self.robot, below_only=True)
         if pick is None:
             found = self._candidates(
-                [watch.novel(self.sentinel.slivers(readings), tracks, answer.distance, self.robot)]
+                [watch.novel(self.background_grid.slivers(readings), tracks, answer.distance, self.robot)]
             )
-            fresh = watch.worth(found, tracks, self._explained, self.sentinel.neighbours)
+            fresh = watch.worth(found, tracks, self._explained, self.background_grid.neighbours)
             pick = watch.choose(found, fresh, tracks, self.robot, below_only=True)
         if pick is None:
             found, pick = grid, watch.choose(grid, grid_worth, tracks, self.robot)
@@ -351,7 +351,7 @@ class Planner:
             self._polish_sample(circle, found[0][pick], int(found[2][pick]), bounds, ref, given, tracks)
 
     def _candidates(self, parts: list) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Sentinel samples (configs, distances, cells) from several sources,
+        """Background-grid samples (configs, distances, cells) from several sources,
         nearest first, without the cells whose polish failed in the last
         :data:`RETRY_AFTER` updates."""
         samples, dist, cells = (np.concatenate(group) for group in zip(*parts))
@@ -372,7 +372,7 @@ class Planner:
             gap = [squared_distance(start.reshape(-1), r.reshape(-1), self.robot) for r in readings]
             params = params.copy()
             params[-readings[0].size :] = readings[int(np.argmin(gap))].reshape(-1)
-        # from a sentinel sample (no multipliers yet) the rootfinder fails 9 times in 10: straight to the iteration
+        # from a background-grid sample (no multipliers yet) the rootfinder fails 9 times in 10: straight to the iteration
         side = side_bounds(bounds, start, self.robot)
         found = self.newton.solve(start.reshape(-1), params, *side, track.lam, fast=track.lam is not None)
         lam = None
@@ -392,12 +392,12 @@ class Planner:
         if ref is None:
             return PlanAnswer("infeasible", None, math.nan, None, "full", reason)
         search = near_search(problem, ref, options=self.options)
-        if self.sentinel is not None:  # the search's grid is the sentinel's, evaluated at this circle
+        if self.background_grid is not None:  # the search's grid is the background grid, evaluated at this circle
             if search.grid is not None:
-                self.sentinel = search.grid
+                self.background_grid = search.grid
             else:
-                self.sentinel.reset(problem.circle, search.map_kappa1)
-            self._placed, self._explained, self._failed = self.sentinel.placed, {}, {}
+                self.background_grid.reset(problem.circle, search.map_kappa1)
+            self._placed, self._explained, self._failed = self.background_grid.placed, {}, {}
         if not search.answers:
             return PlanAnswer("infeasible", None, math.nan, None, "full", reason)
         best = search.answers[0]

@@ -1,6 +1,6 @@
-"""Which of the sentinel's samples the planner polishes next.
+"""Which of the background grid's samples the planner polishes next.
 
-Each update the sentinel (:mod:`sentinel`) offers samples of the solution
+Each update the background grid (:mod:`background_grid`) offers samples of the solution
 set: the discrete local minima of the distance over the rows it has just
 evaluated, the solutions born at near nodes, and starts that may lead to a
 sliver of grasps between its nodes.  The planner (:mod:`planner`) can afford
@@ -35,14 +35,14 @@ import numpy as np
 from ..core.metric import squared_distance
 from ..core.robot import Robot
 
-#: The sentinel's nearest sample is polished when it is at most this much
+#: The background grid's nearest sample is polished when it is at most this much
 #: (metric) farther than the nearest track: a sample of a new minimum's basin
 #: lies above the minimum by about the grid's step times the slope.
 DISCOVERY_MARGIN = 0.03
-#: A sentinel minimum nearer than this to a track (metric, as written) is
+#: A background-grid minimum nearer than this to a track (metric, as written) is
 #: taken to be that track's own sample (about a grid step away).
 NOVELTY = 0.08
-#: A second sentinel minimum beside one track, at least this far from it
+#: A second background-grid minimum beside one track, at least this far from it
 #: (metric, as written), is taken for another minimum's sample.  Seen: two
 #: minima 0.043 apart, the second nearer the reference by 0.0007 (seed 4,
 #: step 135, of bench_planner.py's fixed reference).
@@ -90,11 +90,11 @@ def worth(
     Parameters
     ----------
     found : (M, 3, 3), (M,), (M,) arrays
-        Samples, their distances to the reference, their sentinel cells;
+        Samples, their distances to the reference, their background-grid cells;
         nearest first.
     tracks : the planner's tracks (``ident``, ``distance``, ``config``)
     explained : dict
-        Sentinel cell -> the ident of the track its polish led to.
+        Background-grid cell -> the ident of the track its polish led to.
     neighbours : callable
         A cell -> the cells beside it (:meth:`background_grid.BackgroundGrid.neighbours`).
     """

@@ -10,7 +10,7 @@ over *every* family, not the nearest to one start:
   solutions) is computed; the members no farther than any member linked to
   them on the map are the discrete local minima.  The nearest
   :data:`PER_FAMILY` of them in each family and overall, and the nearest
-  local minima over a closed-form (k1, s1) grid (:mod:`sentinel`: it holds
+  local minima over a closed-form (k1, s1) grid (:mod:`background_grid`: it holds
   solutions the map misses on some circles), are polished with the ``near``
   objective (the metric to the reference, exactly: :mod:`metric`), each
   inside the canonical side of the bounds of its start (:func:`polish`:
