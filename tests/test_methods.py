@@ -102,6 +102,34 @@ def test_the_sentinels_root_test_is_phi1_roots_existence():
         np.testing.assert_array_equal(has_phi1_roots(basis, problem.circle)[clear], exists[clear, 0])
 
 
+def test_the_k1s1_grids_two_phi3s_agree_and_its_configurations_are_grasps():
+    """K1S1Grid.configurations with phi3 from the closed form's own vectors
+    (the planner's grid) and from the kinematics (the grasp search's) agree
+    to rounding on every solution of the grid; and the grid's configurations
+    are grasps by forward kinematics (check_configuration)."""
+    from octgrasp_nlp.core.models import check_configuration
+    from octgrasp_nlp.exact.k1s1_grid import K1S1Grid
+    from octgrasp_nlp.exact.resolutions import SEARCH_S1_GRID
+
+    for row in (1, 2):
+        problem = table1_problem(row)
+        robot = problem.robot
+        grid = K1S1Grid.over(robot, np.linspace(-0.03, 0.045, SEARCH_S1_GRID[0]), SEARCH_S1_GRID[1])
+        nodes = grid.all_nodes()
+        assert len(nodes[0]) == SEARCH_S1_GRID[0] * SEARCH_S1_GRID[1]
+        found = grid.solutions(problem.circle, *nodes)
+        assert len(found["node"]) > 100
+        by_kinematics = grid.configurations(problem.circle, found, nodes)
+        by_vectors = grid.configurations(problem.circle, found, nodes, None, "tip vectors")
+        np.testing.assert_allclose(by_vectors, by_kinematics, rtol=0, atol=1e-9, equal_nan=True)
+        valid = np.all(np.isfinite(by_kinematics), axis=(1, 2))
+        assert valid.sum() > 10
+        for config in by_kinematics[valid][::5]:
+            assert check_configuration(config, robot, problem.model, problem.circle).accepted
+    with pytest.raises(ValueError, match="phi3_from"):
+        grid.configurations(problem.circle, found, nodes, None, "kinematic")
+
+
 def test_tangent_points_touch_the_circle():
     problem = table1_problem(1)
     rng = np.random.default_rng(1)

@@ -69,6 +69,10 @@ def tip_axes(found: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
 class K1S1Grid:
     """A (k1, s1) grid of a 3-section arm's Model-1 solutions in closed form.
 
+    Its nodes are the pairs of ``kappa1 x s1``, indexed by row (k1) and
+    column (s1); up to four solutions a node (:func:`closedform.solutions`'
+    layers: two phi1 roots, two tangent points each).
+
     Parameters
     ----------
     robot : Robot
