@@ -372,7 +372,7 @@ class Planner:
             gap = [squared_distance(start.reshape(-1), r.reshape(-1), self.robot) for r in readings]
             params = params.copy()
             params[-readings[0].size :] = readings[int(np.argmin(gap))].reshape(-1)
-        # from a background-grid sample (no multipliers yet) the rootfinder fails 9 times in 10: straight to the iteration
+        # from a grid sample (no multipliers yet) the rootfinder fails 9 times in 10: straight to the iteration
         side = side_bounds(bounds, start, self.robot)
         found = self.newton.solve(start.reshape(-1), params, *side, track.lam, fast=track.lam is not None)
         lam = None
