@@ -51,7 +51,9 @@ class ConicSolution:
         ``c.x`` at it; NaN unless solved.
     z : (rows,) float
         The dual variables of the constraints, in the order they were added (Clarabel's
-        sign: ``A^T z + c = 0`` at the optimum); NaN unless solved.
+        sign: ``A^T z + c = 0`` at the optimum); when infeasible, Clarabel's certificate of
+        it (``A^T z = 0``, ``b.z < 0``, z in the dual cones; its caller checks it before
+        relying on it); NaN otherwise.
     """
 
     status: str
@@ -128,7 +130,8 @@ class ConicProgram:
             x = np.asarray(solution.x, dtype=float)
             return ConicSolution("solved", x, float(np.dot(cost, x)), np.asarray(solution.z, dtype=float))
         kind = "infeasible" if status in INFEASIBLE else "unbounded" if status in UNBOUNDED else "failed"
-        return ConicSolution(kind, np.full(self.n, np.nan), float("nan"), np.full(self._count, np.nan))
+        z = np.asarray(solution.z, dtype=float) if kind == "infeasible" else np.full(self._count, np.nan)
+        return ConicSolution(kind, np.full(self.n, np.nan), float("nan"), z)
 
 
 def triplets_csc(rows: np.ndarray, cols: np.ndarray, vals: np.ndarray, shape: tuple[int, int]) -> sp.csc_matrix:

@@ -66,7 +66,8 @@ from .contactset import (
 )
 from .payload import payload
 from .rodstatics import BindingLimit, arm_grid, arm_samples, weight_interval
-from .squeeze import Squeeze, least_squeeze, refined_squeeze
+from .squeeze import Squeeze, least_squeeze, pyramids_excluded, refined_squeeze
+from .wrenchspace import load_wrench, margin_lp
 
 #: Samples a section of the contact's stretches before refinement (:func:`squeeze.refined_squeeze`):
 #: from 16 to 32 (and to 64, 128) the required squeeze of the shipped objects' grasps
@@ -133,6 +134,11 @@ class Hold:
         Step 3's squeeze done.
     epsilon_cone : float or None
         :func:`conewrench.cone_epsilon` of the samples (step 3).
+    pyramids : (m, 6) float or None
+        The friction pyramids' primitive wrenches of the grasp's contacts
+        (:attr:`quality.QualityParts.pyramids`): where no squeeze holds the weight in the exact
+        cones, a positive load margin of these (:func:`wrenchspace.margin_lp`) still counts as
+        holding it, as it did when step 1 took the margin (None: no pyramids, the cones decide).
     """
 
     config: np.ndarray
@@ -152,6 +158,7 @@ class Hold:
     binding: BindingLimit | None = None
     refined_: bool = False
     epsilon_cone: float | None = None
+    pyramids: np.ndarray | None = None
 
     def evaluated(self) -> Hold:
         """Step 2: whether a squeeze holds the weight, when not known, and the payload on the
@@ -159,14 +166,22 @@ class Hold:
         if self.evaluated_:
             return self
         if self.feasible is None:
-            value = least_squeeze(self.samples, self.centre, self.mu, self.gravity).per_newton
-            if value is None:
+            squeeze = least_squeeze(self.samples, self.centre, self.mu, self.gravity)
+            if squeeze.per_newton is None and not self._pyramids_hold(squeeze):
                 return replace(self, feasible=False, evaluated_=True, payload_N=0.0, binding=BindingLimit("friction"))
-            return replace(self, feasible=True, squeeze_per_N=value).evaluated()
+            return replace(self, feasible=True, squeeze_per_N=squeeze.per_newton).evaluated()
         squeeze = Squeeze(1.0 if self.feasible else None, np.zeros((0, 3)), np.full(6, np.nan))
         contacts = statics_contacts(self.config, self.robot, self.samples, STATICS_SAMPLES)
         load = payload(contacts, self.centre, self.mu, self.gravity, squeeze)
         return replace(self, evaluated_=True, payload_N=load.newtons, binding=load.binding)
+
+    def _pyramids_hold(self, squeeze: Squeeze) -> bool:
+        """Whether the friction pyramids' load margin is positive, where the cones' least squeeze
+        found none: 0 when the squeeze's certificate proves it (:func:`squeeze.pyramids_excluded`),
+        else the LP decides."""
+        if self.pyramids is None or pyramids_excluded(squeeze, self.pyramids, self.length, self.gravity):
+            return False
+        return margin_lp(self.pyramids, load_wrench(self.gravity, None)) > 0  # the load quality_parts gives it
 
     def squeezed(self) -> Hold:
         """The least squeeze on the samples solved (itself when it is, or none holds)."""
@@ -256,7 +271,7 @@ def _rank(factor: float | None, holds: bool) -> tuple:
 
 def hold_bound(
     config: np.ndarray, robot: Robot, model: ObjectModel, centre: np.ndarray, mu: float, gravity: np.ndarray,
-    length: float = 1.0, report: ContactReport | None = None, feasible: bool = False,
+    length: float = 1.0, report: ContactReport | None = None, pyramids: np.ndarray | None = None,
 ) -> Hold:  # fmt: skip
     """Step 1 of :class:`Hold`: its contact samples, whether a squeeze is known to hold the
     weight, and the payload's bound from the arm before the first possible contact.
@@ -268,8 +283,10 @@ def hold_bound(
     (:func:`contactset.first_possible_contact`), and before it the arm and the object are
     one body (:func:`rodstatics.weight_interval`).  ``report``: that check's report, when
     the caller has it (complete: then nothing is measured here), else it is made here.
-    ``feasible``: a squeeze is known to hold the weight on those contacts (the friction
-    pyramids' load margin is positive: they lie inside the cones); else step 2 solves it."""
+    ``pyramids``: the friction pyramids' primitive wrenches of those contacts
+    (:attr:`Hold.pyramids`: a positive load margin of theirs proves a squeeze holds the
+    weight, as they lie inside the cones); step 2 solves the least squeeze first and the
+    pyramids' LP only where the squeeze's certificate does not settle it."""
     gravity = np.asarray(gravity, dtype=float)
     config = np.asarray(config, dtype=float)
     centre = np.asarray(centre, dtype=float)
@@ -280,12 +297,12 @@ def hold_bound(
     assert report is not None and report.distance is not None and known is not None
     frames = frames_from_config(config)
     samples = grid_contacts(config, robot, report.distance, report.contact_points, report.contact_normals, frames)
-    hold = Hold(config, robot, samples, None, known, 0.0, centre, float(mu), gravity, float(length))
+    hold = Hold(config, robot, samples, None, known, 0.0, centre, float(mu), gravity, float(length), pyramids=pyramids)
     first = first_possible_contact(known, robot.width / 2 + robot.delta)
     arm = arm_samples(config, robot, arm_grid(config, STATICS_SAMPLES), frames)
     before = int(np.searchsorted(arm.sigma, first, side="right")) if first is not None else arm.count
     lo, hi = weight_interval(arm, before, centre, gravity)  # the arm and the object one body up to there
-    return replace(hold, feasible=True if feasible else None, bound_N=hi if lo <= hi else 0.0)
+    return replace(hold, bound_N=hi if lo <= hi else 0.0)
 
 
 def analyse(

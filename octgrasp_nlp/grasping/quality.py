@@ -84,7 +84,7 @@ hulled: 0.0192).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -267,18 +267,34 @@ class QualityParts:
         Epsilon is at most this.
     epsilon_is_zero : bool
         The origin lies outside the hull by more than the joggle: epsilon is 0.
-    load_margin, capstan_ratio, contact_length_cm : float
+    pyramids : (m, 6) float
+        Every contact's primitive wrenches, for the load margin's LP.
+    load : (6,) float
+        The load wrench (the weight's direction, no torque).
+    capstan_ratio, contact_length_cm : float
     contact_points : int
         As in :class:`GraspQuality`.
+
+    The load margin (:attr:`load_margin`) is solved on first use: the ranking needs it only
+    where epsilons tie, and the answer's grasps print it (an LP of 2-3 ms a grasp).
     """
 
     wrenches: np.ndarray
     epsilon_bound: float
     epsilon_is_zero: bool
-    load_margin: float
+    pyramids: np.ndarray
+    load: np.ndarray
     capstan_ratio: float
     contact_length_cm: float
     contact_points: int
+    _margin: list = field(default_factory=list, repr=False, compare=False)  # the margin, once solved
+
+    @property
+    def load_margin(self) -> float:
+        """As in :class:`GraspQuality` (:func:`wrenchspace.margin_lp` of :attr:`pyramids`, kept)."""
+        if not self._margin:
+            self._margin.append(margin_lp(self.pyramids, self.load) if len(self.pyramids) else 0.0)
+        return self._margin[0]
 
     def complete(self, hull: tuple[float | None, float | None] | None = None) -> GraspQuality:
         """The whole quality, with ``hull`` = :func:`wrenchspace.epsilon_volume`
@@ -320,18 +336,18 @@ def quality_parts(
     ratio = capstan_ratio(mu, wrap_angle)
     scale = _torque_scale(points, centre, length)
     if len(points) == 0:
-        return QualityParts(np.zeros((0, 6)), 0.0, True, 0.0, 0.0, 0.0, 0)
+        return QualityParts(np.zeros((0, 6)), 0.0, True, np.zeros((0, 6)), wrench, 0.0, 0.0, 0)
 
     tangents = tangents_from_points(points, normals)
     primitives = primitive_wrenches(points, normals, centre, mu, scale, edges, tangents)
     hulled = primitives[even_indices(len(points), int(max_contacts))].reshape(-1, 6)
     # The LP is cheap (6 rows), so it sees every contact.  The weight has no
     # torque, so dividing the torque rows by the length changes nothing.
-    margin = margin_lp(primitives.reshape(-1, 6), wrench)
     support = float(np.min(np.max(hulled @ BOUND_DIRECTIONS.T, axis=0)))
     return QualityParts(
-        hulled, max(support, 0.0) + BOUND_SLACK, support < -BOUND_SLACK, margin, ratio, contact_length, len(points)
-    )
+        hulled, max(support, 0.0) + BOUND_SLACK, support < -BOUND_SLACK, primitives.reshape(-1, 6), wrench, ratio,
+        contact_length, len(points),
+    )  # fmt: skip
 
 
 def grasp_quality(

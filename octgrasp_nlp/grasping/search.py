@@ -356,7 +356,7 @@ def _grasp(
     started = time.process_time()  # CPU time: the measure of its share of the search, whatever the load
     hold = hold_bound(
         free.config, robot, target.object_model, target.centre, settings.friction, np.asarray(settings.gravity),
-        target.length, contact, feasible=parts.load_margin > 0,
+        target.length, contact, pyramids=parts.pyramids,
     )  # fmt: skip
     hold_cpu_ms = (time.process_time() - started) * 1e3
     grasp = Grasp(

@@ -73,11 +73,54 @@ class Squeeze:
     dual : (6,) float
         The balance's dual variables (force, torque rows), for pricing other contacts
         (:func:`improving`); NaN when none.
+    ray : (6,) float or None
+        When no squeeze holds it, the solver's certificate of that on the balance's rows
+        (force, torque in N m): ``ray . w >= 0`` for the wrench w of every force in every cone,
+        ``ray . (g, 0) > 0`` (checked by :func:`pyramids_excluded` before it is relied on);
+        None otherwise.
     """
 
     per_newton: float | None
     forces: np.ndarray
     dual: np.ndarray
+    ray: np.ndarray | None = None
+
+
+#: :func:`pyramids_excluded` proves the load margin at most this (margin_lp reports under 1e-9 as 0).
+EXCLUDED_MARGIN = 1e-10
+
+
+def pyramids_excluded(squeeze: Squeeze, wrenches: np.ndarray, length_cm: float, gravity: np.ndarray) -> bool:
+    """Whether the least squeeze's certificate of infeasibility (:attr:`Squeeze.ray`) proves
+    that the friction pyramids inscribed in the same cones cannot hold the weight either: that
+    their load margin (:func:`wrenchspace.margin_lp`) is 0, without solving it.
+
+    Farkas: with ``y . p_j >= -e`` for every primitive wrench p_j and ``y . L = d > 0`` (L the
+    load, ``(g, 0)``), any ``c >= 0, sum c <= 1, P^T c + t L = 0`` has ``t d <= e``: the margin is
+    at most ``e / d``, here required under :data:`EXCLUDED_MARGIN`.  The pyramids lie in the
+    cones, so a certificate of the cones holds for them up to round-off; a certificate that
+    does not check (or none: the solver failed) proves nothing, and the caller solves the LP.
+
+    Parameters
+    ----------
+    squeeze : Squeeze
+        :func:`least_squeeze` of the contacts the pyramids are built on.
+    wrenches : (m, 6) float
+        The pyramids' primitive wrenches (:func:`wrenches.primitive_wrenches`: force, torque
+        about the centre in cm over ``length_cm``).
+    length_cm : float
+        Their torques' characteristic length, cm.
+    gravity : (3,) float
+        The unit direction of the weight.
+    """
+    ray = squeeze.ray
+    if ray is None or not np.all(np.isfinite(ray)) or len(wrenches) == 0:
+        return False
+    # the ray acts on torques in N m (cm x N / 100); the wrenches' torques are in cm x N / length
+    y = np.concatenate([ray[:3], ray[3:] * (M_PER_CM * length_cm)])
+    along = float(np.dot(y[:3], gravity)) / float(np.linalg.norm(gravity))
+    worst = max(0.0, -float(np.min(wrenches @ y)))
+    return along > 0 and worst < EXCLUDED_MARGIN * along
 
 
 def least_squeeze(samples: ContactSamples, centre: np.ndarray, mu: float, gravity: np.ndarray) -> Squeeze:
@@ -94,7 +137,8 @@ def least_squeeze(samples: ContactSamples, centre: np.ndarray, mu: float, gravit
     cost[0::3] = 1.0
     answer = program.solve(cost)
     if answer.status != "solved":
-        return Squeeze(None, np.zeros((k, 3)), np.full(6, np.nan))
+        ray = answer.z[:6] if answer.status == "infeasible" else None
+        return Squeeze(None, np.zeros((k, 3)), np.full(6, np.nan), ray)
     forces = np.einsum("kij,kj->ki", basis, answer.x.reshape(k, 3))
     return Squeeze(answer.value, forces, answer.z[:6])
 
