@@ -8,9 +8,11 @@ epsilon, the volume of a box, and convergence from N to 2N samples.
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import warnings
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -27,9 +29,9 @@ from octgrasp_nlp.grasping.contactset import statics_contacts
 from octgrasp_nlp.grasping.holding import analyse, contact_forces, hold_bound
 from octgrasp_nlp.grasping.rodstatics import arm_grid, arm_samples, internal_wrench, own_weight_wrench
 from octgrasp_nlp.grasping.search import SearchTarget
-from octgrasp_nlp.grasping.squeeze import least_squeeze
+from octgrasp_nlp.grasping.squeeze import least_squeeze, pyramids_excluded
 from octgrasp_nlp.grasping.wrenches import primitive_wrenches
-from octgrasp_nlp.grasping.wrenchspace import epsilon_volume
+from octgrasp_nlp.grasping.wrenchspace import epsilon_volume, margin_lp
 from octgrasp_nlp.objects.collision import ObjectModel
 from octgrasp_nlp.objects.mass import GRAVITY_M_S2, object_mass
 
@@ -202,6 +204,55 @@ def test_the_payload_is_within_its_first_step_bound():
     for g in result.grasps:
         bound = hold_bound(g.config, octarm(), target.object_model, target.centre, 0.5, DOWN)
         assert bound.evaluated().payload_N <= bound.bound_N + 1e-6
+
+
+def test_an_infeasible_squeezes_certificate_proves_the_pyramids_cannot_hold_either():
+    """Where no squeeze in the exact cones holds the weight, the least squeeze's certificate
+    proves the inscribed pyramids' load margin 0 (:func:`squeeze.pyramids_excluded`): checked
+    against the margin LP itself on every contact set of a disc's grasps turned under five
+    gravities and three frictions (some hold, some cannot), and a certificate that does not check proves nothing."""
+    result, target = _grasps_of("disc", planes=8, top=4)
+    gravities = [
+        DOWN,
+        np.array([0.0, 0.0, 1.0]),
+        np.array([1.0, 0.0, 0.0]),
+        np.array([0.0, 0.6, -0.8]),
+        np.array([0.0, -1.0, 0.0]),
+    ]
+    proved = held = 0
+    for g in result.grasps:
+        samples = hold_bound(g.config, octarm(), target.object_model, target.centre, 0.5, DOWN).samples
+        for mu, gravity in itertools.product((0.5, 0.1, 0.02), gravities):
+            pyramids = primitive_wrenches(samples.points, samples.normals, target.centre, mu, target.length)
+            pyramids = pyramids.reshape(-1, 6)
+            squeeze = least_squeeze(samples, target.centre, mu, gravity)
+            margin = margin_lp(pyramids, np.concatenate([gravity, np.zeros(3)]))
+            if squeeze.per_newton is not None:
+                held += 1
+                assert not pyramids_excluded(squeeze, pyramids, target.length, gravity)
+                continue
+            assert margin == 0.0  # the pyramids lie inside the cones
+            if pyramids_excluded(squeeze, pyramids, target.length, gravity):
+                proved += 1
+            wrong = replace(squeeze, ray=-squeeze.ray)  # the opposite ray certifies nothing
+            assert not pyramids_excluded(wrong, pyramids, target.length, gravity)
+    assert proved >= 3 and held >= 3, (proved, held)
+
+
+def test_the_hold_of_a_grasp_is_the_one_the_load_margin_decided_before():
+    """Step 2 solves the least squeeze first and the pyramids' LP only where the certificate does
+    not settle it: feasible exactly when the margin is positive or a squeeze holds (the rule of
+    step 1 taking the margin), the same payload, and the margin LP left unsolved here."""
+    result, target = _grasps_of("bottle", planes=8, top=6)
+    for g in result.grasps:
+        pyramids = g.parts.pyramids
+        plain = hold_bound(g.config, octarm(), target.object_model, target.centre, 0.5, DOWN)
+        lazy = replace(plain, pyramids=pyramids).evaluated()
+        margin = margin_lp(pyramids, np.concatenate([DOWN, np.zeros(3)]))
+        cones = least_squeeze(plain.samples, target.centre, 0.5, DOWN).per_newton is not None
+        assert lazy.feasible == (margin > 0 or cones)
+        told = replace(plain, feasible=True if margin > 0 else None).evaluated()
+        assert (lazy.payload_N, lazy.binding) == (told.payload_N, told.binding)
 
 
 def test_a_straight_cantilevers_moments():

@@ -504,3 +504,21 @@ def test_the_epsilon_bound_holds_and_a_proved_zero_is_zero():
             zeros += 1
         closed += full.force_closure
     assert zeros >= 5 and closed >= 5  # both kinds among the cases
+
+
+def test_the_load_margin_is_solved_on_first_use_and_kept(monkeypatch):
+    """quality_parts leaves the margin LP to its first reader (the ranking needs it only where
+    epsilons tie): none solved when the parts are made, one when read twice, and its value the
+    one wrenchspace.load_margin gives from the points (torques unscaled)."""
+    from octgrasp_nlp.grasping import quality
+
+    solved = []
+    real = quality.margin_lp
+    monkeypatch.setattr(quality, "margin_lp", lambda *a: solved.append(1) or real(*a))
+    points, normals, centre = arc(200.0)
+    parts = quality.quality_parts(points, normals, centre, mu=0.5, length=22.5)
+    assert solved == []
+    first, again = parts.load_margin, parts.load_margin
+    assert solved == [1] and first == again
+    assert first == pytest.approx(load_margin(points, normals, centre, 0.5), rel=1e-9)
+    assert parts.complete((0.1, 0.2)).load_margin == first and solved == [1]
