@@ -287,7 +287,7 @@ class QualityParts:
     capstan_ratio: float
     contact_length_cm: float
     contact_points: int
-    _margin: list = field(default_factory=list, repr=False, compare=False)  # the margin, once solved
+    _margin: list = field(default_factory=list, init=False, repr=False, compare=False)  # the margin, once solved
 
     @property
     def load_margin(self) -> float:
