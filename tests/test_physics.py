@@ -221,3 +221,45 @@ def test_bad_simulate_options_exit_2_with_one_line(extra, message, tmp_path, cap
     assert main(["simulate", str(path), "--planes", "4", *extra]) == 2
     err = capsys.readouterr().err
     assert err.startswith("error: ") and err.count("\n") == 1 and re.search(message, err), err
+
+
+def test_the_creep_speed_solves_the_regularised_friction_balance():
+    from octgrasp_nlp.physics.settings import creep_speed_m_s
+
+    c, mu = 2500.0, 0.5
+    # an even share: W / (2 c n)
+    assert creep_speed_m_s(np.full(5, 8.0), mu, 10.0, c) == pytest.approx(10.0 / (2 * c * 5))
+    # two elements carry the squeeze, three press lightly: the light ones saturate at mu F and the speed is
+    # the root of sum min(2 c v, mu F_i) = W, found here by bisection
+    forces, weight = np.array([18.0, 1.0, 1.5, 0.5, 17.0]), 17.0
+    low, high = 0.0, 1.0
+    for _ in range(200):
+        mid = 0.5 * (low + high)
+        low, high = (mid, high) if np.minimum(2 * c * mid, mu * forces).sum() < weight else (low, mid)
+    speed = creep_speed_m_s(forces, mu, weight, c)
+    assert speed == pytest.approx(low, rel=1e-9)
+    assert speed > 1.8 * weight / (2 * c * 5)  # about twice the even share's
+    assert math.isinf(creep_speed_m_s(forces, mu, mu * forces.sum(), c))  # friction cannot hold it
+
+
+def test_the_contact_overlap_is_pyelasticas_segment_from_the_midpoint():
+    """Against PyElastica's own segment distance: each element's contact segment runs from its midpoint one
+    element length on, so the tip's reaches beyond the rod's end (where a curled tip presses hardest)."""
+    pytest.importorskip("elastica", reason="the physics check needs the [physics] extra")
+    from elastica.contact_utils import _find_min_dist  # PyElastica's, as its rod-cylinder contact calls it
+
+    from octgrasp_nlp.physics.simulation import contact_overlaps_m
+
+    rng = np.random.default_rng(3)
+    angles = np.linspace(0.0, 3.6, 13)
+    nodes = np.stack([0.16 * np.cos(angles), 0.16 * np.sin(angles), 0.01 * angles], axis=1) + rng.normal(0, 3e-3, (13, 3))
+    axis, centre, reach, length = np.array([0.0, 0.0, 1.0]), np.array([0.0, 0.0, 0.02]), 0.163, 0.4
+    overlaps = contact_overlaps_m(nodes, centre, axis, reach, length / 2)
+    bottom = centre - axis * length / 2
+    expected = []
+    for i in range(12):
+        start, edge = 0.5 * (nodes[i] + nodes[i + 1]), nodes[i + 1] - nodes[i]
+        gap, _, _ = _find_min_dist(start, edge, bottom, axis * length)
+        expected.append(max(reach - np.linalg.norm(gap), 0.0))
+    assert np.count_nonzero(expected) >= 4
+    assert np.allclose(overlaps, expected, atol=1e-12)

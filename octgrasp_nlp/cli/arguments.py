@@ -361,6 +361,11 @@ def add_simulate(sub: Any) -> None:
         help="the actuation as how much tighter than the grasp's the squeezing sections' rest curvature is "
         "(0.02: 2 %%)",
     )  # fmt: skip
+    m.add_argument(
+        "--hold-squeeze", action="store_true",
+        help="keep correcting the actuation while the weight is on so that the squeeze stays the target (a "
+        "force-controlled grasp, as the prediction assumes; default: the actuation stays as reached before the weight)",
+    )  # fmt: skip
     m.add_argument("--seconds", type=number, default=2.0, metavar="S", help="simulated time with the weight on (2)")
     m.add_argument(
         "--stiffness", type=number, default=20.0, metavar="EI",

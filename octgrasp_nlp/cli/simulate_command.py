@@ -86,7 +86,8 @@ def _settings(args: argparse.Namespace) -> Any:
 
     check_actuation(args.squeeze, args.tighten, one=False)
     return SimulationSettings(
-        seconds=args.seconds, bending_stiffness_Nm2=args.stiffness, time_step_s=args.time_step
+        seconds=args.seconds, bending_stiffness_Nm2=args.stiffness, time_step_s=args.time_step,
+        hold_squeeze=args.hold_squeeze,
     )
 
 

@@ -25,12 +25,14 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, fields
 
+import numpy as np
+
 from ..core.errors import InputError
 from ..objects.mass import GRAVITY_M_S2
 
 # the weights are the hold analysis's, m g with g = 9.81 m/s^2 (re-exported for the callers here)
-__all__ = ["GRAVITY_M_S2", "SimulationSettings", "friction_damping", "node_mass_kg", "object_inertia_kg",
-           "rod_density_kg_m3"]  # fmt: skip
+__all__ = ["GRAVITY_M_S2", "SimulationSettings", "creep_speed_m_s", "friction_damping", "node_mass_kg",
+           "object_inertia_kg", "rod_density_kg_m3"]  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -65,6 +67,11 @@ class SimulationSettings:
     rod_damping_per_s : float
         The arm's linear damping of its velocities and angular velocities alike (PyElastica's
         AnalyticalLinearDamper, uniform), 1/s.
+    hold_squeeze : bool
+        With a target squeeze, keep correcting the actuation while the weight is on, so that the
+        squeeze stays the target (a force-controlled grasp: what the statics' prediction assumes);
+        False: the actuation reached before the weight stays fixed, and the load may change the
+        squeeze.
     """
 
     seconds: float = 2.0
@@ -78,10 +85,15 @@ class SimulationSettings:
     contact_stiffness_N_m: float = 2e5
     contact_damping_Ns_m: float = 10.0
     rod_damping_per_s: float = 20.0
+    hold_squeeze: bool = False
 
     def __post_init__(self) -> None:
+        if not isinstance(self.hold_squeeze, bool):
+            raise InputError(f"simulation setting hold_squeeze must be true or false, got {self.hold_squeeze!r}")
         for item in fields(self):
             value = getattr(self, item.name)
+            if item.name == "hold_squeeze":
+                continue
             if value is None and item.name in ("rod_density_kg_m3", "load_ramp_s"):
                 continue
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
@@ -135,3 +147,34 @@ def object_inertia_kg(mass_kg: float, wrapped_elements: int, node_kg: float) -> 
     few of them, so that is a wide margin). Its weight stays ``m g``; a lighter object would let the
     time step, not the physics, decide."""
     return max(mass_kg, 0.25 * wrapped_elements * node_kg)
+
+
+def creep_speed_m_s(forces_N: np.ndarray, friction: float, weight_N: float, damping: float) -> float:
+    """How fast the regularised friction lets a held object creep past an arm that stands still,
+    m/s: the speed ``v`` at which ``sum_i min(2 c v, mu F_i) = W`` over the elements' normal forces
+    ``F_i`` (PyElastica's friction per element, ``c`` the :func:`friction_damping`; the factor 2 is
+    its splitting of an element's force between two nodes). An element pressing lightly saturates
+    at ``mu F_i`` and holds no more however fast the object creeps, so the speed is set by the
+    elements that carry the squeeze: ``W / (2 c n)`` only where ``n`` elements share it evenly.
+
+    Parameters
+    ----------
+    forces_N : (n,) float
+        The elements' normal contact forces, N.
+    friction, weight_N, damping : float
+        mu, W (N) and c (N s/m).
+
+    Returns
+    -------
+    float
+        m/s; ``inf`` where ``mu sum F_i <= W`` (friction cannot hold the weight at any speed).
+    """
+    forces = np.sort(np.asarray(forces_N, dtype=float)[np.asarray(forces_N) > 0])
+    if friction * forces.sum() <= weight_N:
+        return math.inf
+    # with the k lightest elements saturated, the others give 2 c v each: W = mu sum(F[:k]) + 2 c v (n - k)
+    for k in range(forces.size):
+        speed = (weight_N - friction * forces[:k].sum()) / (2 * damping * (forces.size - k))
+        if 2 * damping * speed <= friction * forces[k]:
+            return float(speed)
+    return math.inf  # not reached: the loop ends at k = n - 1, where the remainder is under mu F_max

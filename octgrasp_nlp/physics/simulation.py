@@ -40,6 +40,7 @@ from .rod import M_PER_CM, RodShape, rod_shape
 from .settings import (
     GRAVITY_M_S2,
     SimulationSettings,
+    creep_speed_m_s,
     friction_damping,
     node_mass_kg,
     object_inertia_kg,
@@ -54,6 +55,8 @@ WRAPPED_FRACTION = 0.8
 ON_SURFACE_CM = 0.6
 #: the averaging window of the recorded forces and slip, s (friction chatters from step to step)
 WINDOW_S = 0.05
+#: the largest relative change of the actuation per window while it holds the squeeze
+HELD_STEP = 0.05
 #: the run stops once the object has slipped this many times the limit (it has dropped)
 DROPPED_FACTOR = 5.0
 
@@ -156,6 +159,42 @@ def wrapped_sections(shape: RodShape, cylinder: ObjectCylinder, rod_radius_cm: f
     )
     count = int(shape.section.max()) + 1
     return tuple(i for i in range(count) if np.mean(on[shape.section == i]) >= WRAPPED_FRACTION)
+
+
+def contact_overlaps_m(
+    nodes_m: np.ndarray, centre_m: np.ndarray, axis: np.ndarray, reach_m: float, half_length_m: float
+) -> np.ndarray:
+    """How far each element of a rod presses into a cylinder, as PyElastica's rod-cylinder contact
+    measures it: the element's segment starts at its midpoint and runs one element length along it
+    (so the tip's reaches half an element beyond the rod's end, and carries its contact there), and
+    the overlap is ``reach_m`` less its least distance from the cylinder's axis.
+
+    Parameters
+    ----------
+    nodes_m : (n + 1, 3) float
+        The rod's nodes, m.
+    centre_m, axis : (3,) float
+        The cylinder's centre (m) and unit axis.
+    reach_m : float
+        The rod's radius plus the cylinder's, m.
+    half_length_m : float
+        Half the cylinder's length, m: an element whose nearest point lies beyond it counts 0 (its
+        contact would be with PyElastica's rounded end, not the side).
+
+    Returns
+    -------
+    (n,) float
+        m, 0 where an element does not touch.
+    """
+    edges = np.diff(nodes_m, axis=0)
+    start = 0.5 * (nodes_m[1:] + nodes_m[:-1]) - centre_m
+    across_start = start - np.outer(start @ axis, axis)  # the components across the axis
+    across_edge = edges - np.outer(edges @ axis, axis)
+    share = -np.sum(across_start * across_edge, axis=1) / np.maximum(np.sum(across_edge**2, axis=1), 1e-30)
+    nearest = start + np.clip(share, 0.0, 1.0)[:, None] * edges
+    height = nearest @ axis
+    distance = np.linalg.norm(nearest - np.outer(height, axis), axis=1)
+    return np.where(np.abs(height) <= half_length_m, np.maximum(reach_m - distance, 0.0), 0.0)
 
 
 def _check_load(mass_kg: float, friction: float, gravity: Sequence[float]) -> np.ndarray:
@@ -407,31 +446,25 @@ class _Run:
         self.time = start + steps * dt
 
     def _overlaps_m(self) -> np.ndarray:
-        """(n,) float: how far each element presses into the object now, m (0 where it does not
-        touch, or lies beyond the object's length)."""
-        mid = self.shape.midpoints_m(self.rod.position_collection.T) - self.body.position_collection[:, 0]
-        axis = self.body.director_collection[2, :, 0]
-        height = mid @ axis
-        distance = np.linalg.norm(mid - np.outer(height, axis), axis=1)
-        inside = np.abs(height) <= self.cylinder.length * M_PER_CM / 2
-        return np.where(inside, np.maximum(self.body_radius_m + self.radius_m - distance, 0.0), 0.0)
+        """(n,) float: how far each element presses into the object now, m (:func:`contact_overlaps_m`)."""
+        return contact_overlaps_m(
+            self.rod.position_collection.T, self.body.position_collection[:, 0], self.body.director_collection[2, :, 0],
+            self.body_radius_m + self.radius_m, self.cylinder.length * M_PER_CM / 2,
+        )  # fmt: skip
 
     def _slip_step_m(self, before: tuple[np.ndarray, np.ndarray, np.ndarray]) -> np.ndarray:
         """The object's movement relative to the arm where it touches, since ``before`` (the
-        elements' midpoints, the object's centre and the overlaps then), m: the object's
-        displacement less the displacement of the touching elements, weighted by how hard each
-        presses (the contact force is ``k`` times the overlap)."""
-        mid, centre, weights = before
-        moved = self.shape.midpoints_m(self.rod.position_collection.T) - mid
+        nodes, the object's centre and the elements' overlaps then), m: the object's displacement
+        less the displacement of the touching elements' contact segments (each centred on the
+        element's far node, :meth:`_overlaps_m`), weighted by how hard each presses (the contact
+        force is ``k`` times the overlap)."""
+        nodes, centre, weights = before
+        moved = self.rod.position_collection.T[1:] - nodes[1:]
         arm = weights @ moved / weights.sum() if weights.sum() > 0 else np.zeros(3)
         return self.body.position_collection[:, 0] - centre - arm
 
     def _snapshot(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        return (
-            self.shape.midpoints_m(self.rod.position_collection.T),
-            self.body.position_collection[:, 0].copy(),
-            self._overlaps_m(),
-        )
+        return (self.rod.position_collection.T.copy(), self.body.position_collection[:, 0].copy(), self._overlaps_m())
 
     def settle(self, squeeze_N: float | None, tighten: float | None) -> tuple[float, float]:
         """Squeeze without the weight for ``settle_s``. With a target squeeze, the fraction is
@@ -465,9 +498,12 @@ class _Run:
         start, slip = self.time, np.zeros(3)
         history: dict[str, list[float]] = {"t_s": [], "slip_cm": [], "squeeze_N": [], "support_N": []}
         windows = max(1, int(round(s.seconds / WINDOW_S)))
+        normal = settled_N
         for w in range(windows):
             before = self._snapshot()
-            self._advance(start + s.seconds * (w + 1) / windows, fraction, fraction)
+            goal = self._held_fraction(fraction, normal, target_N)
+            self._advance(start + s.seconds * (w + 1) / windows, fraction, goal)
+            fraction = goal
             normal, force = self.recorder.take()
             slip = slip + self._slip_step_m(before)
             values = (self.time - start, float(np.linalg.norm(slip)) / M_PER_CM, normal, float(-force @ self.down))
@@ -475,15 +511,31 @@ class _Run:
                 history[key].append(value)
             if history["slip_cm"][-1] > DROPPED_FACTOR * s.slip_limit_cm:
                 break
-        return self._result(settled_N, fraction, touching, history, target_N)
+        forces = s.contact_stiffness_N_m * self._overlaps_m()
+        return self._result(settled_N, fraction, touching, history, target_N, forces)
+
+    def _held_fraction(self, fraction: float, normal_N: float, target_N: float | None) -> float:
+        """The actuation for the next window: unchanged, or with :attr:`SimulationSettings.hold_squeeze`
+        and a target, moved half way to the fraction that the last window's squeeze says gives the
+        target (the squeeze grows about linearly with it), by at most :data:`HELD_STEP` a window (the arm
+        answers within a few windows; a larger step would overshoot)."""
+        if not (self.settings.hold_squeeze and target_N is not None and normal_N > 0):
+            return fraction
+        change = 0.5 * (target_N / normal_N - 1.0)
+        return min(10.0, fraction * (1.0 + min(HELD_STEP, max(-HELD_STEP, change))))
 
     def _result(
-        self, settled_N: float, fraction: float, touching: int, history: dict[str, list[float]], target_N: float | None
-    ) -> HoldSimulation:
+        self, settled_N: float, fraction: float, touching: int, history: dict[str, list[float]],
+        target_N: float | None, forces_N: np.ndarray,
+    ) -> HoldSimulation:  # fmt: skip
         s = self.settings
         loaded = [i for i, t in enumerate(history["t_s"]) if t > s.ramp_s + 1e-9] or [len(history["t_s"]) - 1]
         weight_N = GRAVITY_M_S2 * self.mass_kg
-        creep_m_s = weight_N / (2 * self.damping * max(touching, 1))
+        # the creep of an arm at rest under the contact forces at the end; where they cannot hold
+        # the weight (it dropped), the even share of the elements that touched
+        creep_m_s = creep_speed_m_s(forces_N, self.friction, weight_N, self.damping)
+        if not math.isfinite(creep_m_s):
+            creep_m_s = weight_N / (2 * self.damping * max(touching, 1))
         notes = [
             f"object: {self.cylinder.note}",
             f"arm: a Cosserat rod of {self.shape.n_elements} elements, base clamped, radius w/2 - delta = "
@@ -494,6 +546,11 @@ class _Run:
             f"object inertia {self.inertia_kg:.3g} kg (its weight is m g = {weight_N:.3g} N)",
             "the object's rotation is locked (PyElastica's rod-cylinder friction leaves omega x r out of the slip)",
         ]
+        if s.hold_squeeze and target_N is not None:
+            notes.append(
+                f"the actuation held the squeeze at {target_N:.3g} N while the weight was on (force control): the "
+                f"rest curvature ended {100 * fraction:.2f} % tighter"
+            )
         if target_N is not None and abs(settled_N - target_N) > 0.05 * target_N:
             notes.append(
                 f"the target squeeze {target_N:.3g} N was not reached: {settled_N:.3g} N after {s.settle_s:g} s"
