@@ -42,6 +42,11 @@ FACTORS = (0.7, 0.9, 1.1, 1.4)
 FRICTIONS = (0.3, 0.5, 0.8)
 BASE_MASSES_KG = (0.5, 1.0, 1.5)
 HEIGHT_CM = 40.0
+#: the end of a run over which the slip's rate is taken, s; at over SLIDING_CM_S the object was still sliding
+END_S = 0.5
+SLIDING_CM_S = 0.5
+#: (EI N m^2, squeeze held): the default stiffness, a stiff arm, and the default with a force-controlled squeeze
+VARIANTS = ((20.0, False), (200.0, False), (20.0, True))
 
 
 def _axis_turn(axis: np.ndarray) -> np.ndarray:
@@ -120,19 +125,28 @@ def _capacity(record: dict, squeeze: str) -> float:
     return record["weight_N"] / (record["friction"] * record[squeeze])
 
 
-def _record(case: dict, factor: float, seconds: float, stiffness: float) -> dict:
-    """One simulation of a case at one weight factor and one bending stiffness."""
+def _end_rate(sim) -> float:
+    """How fast the object was still slipping at the end of the run, cm/s (over its last END_S)."""
+    t, slip = np.asarray(sim.history["t_s"]), np.asarray(sim.history["slip_cm"])
+    before = np.nonzero(t <= t[-1] - END_S + 1e-9)[0]
+    first = before[-1] if before.size else 0
+    return float((slip[-1] - slip[first]) / max(t[-1] - t[first], 1e-9))
+
+
+def _record(case: dict, factor: float, seconds: float, variant: tuple[float, bool]) -> dict:
+    """One simulation of a case at one weight factor and one variant (bending stiffness, squeeze held)."""
+    stiffness, held = variant
     mass = factor * case["friction"] * case["squeeze_N"] / GRAVITY_M_S2
     check = case["result"].simulate(
         0, mass_kg=mass, friction=case["friction"], gravity=case["gravity"], squeeze_N=case["squeeze_N"],
-        settings=SimulationSettings(seconds=seconds, bending_stiffness_Nm2=stiffness),
+        settings=SimulationSettings(seconds=seconds, bending_stiffness_Nm2=stiffness, hold_squeeze=held),
     )  # fmt: skip
     sim, best = check.simulation, case["result"].grasps[0]
     speed = np.gradient(sim.history["slip_cm"], sim.history["t_s"]) if len(sim.history["t_s"]) > 1 else [0.0]
     slipping = [s / (sim.friction * n) for s, n, v in zip(sim.history["support_N"], sim.history["squeeze_N"], speed)
                 if v > 1.0 and n > 0]  # fmt: skip
     record = {
-        "case": case["id"], "group": case["group"], "factor": factor, "stiffness_Nm2": stiffness,
+        "case": case["id"], "group": case["group"], "factor": factor, "stiffness_Nm2": stiffness, "held": held,
         "radius_cm": case["radius_cm"], "model": best.model.number, "wrap_rad": best.wrap_angle,
         "friction": case["friction"], "target_squeeze_N": case["squeeze_N"], "mass_kg": mass,
         "weight_N": sim.weight_N, "settled_squeeze_N": sim.settled_squeeze_N, "squeeze_N": sim.squeeze_N,
@@ -140,7 +154,7 @@ def _record(case: dict, factor: float, seconds: float, stiffness: float) -> dict
         "predicted_holds": check.closed_form.holds(sim.settled_squeeze_N), "stays": sim.stays, "slip_cm": sim.slip_cm,
         "seconds": sim.seconds, "tighten": sim.tighten, "touching": sim.touching,
         "creep_bound_cm": sim.creep_bound_cm, "slipping_friction_ratio": float(np.mean(slipping)) if slipping else None,
-        "wall_seconds": round(sim.wall_seconds, 2), "config": [[float(v) for v in row] for row in best.config],
+        "end_rate_cm_s": _end_rate(sim), "wall_seconds": round(sim.wall_seconds, 2), "config": [[float(v) for v in row] for row in best.config],
     }  # fmt: skip
     # the closed form with the squeeze the arm keeps under the load (None where it does not apply)
     record["holds_loaded"] = None if record["least_squeeze_N"] is None else bool(_capacity(record, "squeeze_N") <= 1)
@@ -172,30 +186,40 @@ def _with_hold(record: dict, case: dict) -> dict:
     }
 
 
-def run(out: Path, quick: bool, stiffnesses: tuple[float, ...]) -> list[dict]:
-    """Every case at every factor and stiffness, resuming from ``physics.jsonl``."""
+def _variant(record: dict) -> tuple[float, bool]:
+    return record["stiffness_Nm2"], bool(record.get("held", False))
+
+
+def variant_name(variant: tuple[float, bool]) -> str:
+    stiffness, held = variant
+    return f"EI {stiffness:g} N m^2" + (", the squeeze held under the load" if held else "")
+
+
+def run(out: Path, quick: bool, variants: tuple[tuple[float, bool], ...]) -> list[dict]:
+    """Every case at every factor and variant (the first on every grasp, the others on every other
+    one: the machine is shared), resuming from ``physics.jsonl``."""
     path = out / ("physics-quick.jsonl" if quick else "physics.jsonl")
     done = [json.loads(line) for line in path.read_text().splitlines()] if path.exists() else []
-    have = {(r["case"], r["factor"], r["stiffness_Nm2"]) for r in done}
+    have = {(r["case"], r["factor"], _variant(r)) for r in done}
     found = cases(quick)
     by_id = {case["id"]: case for case in found}
     done = [_with_hold(r, by_id[r["case"]]) for r in done]
-    for stiffness in stiffnesses:
+    for variant in variants:
         for case in found:
-            if stiffness != stiffnesses[0] and case["id"] % 2:
-                continue  # the other stiffnesses on every other grasp: the machine is shared
+            if variant != variants[0] and case["id"] % 2:
+                continue
             for factor in case["factors"]:
-                if (case["id"], factor, stiffness) in have:
+                if (case["id"], factor, variant) in have:
                     continue
-                record = _record(case, factor, 0.8 if quick else 2.0, stiffness)
+                record = _record(case, factor, 0.8 if quick else 2.0, variant)
                 done.append(_with_hold(record, case))
                 with path.open("a") as stream:
                     stream.write(json.dumps(record, allow_nan=False) + "\n")
-                print(f"EI {stiffness:g}, case {case['id']} ({case['group']}, r {case['radius_cm']:.1f}, mu "
+                print(f"{variant_name(variant)}, case {case['id']} ({case['group']}, r {case['radius_cm']:.1f}, mu "
                       f"{case['friction']}) f {factor}: {'stays' if record['stays'] else 'drops'} (slip "
                       f"{record['slip_cm']:.2f} cm), predicted {record['predicted_holds']}, "
                       f"{record['wall_seconds']} s", flush=True)  # fmt: skip
-    return [r for r in done if r["stiffness_Nm2"] in stiffnesses]
+    return [r for r in done if _variant(r) in variants]
 
 
 def _bracket(rows: list[dict]) -> tuple[float | None, float | None]:
@@ -263,16 +287,17 @@ def picture(records: list[dict], path: Path) -> None:
 
     plt = pyplot()
     fig, panels = plt.subplots(1, 2, figsize=(11.0, 4.6), sharey=True)
-    stiffnesses = sorted({r["stiffness_Nm2"] for r in records})
+    variants = sorted({_variant(r) for r in records}, key=lambda v: (v[1], v[0]))
     views = (("settled_squeeze_N", "before the weight"), ("squeeze_N", "under the load"))
     for panel, (squeeze, what) in zip(panels, views):
-        for stiffness, marker in zip(stiffnesses, "o^sv"):
+        for variant, marker in zip(variants, "o^sv"):
             for stays, colour in ((True, "tab:green"), (False, "tab:red")):
-                rows = [r for r in records if r["stays"] == stays and r["stiffness_Nm2"] == stiffness
+                rows = [r for r in records if r["stays"] == stays and _variant(r) == variant
                         and r["least_squeeze_N"] is not None]  # fmt: skip
-                label = f"EI {stiffness:g} N m^2: {'stays' if stays else 'drops'}"
+                label = f"{variant_name(variant).replace(', the squeeze held under the load', ', held')}: " + (
+                    "stays" if stays else "drops")
                 panel.scatter([_capacity(r, squeeze) for r in rows], [max(r["slip_cm"], 1e-3) for r in rows],
-                              color=colour, marker=marker, s=20, alpha=0.8, label=label)  # fmt: skip
+                              color=colour, marker=marker, s=20, alpha=0.7, label=label)  # fmt: skip
         panel.axvline(1.0, color="black", linestyle="--", label="closed form: holds left of 1")
         panel.axhline(1.0, color="tab:gray", linestyle=":", label="1 cm, the limit of 'stays'")
         panel.set_xticks([0.5, *FACTORS, 2.0])
@@ -330,15 +355,28 @@ def _hold_lines(rows: list[dict]) -> list[str]:
     return lines
 
 
-def _stiffness_section(records: list[dict], stiffness: float) -> list[str]:
-    rows = [r for r in records if r["stiffness_Nm2"] == stiffness]
+def _sliding_line(rows: list[dict]) -> list[str]:
+    """Of the runs predicted to hold that slipped past the limit: how many still slid at the end."""
+    missed = [r for r in rows if r["predicted_holds"] and not r["stays"]]
+    if not missed:
+        return []
+    sliding = [r for r in missed if r.get("end_rate_cm_s", math.inf) > SLIDING_CM_S]
+    return [
+        f"- Of the {len(missed)} runs predicted to hold that slipped past 1 cm, {len(sliding)} were still sliding "
+        f"at the end (faster than {SLIDING_CM_S:g} cm/s over the last {END_S:g} s) and {len(missed) - len(sliding)} "
+        "had come almost to rest: their slip gathered while the load came on and the arm gave under it."
+    ]
+
+
+def _stiffness_section(records: list[dict], variant: tuple[float, bool]) -> list[str]:
+    rows = [r for r in records if _variant(r) == variant]
     f = _figures(rows)
     n = max(f["judged"], 1)
     lows = [lo for lo, _ in f["brackets"] if lo is not None]
     highs = [hi for _, hi in f["brackets"] if hi is not None]
     other = [r for r in rows if r["least_squeeze_N"] is None]
     lines = [
-        f"## EI {stiffness:g} N m^2",
+        f"## {variant_name(variant)}",
         "",
         f"- **Agreement with the prediction: {f['agree']} of {f['judged']} runs ({100 * f['agree'] / n:.0f} %)**: "
         "the object stays exactly when W <= mu N, N the squeeze simulated before the weight.",
@@ -356,7 +394,9 @@ def _stiffness_section(records: list[dict], stiffness: float) -> list[str]:
             f"{len(f['ratios'])} runs)."
         )
     lines += [
-        f"- The friction regularisation lets a held object creep at most {f['creep']:.3f} cm over a run.",
+        f"- The friction regularisation lets a held object creep at most {f['creep']:.3f} cm over a run (the arm "
+        "at rest under the run's last contact forces).",
+        *_sliding_line(rows),
         *_hold_lines(rows),
         "",
         *_agreement_lines(rows),
@@ -394,13 +434,15 @@ def markdown(records: list[dict], quick: bool) -> str:
         f"{settings.contact_stiffness_N_m:g} N/m per element, {settings.settle_s:g} s of settling before the "
         f"weight, the weight ramped over the first {SimulationSettings(seconds=run_s).ramp_s:g} s of the {run_s:g} s "
         "with it; EI as below (the OctArm's is not known: 20 N m^2 is the default, 200 a stiff arm, run on "
-        "every other grasp).",
+        "every other grasp). The actuation is the rest curvature that gave S0 before the weight, kept fixed; or, in "
+        "the last section (every other grasp), corrected while the weight is on so that the squeeze stays S0 (a "
+        "force-controlled grasp: what the prediction assumes).",
         "",
         "![slip against weight over capacity, before and under the load](physics.png)",
         "",
     ]
-    for stiffness in sorted({r["stiffness_Nm2"] for r in records}):
-        lines += _stiffness_section(records, stiffness)
+    for variant in sorted({_variant(r) for r in records}, key=lambda v: (v[1], v[0])):
+        lines += _stiffness_section(records, variant)
     return "\n".join(lines)
 
 
@@ -408,11 +450,14 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=ROOT / "results")
     parser.add_argument("--quick", action="store_true", help="2 grasps a group, 0.8 s with the weight on")
-    parser.add_argument("--stiffness", type=float, nargs="+", default=[20.0, 200.0], metavar="EI",
-                        help="bending stiffnesses to run, N m^2 (20 200)")  # fmt: skip
+    parser.add_argument("--stiffness", type=float, nargs="+", default=[v for v, held in VARIANTS if not held],
+                        metavar="EI", help="bending stiffnesses to run with the actuation fixed, N m^2 (20 200)")
+    parser.add_argument("--held", type=float, nargs="*", default=[v for v, held in VARIANTS if held], metavar="EI",
+                        help="bending stiffnesses to run with the squeeze held under the load, N m^2 (20)")  # fmt: skip
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
-    records = run(args.out, args.quick, tuple(args.stiffness))
+    variants = tuple((v, False) for v in args.stiffness) + tuple((v, True) for v in args.held)
+    records = run(args.out, args.quick, variants)
     stem = "physics-quick" if args.quick else "physics"
     picture(records, args.out / f"{stem}.png")
     (args.out / f"{stem}.md").write_text(markdown(records, args.quick))
