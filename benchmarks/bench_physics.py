@@ -154,7 +154,8 @@ def _record(case: dict, factor: float, seconds: float, variant: tuple[float, boo
         "predicted_holds": check.closed_form.holds(sim.settled_squeeze_N), "stays": sim.stays, "slip_cm": sim.slip_cm,
         "seconds": sim.seconds, "tighten": sim.tighten, "touching": sim.touching,
         "creep_bound_cm": sim.creep_bound_cm, "slipping_friction_ratio": float(np.mean(slipping)) if slipping else None,
-        "end_rate_cm_s": _end_rate(sim), "wall_seconds": round(sim.wall_seconds, 2), "config": [[float(v) for v in row] for row in best.config],
+        "end_rate_cm_s": _end_rate(sim), "wall_seconds": round(sim.wall_seconds, 2),
+        "config": [[float(v) for v in row] for row in best.config],
     }  # fmt: skip
     # the closed form with the squeeze the arm keeps under the load (None where it does not apply)
     record["holds_loaded"] = None if record["least_squeeze_N"] is None else bool(_capacity(record, "squeeze_N") <= 1)

@@ -252,7 +252,8 @@ def test_the_contact_overlap_is_pyelasticas_segment_from_the_midpoint():
 
     rng = np.random.default_rng(3)
     angles = np.linspace(0.0, 3.6, 13)
-    nodes = np.stack([0.16 * np.cos(angles), 0.16 * np.sin(angles), 0.01 * angles], axis=1) + rng.normal(0, 3e-3, (13, 3))
+    nodes = np.stack([0.16 * np.cos(angles), 0.16 * np.sin(angles), 0.01 * angles], axis=1)
+    nodes += rng.normal(0, 3e-3, (13, 3))
     axis, centre, reach, length = np.array([0.0, 0.0, 1.0]), np.array([0.0, 0.0, 0.02]), 0.163, 0.4
     overlaps = contact_overlaps_m(nodes, centre, axis, reach, length / 2)
     bottom = centre - axis * length / 2
@@ -263,3 +264,22 @@ def test_the_contact_overlap_is_pyelasticas_segment_from_the_midpoint():
         expected.append(max(reach - np.linalg.norm(gap), 0.0))
     assert np.count_nonzero(expected) >= 4
     assert np.allclose(overlaps, expected, atol=1e-12)
+
+
+def test_a_held_squeeze_stays_the_target_under_the_load(cylinder_grasps):
+    """hold_squeeze corrects the actuation while the weight is on (force control), so the squeeze the weight
+    is judged against stays the target; the fixed actuation keeps the rest curvature reached before it."""
+    _, result = cylinder_grasps
+    mass = 0.7 * 0.5 * 20.0 / GRAVITY_M_S2
+    runs = {
+        held: result.simulate(0, mass_kg=mass, friction=0.5, squeeze_N=20.0,
+                              settings=SimulationSettings(**{**SHORT.to_dict(), "hold_squeeze": held})).simulation
+        for held in (False, True)
+    }  # fmt: skip
+    fixed, held = runs[False], runs[True]
+    assert held.squeeze_N == pytest.approx(20.0, rel=0.05) and held.stays
+    assert held.tighten != fixed.tighten  # the actuation moved under the load
+    assert any("held the squeeze at 20 N" in note for note in held.notes)
+    assert not any("held the squeeze" in note for note in fixed.notes)
+    with pytest.raises(InputError, match="hold_squeeze"):
+        SimulationSettings(hold_squeeze=1)
