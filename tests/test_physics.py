@@ -212,6 +212,7 @@ def test_simulate_on_the_command_line_from_a_grasp_file(cylinder_grasps, tmp_pat
         (["--tighten", "-0.1"], r"tighten must be a fraction in \[0, 10\]"),
         (["--squeeze", "0"], "squeeze must be a positive number"),
         (["--squeeze", "5", "--tighten", "0.1"], "not allowed with"),
+        (["--tighten", "0.02", "--hold-squeeze"], "holds a target squeeze"),
         (["--grasps", "no-such.json"], "no such file"),
     ],
 )

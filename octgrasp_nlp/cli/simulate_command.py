@@ -85,6 +85,8 @@ def _settings(args: argparse.Namespace) -> Any:
     from ..physics.simulation import check_actuation  # deferred: numpy
 
     check_actuation(args.squeeze, args.tighten, one=False)
+    if args.hold_squeeze and args.tighten is not None:
+        raise InputError("--hold-squeeze holds a target squeeze: give --squeeze N (or the default), not --tighten")
     return SimulationSettings(
         seconds=args.seconds, bending_stiffness_Nm2=args.stiffness, time_step_s=args.time_step,
         hold_squeeze=args.hold_squeeze,
