@@ -283,29 +283,41 @@ def _grasp_lines(records: list[dict]) -> list[str]:
 
 def picture(records: list[dict], path: Path) -> None:
     """Each run's slip against its weight over mu times the squeeze, the squeeze before the weight
-    (left: the prediction) and under it (right); the prediction's line at 1, the limit at 1 cm."""
+    (left: the prediction) and under it (middle), the prediction's line at 1, the limit at 1 cm; and
+    (right) the runs predicted to hold against their weight in N: their slip grows with it."""
     from octgrasp_nlp.viz.views import pyplot, save_figure
 
     plt = pyplot()
-    fig, panels = plt.subplots(1, 2, figsize=(11.0, 4.6), sharey=True)
+    fig, panels = plt.subplots(1, 3, figsize=(16.0, 4.8), sharey=True)
     variants = sorted({_variant(r) for r in records}, key=lambda v: (v[1], v[0]))
+    closed = [r for r in records if r["least_squeeze_N"] is not None]
+
+    def label(variant: tuple[float, bool]) -> str:
+        return variant_name(variant).replace(", the squeeze held under the load", ", held")
+
     views = (("settled_squeeze_N", "before the weight"), ("squeeze_N", "under the load"))
     for panel, (squeeze, what) in zip(panels, views):
         for variant, marker in zip(variants, "o^sv"):
             for stays, colour in ((True, "tab:green"), (False, "tab:red")):
-                rows = [r for r in records if r["stays"] == stays and _variant(r) == variant
-                        and r["least_squeeze_N"] is not None]  # fmt: skip
-                label = f"{variant_name(variant).replace(', the squeeze held under the load', ', held')}: " + (
-                    "stays" if stays else "drops")
+                rows = [r for r in closed if r["stays"] == stays and _variant(r) == variant]
                 panel.scatter([_capacity(r, squeeze) for r in rows], [max(r["slip_cm"], 1e-3) for r in rows],
-                              color=colour, marker=marker, s=20, alpha=0.7, label=label)  # fmt: skip
+                              color=colour, marker=marker, s=20, alpha=0.7,
+                              label=f"{label(variant)}: {'stays' if stays else 'drops'}")  # fmt: skip
         panel.axvline(1.0, color="black", linestyle="--", label="closed form: holds left of 1")
-        panel.axhline(1.0, color="tab:gray", linestyle=":", label="1 cm, the limit of 'stays'")
         panel.set_xticks([0.5, *FACTORS, 2.0])
-        panel.set_yscale("log")
         panel.set_xlabel(f"weight / (mu x squeeze {what})")
+    for variant, marker in zip(variants, "o^sv"):
+        for model, colour in ((1, "tab:blue"), (2, "tab:orange")):
+            rows = [r for r in closed if r["factor"] <= 1 and r["model"] == model and _variant(r) == variant]
+            panels[2].scatter([r["weight_N"] for r in rows], [max(r["slip_cm"], 1e-3) for r in rows], color=colour,
+                              marker=marker, s=20, alpha=0.7, label=f"{label(variant)}, model {model}")  # fmt: skip
+    panels[2].set_xlabel("weight, N (runs predicted to hold: f = 0.7, 0.9)")
+    for panel in panels:
+        panel.axhline(1.0, color="tab:gray", linestyle=":", label="1 cm, the limit of 'stays'")
+        panel.set_yscale("log")
     panels[0].set_ylabel("slip relative to the arm in 2 s, cm (runs stop at 5 cm)")
     panels[1].legend(fontsize=7, loc="lower right")
+    panels[2].legend(fontsize=7, loc="lower right")
     save_figure(plt, fig, path, tight=True)
 
 
