@@ -14,6 +14,13 @@ W <= mu times the squeeze simulated before the weight). The simulated least sque
 the squeezes of the largest f held and the smallest f dropped: its ratio to the predicted one is
 bracketed by 1/f.
 
+Three arms (VARIANTS): EI 20 N m^2 (the default) on every grasp; on every other grasp EI 200 (a
+stiff arm) and EI 20 with the squeeze held under the load (``hold_squeeze``: the actuation keeps
+being corrected so that the squeeze stays S0, as the prediction assumes; otherwise the rest
+curvature reached before the weight stays fixed and the load may change the squeeze). Each run also
+records how fast the object still slipped over its last END_S (``end_rate_cm_s``): a miss that was
+still sliding, against one whose slip gathered while the load came on and then stopped.
+
 Each simulation is one line of ``results/physics.jsonl`` (kept: a second run resumes), and the
 summary is ``results/physics.md`` with ``results/physics.png``.
 """
