@@ -10,10 +10,11 @@ Two choices follow from it and from PyElastica's explicit time stepping:
   the arm is weightless (its actuation is taken to carry its own weight, as the grasp's shape
   assumes).
 - **Friction is regularised.** PyElastica's rod-cylinder friction is ``min(c |v_slip|, mu |F_n|)`` per
-  element, with no true static friction: a held object creeps at about ``W / (2 c n)`` over ``n``
-  touching elements. ``c`` is set from the stability limit of the lighter body it couples
-  (:func:`friction_damping`), which keeps that creep at a few millimetres in 2 s for the weights of
-  the benchmark; the result reports the bound (:attr:`simulation.HoldSimulation.creep_bound_cm`).
+  element, with no true static friction: a held object creeps, at ``W / (2 c n)`` where ``n``
+  elements share the squeeze evenly, faster where a few carry it (:func:`creep_speed_m_s`). ``c``
+  is set from the stability limit of the lighter body it couples (:func:`friction_damping`), which
+  keeps that creep at a few millimetres in 2 s for the weights of the benchmark; the result reports
+  it (:attr:`simulation.HoldSimulation.creep_bound_cm`).
 
 No source gives the OctArm's bending stiffness; ``bending_stiffness_Nm2`` is an assumption, printed
 with every answer. The check's verdict (does friction hold?) depends on it only through the shape the

@@ -99,7 +99,9 @@ class HoldSimulation:
     touching : int
         Elements touching the object when the weight came on.
     creep_bound_cm : float
-        How far friction's regularisation lets a held object creep in ``seconds``, cm.
+        How far friction's regularisation lets a held object creep in ``seconds`` past an arm at
+        rest under the run's last contact forces, cm (:func:`settings.creep_speed_m_s`; where
+        those cannot hold the weight, the even share of the elements that touched).
     slip_limit_cm : float
         The limit ``stays`` is judged by, cm.
     notes : list of str
