@@ -287,7 +287,6 @@ def _grasp_lines(records: list[dict]) -> list[str]:
     return lines
 
 
-
 def picture(records: list[dict], path: Path) -> None:
     """Each run's slip against its weight over mu times the squeeze, the squeeze before the weight
     (left: the prediction) and under it (middle), the prediction's line at 1, the limit at 1 cm; and
@@ -449,7 +448,8 @@ def markdown(records: list[dict], quick: bool) -> str:
         "",
         "Cylinders of radius 12-28.4 cm (and 15-17.5 cm for wraps under 180 degrees), mu 0.3, 0.5, 0.8, each "
         "grasp actuated to a squeeze S0 and loaded with weights of f x mu x S0, f = "
-        + ", ".join(f"{f:g}" for f in FACTORS) + ": the closed form W / mu says it holds for f <= 1. "
+        + ", ".join(f"{f:g}" for f in FACTORS)
+        + ": the closed form W / mu says it holds for f <= 1. "
         f"Settings: time step {settings.time_step_s:g} s, elements of {settings.element_cm:g} cm, contact "
         f"{settings.contact_stiffness_N_m:g} N/m per element, {settings.settle_s:g} s of settling before the "
         f"weight, the weight ramped over the first {SimulationSettings(seconds=run_s).ramp_s:g} s of the {run_s:g} s "
@@ -470,8 +470,14 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=ROOT / "results")
     parser.add_argument("--quick", action="store_true", help="2 grasps a group, 0.8 s with the weight on")
-    parser.add_argument("--stiffness", type=float, nargs="+", default=[v for v, held in VARIANTS if not held],
-                        metavar="EI", help="bending stiffnesses to run with the actuation fixed, N m^2 (20 200)")
+    parser.add_argument(
+        "--stiffness",
+        type=float,
+        nargs="+",
+        default=[v for v, held in VARIANTS if not held],
+        metavar="EI",
+        help="bending stiffnesses to run with the actuation fixed, N m^2 (20 200)",
+    )
     parser.add_argument("--held", type=float, nargs="*", default=[v for v, held in VARIANTS if held], metavar="EI",
                         help="bending stiffnesses to run with the squeeze held under the load, N m^2 (20)")  # fmt: skip
     args = parser.parse_args()

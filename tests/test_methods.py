@@ -9,12 +9,12 @@ import pytest
 from helpers import TABLE2_MODEL1, mapped, table1_problem
 from octgrasp_nlp import frames_from_config, solve
 from octgrasp_nlp.cli.commands import main
-from octgrasp_nlp.solving.comparison import compare
-from octgrasp_nlp.exact.cospherical import section1_tip, sphere_tangency, tangent_points
-from octgrasp_nlp.exact.model2 import model2_measure
 from octgrasp_nlp.core.models import GraspModel
 from octgrasp_nlp.core.problem import Problem, random_problem
 from octgrasp_nlp.core.robot import octarm
+from octgrasp_nlp.exact.cospherical import section1_tip, sphere_tangency, tangent_points
+from octgrasp_nlp.exact.model2 import model2_measure
+from octgrasp_nlp.solving.comparison import compare
 
 ROW1 = str(Path(__file__).resolve().parents[1] / "problems" / "table1-row1.toml")
 
@@ -102,6 +102,34 @@ def test_the_sentinels_root_test_is_phi1_roots_existence():
         np.testing.assert_array_equal(has_phi1_roots(basis, problem.circle)[clear], exists[clear, 0])
 
 
+def test_the_k1s1_grids_two_phi3s_agree_and_its_configurations_are_grasps():
+    """K1S1Grid.configurations with phi3 from the closed form's own vectors
+    (the planner's grid) and from the kinematics (the grasp search's) agree
+    to rounding on every solution of the grid; and the grid's configurations
+    are grasps by forward kinematics (check_configuration)."""
+    from octgrasp_nlp.core.models import check_configuration
+    from octgrasp_nlp.exact.k1s1_grid import K1S1Grid
+    from octgrasp_nlp.exact.resolutions import SEARCH_S1_GRID
+
+    for row in (1, 2):
+        problem = table1_problem(row)
+        robot = problem.robot
+        grid = K1S1Grid.over(robot, np.linspace(-0.03, 0.045, SEARCH_S1_GRID[0]), SEARCH_S1_GRID[1])
+        nodes = grid.all_nodes()
+        assert len(nodes[0]) == SEARCH_S1_GRID[0] * SEARCH_S1_GRID[1]
+        found = grid.solutions(problem.circle, *nodes)
+        assert len(found["node"]) > 100
+        by_kinematics = grid.configurations(problem.circle, found, nodes)
+        by_vectors = grid.configurations(problem.circle, found, nodes, None, "tip vectors")
+        np.testing.assert_allclose(by_vectors, by_kinematics, rtol=0, atol=1e-9, equal_nan=True)
+        valid = np.all(np.isfinite(by_kinematics), axis=(1, 2))
+        assert valid.sum() > 10
+        for config in by_kinematics[valid][::5]:
+            assert check_configuration(config, robot, problem.model, problem.circle).accepted
+    with pytest.raises(ValueError, match="phi3_from"):
+        grid.configurations(problem.circle, found, nodes, None, "kinematic")
+
+
 def test_tangent_points_touch_the_circle():
     problem = table1_problem(1)
     rng = np.random.default_rng(1)
@@ -148,10 +176,10 @@ def test_families_broken_on_the_phi1_grid_are_merged_through_s1():
     the (k1, s1) grid's members and links join the pieces.  Table I's two
     families stay two."""
     from octgrasp_nlp import ObjectCircle
-    from octgrasp_nlp.exact.map_refinement import adaptive_map
-    from octgrasp_nlp.exact.families import components
     from octgrasp_nlp.core.kinematics import circle_from_section
+    from octgrasp_nlp.exact.families import components
     from octgrasp_nlp.exact.k1s1_grid import complete_through_s1
+    from octgrasp_nlp.exact.map_refinement import adaptive_map
 
     robot = octarm()
     rng = np.random.default_rng(7)
@@ -181,10 +209,10 @@ def test_the_s1_grid_finds_families_the_phi1_map_misses():
     import warnings
 
     from octgrasp_nlp import load_object
-    from octgrasp_nlp.exact.map_refinement import adaptive_map
-    from octgrasp_nlp.objects.crosssections import candidate_circles
     from octgrasp_nlp.exact.familymap import family_map
     from octgrasp_nlp.exact.k1phi1_grid import default_grid, product_map
+    from octgrasp_nlp.exact.map_refinement import adaptive_map
+    from octgrasp_nlp.objects.crosssections import candidate_circles
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -204,8 +232,8 @@ def test_the_sobol_starts_find_a_family_the_map_misses(monkeypatch):
     two families withheld from the family map (its seeds dropped, its
     members unknown to the map), the default Sobol starts still find it, as
     a family of its own."""
-    from octgrasp_nlp.solving import multistart
     from octgrasp_nlp.exact.familymap import family_map
+    from octgrasp_nlp.solving import multistart
 
     problem = table1_problem(1)
     truth = family_map(problem.robot, problem.circle)

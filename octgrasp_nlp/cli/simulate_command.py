@@ -88,7 +88,9 @@ def _settings(args: argparse.Namespace) -> Any:
     if args.hold_squeeze and args.tighten is not None:
         raise InputError("--hold-squeeze holds a target squeeze: give --squeeze N (or the default), not --tighten")
     return SimulationSettings(
-        seconds=args.seconds, bending_stiffness_Nm2=args.stiffness, time_step_s=args.time_step,
+        seconds=args.seconds,
+        bending_stiffness_Nm2=args.stiffness,
+        time_step_s=args.time_step,
         hold_squeeze=args.hold_squeeze,
     )
 

@@ -13,20 +13,26 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Any
 
 import numpy as np
 
-from .map_refinement import adaptive_map
 from ..core.circle import ObjectCircle
+from ..core.robot import Robot
+from ..core.stats import Stats
+from ..runtime.deadline import NEVER, Deadline
 from .families import LINK_CM, components, interior_member, link_families, nearest_shape, shape_points
 from .k1phi1_grid import GridSolutions, default_grid, product_map
-from ..core.robot import Robot
 from .k1s1_grid import complete_through_s1
+from .map_refinement import adaptive_map
+from .resolutions import PIN_S1_SAMPLES, PINNED_GRID, S1_SAMPLES, SOLVE_RESOLUTION
 
-#: (k1, phi1) points of the grid whose free axis is searched when the other
-#: of k1 and phi1 is pinned.
-PINNED_GRID = (481, 720)
+
+@dataclass(eq=False)
+class MapStats(Stats):
+    """A family map's counts: its solutions (nodes) and families."""
+
+    map_solutions: int
+    map_families: int
 
 
 @dataclass(frozen=True)
@@ -56,9 +62,9 @@ class FamilyMap:
         """``"pin"`` (every root at one pin its own family) or ``"map"``."""
         return "pin" if self.nodes.single_pin else "map"
 
-    def stats(self) -> dict[str, Any]:
+    def stats(self) -> MapStats:
         """Counts for a result's ``stats``."""
-        return {"map_solutions": int(len(self.nodes.configs)), "map_families": self.n_families}
+        return MapStats(int(len(self.nodes.configs)), self.n_families)
 
     def representatives(self, per_family: int) -> list[tuple[int, int]]:
         """(node index, family) pairs: at a single pin every root; otherwise
@@ -94,16 +100,6 @@ class FamilyMap:
         return shape_points(self.nodes.configs)
 
 
-#: The resolution of a map: the adaptive map's (coarse grid, refinement) and
-#: the (k1, s1) grid's (k1 values at most, s1 values).  A solve's; and the
-#: grasp search's, the same coarse pass (it is what finds the families the
-#: (k1, phi1) grid can see: a 21 x 45 one missed families on 3 of 32 circles
-#: of a bottle) refined less, and a coarser (k1, s1) grid: members to try,
-#: not a census.
-SOLVE_RESOLUTION = ((41, 90), 8, (81, 57))
-SEARCH_RESOLUTION = ((41, 90), 2, (41, 29))
-
-
 def family_map(
     robot: Robot,
     circle: ObjectCircle,
@@ -111,7 +107,7 @@ def family_map(
     grid: tuple[int, int] | None = None,
     resolution: tuple[tuple[int, int], int, tuple[int, int]] = SOLVE_RESOLUTION,
     complete: bool = True,
-    deadline: float | None = None,
+    deadline: Deadline = NEVER,
 ) -> FamilyMap:
     """The family map of a Model-1 problem of a 3-section arm.
 
@@ -133,8 +129,8 @@ def family_map(
         Add the (k1, s1) grid's solutions and links (:mod:`s1grid`): members
         the (k1, phi1) grid misses where s1 changes fast with phi1, and the
         links that join the pieces it breaks such families into.
-    deadline : float, optional
-        ``time.perf_counter()`` value after which a product grid stops between
+    deadline : Deadline, optional
+        After it a product grid stops between
         blocks of k1 rows (``finished`` is then False); the adaptive map, a
         few vectorised passes (under a second on the problems here), runs whole.
     """
@@ -144,7 +140,7 @@ def family_map(
         kg, pg = default_grid(robot, *(grid or PINNED_GRID), shapes_once=2 not in pins)
         axes = (np.array([pins[0]]) if 0 in pins else kg, np.array([pins[2]]) if 2 in pins else pg)
         single = len(axes[0]) * len(axes[1]) == 1
-        samples = 256 if single else 64
+        samples = PIN_S1_SAMPLES if single else S1_SAMPLES
         sol = product_map(robot, circle, axes, samples, periodic and 2 not in pins, deadline)
         if single:
             return FamilyMap(sol, np.arange(len(sol.configs)))

@@ -18,7 +18,6 @@ over-determined, a generic circle has none).
 
 from __future__ import annotations
 
-import time
 from dataclasses import replace
 from typing import Callable, Iterable, Iterator
 
@@ -32,8 +31,9 @@ from ..core.robot import Robot
 from ..exact.closedform import first_solution
 from ..exact.model2 import model2_candidates, model2_measure
 from ..exact.necessary import circles_text, describe, shortfall, span_text
-from ..objects.crosssections import Candidate, circle_of_points, cut_points
+from ..objects.crosssections import Candidate, PlaneCuts, circle_of_points
 from ..objects.loading import GraspObject
+from ..runtime.deadline import NEVER, Deadline
 from ..runtime.progress import Track, untracked
 
 #: Largest tilt of a refined plane's normal, rad (about).
@@ -103,14 +103,17 @@ def screen_failures(robot: Robot, pairs: list[tuple[Candidate, int]]) -> list[st
     return out
 
 
-def _tilted(obj: GraspObject, robot: Robot, candidate: Candidate, tilt: np.ndarray) -> Candidate | None:
-    """The candidate of the plane tilted by ``tilt`` (2 angles, rad), no models set."""
+def _tilted(
+    obj: GraspObject, robot: Robot, candidate: Candidate, tilt: np.ndarray, cuts: PlaneCuts
+) -> Candidate | None:
+    """The candidate of the plane tilted by ``tilt`` (2 angles, rad), no models set; ``cuts``
+    cuts the object's mesh through its grasp point."""
     if np.linalg.norm(tilt) > MAX_TILT:
         return None
     u, v = ObjectCircle(np.zeros(3), candidate.plane_normal, 1.0).basis()
     normal = candidate.plane_normal + tilt[0] * u + tilt[1] * v
     normal = normal / np.linalg.norm(normal)
-    rel = next(cut_points(obj.mesh, obj.point, normal[None]))
+    rel = next(cuts(normal[None]))
     if len(rel) == 0:
         return None
     centre, radius, fit, certified = circle_of_points(obj.point, normal, rel)
@@ -130,9 +133,17 @@ def refine(
         The refined candidate (numbered ``plane``) when it suits the model
         and passes the screen, else None.
     """
+    cuts = PlaneCuts(obj.mesh, obj.point)
+    seen: dict[bytes, Candidate | None] = {}  # tilt -> its candidate: the start and the best are asked again
+
+    def tilted_by(tilt: np.ndarray) -> Candidate | None:
+        key = np.asarray(tilt, dtype=float).tobytes()
+        if key not in seen:
+            seen[key] = _tilted(obj, robot, candidate, tilt, cuts)
+        return seen[key]
 
     def score(tilt: np.ndarray) -> float:
-        tilted = _tilted(obj, robot, candidate, tilt)
+        tilted = tilted_by(tilt)
         if tilted is None:
             return 2.0
         return -tilted.fit if model_number == 1 else model2_measure(tilted.circle)
@@ -143,7 +154,7 @@ def refine(
         method="Nelder-Mead",
         options={"xatol": 1e-4, "fatol": 1e-7, "maxfev": 60, "initial_simplex": [[0, 0], [0.05, 0], [0, 0.05]]},
     )
-    tilted = _tilted(obj, robot, candidate, best.x)
+    tilted = tilted_by(best.x)
     if tilted is None or score(best.x) >= score(np.zeros(2)) - 1e-9:
         return None
     models = tuple(suitable_models(tilted.circle.radius, robot, options.wrap, options.wrap_rule))
@@ -164,7 +175,7 @@ def _refined(
     options: GraspOptions,
     next_plane: int,
     refiner: Refiner | None = None,
-    expired: Callable[[], bool] = lambda: False,
+    deadline: Deadline = NEVER,
     track: Track = untracked,
 ) -> tuple[list[tuple[Candidate, int]], bool]:
     """Refined circles: per model the ``options.refine`` best candidates (by
@@ -186,7 +197,7 @@ def _refined(
         else:
             continue
         jobs.extend((cand, model_number, options) for cand in pool[: options.refine])
-    refining = refine_all(obj, robot, jobs, expired) if refiner is None else refiner(jobs)
+    refining = refine_all(obj, robot, jobs, deadline) if refiner is None else refiner(jobs)
     results = list(track(refining, "refining planes", len(jobs), "plane"))
     out: list[tuple[Candidate, int]] = []
     for (_, model_number, _), better in zip(jobs, results):
@@ -211,12 +222,12 @@ def refine_all(
     obj: GraspObject,
     robot: Robot,
     jobs: list[tuple[Candidate, int, GraspOptions]],
-    expired: Callable[[], bool] = lambda: False,
+    deadline: Deadline = NEVER,
 ) -> Iterator[Candidate | None]:
     """:func:`refine` of each (candidate, model number, options) job, in
-    order, lazily, those started before ``expired()``."""
+    order, lazily, those started before ``deadline.expired()``."""
     for cand, m, opts in jobs:
-        if expired():
+        if deadline.expired():
             return
         yield refine(obj, robot, cand, m, opts)
 
@@ -232,7 +243,7 @@ def screened_pairs(
     candidates: list[Candidate],
     options: GraspOptions,
     track: Track = untracked,
-    expired: Callable[[], bool] = lambda: False,
+    deadline: Deadline = NEVER,
     verdicts: Callable[[list[tuple[Candidate, int]]], Iterator[bool]] | None = None,
     refiner: Refiner | None = None,
 ) -> tuple[list[tuple[Candidate, int]], int, int, bool]:
@@ -244,8 +255,8 @@ def screened_pairs(
     track : callable
         Counts the screen and the refinement as stages of a progress bar
         (:data:`progress.Track`); by default nothing is counted.
-    expired : callable
-        True once the time limit has passed: the screen stops there.
+    deadline : Deadline, optional
+        The time limit: the screen stops once it has passed; none by default.
     verdicts : callable, optional
         ``verdicts(pairs)`` yields :func:`screen` of each pair in order (a
         process pool's, say; fewer verdicts than pairs: stopped by the time
@@ -275,7 +286,7 @@ def screened_pairs(
     passed: list[tuple[Candidate, int]] = []
     answered = 0
     for pair, ok in answers:
-        if expired():
+        if deadline.expired():
             return passed, len(pairs), 0, True
         answered += 1
         if ok:
@@ -285,13 +296,5 @@ def screened_pairs(
     next_plane = 1 + max((c.plane for c in candidates), default=-1)
     if options.refine == 0:
         return passed, len(pairs), 0, False
-    extra, stopped = _refined(obj, robot, pairs, passed, options, next_plane, refiner, expired, track)
+    extra, stopped = _refined(obj, robot, pairs, passed, options, next_plane, refiner, deadline, track)
     return passed + extra, len(pairs), len(extra), stopped
-
-
-def deadline_clock(time_limit: float | None) -> Callable[[], bool]:
-    """A function telling whether ``time_limit`` seconds have passed since now."""
-    if time_limit is None:
-        return lambda: False
-    end = time.perf_counter() + time_limit
-    return lambda: time.perf_counter() > end

@@ -17,18 +17,19 @@ the edges, a few milliseconds for hundreds of planes, with no duplicates
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Callable, Iterator
+from typing import Iterator
 
 import numpy as np
 import trimesh
 
 from ..core.circle import ObjectCircle, suitable_models
-from .mincircle import minimum_enclosing_circle
-from .loading import GraspObject
 from ..core.options import GraspOptions
-from .planes import plane_fit, plane_normals
 from ..core.robot import Robot
+from ..runtime.deadline import NEVER, Deadline
 from ..runtime.progress import Track, untracked
+from .loading import GraspObject
+from .mincircle import minimum_enclosing_circle
+from .planes import plane_fit, plane_normals
 
 #: Largest (edges x planes) block of signed distances evaluated at once
 #: (floats): bounds the memory of a cut through a large mesh (~100 MB).
@@ -115,9 +116,40 @@ def unique_edges(faces: np.ndarray, vertices: int) -> np.ndarray:
     return np.stack([keys // vertices, keys % vertices], axis=-1)
 
 
+class PlaneCuts:
+    """A mesh's crossings with planes through one point, its edges found once (a plane
+    refined by tilting is cut dozens of times; finding the edges cost more than a cut).
+
+    Parameters
+    ----------
+    mesh : trimesh.Trimesh
+    point : (3,) float
+    """
+
+    def __init__(self, mesh: trimesh.Trimesh, point: np.ndarray) -> None:
+        self.rel = np.asarray(mesh.vertices, dtype=float) - point
+        self.edges = unique_edges(mesh.faces, len(self.rel))
+
+    def __call__(self, normals: np.ndarray) -> Iterator[np.ndarray]:
+        """:func:`cut_points` of these planes."""
+        rel, edges = self.rel, self.edges
+        a, b = rel[edges[:, 0]], rel[edges[:, 1]]
+        block = max(1, CUT_BLOCK // max(len(edges), 1))
+        for start in range(0, len(normals), block):
+            chunk = normals[start : start + block]
+            height = rel @ chunk.T  # (V, P): signed distance of each vertex to each plane
+            ha, hb = height[edges[:, 0]], height[edges[:, 1]]
+            for p in range(len(chunk)):
+                cross = (ha[:, p] * hb[:, p]) < 0
+                t = ha[cross, p] / (ha[cross, p] - hb[cross, p])
+                points = a[cross] + t[:, None] * (b[cross] - a[cross])
+                on_plane = rel[height[:, p] == 0]
+                yield np.concatenate([points, on_plane]) if len(on_plane) else points
+
+
 def cut_points(mesh: trimesh.Trimesh, point: np.ndarray, normals: np.ndarray) -> Iterator[np.ndarray]:
     """Where each plane through ``point`` meets the mesh's edges, plane by
-    plane (computed a block of planes at a time).
+    plane (computed a block of planes at a time; :class:`PlaneCuts` for many calls).
 
     Parameters
     ----------
@@ -131,25 +163,10 @@ def cut_points(mesh: trimesh.Trimesh, point: np.ndarray, normals: np.ndarray) ->
     (M_p, 3) float
         Each plane's crossing points relative to ``point``, cm (empty where it misses).
     """
-    rel = np.asarray(mesh.vertices, dtype=float) - point
-    edges = unique_edges(mesh.faces, len(rel))
-    a, b = rel[edges[:, 0]], rel[edges[:, 1]]
-    block = max(1, CUT_BLOCK // max(len(edges), 1))
-    for start in range(0, len(normals), block):
-        chunk = normals[start : start + block]
-        height = rel @ chunk.T  # (V, P): signed distance of each vertex to each plane
-        ha, hb = height[edges[:, 0]], height[edges[:, 1]]
-        for p in range(len(chunk)):
-            cross = (ha[:, p] * hb[:, p]) < 0
-            t = ha[cross, p] / (ha[cross, p] - hb[cross, p])
-            points = a[cross] + t[:, None] * (b[cross] - a[cross])
-            on_plane = rel[height[:, p] == 0]
-            yield np.concatenate([points, on_plane]) if len(on_plane) else points
+    return PlaneCuts(mesh, point)(normals)
 
 
-def circle_of_points(
-    point: np.ndarray, normal: np.ndarray, rel: np.ndarray
-) -> tuple[np.ndarray, float, float, bool]:
+def circle_of_points(point: np.ndarray, normal: np.ndarray, rel: np.ndarray) -> tuple[np.ndarray, float, float, bool]:
     """The minimum bounding circle of a cut and how well the cut fills it.
 
     Parameters
@@ -202,7 +219,7 @@ def candidate_circles(
     planes: int = GraspOptions.planes,
     wrap: float = GraspOptions.wrap,
     rule: str = GraspOptions.wrap_rule,
-    expired: Callable[[], bool] = lambda: False,
+    deadline: Deadline = NEVER,
     track: Track = untracked,
 ) -> tuple[list[Candidate], CutReport]:
     """Object circles of the cuts through the object's grasp point.
@@ -211,7 +228,7 @@ def candidate_circles(
     ``planes`` spiral normals).  Circles whose centre lies farther from the
     base than the arm's total length plus their radius are skipped as out of
     reach, those no model suits (:func:`circle.suitable_models`) as unsuitable.
-    Once ``expired()`` the remaining planes are left uncut (``report.planes``
+    Once ``deadline.expired()`` the remaining planes are left uncut (``report.planes``
     counts those cut).  ``track`` counts the planes as a stage of a progress
     bar (:data:`progress.Track`).
     """
@@ -221,7 +238,7 @@ def candidate_circles(
     out, radii, distances = [], [], []
     cuts = track(zip(normals, cut_points(obj.mesh, obj.point, normals)), "cutting planes", len(normals), "plane")
     for index, (normal, rel) in enumerate(cuts):
-        if expired():
+        if deadline.expired():
             report.planes = index  # the planes cut before the time limit
             break
         if len(rel) == 0:

@@ -10,7 +10,7 @@ over *every* family, not the nearest to one start:
   solutions) is computed; the members no farther than any member linked to
   them on the map are the discrete local minima.  The nearest
   :data:`PER_FAMILY` of them in each family and overall, and the nearest
-  local minima over a closed-form (k1, s1) grid (:mod:`sentinel`: it holds
+  local minima over a closed-form (k1, s1) grid (:mod:`background_grid`: it holds
   solutions the map misses on some circles), are polished with the ``near``
   objective (the metric to the reference, exactly: :mod:`metric`), each
   inside the canonical side of the bounds of its start (:func:`polish`:
@@ -29,29 +29,30 @@ over *every* family, not the nearest to one start:
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from .solution_set import SolutionCollector
-from ..exact.families import LINK_CM, neighbour_pairs, shape_points
-from ..exact.familymap import FamilyMap, family_map
 from ..core.metric import canonical_distance, canonical_form, config_distance, representations, squared_distance
-from ..exact.model2 import model2_candidates
 from ..core.models import COSPHERICAL, MODEL2, PREFIX, Check, structure
-from ..optim.nlp import GraspNLP, cached_nlp
 from ..core.options import SolveOptions
-from .warm_start import polish
-from ..exact.prefix_reduction import prefix_seeds
 from ..core.problem import Problem
 from ..core.reference import check_reference
-from .results import Result
 from ..core.robot import Robot
 from ..core.sobol import sobol_starts
-from ..exact.background_grid import Sentinel
+from ..exact.background_grid import BackgroundGrid
+from ..exact.families import LINK_CM, neighbour_pairs, shape_points
+from ..exact.familymap import FamilyMap, family_map
+from ..exact.model2 import model2_candidates
+from ..exact.prefix_reduction import prefix_seeds
 from ..exact.sweep import solve_model2
+from ..optim.nlp import GraspNLP, cached_nlp
+from ..runtime.deadline import NEVER, Deadline
+from .results import Result
+from .solution_set import SolutionCollector
+from .stats import NearFitStats, NearSearchStats, NearStats
+from .warm_start import polish
 
 #: Discrete local minima of the distance polished per family (and overall).
 PER_FAMILY = 3
@@ -153,21 +154,21 @@ class NearSearch:
         unverified; empty when none passed.
     collector : SolutionCollector
         Holds the verified first answer (and counts the rejected).
-    stats : dict
+    stats : NearSearchStats or NearFitStats
     stopped : bool
         The deadline stopped the polishing.
     map_kappa1 : (N,) float
         k1 of the family map's members (1/cm; empty without a map).
-    grid : Sentinel or None
+    grid : BackgroundGrid or None
         The closed-form (k1, s1) grid evaluated at the circle (with a map).
     """
 
     answers: list[NearAnswer]
     collector: SolutionCollector
-    stats: dict[str, Any] = field(default_factory=dict)
+    stats: NearSearchStats | NearFitStats = field(default_factory=NearSearchStats)
     stopped: bool = False
     map_kappa1: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    grid: Sentinel | None = None
+    grid: BackgroundGrid | None = None
 
 
 @dataclass
@@ -183,7 +184,7 @@ def _starts(
     pins: dict[int, float],
     options: SolveOptions,
     ref: np.ndarray,
-) -> tuple[list[_Start], FamilyMap | None, Sentinel | None, dict[str, Any]]:
+) -> tuple[list[_Start], FamilyMap | None, BackgroundGrid | None, NearSearchStats]:
     """The starts of a search, the map, the closed-form (k1, s1) grid at the circle (with a map and
     no pins) and the map's stats.  Without a map the
     reference itself is the first start; with one it is not needed (the map
@@ -195,10 +196,10 @@ def _starts(
         fmap = family_map(robot, circle, pins, options.grid)
         nodes = map_candidates(fmap, ref, robot)
         starts += [_Start(fmap.nodes.configs[i], int(fmap.labels[i]), True) for i in nodes]
-        stats: dict[str, Any] = dict(fmap.stats(), family_method=fmap.family_method)
+        stats = NearSearchStats(fmap.stats(), fmap.family_method)
         grid = None
         if not pins:  # closed-form minima over (k1, s1) too: where the map misses solutions
-            grid = Sentinel(robot, problem.model)
+            grid = BackgroundGrid(robot, problem.model)
             grid.reset(circle, np.zeros(0))
             for config in grid.minima(representations(ref, robot))[0][: 2 * PER_FAMILY]:
                 starts.append(_Start(config, fmap.family_of(config), True))
@@ -207,7 +208,7 @@ def _starts(
     starts += (
         [_Start(ref, None, False)] + [_Start(c, None, True) for c in exact] + [_Start(c, None, False) for c in sobol]
     )
-    return starts, None, None, {"family_method": "distinct", "exact_seeds": len(exact)}
+    return starts, None, None, NearSearchStats(family_method="distinct", exact_seeds=len(exact))
 
 
 @dataclass
@@ -224,7 +225,7 @@ def _polish_all(
     bounds: tuple[np.ndarray, np.ndarray],
     reference: np.ndarray,
     fmap: FamilyMap | None,
-    deadline: float | None,
+    deadline: Deadline,
 ) -> tuple[list[_Candidate], list[float], bool]:
     """Polish every start: (the converged answers, seconds per call,
     stopped by the deadline).  An answer keeps its start's family (a polish
@@ -232,7 +233,7 @@ def _polish_all(
     found: list[_Candidate] = []
     seconds: list[float] = []
     for start in starts:
-        if deadline is not None and time.perf_counter() > deadline:
+        if deadline.expired():
             return found, seconds, True
         out = polish(nlp, problem.robot, problem.circle, start.config, bounds, reference)
         seconds.append(out.seconds)
@@ -278,7 +279,7 @@ def near_search(
     reference: np.ndarray,
     pins: dict[int, float] | None = None,
     options: SolveOptions | None = None,
-    deadline: float | None = None,
+    deadline: Deadline = NEVER,
 ) -> NearSearch:
     """The candidates of the ``near`` search (the module docstring), the
     nearest verified one first.
@@ -292,33 +293,28 @@ def near_search(
         takes those on k1 and phi1).
     options : SolveOptions, optional
         ``starts``, ``seed`` and ``grid`` are used.
-    deadline : float, optional
-        ``time.perf_counter()`` value after which no IPOPT call starts.
+    deadline : Deadline, optional
+        After it no IPOPT call starts; none by default.
     """
     pins = pins or {}
     options = options or SolveOptions(objective="near")
     nlp = cached_nlp(problem.robot, problem.model, "near")
     bounds = nlp.bounds(problem.circle, pins)
     if bounds is None:
-        reason = "no curvature of the on-circle sections fits the circle"
-        return NearSearch([], SolutionCollector(problem), {"reason": reason, "ipopt_calls": 0})
+        return NearSearch([], SolutionCollector(problem), NearFitStats())
     starts, fmap, grid, stats = _starts(problem, bounds, pins, options, reference)
     exact_ok = set(pins) <= {0, 2}  # exact seeds meet such pins; others bound only the NLP
     candidates = [_Candidate(s.config, s.family, False) for s in starts if s.exact and exact_ok]
     found, seconds, stopped = _polish_all(nlp, problem, starts, bounds, reference, fmap, deadline)
     answers, collector = _rank(problem, candidates + found, reference)
-    stats.update(
-        candidates=len(candidates),
-        ipopt_calls=len(seconds),
-        ipopt_successes=len(found),
-        ipopt_median_ms=round(1000 * float(np.median(seconds)), 3) if seconds else None,
-    )
+    stats.candidates, stats.ipopt_calls, stats.ipopt_successes = len(candidates), len(seconds), len(found)
+    stats.ipopt_median_ms = round(1000 * float(np.median(seconds)), 3) if seconds else None
     kappa1 = fmap.nodes.configs[:, 0, 0] if fmap is not None else np.zeros(0)
     return NearSearch(answers, collector, stats, stopped, kappa1, grid)
 
 
 def solve_near(
-    problem: Problem, pins: dict[int, float], options: SolveOptions, deadline: float | None, reference: Any
+    problem: Problem, pins: dict[int, float], options: SolveOptions, deadline: Deadline, reference: Any
 ) -> Result:
     """The ``near`` objective: one solution, the nearest verified grasp.
 
@@ -328,20 +324,19 @@ def solve_near(
     """
     ref = check_reference(reference, problem.robot)
     search = near_search(problem, ref, pins, options, deadline)
-    stats = dict(search.stats)
-    stats["reference"] = [[float(v) for v in row] for row in ref]
     per_family: dict[int, float] = {}
     for answer in search.answers:
         per_family.setdefault(answer.family, answer.distance)
-    stats["nearest_per_family"] = [{"family": f, "distance": d} for f, d in sorted(per_family.items())]
+    stats = NearStats(
+        search.stats,
+        reference=[[float(v) for v in row] for row in ref],
+        nearest_per_family=[{"family": f, "distance": d} for f, d in sorted(per_family.items())],
+    )
     collector = search.collector
     if search.answers:
         best = search.answers[0]
-        stats["distance"] = best.distance
-        stats["polished"] = best.polished
+        stats.distance, stats.polished = best.distance, best.polished
         collector.keep_only([best.index])
-    else:
-        stats["distance"] = None
     result = collector.result("nlp", "near", stats)
     if search.answers:
         result.solutions[0].family = search.answers[0].family  # the map's label, not a renumbering

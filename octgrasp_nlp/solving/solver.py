@@ -17,21 +17,23 @@ from typing import Any, Callable
 
 import numpy as np
 
-from .solution_set import SolutionCollector
 from ..core.errors import InputError
+from ..core.models import GENERAL, MODEL2, PREFIX, require_method, structure
+from ..core.options import SolveOptions
+from ..core.problem import Problem
 from ..exact.families import COARSE_LINK_CM, link_families
 from ..exact.familymap import family_map
 from ..exact.model2 import model2_candidates, model2_measure
-from ..core.models import GENERAL, MODEL2, PREFIX, require_method, structure
+from ..exact.prefix_reduction import solve_after_prefix
+from ..exact.sweep import solve_model1, solve_model2, sweep_grid
+from ..runtime.deadline import Deadline
 from .multistart import solve_nlp
 from .near import solve_near
-from ..core.options import SolveOptions
-from ..exact.prefix_reduction import solve_after_prefix
-from ..core.problem import Problem
 from .results import Result
-from ..exact.sweep import solve_model1, solve_model2, sweep_grid
+from .solution_set import SolutionCollector
+from .stats import ExactStats, SweepStats
 
-Driver = Callable[[Problem, dict[int, float], SolveOptions, "float | None"], Result]
+Driver = Callable[[Problem, dict[int, float], SolveOptions, Deadline], Result]
 
 
 def validate_pins(
@@ -78,7 +80,7 @@ def check_starts(problem: Problem, options: SolveOptions) -> None:
 
 
 def drive(
-    problem: Problem, pins: dict[int, float], options: SolveOptions, deadline: float | None, reference: Any
+    problem: Problem, pins: dict[int, float], options: SolveOptions, deadline: Deadline, reference: Any
 ) -> Result:
     """The method's driver (:data:`DRIVERS`), or :func:`near.solve_near` for
     the objective ``near``, which needs a reference and the nlp method (a
@@ -95,7 +97,7 @@ def drive(
     return solve_near(problem, pins, options, deadline, reference)
 
 
-def _solve_exact(problem: Problem, pins: dict[int, float], options: SolveOptions, deadline: float | None) -> Result:
+def _solve_exact(problem: Problem, pins: dict[int, float], options: SolveOptions, deadline: Deadline) -> Result:
     """The ``exact`` method: every root at a pin, the family map's
     representatives, or the Model-2 construction."""
     collector = SolutionCollector(problem)
@@ -108,27 +110,27 @@ def _solve_exact(problem: Problem, pins: dict[int, float], options: SolveOptions
         kappa, phi = pins[3 * (j - 2)], pins[3 * (j - 2) + 2]
         for config in solve_after_prefix(problem.robot, model, problem.circle, prefix, kappa, phi):
             collector.add(config, len(collector.configs))
-        return collector.result("exact", "feasible", {"family_method": "pin"})
+        return collector.result("exact", "feasible", ExactStats(family_method="pin"))
     if kind == MODEL2:
         for config in model2_candidates(problem.robot, problem.circle):
             collector.add(config, len(collector.configs))
-        stats = {"model2_measure": model2_measure(problem.circle), "family_method": "distinct"}
+        stats = ExactStats(model2_measure=model2_measure(problem.circle), family_method="distinct")
         return collector.result("exact", "feasible", stats)
     fmap = family_map(problem.robot, problem.circle, pins, options.grid, deadline=deadline)
     for node, fam in fmap.representatives(1):
         collector.add(fmap.nodes.configs[node], fam)
-    stats = dict(fmap.stats(), grid=list(map(int, fmap.nodes.grid_shape)), family_method=fmap.family_method)
+    stats = ExactStats(fmap.stats(), grid=list(map(int, fmap.nodes.grid_shape)), family_method=fmap.family_method)
     return _partial_if(not fmap.finished, collector.result("exact", "feasible", stats))
 
 
-def _solve_sweep(problem: Problem, pins: dict[int, float], options: SolveOptions, deadline: float | None) -> Result:
+def _solve_sweep(problem: Problem, pins: dict[int, float], options: SolveOptions, deadline: Deadline) -> Result:
     """The ``sweep`` method: the paper's Algorithm 1 (:mod:`sweep`)."""
     collector = SolutionCollector(problem)
     if structure(problem.robot, problem.model) == MODEL2:
         candidates = solve_model2(problem.robot, problem.circle)
         for config in candidates:
             collector.add(config, len(collector.configs))
-        stats = {"candidates": int(len(candidates)), "family_method": "distinct"}
+        stats = SweepStats(candidates=int(len(candidates)), family_method="distinct")
         return collector.result("sweep", "feasible", stats)
     kg, pg = sweep_grid(problem.robot, options.sweep_step)
     kappa1 = np.array([pins[0]]) if 0 in pins else kg
@@ -143,12 +145,12 @@ def _solve_sweep(problem: Problem, pins: dict[int, float], options: SolveOptions
     )
     for config, fam in zip(found.configs, labels):
         collector.add(config, int(fam))
-    stats = {
-        "grid": list(found.grid_shape),
-        "guesses": found.guesses,
-        "newton_converged": found.converged,
-        "family_method": "pin" if single else "map",
-    }
+    stats = SweepStats(
+        grid=list(found.grid_shape),
+        guesses=found.guesses,
+        newton_converged=found.converged,
+        family_method="pin" if single else "map",
+    )
     return _partial_if(found.stopped, collector.result("sweep", "feasible", stats))
 
 
@@ -220,7 +222,6 @@ def solve(
     pinned = validate_pins(problem, pin_k1, pin_phi1, pins)
     require_method(options.method, problem.robot, problem.model, set(pinned))
     started = time.perf_counter()
-    deadline = None if options.time_limit is None else started + options.time_limit
-    result = drive(problem, pinned, options, deadline, reference)
+    result = drive(problem, pinned, options, Deadline.after(options.time_limit), reference)
     result.seconds = time.perf_counter() - started
     return result
