@@ -212,6 +212,7 @@ def test_simulate_on_the_command_line_from_a_grasp_file(cylinder_grasps, tmp_pat
         (["--tighten", "-0.1"], r"tighten must be a fraction in \[0, 10\]"),
         (["--squeeze", "0"], "squeeze must be a positive number"),
         (["--squeeze", "5", "--tighten", "0.1"], "not allowed with"),
+        (["--tighten", "0.02", "--hold-squeeze"], "holds a target squeeze"),
         (["--grasps", "no-such.json"], "no such file"),
     ],
 )
@@ -221,3 +222,65 @@ def test_bad_simulate_options_exit_2_with_one_line(extra, message, tmp_path, cap
     assert main(["simulate", str(path), "--planes", "4", *extra]) == 2
     err = capsys.readouterr().err
     assert err.startswith("error: ") and err.count("\n") == 1 and re.search(message, err), err
+
+
+def test_the_creep_speed_solves_the_regularised_friction_balance():
+    from octgrasp_nlp.physics.settings import creep_speed_m_s
+
+    c, mu = 2500.0, 0.5
+    # an even share: W / (2 c n)
+    assert creep_speed_m_s(np.full(5, 8.0), mu, 10.0, c) == pytest.approx(10.0 / (2 * c * 5))
+    # two elements carry the squeeze, three press lightly: the light ones saturate at mu F and the speed is
+    # the root of sum min(2 c v, mu F_i) = W, found here by bisection
+    forces, weight = np.array([18.0, 1.0, 1.5, 0.5, 17.0]), 17.0
+    low, high = 0.0, 1.0
+    for _ in range(200):
+        mid = 0.5 * (low + high)
+        low, high = (mid, high) if np.minimum(2 * c * mid, mu * forces).sum() < weight else (low, mid)
+    speed = creep_speed_m_s(forces, mu, weight, c)
+    assert speed == pytest.approx(low, rel=1e-9)
+    assert speed > 1.8 * weight / (2 * c * 5)  # about twice the even share's
+    assert math.isinf(creep_speed_m_s(forces, mu, mu * forces.sum(), c))  # friction cannot hold it
+
+
+def test_the_contact_overlap_is_pyelasticas_segment_from_the_midpoint():
+    """Against PyElastica's own segment distance: each element's contact segment runs from its midpoint one
+    element length on, so the tip's reaches beyond the rod's end (where a curled tip presses hardest)."""
+    pytest.importorskip("elastica", reason="the physics check needs the [physics] extra")
+    from elastica.contact_utils import _find_min_dist  # PyElastica's, as its rod-cylinder contact calls it
+
+    from octgrasp_nlp.physics.simulation import contact_overlaps_m
+
+    rng = np.random.default_rng(3)
+    angles = np.linspace(0.0, 3.6, 13)
+    nodes = np.stack([0.16 * np.cos(angles), 0.16 * np.sin(angles), 0.01 * angles], axis=1)
+    nodes += rng.normal(0, 3e-3, (13, 3))
+    axis, centre, reach, length = np.array([0.0, 0.0, 1.0]), np.array([0.0, 0.0, 0.02]), 0.163, 0.4
+    overlaps = contact_overlaps_m(nodes, centre, axis, reach, length / 2)
+    bottom = centre - axis * length / 2
+    expected = []
+    for i in range(12):
+        start, edge = 0.5 * (nodes[i] + nodes[i + 1]), nodes[i + 1] - nodes[i]
+        gap, _, _ = _find_min_dist(start, edge, bottom, axis * length)
+        expected.append(max(reach - np.linalg.norm(gap), 0.0))
+    assert np.count_nonzero(expected) >= 4
+    assert np.allclose(overlaps, expected, atol=1e-12)
+
+
+def test_a_held_squeeze_stays_the_target_under_the_load(cylinder_grasps):
+    """hold_squeeze corrects the actuation while the weight is on (force control), so the squeeze the weight
+    is judged against stays the target; the fixed actuation keeps the rest curvature reached before it."""
+    _, result = cylinder_grasps
+    mass = 0.7 * 0.5 * 20.0 / GRAVITY_M_S2
+    runs = {
+        held: result.simulate(0, mass_kg=mass, friction=0.5, squeeze_N=20.0,
+                              settings=SimulationSettings(**{**SHORT.to_dict(), "hold_squeeze": held})).simulation
+        for held in (False, True)
+    }  # fmt: skip
+    fixed, held = runs[False], runs[True]
+    assert held.squeeze_N == pytest.approx(20.0, rel=0.05) and held.stays
+    assert held.tighten != fixed.tighten  # the actuation moved under the load
+    assert any("held the squeeze at 20 N" in note for note in held.notes)
+    assert not any("held the squeeze" in note for note in fixed.notes)
+    with pytest.raises(InputError, match="hold_squeeze"):
+        SimulationSettings(hold_squeeze=1)
