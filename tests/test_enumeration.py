@@ -3,13 +3,16 @@
 import numpy as np
 import pytest
 
+import octgrasp_nlp.exact.cospherical as cospherical
 from helpers import table1_problem
 from octgrasp_nlp import ObjectCircle, check_configuration, frames_from_config, solve
 from octgrasp_nlp.core.kinematics import circle_from_section
-from octgrasp_nlp.core.models import GraspModel
+from octgrasp_nlp.core.models import GraspModel, on_circle_curvature, on_circle_lengths
 from octgrasp_nlp.core.problem import random_problem
+from octgrasp_nlp.core.representation import in_bounds_representation, section_slack, shapes_once_kappa_range
 from octgrasp_nlp.core.robot import octarm
-from octgrasp_nlp.exact.closedform import first_solution, solutions
+from octgrasp_nlp.exact.closedform import candidates, first_solution, solutions
+from octgrasp_nlp.exact.cospherical import phi_onto_circle
 
 
 @pytest.mark.parametrize("row", [1, 2])
@@ -72,6 +75,57 @@ def test_the_first_solution_reads_its_finer_grids_from_the_finest():
         assert check_configuration(nested, robot, model, circle).accepted
         found_at.append(next(size for size, c in zip((9, 33, 65), one_by_one) if c is not None))
     assert None in found_at and 9 in found_at and ({33, 65} & set(found_at))
+
+
+def _first_from_candidates(robot, circle, size):
+    """first_solution's answer on one grid, the way it was computed before its grids were
+    cached: candidates on freshly made nodes, section 2's slack, the first (node, layer)."""
+    model = GraspModel(1, 3)
+    k_lo, k_hi = shapes_once_kappa_range(robot.sections[0])
+    k1, s1 = (
+        a.reshape(-1)
+        for a in np.meshgrid(np.linspace(k_hi, k_lo, size), np.linspace(*robot.sections[0].length, size), indexing="ij")
+    )
+    cand = candidates(circle, k1, s1, robot.sections[1].length[1])
+    ok = cand["exists"] & np.all(section_slack(robot.sections[1], cand["kappa2"], cand["s2"]) >= 0, axis=-1)
+    chosen = np.argwhere(ok)
+    if len(chosen) == 0:
+        return None
+    node, layer = chosen[0]
+    kappa3 = on_circle_curvature(robot, model, circle.radius)
+    config = np.zeros((1, 3, 3))
+    config[0, 0] = [k1[node], s1[node], cand["phi1"][node, layer]]
+    config[0, 1] = [cand["kappa2"][node, layer], cand["s2"][node, layer], cand["phi2"][node, layer]]
+    config[0, 2, :2] = [kappa3, on_circle_lengths(robot, model, circle.radius)[0]]
+    config[0, 2, 2] = phi_onto_circle(config, circle, kappa3)[0]
+    config = in_bounds_representation(config, robot)
+    return config[0] if np.all(np.isfinite(config)) else None
+
+
+def test_the_first_solution_computes_its_grids_tips_once(monkeypatch):
+    """Section 1's planar tips on first_solution's fixed (k1, s1) grids do not depend on
+    the circle: a warm call computes none (before they were cached, two per grid), and its answers are, to
+    the bit, those computed from fresh candidates on each grid (found on some circles, not all)."""
+    robot, model, rng = octarm(), GraspModel(1, 3), np.random.default_rng(3)
+    circles = []
+    for _ in range(20):
+        _, problem = random_problem(robot, model, rng)
+        moved = problem.circle.center + rng.normal(size=3) * 15.0
+        circles.append(ObjectCircle(moved, problem.circle.normal, problem.circle.radius))
+    first_solution(robot, circles[0])  # warm
+    sizes, real = [], cospherical.planar_tip
+    monkeypatch.setattr(cospherical, "planar_tip", lambda k, s: sizes.append(np.size(k)) or real(k, s))
+    found = 0
+    for circle in circles:
+        answer = first_solution(robot, circle, (9, 65))
+        assert sizes == []  # the grid's tips cached; section 2 from them, per root
+        expected = next((c for c in (_first_from_candidates(robot, circle, n) for n in (9, 65)) if c is not None), None)
+        sizes.clear()
+        assert (answer is None) == (expected is None)
+        if answer is not None:
+            found += 1
+            assert answer.tobytes() == expected.tobytes()
+    assert 0 < found < len(circles)
 
 
 def _rows(found):

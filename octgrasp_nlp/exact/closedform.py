@@ -11,6 +11,7 @@ a dense sampling of families steep in phi1 (:mod:`s1grid`).
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 import numpy as np
 
@@ -18,7 +19,7 @@ from ..core.circle import ObjectCircle
 from ..core.models import COSPHERICAL, GraspModel, on_circle_curvature, on_circle_lengths, structure
 from ..core.representation import in_bounds_representation, section_slack, shapes_once_kappa_range
 from ..core.robot import Robot
-from .cospherical import arc_through, phi1_roots, phi_onto_circle, section1_tip, tangent_points
+from .cospherical import PlanarTips, arc_through, phi1_roots, phi_onto_circle, section1_tip, tangent_points
 
 #: Relative margin over rounding of :func:`solutions`' ``reach``: a section 2 is dropped for
 #: its length only when its chord (or the tip's distance to the circle) exceeds the reach by this.
@@ -26,7 +27,11 @@ REACH_RTOL = 1e-9
 
 
 def solutions(
-    circle: ObjectCircle, kappa1: np.ndarray, s1: np.ndarray, reach: float | None = None
+    circle: ObjectCircle,
+    kappa1: np.ndarray,
+    s1: np.ndarray,
+    reach: float | None = None,
+    tips: PlanarTips | None = None,
 ) -> dict[str, np.ndarray]:
     """Every geometric Model-1 solution at given (k1, s1) pairs, listed:
     :func:`candidates` without the slots that hold none.
@@ -42,6 +47,9 @@ def solutions(
         points farther than it from the tip before the arcs (both with :data:`REACH_RTOL`
         over rounding).  A caller that rejects section 2 beyond ``reach`` sees the same
         solutions; on the screen's failing circles most tips lie out of reach.
+    tips : PlanarTips, optional
+        :meth:`cospherical.PlanarTips.of` ``(kappa1, s1)``, when the caller has it (a grid
+        shared by many circles: the same floats).
 
     Returns
     -------
@@ -51,11 +59,12 @@ def solutions(
         ``p1``, ``p2`` ((M, 3), cm), ``t1``, ``x1`` ((M, 3): section 1's tip
         tangent and x-axis).
     """
-    phi1, exists = phi1_roots(kappa1, s1, circle)  # (N, 2)
+    tips = PlanarTips.of(kappa1, s1) if tips is None else tips
+    phi1, exists = phi1_roots(kappa1, s1, circle, tips)  # (N, 2)
     # Section 2 only behind the roots that exist (4-90 % of them on the
     # sentinel's grids): the rest of the work is per root.
     node, root = np.nonzero(exists)
-    p1, t1, x1 = section1_tip(kappa1[node], s1[node], phi1[node, root])  # (R, 3)
+    p1, t1, x1 = section1_tip(kappa1[node], s1[node], phi1[node, root], tips.take(node))  # (R, 3)
     longest = math.inf if reach is None else reach * (1 + REACH_RTOL)
     if reach is not None:
         near = ~(circle.distance(p1) > longest)  # NaN kept: decided as before
@@ -140,17 +149,18 @@ def first_solution(robot: Robot, circle: ObjectCircle, sizes: tuple[int, ...] = 
     nested = bool(finer) and all((finer[-1] - 1) % (size - 1) == 0 for size in finer)
     grids = [(first, None)] + ([(finer[-1], finer)] if nested else [(size, None) for size in finer])
     for size, subsets in grids:
-        k1, s1, cand, ok = _grid_candidates(robot, circle, size)
+        k1, s1, found, ok = _grid_solutions(robot, circle, size)
+        row, column = np.divmod(found["node"], size)
         for step in [(size - 1) // (sub - 1) for sub in subsets] if subsets else [1]:
-            on_subset = np.zeros((size, size), dtype=bool)
-            on_subset[::step, ::step] = True
-            chosen = np.argwhere(ok & on_subset.reshape(-1, 1))
+            # the first listed solution on the subset: the first (node, layer), k1's index major
+            chosen = np.flatnonzero(ok & (row % step == 0) & (column % step == 0))
             if len(chosen) == 0:
                 continue
-            node, branch = chosen[0]
+            at = chosen[0]
+            node = found["node"][at]
             config = np.zeros((1, 3, 3))
-            config[0, 0] = [k1[node], s1[node], cand["phi1"][node, branch]]
-            config[0, 1] = [cand["kappa2"][node, branch], cand["s2"][node, branch], cand["phi2"][node, branch]]
+            config[0, 0] = [k1[node], s1[node], found["phi1"][at]]
+            config[0, 1] = [found["kappa2"][at], found["s2"][at], found["phi2"][at]]
             config[0, 2, :2] = [kappa3, on_circle_lengths(robot, model, circle.radius)[0]]
             config[0, 2, 2] = phi_onto_circle(config, circle, kappa3)[0]
             config = in_bounds_representation(config, robot)
@@ -159,17 +169,30 @@ def first_solution(robot: Robot, circle: ObjectCircle, sizes: tuple[int, ...] = 
     return None
 
 
-def _grid_candidates(
+@lru_cache(maxsize=16)
+def _grid(kappa_range: tuple[float, float], length_range: tuple[float, float], size: int) -> tuple:
+    """The ``size`` x ``size`` (k1, s1) grid of :func:`first_solution` for section 1's
+    ranges (1/cm, cm): k1 and s1 of each node ((size^2,) float, k1 from its upper bound
+    down, its index major) and their :class:`cospherical.PlanarTips`, computed once for
+    every circle screened (read-only)."""
+    kg = np.linspace(kappa_range[1], kappa_range[0], size)
+    sg = np.linspace(*length_range, size)
+    k1, s1 = (a.reshape(-1) for a in np.meshgrid(kg, sg, indexing="ij"))
+    tips = PlanarTips.of(k1, s1)
+    for array in (k1, s1, *vars(tips).values()):
+        array.setflags(write=False)
+    return k1, s1, tips
+
+
+def _grid_solutions(
     robot: Robot, circle: ObjectCircle, size: int
 ) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray], np.ndarray]:
-    """The candidates on the ``size`` x ``size`` (k1, s1) grid of
-    :func:`first_solution`: k1 and s1 of each node ((size^2,) float, k1's
-    index major), the candidates, and which lie inside section 2's ranges
-    ((size^2, 4) bool; sections 1 and 3 lie inside theirs by construction)."""
-    k_lo, k_hi = shapes_once_kappa_range(robot.sections[0])
-    kg = np.linspace(k_hi, k_lo, size)
-    sg = np.linspace(*robot.sections[0].length, size)
-    k1, s1 = (a.reshape(-1) for a in np.meshgrid(kg, sg, indexing="ij"))
-    cand = candidates(circle, k1, s1, robot.sections[1].length[1])  # longer section-2 arcs are out of range
-    slack = section_slack(robot.sections[1], cand["kappa2"], cand["s2"])
-    return k1, s1, cand, cand["exists"] & np.all(slack >= 0, axis=-1)
+    """The solutions on the ``size`` x ``size`` (k1, s1) grid of :func:`first_solution`:
+    k1 and s1 of each node ((size^2,) float, k1's index major), the solutions listed
+    (:func:`solutions`, in (node, layer) order), and which lie inside section 2's ranges
+    ((M,) bool; sections 1 and 3 lie inside theirs by construction)."""
+    section = robot.sections[0]
+    k1, s1, tips = _grid(shapes_once_kappa_range(section), tuple(section.length), size)
+    found = solutions(circle, k1, s1, robot.sections[1].length[1], tips)  # longer section-2 arcs are out of range
+    slack = section_slack(robot.sections[1], found["kappa2"], found["s2"])
+    return k1, s1, found, np.all(slack >= 0, axis=-1)

@@ -28,6 +28,7 @@ the same reduction behind a fixed prefix of a longer arm :mod:`prefix`.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -48,7 +49,46 @@ def planar_tip(kappa1: np.ndarray, s1: np.ndarray) -> tuple[np.ndarray, ...]:
     return radial, axial, np.sin(theta), np.cos(theta)
 
 
-def section1_tip(kappa1: np.ndarray, s1: np.ndarray, phi1: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+@dataclass(frozen=True)
+class PlanarTips:
+    """:func:`planar_tip` of pins and the two products of it that F's
+    coefficients use, each of the pins' shape: computed once for a grid that
+    many circles share (:func:`closedform.first_solution`), and the same
+    floats as computed from the pins each time.
+
+    Attributes
+    ----------
+    radial, axial : (...) float
+        Section 1's tip in its frame's plane, cm.
+    st, ct : (...) float
+        ``sin(k s), cos(k s)``.
+    q : (...) float
+        ``st radial - ct axial``, cm.
+    rr : (...) float
+        ``radial^2 + axial^2``, cm^2.
+    """
+
+    radial: np.ndarray
+    axial: np.ndarray
+    st: np.ndarray
+    ct: np.ndarray
+    q: np.ndarray
+    rr: np.ndarray
+
+    @classmethod
+    def of(cls, kappa1: np.ndarray, s1: np.ndarray) -> PlanarTips:
+        """The tips of pins (kappa1 in 1/cm, s1 in cm, broadcast together)."""
+        radial, axial, st, ct = planar_tip(kappa1, s1)
+        return cls(radial, axial, st, ct, st * radial - ct * axial, radial * radial + axial * axial)
+
+    def take(self, index: np.ndarray) -> PlanarTips:
+        """The tips of the pins ``index`` picks (elementwise: the same floats)."""
+        return PlanarTips(*(getattr(self, f.name)[index] for f in fields(self)))
+
+
+def section1_tip(
+    kappa1: np.ndarray, s1: np.ndarray, phi1: np.ndarray, tips: PlanarTips | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Tip, tip tangent and tip x-axis of section 1 (closed form of the
     kinematics for ``R_1 = Rz(phi1)``).
 
@@ -56,13 +96,16 @@ def section1_tip(kappa1: np.ndarray, s1: np.ndarray, phi1: np.ndarray) -> tuple[
     ----------
     kappa1, s1, phi1 : (...) float
         1/cm, cm, rad; broadcast together.
+    tips : PlanarTips, optional
+        :meth:`PlanarTips.of` ``(kappa1, s1)``, when the caller has it.
 
     Returns
     -------
     p1, t1, x1 : (..., 3) float
         Tip in cm, unit tangent and unit x-axis of the tip frame.
     """
-    radial, axial, st, ct = planar_tip(kappa1, s1)
+    tips = PlanarTips.of(kappa1, s1) if tips is None else tips
+    radial, axial, st, ct = tips.radial, tips.axial, tips.st, tips.ct
     c, s = np.cos(phi1), np.sin(phi1)
     p1 = np.stack(np.broadcast_arrays(radial * c, radial * s, axial), axis=-1)
     t1 = np.stack(np.broadcast_arrays(-st * c, -st * s, ct), axis=-1)
@@ -85,7 +128,9 @@ def sphere_tangency(p1: np.ndarray, t1: np.ndarray, circle: ObjectCircle) -> np.
     )
 
 
-def trig_coefficients(kappa1: np.ndarray, s1: np.ndarray, circle: ObjectCircle) -> tuple[np.ndarray, ...]:
+def trig_coefficients(
+    kappa1: np.ndarray, s1: np.ndarray, circle: ObjectCircle, tips: PlanarTips | None = None
+) -> tuple[np.ndarray, ...]:
     """``alpha, A, B`` with ``F(k1, s1, phi1) = alpha + A cos(phi1) + B sin(phi1)``
     (F of :func:`sphere_tangency`, cm^3).
 
@@ -93,15 +138,16 @@ def trig_coefficients(kappa1: np.ndarray, s1: np.ndarray, circle: ObjectCircle) 
     tangent ``(-sin, 0, cos)``; only the x components ``cx``, ``nx`` of C's
     centre and normal depend on phi1 there, F is ``alpha + beta cx + gamma nx``
     (the terms in ``cx nx`` cancel), and ``cx``, ``nx`` are first-order in
-    ``cos(phi1), sin(phi1)``.
+    ``cos(phi1), sin(phi1)``.  ``tips``: :meth:`PlanarTips.of` ``(kappa1, s1)``, when
+    the caller has it.
     """
-    radial, axial, st, ct = planar_tip(kappa1, s1)
+    tips = PlanarTips.of(kappa1, s1) if tips is None else tips
+    radial, axial, st, ct, q = tips.radial, tips.axial, tips.st, tips.ct, tips.q
     (Cx, Cy, Cz), (Nx, Ny, Nz) = circle.center, circle.normal
     k0 = float(circle.center @ circle.normal)
     e = circle.radius**2 - float(circle.center @ circle.center)
-    q = st * radial - ct * axial
     lever = k0 - axial * Nz
-    power = e - (radial * radial + axial * axial) + 2 * axial * Cz
+    power = e - tips.rr + 2 * axial * Cz
     alpha = -2 * lever * (ct * Cz + q) - power * ct * Nz
     beta = 2 * lever * st - 2 * radial * ct * Nz
     gamma = 2 * radial * (ct * Cz + q) + power * st
@@ -157,7 +203,9 @@ def has_phi1_roots(basis: np.ndarray, circle: ObjectCircle) -> np.ndarray:
     return _root_ratio(alpha, A, B)[1]
 
 
-def phi1_roots(kappa1: np.ndarray, s1: np.ndarray, circle: ObjectCircle) -> tuple[np.ndarray, np.ndarray]:
+def phi1_roots(
+    kappa1: np.ndarray, s1: np.ndarray, circle: ObjectCircle, tips: PlanarTips | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """The (at most two) phi1 at which (k1, s1) satisfies the sphere condition.
 
     ``F = alpha + A cos(phi1) + B sin(phi1)`` (:func:`trig_coefficients`) has
@@ -166,6 +214,8 @@ def phi1_roots(kappa1: np.ndarray, s1: np.ndarray, circle: ObjectCircle) -> tupl
     Parameters
     ----------
     kappa1, s1 : (...) float
+    tips : PlanarTips, optional
+        :meth:`PlanarTips.of` ``(kappa1, s1)``, when the caller has it.
 
     Returns
     -------
@@ -173,7 +223,7 @@ def phi1_roots(kappa1: np.ndarray, s1: np.ndarray, circle: ObjectCircle) -> tupl
         Both roots, wrapped to [-pi, pi) (NaN where there is none).
     exists : (..., 2) bool
     """
-    alpha, A, B = trig_coefficients(kappa1, s1, circle)
+    alpha, A, B = trig_coefficients(kappa1, s1, circle, tips)
     ratio, exists = _root_ratio(alpha, A, B)
     spread = np.arccos(np.clip(ratio, -1.0, 1.0))
     centre = np.arctan2(B, A)
