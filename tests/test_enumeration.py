@@ -159,3 +159,22 @@ def test_solutions_within_reach_are_the_solutions_whose_section_2_is_that_short(
                 assert np.asarray(full[name][i]).tobytes() == np.asarray(near[name][j]).tobytes(), name
         assert all(key in kept for key, i in every.items() if full["s2"][i] <= reach)
     assert dropped > 100
+
+
+def test_phi_onto_circle_of_one_configuration_is_that_of_a_batch():
+    """phi_onto_circle takes one configuration on numpy scalars (the screen's case): the
+    same floats as in a batch, and section 3's plane then holds the circle's centre."""
+    robot, model, rng = octarm(), GraspModel(1, 3), np.random.default_rng(8)
+    configs, circle = [], None
+    for _ in range(6):
+        config, problem = random_problem(robot, model, rng)
+        configs.append(config)
+        circle = problem.circle if circle is None else circle
+    configs = np.array(configs)
+    batch = phi_onto_circle(configs, circle, configs[0, 2, 0])
+    singles = [phi_onto_circle(configs[i : i + 1], circle, configs[0, 2, 0])[0] for i in range(len(configs))]
+    assert np.array(singles).tobytes() == batch.tobytes()
+    config = configs[0].copy()
+    config[2, 2] = singles[0]
+    centre = circle_from_section(config, 2).center
+    np.testing.assert_allclose(centre, circle.center, atol=1e-6)
