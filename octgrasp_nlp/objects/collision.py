@@ -309,23 +309,30 @@ class ObjectModel:
         bool
         """
 
+        # Python floats in the loops (the same IEEE sums and comparisons as numpy's scalars, a
+        # fraction of their cost: the check runs a few thousand times a search).
+        measured = distance.tolist()
+
         def touches(i: int) -> bool:  # whether sample i is nearer than the radius, measured on first need
-            if np.isnan(distance[i]):
+            if math.isnan(measured[i]):
                 distance[i], nearest[i] = self._distance(points[i])
-            return bool(distance[i] < radius)
+                measured[i] = float(distance[i])
+            return measured[i] < radius
 
         if len(points) > 1:
             length = np.linalg.norm(np.diff(points, axis=0), axis=-1)
             clear = (lower[:-1] + lower[1:] - length) / 2
+            order = np.argsort(clear, kind="stable")
+            lengths = length.tolist()
             request = fcl.CollisionRequest()
-            for j in (int(j) for j in np.argsort(clear, kind="stable") if clear[j] < radius):
+            for j in order[clear[order] < radius].tolist():
                 if touches(j) or touches(j + 1):
                     return True
-                if (distance[j] + distance[j + 1] - length[j]) / 2 < radius:
+                if (measured[j] + measured[j + 1] - lengths[j]) / 2 < radius:
                     capsule = _capsule(points[j], points[j + 1], radius)
                     if capsule is not None and fcl.collide(self.object, capsule, request, fcl.CollisionResult()):
                         return True
-        return any(touches(int(i)) for i in np.nonzero(lower < radius)[0])
+        return any(touches(i) for i in np.flatnonzero(lower < radius).tolist())
 
     def distance_bounds(self, points: np.ndarray) -> np.ndarray:
         """Upper bounds on the distances of points to the surface (to the
