@@ -2,7 +2,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from octgrasp_nlp.core.kinematics import backbone_points, casadi_chain, circle_from_section, frames_from_config
+from octgrasp_nlp.core.kinematics import backbone_points, casadi_chain, chain, circle_from_section, frames_from_config
 from octgrasp_nlp.core.representation import flip
 
 
@@ -137,3 +137,37 @@ def test_one_configurations_representation_is_the_batchs(sections):
             probe[::3, change[0], change[1]] = change[2]
         singles = np.array([in_bounds_representation(c[None], robot)[0] for c in probe])
         np.testing.assert_array_equal(in_bounds_representation(probe, robot), singles)
+
+
+def _same_floats(a, b):
+    """Equal to the bit but for NaN payloads: the same values, NaN where NaN, the same zero signs."""
+    return a.shape == b.shape and np.array_equal(a, b, equal_nan=True) and np.array_equal(np.signbit(a), np.signbit(b))
+
+
+def test_frames_are_chains_floats_to_the_bit_for_any_batch():
+    """frames_from_config runs chain's recursion on the stacked batch: the same products in
+    the same order, so the same floats (zero signs included) as chain on the components, for a
+    single configuration, a batch and a nested batch alike, with straight sections, signed
+    zeros and half turns among them."""
+    rng = np.random.default_rng(4)
+    for shape in [(3, 3), (2, 3), (1, 3, 3), (16, 3, 3), (4, 5, 3, 3), (0, 3, 3)]:
+        for trial in range(12):
+            config = rng.normal(size=shape) * rng.choice([0.0, 0.01, 1.0, 10.0], size=shape)
+            if trial % 3 == 0:
+                config[..., 2] = rng.choice([0.0, -0.0, np.pi, -np.pi / 2], size=shape[:-1])
+            if trial % 4 == 0:
+                config[..., 0] = rng.choice([0.0, -0.0], size=shape[:-1])
+            n, batch = shape[-2], shape[:-2]
+            points, sections, tips = chain(*([config[..., i, j] for i in range(n)] for j in range(3)))
+            frames = frames_from_config(config)
+            for got, parts in ((frames.points, points), (frames.section_frames, sections), (frames.tip_frames, tips)):
+                flat = [np.broadcast_to(np.asarray(x, dtype=float), batch) for x in _components(parts)]
+                expected = np.stack(flat, axis=-1).reshape(got.shape)
+                assert _same_floats(got, expected), (shape, trial)
+
+
+def _components(item):
+    """The scalars or arrays of nested lists and tuples, in order."""
+    if isinstance(item, (list, tuple)):
+        return [x for part in item for x in _components(part)]
+    return [item]

@@ -162,8 +162,62 @@ def _flat(items: list) -> list:
     return out
 
 
+def _stacked_matmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """:func:`_matmul` of stacked 3x3 matrices ((3, 3, K) each, the batch last): the same
+    products summed in the same order (``a_i0 b_0j + a_i1 b_1j + a_i2 b_2j``), so the same
+    floats, in five array operations instead of 45."""
+    return a[:, 0, None] * b[None, 0] + a[:, 1, None] * b[None, 1] + a[:, 2, None] * b[None, 2]
+
+
+def _stacked_matvec(a: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """:func:`_matvec` of stacked matrices (3, 3, K) and vectors (3, K): the same floats."""
+    return a[:, 0] * v[0] + a[:, 1] * v[1] + a[:, 2] * v[2]
+
+
+def _stacked_chain(kappa: np.ndarray, s: np.ndarray, phi: np.ndarray) -> tuple[np.ndarray, ...]:
+    """:func:`chain` for numpy, its components stacked: the same operations on the same
+    operands (the constants of the identity and the rotations as array entries: the same
+    IEEE products and sums), so the same floats to the bit, with a few array operations a
+    section instead of some 120 (the per-call cost of small batches).
+
+    Parameters
+    ----------
+    kappa, s, phi : (n, K) float
+        The sections' variables (1/cm, cm, rad) of K configurations.
+
+    Returns
+    -------
+    points : (n + 1, 3, K) float
+    section_frames : (n, 3, 3, K) float
+    tip_frames : (n + 1, 3, 3, K) float
+    """
+    n, k = kappa.shape
+    cos_phi, sin_phi = np.cos(phi), np.sin(phi)
+    bend = kappa * s
+    cos_bend, sin_bend = np.cos(bend), np.sin(bend)
+    rot_z, rot_y_neg = np.zeros((2, n, 3, 3, k))  # _rot_z(phi), _rot_y_neg(k s) of every section
+    rot_z[:, 0, 0], rot_z[:, 0, 1], rot_z[:, 1, 0], rot_z[:, 1, 1], rot_z[:, 2, 2] = (
+        cos_phi, -sin_phi, sin_phi, cos_phi, 1.0,
+    )  # fmt: skip
+    rot_y_neg[:, 0, 0], rot_y_neg[:, 0, 2], rot_y_neg[:, 1, 1], rot_y_neg[:, 2, 0], rot_y_neg[:, 2, 2] = (
+        cos_bend, -sin_bend, 1.0, sin_bend, cos_bend,
+    )  # fmt: skip
+    offsets = np.empty((n, 3, k))
+    offsets[:, 0], offsets[:, 1], offsets[:, 2] = section_offset(kappa, s)
+    points = np.empty((n + 1, 3, k))
+    points[0] = 0.0 * kappa[0]
+    sections, tips = np.empty((n, 3, 3, k)), np.empty((n + 1, 3, 3, k))
+    tips[0] = np.eye(3)[:, :, None]
+    for i in range(n):
+        sections[i] = _stacked_matmul(tips[i], rot_z[i])
+        points[i + 1] = points[i] + _stacked_matvec(sections[i], offsets[i])
+        tips[i + 1] = _stacked_matmul(sections[i], rot_y_neg[i])
+    return points, sections, tips
+
+
 def frames_from_config(config: np.ndarray) -> Frames:
-    """Forward kinematics with numpy.
+    """Forward kinematics with numpy: :func:`chain`'s recursion (the same floats), computed
+    on the stacked batch.
 
     Parameters
     ----------
@@ -177,6 +231,21 @@ def frames_from_config(config: np.ndarray) -> Frames:
     config = np.asarray(config, dtype=float)
     if config.ndim < 2 or config.shape[-1] != 3:
         raise ValueError(f"config must have shape (..., n, 3), got {config.shape}")
+    shape = config.shape[:-2]
+    n = config.shape[-2]
+    kappa, s, phi = config.reshape(-1, n, 3).transpose(2, 1, 0)  # (n, K) each
+    points, section_frames, tip_frames = _stacked_chain(kappa, s, phi)
+    return Frames(
+        points=np.moveaxis(points, -1, 0).reshape(shape + (n + 1, 3)),
+        section_frames=np.moveaxis(section_frames, -1, 0).reshape(shape + (n, 3, 3)),
+        tip_frames=np.moveaxis(tip_frames, -1, 0).reshape(shape + (n + 1, 3, 3)),
+    )
+
+
+def _chain_frames(config: np.ndarray) -> Frames:
+    """:func:`frames_from_config` through :func:`chain` on the components (the reference
+    the stacked recursion reproduces to the bit)."""
+    config = np.asarray(config, dtype=float)
     shape = config.shape[:-2]
     n = config.shape[-2]
     points, section_frames, tip_frames = chain(
