@@ -5,7 +5,10 @@ CasADi symbols, so that the NLP and the independent numpy re-check cannot
 drift apart.  Vectors are written as 3-tuples of components and rotations as
 3x3 nested tuples; every component is either a numpy array (broadcast) or a
 CasADi expression, and only ``+``, ``*``, ``sin``, ``cos`` and ``sinc`` are
-used on them.
+used on them.  :func:`frames_from_config` runs the same recursion on stacked
+(3, 3, batch) arrays (the same products summed in the same order: the same
+floats as :func:`chain` on the components, tests/test_kinematics.py checks it
+to the bit), for the per-call cost of the search's small batches.
 
 Conventions (docs/conventions.md):
 
