@@ -19,7 +19,7 @@ from ..core.circle import ObjectCircle
 from ..core.models import COSPHERICAL, GraspModel, on_circle_curvature, on_circle_lengths, structure
 from ..core.representation import in_bounds_representation, section_slack, shapes_once_kappa_range
 from ..core.robot import Robot
-from .cospherical import PlanarTips, arc_through, phi1_roots, phi_onto_circle, section1_tip, tangent_points
+from .cospherical import PlanarTips, arc_through, phi1_roots, phi_onto_circle, tangent_points, tip_axes, tip_point
 
 #: Relative margin over rounding of :func:`solutions`' ``reach``: a section 2 is dropped for
 #: its length only when its chord (or the tip's distance to the circle) exceeds the reach by this.
@@ -59,16 +59,19 @@ def solutions(
         ``p1``, ``p2`` ((M, 3), cm), ``t1``, ``x1`` ((M, 3): section 1's tip
         tangent and x-axis).
     """
-    tips = PlanarTips.of(kappa1, s1) if tips is None else tips
-    phi1, exists = phi1_roots(kappa1, s1, circle, tips)  # (N, 2)
+    planar = PlanarTips.of(kappa1, s1) if tips is None else tips
+    phi1, exists = phi1_roots(kappa1, s1, circle, planar)  # (N, 2)
     # Section 2 only behind the roots that exist (4-90 % of them on the
     # sentinel's grids): the rest of the work is per root.
     node, root = np.nonzero(exists)
-    p1, t1, x1 = section1_tip(kappa1[node], s1[node], phi1[node, root], tips.take(node))  # (R, 3)
+    phi = phi1[node, root]
+    cos_phi, sin_phi = np.cos(phi), np.sin(phi)
+    p1 = tip_point(planar.radial[node], planar.axial[node], cos_phi, sin_phi)  # (R, 3): section1_tip's
     longest = math.inf if reach is None else reach * (1 + REACH_RTOL)
     if reach is not None:
         near = ~(circle.distance(p1) > longest)  # NaN kept: decided as before
-        node, root, p1, t1, x1 = node[near], root[near], p1[near], t1[near], x1[near]
+        node, root, p1, cos_phi, sin_phi = node[near], root[near], p1[near], cos_phi[near], sin_phi[near]
+    t1, x1 = tip_axes(planar.st[node], planar.ct[node], cos_phi, sin_phi)  # the tips in reach only
     tips, touch = tangent_points(p1, t1, circle)  # (R, 2, 3)
     short = np.ones(tips.shape[:2], dtype=bool)
     if reach is not None:

@@ -105,12 +105,22 @@ def section1_tip(
         Tip in cm, unit tangent and unit x-axis of the tip frame.
     """
     tips = PlanarTips.of(kappa1, s1) if tips is None else tips
-    radial, axial, st, ct = tips.radial, tips.axial, tips.st, tips.ct
     c, s = np.cos(phi1), np.sin(phi1)
-    p1 = np.stack(np.broadcast_arrays(radial * c, radial * s, axial), axis=-1)
-    t1 = np.stack(np.broadcast_arrays(-st * c, -st * s, ct), axis=-1)
-    x1 = np.stack(np.broadcast_arrays(ct * c, ct * s, st), axis=-1)
-    return p1, t1, x1
+    return (tip_point(tips.radial, tips.axial, c, s), *tip_axes(tips.st, tips.ct, c, s))
+
+
+def tip_point(radial: np.ndarray, axial: np.ndarray, cos_phi: np.ndarray, sin_phi: np.ndarray) -> np.ndarray:
+    """:func:`section1_tip`'s tip from the planar one (:class:`PlanarTips`) and phi1's
+    cosine and sine ((...) each, broadcast): (..., 3) float, cm."""
+    return np.stack(np.broadcast_arrays(radial * cos_phi, radial * sin_phi, axial), axis=-1)
+
+
+def tip_axes(st: np.ndarray, ct: np.ndarray, cos_phi: np.ndarray, sin_phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`section1_tip`'s tip tangent and x-axis from ``sin(k s), cos(k s)`` and phi1's
+    cosine and sine ((...) each, broadcast): (..., 3) float each, unit."""
+    t1 = np.stack(np.broadcast_arrays(-st * cos_phi, -st * sin_phi, ct), axis=-1)
+    x1 = np.stack(np.broadcast_arrays(ct * cos_phi, ct * sin_phi, st), axis=-1)
+    return t1, x1
 
 
 def sphere_tangency(p1: np.ndarray, t1: np.ndarray, circle: ObjectCircle) -> np.ndarray:
