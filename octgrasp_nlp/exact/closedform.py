@@ -27,11 +27,7 @@ REACH_RTOL = 1e-9
 
 
 def solutions(
-    circle: ObjectCircle,
-    kappa1: np.ndarray,
-    s1: np.ndarray,
-    reach: float | None = None,
-    tips: PlanarTips | None = None,
+    circle: ObjectCircle, kappa1: np.ndarray, s1: np.ndarray, reach: float | None = None, tips: PlanarTips | None = None
 ) -> dict[str, np.ndarray]:
     """Every geometric Model-1 solution at given (k1, s1) pairs, listed:
     :func:`candidates` without the slots that hold none.
