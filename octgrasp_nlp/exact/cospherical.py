@@ -320,12 +320,9 @@ def phi_onto_circle(configs: np.ndarray, circle: ObjectCircle, kappa3: float) ->
     -------
     (N,) float, rad
     """
-    if len(configs) == 1:  # one (the screen's): on numpy scalars, half the cost of a batch of one, the same floats
-        frames = frames_from_config(configs[0, :2])
-        p2, tip = frames.points[None, 2], frames.tip_frames[None, 2]
-    else:
-        frames = frames_from_config(configs[:, :2])  # sections 1 and 2 give p2 and its frame: the same floats
-        p2, tip = frames.points[:, 2], frames.tip_frames[:, 2]
+    frames = frames_from_config(configs[:, :2])  # sections 1 and 2 give p2 and its frame: the same floats
+    p2 = frames.points[:, 2]
+    tip = frames.tip_frames[:, 2]
     x3 = math.copysign(1.0, kappa3) * (p2 - circle.center)
     return wrap_to_pi(np.arctan2(np.einsum("ni,ni->n", x3, tip[:, :, 1]), np.einsum("ni,ni->n", x3, tip[:, :, 0])))
 
