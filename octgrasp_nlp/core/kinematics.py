@@ -156,15 +156,6 @@ def _as_arrays(components: list, shape: tuple) -> np.ndarray:
     return stacked
 
 
-def _flat(items: list) -> list:
-    """The components of a list of 3-tuples (vectors) or 3x3 tuples (matrices), in order."""
-    out: list = []
-    for item in items:
-        for part in item:
-            out.extend(part if isinstance(part, tuple) else (part,))
-    return out
-
-
 def _stacked_matmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """:func:`_matmul` of stacked 3x3 matrices ((3, 3, K) each, the batch last): the same
     products summed in the same order (``a_i0 b_0j + a_i1 b_1j + a_i2 b_2j``), so the same
@@ -242,24 +233,6 @@ def frames_from_config(config: np.ndarray) -> Frames:
         points=np.moveaxis(points, -1, 0).reshape(shape + (n + 1, 3)),
         section_frames=np.moveaxis(section_frames, -1, 0).reshape(shape + (n, 3, 3)),
         tip_frames=np.moveaxis(tip_frames, -1, 0).reshape(shape + (n + 1, 3, 3)),
-    )
-
-
-def _chain_frames(config: np.ndarray) -> Frames:
-    """:func:`frames_from_config` through :func:`chain` on the components (the reference
-    the stacked recursion reproduces to the bit)."""
-    config = np.asarray(config, dtype=float)
-    shape = config.shape[:-2]
-    n = config.shape[-2]
-    points, section_frames, tip_frames = chain(
-        [config[..., i, 0] for i in range(n)],
-        [config[..., i, 1] for i in range(n)],
-        [config[..., i, 2] for i in range(n)],
-    )
-    return Frames(
-        points=_as_arrays(_flat(points), shape).reshape(shape + (n + 1, 3)),
-        section_frames=_as_arrays(_flat(section_frames), shape).reshape(shape + (n, 3, 3)),
-        tip_frames=_as_arrays(_flat(tip_frames), shape).reshape(shape + (n + 1, 3, 3)),
     )
 
 
