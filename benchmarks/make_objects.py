@@ -9,7 +9,7 @@ ring handle (not watertight as a whole: two meshes merged), grasped at the
 handle's centre.  bottle.stl / bottle.toml: a 31 cm tall revolved bottle
 (body radius 10.5 cm, neck 3 cm), posed at a tilt.  duck.stl / duck.toml: a
 duck-like union of an ellipsoid body, a head and a beak, 34 cm long, turned.
-The bottle and the duck are the speed benchmark's objects
+The five are among the speed benchmark's 13 objects
 (benchmarks/bench_grasp.py).
 """
 

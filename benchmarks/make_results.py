@@ -2,7 +2,7 @@
 methods compared on seven circles with their families maps, and grasps of
 three example objects with their pictures.
 
-    python benchmarks/make_results.py [--out results]
+    python benchmarks/make_results.py [--out results] [--only table2 compare grasps]
 
 Every number written comes from a run made by this command; the header of
 each file names the machine and the command.
@@ -29,6 +29,9 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
 from paper import FIG14, TABLE1, TABLE2, mapped  # noqa: E402  (tests/paper.py: the paper's tables, test data)
+
+sys.path.insert(0, str(ROOT / "benchmarks"))
+import bench_grasp  # noqa: E402  (benchmarks/bench_grasp.py: the speed section of grasps.md)
 COMMAND = "`python benchmarks/make_results.py`"
 
 
@@ -225,7 +228,33 @@ def grasps_markdown(out: Path, problems_dir: Path) -> str:
     ]
     tail = ["", "Pictures (two views, contact points in yellow): " + ", ".join(
         f"`grasp-{Path(f).stem}.png`" for f in GRASP_OBJECTS) + "."]  # fmt: skip
-    return "\n".join(head + rows + tail) + "\n"
+    return "\n".join(head + rows + tail + speed_markdown()) + "\n"
+
+
+def speed_markdown(planes: int = 256, repeat: int = 1) -> list[str]:
+    """The speed section of grasps.md: `benchmarks/bench_grasp.py`'s table, in seconds and units."""
+    measured, skipped = bench_grasp.run(planes, repeat, echo=lambda line: print(line, flush=True))
+    missed = bench_grasp.missed_goals(measured)
+    lines = [
+        "",
+        "## Speed",
+        "",
+        f"Measured by `benchmarks/bench_grasp.py` (`python benchmarks/bench_grasp.py --planes {planes} --repeat "
+        f"{repeat}` prints the same table), load average {os.getloadavg()[0]:.2f} at the end. Each object's "
+        "search with the default options but `what` says otherwise, one worker and two, after a warm-up of the "
+        "process; a unit (`benchmarks/units.py`, a fixed numpy workload) is timed before and after each object, "
+        "and `units` is the time over their mean. Goals (issue 24): at most "
+        f"{bench_grasp.TARGET_UNITS:g} units with one worker, the same JSON (without timing) for 1 and 2 workers.",
+        "",
+        bench_grasp.HEADER,
+        "|" + "---|" * (bench_grasp.HEADER.count(" | ") + 1),
+        *(bench_grasp.row(m) for m in measured),
+        "",
+        "Goals: " + ("all met." if not missed else "; ".join(missed) + "."),
+    ]
+    if skipped:
+        lines += ["", "Skipped (pybullet_data not installed): " + ", ".join(skipped) + "."]
+    return lines
 
 
 def main() -> None:
@@ -238,15 +267,25 @@ def main() -> None:
         default=str(ROOT / "problems"),
         help="folder of the problem files (default: the repository's problems/)",
     )
+    parser.add_argument(
+        "--only",
+        nargs="+",
+        choices=("table2", "compare", "grasps"),
+        help="regenerate only these files (default all; README.md is always written)",
+    )
     args = parser.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "table2.md").write_text(table2_markdown())
-    print(f"wrote {out / 'table2.md'}")
-    (out / "compare.md").write_text(compare_markdown(out, Path(args.problems)))
-    print(f"wrote {out / 'compare.md'} and the families maps")
-    (out / "grasps.md").write_text(grasps_markdown(out, Path(args.problems)))
-    print(f"wrote {out / 'grasps.md'} and the grasp pictures")
+    only = set(args.only or ("table2", "compare", "grasps"))
+    if "table2" in only:
+        (out / "table2.md").write_text(table2_markdown())
+        print(f"wrote {out / 'table2.md'}")
+    if "compare" in only:
+        (out / "compare.md").write_text(compare_markdown(out, Path(args.problems)))
+        print(f"wrote {out / 'compare.md'} and the families maps")
+    if "grasps" in only:
+        (out / "grasps.md").write_text(grasps_markdown(out, Path(args.problems)))
+        print(f"wrote {out / 'grasps.md'} and the grasp pictures")
     (out / "README.md").write_text(RESULTS_README)
     print(f"wrote {out / 'README.md'}")
 
@@ -257,7 +296,14 @@ Regenerated, never edited by hand:
 
 - {COMMAND} writes `table2.md` (the paper's Table II beside ours), `compare.md` and
   `families-*.png` (the three methods on Table I rows 1-2 and the random circles), `grasps.md` and
-  `grasp-*.png` (the grasp search on `problems/objects/`), and this file;
+  `grasp-*.png` (the grasp search on `problems/objects/`, and its speed on 13 objects in seconds and
+  units: `benchmarks/bench_grasp.py`), and this file; `--only grasps` (or `table2`, `compare`)
+  regenerates only those;
+- `python benchmarks/make_dataset.py --out build/dataset` then `octgrasp batch build/dataset/jobs.jsonl
+  --out build/dataset/records.jsonl --scheduler local --workers 2` and `python
+  benchmarks/dataset_report.py build/dataset` write `dataset.md` and `dataset.png` (pybullet_data's
+  1,000 random objects, scaled and posed by a seeded rule, on Dask: the share graspable, the time per
+  object, failures);
 - `python benchmarks/bench_planner.py --seed 0 1 2 --out results/planner.md` writes `planner.md`
   (the on-line planner's latency);
 - `python benchmarks/bench_planner.py --steps 100 --seed 6 7 8 9 --mode both --multistart 64 --out
