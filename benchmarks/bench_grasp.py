@@ -94,7 +94,9 @@ OBJECTS = (
     Bench(
         "thin disc",
         "radius 13 cm, 8 cm thick, 96 sections, tilted; wrap 1.0",
-        _built("thin-disc", lambda: trimesh.creation.cylinder(radius=13.0, height=8.0, sections=96), (0.0, -0.585, 0.0)),
+        _built(
+            "thin-disc", lambda: trimesh.creation.cylinder(radius=13.0, height=8.0, sections=96), (0.0, -0.585, 0.0)
+        ),
         {"wrap": 1.0},
     ),
     Bench(
@@ -112,9 +114,12 @@ OBJECTS = (
         _built("cereal-box", lambda: trimesh.creation.box(extents=[20.0, 8.0, 30.0]), (0.2, 0.1, 0.3)),
     ),
     Bench("pybullet duck", "duck.obj, m, scale 0.2 (33 cm)", _pybullet("duck.obj", 0.2, (1.57, 0.0, 0.0))),
-    Bench("pybullet teddy", "teddy2_VHACD_CHs.obj, m, scale 0.4 (37 cm)", _pybullet("teddy2_VHACD_CHs.obj", 0.4, (0.0, 0.0, 0.0))),
-    Bench("pybullet soccer ball", "soccerball.obj, m, scale 0.3 (30 cm)", _pybullet("soccerball.obj", 0.3, (0.0, 0.0, 0.0))),
-    Bench("pybullet torus", "torus/torus_textured.obj, m, scale 0.2 (30 cm)", _pybullet("torus/torus_textured.obj", 0.2, (0.4, 0.0, 0.2))),
+    Bench("pybullet teddy", "teddy2_VHACD_CHs.obj, m, scale 0.4 (37 cm)",
+          _pybullet("teddy2_VHACD_CHs.obj", 0.4, (0.0, 0.0, 0.0))),
+    Bench("pybullet soccer ball", "soccerball.obj, m, scale 0.3 (30 cm)",
+          _pybullet("soccerball.obj", 0.3, (0.0, 0.0, 0.0))),
+    Bench("pybullet torus", "torus/torus_textured.obj, m, scale 0.2 (30 cm)",
+          _pybullet("torus/torus_textured.obj", 0.2, (0.4, 0.0, 0.2))),
     Bench("pybullet bunny", "bunny.obj, m, scale 0.2 (40 cm)", _pybullet("bunny.obj", 0.2, (0.0, 0.0, 0.0))),
 )  # fmt: skip
 

@@ -32,6 +32,7 @@ from paper import FIG14, TABLE1, TABLE2, mapped  # noqa: E402  (tests/paper.py: 
 
 sys.path.insert(0, str(ROOT / "benchmarks"))
 import bench_grasp  # noqa: E402  (benchmarks/bench_grasp.py: the speed section of grasps.md)
+
 COMMAND = "`python benchmarks/make_results.py`"
 
 
