@@ -20,11 +20,14 @@ URDF naming one collision mesh, ``NNN.obj`` (a ``.mtl`` beside it), with a unifo
 So object i's job does not depend on ``--count``: the first 50 of a 1,000-object manifest are a
 50-object one.  Written to ``--out``: ``jobs.jsonl`` (the manifest, docs/batches.md: ``mesh`` the
 absolute path of the .obj, ``units`` "m", ``scale``, ``rotation``, ``at``) and ``objects.jsonl``
-(per object: its id, URDF, mesh, the drawn size in cm and the scale, for the report).
+(per object: its id, URDF, mesh, the drawn size in cm and the scale, for the report).  An object
+whose mesh no loader reads gets no job and is listed as ``skipped`` with the reason: pybullet's
+``168.obj`` has only nan vertices.
 
 ``--run`` then runs the batch on Dask, ``octgrasp batch OUT/jobs.jsonl --out OUT/records.jsonl
 --scheduler local --workers 2`` (anything after ``--`` is passed to it, e.g. ``-- --planes 64``),
-and appends the run's wall time to ``OUT/runs.jsonl``; the batch resumes, so a stopped run is
+and appends the run's wall time (with the load averages and a unit of ``benchmarks/units.py``
+before and after it) to ``OUT/runs.jsonl``; the batch resumes, so a stopped run is
 continued by the same command.  ``python benchmarks/dataset_report.py OUT`` writes
 ``results/dataset.md`` and ``results/dataset.png`` from them.
 """
@@ -33,6 +36,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import subprocess
 import sys
 import time
@@ -44,6 +48,7 @@ from typing import Any
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from octgrasp_nlp.core.errors import InputError
 from octgrasp_nlp.objects.loading import load_mesh
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -101,15 +106,20 @@ def dataset_jobs(urdfs: list[Path], seed: int = SEED) -> tuple[list[dict[str, An
     -------
     jobs, objects : list of dict
         ``{"mesh", "units": "m", "scale", "rotation", "at"}`` (JSON-ready, rounded to 12 digits);
-        ``{"id", "urdf", "mesh", "size_cm", "scale", "urdf_scale", "seed"}``.
+        ``{"id", "urdf", "mesh", "size_cm", "scale", "urdf_scale", "seed"}``; an object whose mesh
+        cannot be read gets no job, and ``{"id", "urdf", "mesh", "skipped": why, "seed"}``.
     """
     jobs, objects = [], []
     for index, urdf in enumerate(urdfs):
         mesh, urdf_scale = urdf_mesh(urdf)
-        with warnings.catch_warnings():  # not watertight, and the like: the search says so itself
-            warnings.simplefilter("ignore")
-            extent_m = float(np.max(load_mesh(mesh, units="m").extents)) / 100.0 * urdf_scale
         size, rotation, at = draw(seed, index)
+        try:
+            with warnings.catch_warnings():  # not watertight, and the like: the search says so itself
+                warnings.simplefilter("ignore")
+                extent_m = float(np.max(load_mesh(mesh, units="m").extents)) / 100.0 * urdf_scale
+        except InputError as exc:  # a mesh no loader reads (168.obj's vertices are all nan): no job
+            objects.append({"id": urdf.stem, "urdf": str(urdf), "mesh": str(mesh), "skipped": str(exc), "seed": seed})
+            continue
         scale = float(f"{urdf_scale * size / 100.0 / extent_m:.12g}")
         jobs.append(
             {
@@ -132,15 +142,20 @@ def write_jsonl(path: Path, rows: list[dict[str, Any]]) -> None:
 
 
 def run_batch(out: Path, workers: int, scheduler: str, extra: list[str]) -> int:
-    """Run the manifest by the command line on Dask, appending its wall time to ``runs.jsonl``."""
+    """Run the manifest by the command line on Dask, appending to ``runs.jsonl`` its wall time, the
+    load averages and a unit of time (``benchmarks/units.py``) before and after it."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from units import unit_seconds  # deferred: benchmarks/units.py, only for a run
+
     records = out / "records.jsonl"
-    before = _recorded(records)
+    before, unit, load = _recorded(records), unit_seconds(), os.getloadavg()[0]
     command = [sys.executable, "-m", "octgrasp_nlp", "batch", str(out / "jobs.jsonl"), "--out", str(records),
                "--scheduler", scheduler, "--workers", str(workers), "--quiet", *extra]  # fmt: skip
     started, clock = time.strftime("%Y-%m-%d %H:%M:%S"), time.perf_counter()
     code = subprocess.call(command, stdout=subprocess.DEVNULL)
     run = {"started": started, "seconds": time.perf_counter() - clock, "exit": code, "recorded_before": before,
-           "recorded_after": _recorded(records), "command": ["octgrasp", *command[3:]]}  # fmt: skip
+           "recorded_after": _recorded(records), "load_before": load, "load_after": os.getloadavg()[0],
+           "unit_before_s": unit, "unit_after_s": unit_seconds(), "command": ["octgrasp", *command[3:]]}  # fmt: skip
     with open(out / "runs.jsonl", "a") as fd:
         fd.write(json.dumps(run) + "\n")
     print(json.dumps(run))
@@ -169,7 +184,8 @@ def main() -> int:
     jobs, objects = dataset_jobs(random_urdfs()[: args.count], args.seed)
     write_jsonl(out / "jobs.jsonl", jobs)
     write_jsonl(out / "objects.jsonl", objects)
-    print(f"wrote {out / 'jobs.jsonl'} and {out / 'objects.jsonl'}: {len(jobs)} objects, seed {args.seed}")
+    print(f"wrote {out / 'jobs.jsonl'} and {out / 'objects.jsonl'}: {len(jobs)} jobs of {len(objects)} objects, "
+          f"seed {args.seed}")  # fmt: skip
     return run_batch(out, args.workers, args.scheduler, extra) if args.run else 0
 
 

@@ -99,3 +99,15 @@ def test_a_batch_of_it_and_the_report(five, tmp_path):
     assert [r["record"] is not None for r in rows] == [True, True, False, False, False]
     cells = [cell.strip() for cell in text.split("| objects |")[1].splitlines()[2].split("|")]
     assert cells[1:3] == ["5", "2"] and cells[5:7] == ["0 (0.0 %)", "0 (0.0 %)"]  # none cut short, none failed
+
+
+def test_an_unreadable_mesh_gets_no_job_and_is_listed_as_skipped(tmp_path):
+    """As pybullet's random_urdfs/168/168.obj, whose vertices are all nan: no job, a reason."""
+    (tmp_path / "168.obj").write_text("v nan nan nan\nv nan nan nan\nv nan nan nan\nf 1 2 3\n")
+    urdf = tmp_path / "168.urdf"
+    urdf.write_text(
+        '<robot name="blob168"><link name="l"><collision><geometry>'
+        '<mesh filename="168.obj" scale="0.015 0.015 0.015"/></geometry></collision></link></robot>'
+    )
+    jobs, objects = make_dataset.dataset_jobs([urdf])
+    assert jobs == [] and objects[0]["id"] == "168" and "has no faces" in objects[0]["skipped"]
