@@ -300,11 +300,11 @@ Regenerated, never edited by hand:
   `grasp-*.png` (the grasp search on `problems/objects/`, and its speed on 13 objects in seconds and
   units: `benchmarks/bench_grasp.py`), and this file; `--only grasps` (or `table2`, `compare`)
   regenerates only those;
-- `python benchmarks/make_dataset.py --out build/dataset` then `octgrasp batch build/dataset/jobs.jsonl
-  --out build/dataset/records.jsonl --scheduler local --workers 2` and `python
-  benchmarks/dataset_report.py build/dataset` write `dataset.md` and `dataset.png` (pybullet_data's
-  1,000 random objects, scaled and posed by a seeded rule, on Dask: the share graspable, the time per
-  object, failures);
+- `python benchmarks/make_dataset.py --out build/dataset --run` (the manifest of pybullet_data's
+  1,000 random objects, scaled and posed by a seeded rule, run by `octgrasp batch ... --scheduler
+  local --workers 2`, resumable) then `python benchmarks/dataset_report.py build/dataset` write
+  `dataset.md` and `dataset.png` (the share graspable and held, the time per object, the wall time,
+  failures; docs/batches.md, "A data set");
 - `python benchmarks/bench_planner.py --seed 0 1 2 --out results/planner.md` writes `planner.md`
   (the on-line planner's latency);
 - `python benchmarks/bench_planner.py --steps 100 --seed 6 7 8 9 --mode both --multistart 64 --out
