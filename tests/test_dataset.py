@@ -99,6 +99,12 @@ def test_a_batch_of_it_and_the_report(five, tmp_path):
     assert [r["record"] is not None for r in rows] == [True, True, False, False, False]
     cells = [cell.strip() for cell in text.split("| objects |")[1].splitlines()[2].split("|")]
     assert cells[1:3] == ["5", "2"] and cells[5:7] == ["0 (0.0 %)", "0 (0.0 %)"]  # none cut short, none failed
+    # the report's "graspable" (grasps listed under the object's weight) is --mass 0's status ok
+    weightless = grasp_batch(jobs, tmp_path / "weightless.jsonl", planes=2, top=1, mass=0.0)
+    weightless_ok = {str(Path(r["file"]).resolve()): r["status"] == "ok" for r in weightless}
+    listed = [bool(r["record"]["grasps"]) for r in rows[:2]]
+    assert True in listed  # 001 has a wrap at 2 planes (000 none): the comparison is not vacuous
+    assert [weightless_ok[str(Path(job["mesh"]).resolve())] for job in jobs] == listed
 
 
 def test_an_unreadable_mesh_gets_no_job_and_is_listed_as_skipped(tmp_path):
