@@ -30,10 +30,10 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 from paper import FIG14, TABLE1, TABLE2, mapped  # noqa: E402  (tests/paper.py: the paper's tables, test data)
 
+COMMAND = "`python benchmarks/make_results.py`"
+
 sys.path.insert(0, str(ROOT / "benchmarks"))
 import bench_grasp  # noqa: E402  (benchmarks/bench_grasp.py: the speed section of grasps.md)
-
-COMMAND = "`python benchmarks/make_results.py`"
 
 
 def _fmt(config: np.ndarray) -> str:
