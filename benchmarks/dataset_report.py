@@ -172,6 +172,15 @@ def plot(rows: list[dict[str, Any]], path: Path) -> None:
     plt.close(fig)
 
 
+def _wall_goal(count: int, runs: list[dict[str, Any]], unrun: int, wall: float) -> str:
+    """Whether the wall-time goal is met, or why it cannot be said."""
+    if count < 1000 or not runs:
+        return "not the 1,000 here"
+    if unrun:
+        return f"{unrun} objects not run yet"
+    return "met" if wall <= GOAL_WALL_S else "missed"
+
+
 def report(folder: Path, results: Path) -> str:
     """results/dataset.md's text (and its picture written beside it)."""
     rows, runs, count = joined(folder), read_jsonl(folder / "runs.jsonl"), len(read_jsonl(folder / "objects.jsonl"))
@@ -180,7 +189,7 @@ def report(folder: Path, results: Path) -> str:
     commands = sorted({" ".join(run["command"]) for run in runs})
     plot(rows, results / "dataset.png")
     wall = sum(run["seconds"] for run in runs)
-    failed = verdicts(rows)["failed"].sum()
+    failed, unrun = verdicts(rows)["failed"].sum(), sum(r["record"] is None for r in rows)
     lines = [
         "# A data set: pybullet_data's random objects",
         "",
@@ -202,8 +211,7 @@ def report(folder: Path, results: Path) -> str:
         *summary_lines(rows, runs),
         "",
         f"Goals (issue 24): the 1,000 within {GOAL_WALL_S / 60:.0f} min of wall time "
-        + ("(not the 1,000 here)" if count < 1000 or len(runs) == 0 else ("met" if wall <= GOAL_WALL_S else "missed"))
-        + f"; no failures ({'met' if failed == 0 else 'missed'}).",
+        f"({_wall_goal(count, runs, unrun, wall)}); no failures ({'met' if failed == 0 else 'missed'}).",
         "",
         "Runs (the wall time is their sum; a unit is `benchmarks/units.py`'s, idle about 0.13-0.20 s here):",
         "",
