@@ -157,7 +157,7 @@ def _nearest_two(
     group_start = np.cumsum(counts) - counts
     within = np.arange(total) - np.repeat(group_start, counts)
     candidate = order[np.repeat(lo, counts) + within]
-    diff = feats[candidate] - feats[source]
+    diff = feats[candidate] - np.repeat(feats, counts, axis=0)  # feats[source], by a block copy
     squares = np.einsum("...i,...i->...", diff, diff)  # (total, m)
     largest = squares[:, 0].copy()
     for k in range(1, squares.shape[1]):  # a reduction over a short last axis costs more than this
@@ -171,9 +171,17 @@ def _nearest_two(
     starts, sizes = group_start[nonempty], counts[nonempty]
     rows = np.full((len(sizes), int(sizes.max())), np.inf)
     rows[np.repeat(np.arange(len(sizes)), sizes), within] = key
-    ranked = np.argsort(rows, axis=1, kind="stable")
-    first = starts + ranked[:, 0]
-    after = np.minimum(starts + (ranked[:, 1] if rows.shape[1] > 1 else 0), total - 1)  # a padding's: unused
+    if np.isnan(key).any():  # NaN sorts last but is argmin's first: the stable sort's ranks
+        ranked = np.argsort(rows, axis=1, kind="stable")
+        nearest, runner_up = ranked[:, 0], (ranked[:, 1] if rows.shape[1] > 1 else 0)
+    else:
+        # The stable sort's first two ranks, cheaper: argmin is the first of the least keys,
+        # and, that one masked, again the first of the least of the rest.
+        nearest = np.argmin(rows, axis=1)
+        rows[np.arange(len(sizes)), nearest] = np.inf
+        runner_up = np.argmin(rows, axis=1)
+    first = starts + nearest
+    after = np.minimum(starts + runner_up, total - 1)  # a padding's where sizes == 1: unused
     second = np.where(sizes > 1, dist[after], np.inf)
     return source[first], candidate[first], dist[first], second
 

@@ -1,0 +1,45 @@
+"""Links between grid solutions (:func:`families.neighbour_pairs`) against a brute force."""
+
+import numpy as np
+import pytest
+
+from octgrasp_nlp.exact.families import STEEP_FACTOR, UNIQUE_RATIO, neighbour_pairs
+
+
+def _brute_pairs(feats, cells, grid_shape, periodic, link_cm, all_branches):
+    """Each solution's nearest solution (first in index order among equals) at
+    each forward neighbour, and the second nearest's distance, by loops."""
+    K, P = grid_shape
+    pairs = []
+    for di, dj in ((1, 0), (0, 1), (1, 1), (1, -1)):
+        for i, (ci, cj) in enumerate(cells):
+            ni, nj = ci + di, (cj + dj) % P if periodic else cj + dj
+            if not (ni < K and 0 <= nj < P):
+                continue
+            found = [j for j in range(len(cells)) if tuple(cells[j]) == (ni, nj)]
+            dist = [float(np.sqrt(np.max(np.sum((feats[j] - feats[i]) ** 2, axis=-1)))) for j in found]
+            ranked = sorted(range(len(found)), key=lambda r: dist[r])  # stable: index order among equals
+            if not ranked:
+                continue
+            d1 = dist[ranked[0]]
+            d2 = dist[ranked[1]] if len(ranked) > 1 else np.inf
+            steep = all_branches and d1 <= STEEP_FACTOR * link_cm and d1 <= UNIQUE_RATIO * d2
+            if d1 <= link_cm or steep:
+                pairs.append((i, found[ranked[0]]))
+    return np.array(pairs, dtype=int).reshape(-1, 2)
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_neighbour_pairs_match_a_brute_force_with_ties(seed):
+    """Integer features make many equal distances: the nearest is the first of
+    them and the second nearest's distance is the tie's, as a stable sort
+    orders them."""
+    rng = np.random.default_rng(seed)
+    K, P, n = 4, 5, 60
+    cells = np.stack([rng.integers(0, K, n), rng.integers(0, P, n)], axis=-1)
+    feats = rng.integers(0, 3, (n, 2, 3)).astype(float)
+    periodic, all_branches = bool(seed % 2), bool(seed % 3 == 0)
+    got = neighbour_pairs(feats, cells, (K, P), periodic, 1.5, all_branches=all_branches)
+    want = _brute_pairs(feats, cells, (K, P), periodic, 1.5, all_branches)
+    assert got.dtype == want.dtype and np.array_equal(got, want)
+    assert len(got) > 0
