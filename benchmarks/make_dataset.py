@@ -157,8 +157,8 @@ def run_batch(out: Path, workers: int, scheduler: str, extra: list[str]) -> int:
            "recorded_after": _recorded(records), "load_before": load, "load_after": os.getloadavg()[0],
            "unit_before_s": unit, "unit_after_s": unit_seconds(), "command": ["octgrasp", *command[3:]]}  # fmt: skip
     with open(out / "runs.jsonl", "a") as fd:
-        fd.write(json.dumps(run) + "\n")
-    print(json.dumps(run))
+        fd.write(json.dumps(run, allow_nan=False) + "\n")
+    print(json.dumps(run, allow_nan=False))
     return code
 
 
