@@ -261,7 +261,7 @@ def test_obstacle_tables_scene_targets_and_the_support(tmp_path):
 
 def test_support_warnings_say_when_the_slab_holds_the_base_or_cuts_the_straight_pose(capsys):
     from octgrasp_nlp.core.robot import octarm
-    from octgrasp_nlp.objects.placement import support_warnings
+    from octgrasp_nlp.objects.worldcheck import support_warnings
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -270,8 +270,8 @@ def test_support_warnings_say_when_the_slab_holds_the_base_or_cuts_the_straight_
         beside = load_object(DISC, at=(90.0, 0.0, 40.0), world=World(support=True))
     (cut,) = support_warnings(above, octarm())
     assert "cuts the arm's straight pose" in cut and "z 45.3 to 47.3 cm" in cut
-    (held,) = support_warnings(base, octarm())
-    assert "holds the arm's base" in held
+    held, away = support_warnings(base, octarm())  # and the disc, at z 45.3 and up, does not rest on it
+    assert "holds the arm's base: the origin is inside it" in held and "does not rest on it" in away
     assert support_warnings(beside, octarm()) == []  # 3 x 35 cm wide around x = 90: the base is beside it
     result = grasp_object(base, planes=4)
     assert result.status == "infeasible" and result.reason.startswith("the arm's base lies in the support")

@@ -35,7 +35,8 @@ def box_distance(points: np.ndarray, bounds: np.ndarray) -> np.ndarray:
     return np.linalg.norm(outside, axis=-1)
 
 
-def _bvh(mesh: object) -> fcl.CollisionObject:
+def bvh(mesh: object) -> fcl.CollisionObject:
+    """An FCL collision object of a mesh's triangles (cm), at the identity."""
     model = fcl.BVHModel()
     vertices, faces = np.asarray(mesh.vertices, dtype=float), np.asarray(mesh.faces, dtype=np.int32)
     model.beginModel(len(vertices), len(faces))
@@ -59,7 +60,7 @@ class ObstacleModel:
         self.obstacles = tuple(obstacles)
         self.names = [o.name for o in self.obstacles]
         self.clearance = float(clearance)
-        self._objects = [_bvh(o.mesh) for o in self.obstacles]
+        self._objects = [bvh(o.mesh) for o in self.obstacles]
         self.bounds = np.array([o.mesh.bounds for o in self.obstacles]).reshape(-1, 2, 3)
         self._probe = fcl.CollisionObject(fcl.Sphere(1e-9), fcl.Transform())
 

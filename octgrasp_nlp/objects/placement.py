@@ -17,6 +17,8 @@ reported in the result's ``warnings`` (and by the CLI on stderr), and one on the
   larger than any circle the arm wraps, where the bounds above could not tell (a cube's cuts
   through its centre are 1.41 times its inner radius or more).
 
+With a world, :mod:`worldcheck`'s warnings on the support and the obstacles follow them.
+
 :data:`OCTARM_AT` is a placement for the OctArm (``--at 30 37.5 60``): objects of graspable
 size whose grasp point is put there have grasps with the default options.
 """
@@ -30,7 +32,7 @@ from ..core.circle import model_radii
 from ..core.options import GraspOptions
 from ..core.robot import Robot, octarm
 from .loading import UNIT_NAMES, UNITS, GraspObject
-from .world import SUPPORT_NAME
+from .worldcheck import obstacle_warnings, support_warnings
 
 #: cm: where to put a graspable object's grasp point for the OctArm (``--at 30 37.5 60``).  Tried
 #: with the default options (256 planes, wrap at least a = 0.7) on eight objects in metres centred
@@ -243,24 +245,4 @@ def placement_warnings(
     """
     robot = octarm() if robot is None else robot
     found = [size_warning(obj, robot, wrap, rule), base_warning(obj, robot), reach_warning(obj, robot, wrap, rule)]
-    return [w for w in found if w is not None] + support_warnings(obj, robot)
-
-
-def support_warnings(obj: GraspObject, robot: Robot) -> list[str]:
-    """Warnings on the support (:func:`world.support_slab`), with the numbers: when it holds the
-    arm's base (the origin within the arm's radius of the slab: every configuration is
-    blocked), or cuts the arm's straight pose (from the base along z0, as long as it reaches)."""
-    found = []
-    for slab in (o for o in obj.obstacles if o.name == SUPPORT_NAME):
-        lo, hi = slab.mesh.bounds
-        where = f"x {lo[0]:.1f} to {hi[0]:.1f}, y {lo[1]:.1f} to {hi[1]:.1f}, z {lo[2]:.1f} to {hi[2]:.1f} cm"
-        side = float(np.linalg.norm(np.maximum(lo[:2], 0.0) + np.maximum(-hi[:2], 0.0)))  # base axis to the slab
-        radius = robot.width / 2
-        if side < radius and lo[2] - radius < 0.0 < hi[2] + radius:
-            found.append(f"the support ({where}) holds the arm's base at the origin: every configuration crosses it")
-        elif side < radius and lo[2] - radius < robot.reach and hi[2] + radius > 0.0:
-            found.append(
-                f"the support ({where}) cuts the arm's straight pose (along z0 from the base, {robot.reach:.1f} cm "
-                f"long): the arm must reach around it"
-            )
-    return found
+    return [w for w in found if w is not None] + support_warnings(obj, robot) + obstacle_warnings(obj)

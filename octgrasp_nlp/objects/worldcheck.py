@@ -1,0 +1,145 @@
+"""Is the world where the caller meant it?  Warnings, with numbers, on the support and the obstacles.
+
+Run with the placement checks (:func:`placement.placement_warnings`) and reported in the result's
+``warnings``; none refuses the problem, since each may be meant (a block half sunk in a table, a
+shelf under a hanging object), and the search handles every one of them (an obstacle is never
+entered by the arm, whatever it overlaps):
+
+- the **support** (:func:`world.support_slab`)
+
+  - holds the arm's base: the origin nearer the slab than the tube's radius ``w/2`` plus the
+    clearance (every configuration's base section then starts in it: the search's
+    :meth:`obstacles.ObstacleModel.base_blocker` answers infeasible);
+  - cuts the arm's straight pose (from the base along z0, as long as it reaches);
+  - cuts through the object (its top above the object's lowest point, and its bottom below the
+    highest): by how much, cm;
+  - lies wholly above the object, or more than :data:`REST_TOLERANCE_CM` below its lowest
+    point: the object does not rest on it;
+
+- an **obstacle** (not the support: its own checks above) that **overlaps the object**: their
+  surfaces cross (FCL's collision of the two meshes' BVHs), or, where the mesh is closed, one
+  lies inside the other (a vertex of one inside the other: surfaces that do not cross leave it
+  wholly inside).  The warning says how deep the obstacle's vertices reach into the object when
+  the object is closed (the largest signed distance of its vertices, trimesh's).
+"""
+
+from __future__ import annotations
+
+import fcl
+import numpy as np
+import trimesh
+
+from ..core.robot import Robot
+from .loading import GraspObject
+from .obstacles import box_distance, bvh
+from .world import SUPPORT_NAME, SUPPORT_THICKNESS_CM, Obstacle
+
+#: cm: a support whose top is farther than this below the object's lowest point does not hold it
+#: (a warning says so).  A fixed length, not the arm's delta or the clearance: whether the object
+#: rests on the table does not depend on the arm; 1 cm forgives a slab placed from rounded numbers.
+REST_TOLERANCE_CM = 1.0
+#: Most obstacle vertices whose depth in the object is measured (evenly picked beyond it): the
+#: depth is then a lower bound, said as "at least".
+DEPTH_VERTICES = 2000
+
+
+def _box(lo: np.ndarray, hi: np.ndarray) -> str:
+    return f"x {lo[0]:.1f} to {hi[0]:.1f}, y {lo[1]:.1f} to {hi[1]:.1f}, z {lo[2]:.1f} to {hi[2]:.1f} cm"
+
+
+def _base_and_pose(lo: np.ndarray, hi: np.ndarray, where: str, robot: Robot, clearance: float) -> str | None:
+    """The support's warning on the arm: it holds the base, or cuts the straight pose; None if neither."""
+    radius = robot.width / 2 + clearance
+    gap = float(box_distance(np.zeros(3), np.stack([lo, hi])))  # the origin to the slab, 0 inside
+    if gap < radius:
+        kept = f"w/2 + clearance = {radius:g} cm" if clearance else f"w/2 = {radius:g} cm"
+        said = (
+            "holds the arm's base: the origin is inside it"
+            if gap == 0
+            else (f"is {gap:.2f} cm from the arm's base at the origin, less than {kept}: the base section starts in it")
+        )
+        return f"the support ({where}) {said}, so every configuration crosses it"
+    side = float(np.linalg.norm(np.maximum(lo[:2], 0.0) + np.maximum(-hi[:2], 0.0)))  # base axis to the slab
+    if side < robot.width / 2 and lo[2] - robot.width / 2 < robot.reach and hi[2] + robot.width / 2 > 0.0:
+        return (
+            f"the support ({where}) cuts the arm's straight pose (along z0 from the base, {robot.reach:.1f} cm "
+            f"long): the arm must reach around it"
+        )
+    return None
+
+
+def _rest(top: float, obj: GraspObject, where: str) -> str | None:
+    """The support's warning on the object: it cuts through it, lies above it, or is too far below; None if
+    the object rests on it."""
+    low, high = (float(v) for v in obj.mesh.bounds[:, 2])
+    if top - SUPPORT_THICKNESS_CM >= high:
+        return f"the support ({where}) lies above {obj.name} (its highest point at z = {high:.2f} cm): it holds nothing"
+    if top > low:
+        return (
+            f"the support ({where}) cuts through {obj.name}: its top (z = {top:.2f} cm) is {top - low:.2f} cm above "
+            f"the object's lowest point (z = {low:.2f} cm); --support without a height puts it under the object"
+        )
+    if low - top > REST_TOLERANCE_CM:
+        return (
+            f"the support ({where}) is {low - top:.2f} cm below {obj.name}'s lowest point (z = {low:.2f} cm), more "
+            f"than {REST_TOLERANCE_CM:g} cm: the object does not rest on it; --support without a height puts it under "
+            f"the object"
+        )
+    return None
+
+
+def support_warnings(obj: GraspObject, robot: Robot) -> list[str]:
+    """Warnings on the support (the module docstring), with the numbers: on the arm, then on the object."""
+    found = []
+    for slab in (o for o in obj.obstacles if o.name == SUPPORT_NAME):
+        lo, hi = slab.mesh.bounds
+        where = _box(lo, hi)
+        found += [w for w in (_base_and_pose(lo, hi, where, robot, obj.clearance), _rest(hi[2], obj, where)) if w]
+    return found
+
+
+def _depth(mesh: trimesh.Trimesh, obstacle: trimesh.Trimesh) -> tuple[float, bool]:
+    """How deep the obstacle's vertices reach into the closed ``mesh``, cm (0 when none is inside), and
+    whether every vertex was measured (else the depth is a lower bound)."""
+    vertices = np.asarray(obstacle.vertices, dtype=float)
+    vertices = vertices[box_distance(vertices, mesh.bounds) == 0.0]  # only those in its box can be inside
+    step = max(1, -(-len(vertices) // DEPTH_VERTICES))
+    if len(vertices) == 0:
+        return 0.0, True
+    depth = float(np.max(trimesh.proximity.signed_distance(mesh, vertices[::step])))
+    return max(depth, 0.0), step == 1
+
+
+def overlap(mesh: trimesh.Trimesh, obstacle: Obstacle, model: fcl.CollisionObject) -> tuple[str, str] | None:
+    """How the obstacle overlaps the object's ``mesh`` (its BVH ``model``), in words: a verb ("crosses the
+    surface of") and how deep ("" when not told); None when it does not (or, for a mesh that is not closed,
+    when their surfaces do not cross)."""
+    other = obstacle.mesh
+    lo, hi = mesh.bounds
+    if np.any(other.bounds[0] > hi) or np.any(other.bounds[1] < lo):
+        return None  # their boxes are apart
+    crossing = fcl.collide(model, bvh(other), fcl.CollisionRequest(), fcl.CollisionResult()) > 0
+    inside = not crossing and mesh.is_watertight and bool(mesh.contains(other.vertices[:1])[0])
+    around = not crossing and other.is_watertight and bool(other.contains(mesh.vertices[:1])[0])
+    if not (crossing or inside or around):
+        return None
+    said = "lies inside" if inside else "encloses" if around else "crosses the surface of"
+    if not mesh.is_watertight or around:
+        return said, ""
+    depth, every = _depth(mesh, other)
+    return said, f" (the obstacle's vertices reach {'' if every else 'at least '}{depth:.2f} cm into it)"
+
+
+def obstacle_warnings(obj: GraspObject) -> list[str]:
+    """A warning for each obstacle (the support aside) that overlaps the object (the module docstring)."""
+    found = []
+    model = None
+    for obstacle in (o for o in obj.obstacles if o.name != SUPPORT_NAME):
+        model = bvh(obj.mesh) if model is None else model
+        said = overlap(obj.mesh, obstacle, model)
+        if said:
+            found.append(
+                f"the obstacle {obstacle.name} {said[0]} {obj.name}{said[1]}: the arm keeps out of the obstacle, so it "
+                f"grasps only what is outside it; check its placement (it is placed with the object)"
+            )
+    return found
