@@ -9,7 +9,8 @@ reported in the result's ``warnings`` (and by the CLI on stderr), and one on the
   closed mesh holds the disc of radius ``inner`` (the point's distance to the surface), so
   when ``inner + (w/2 - delta)`` is above the largest, none can either.  Either way the
   warning says which other unit would make the mesh graspable, if one does ("pass --units m");
-- **base**: the arm's base point (0, 0, 0) inside the object or within ``w/2`` of its surface;
+- **base**: the arm's base point (0, 0, 0) inside the object or within ``w/2`` of its surface
+  (for a mesh that is not closed, where inside cannot be told, inside its convex hull);
 - **reach**: the grasp point farther from the base than the arm's total length; when the
   object is also larger than the arm wraps and a smaller unit would make it fit, the warning
   says how tall it is and which unit ("pass --units mm");
@@ -123,7 +124,7 @@ def size_warning(
 
 def base_warning(obj: GraspObject, robot: Robot) -> str | None:
     """A warning when the arm's base point (0, 0, 0) is inside the object or within ``w/2`` of
-    its surface; None otherwise."""
+    its surface, or, for a mesh that is not closed, inside its convex hull; None otherwise."""
     mesh, half = obj.mesh, robot.width / 2
     lo, hi = mesh.bounds
     if np.linalg.norm(np.clip(np.zeros(3), lo, hi)) > half:
@@ -134,6 +135,9 @@ def base_warning(obj: GraspObject, robot: Robot) -> str | None:
         where = "is inside it"
     elif gap < half:
         where = f"is {gap:.2f} cm from its surface, less than w/2 = {half:g} cm"
+    elif not mesh.is_watertight and mesh.convex_hull.contains(origin)[0]:
+        # inside cannot be told for a mesh that is not closed (trimesh's contains needs it): its hull can
+        where = "is inside its convex hull (the mesh is not closed: whether inside the mesh itself cannot be told)"
     else:
         return None
     return f"{obj.name} overlaps the arm's base: the base point (0, 0, 0) {where}; {_placement_fix(robot)}"
