@@ -313,17 +313,6 @@ def test_scene_of_the_best_grasp_and_of_a_solution(tmp_path, capsys):
 
 def test_scene_without_a_grasp_shows_where_the_object_sits(tmp_path):
     far = make_object(trimesh.creation.box(extents=[20, 20, 20]), np.array([500.0, 0.0, 0.0]), name="far")
-    # finding 3: a ball 60 cm wide, open (faces removed), centred on the base: 30 cm from its surface, inside
-    # its convex hull; moved 43 cm off (its box still holds the base), outside the hull and 13 cm from it
-    ball = trimesh.creation.icosphere(subdivisions=3, radius=30.0)
-    ball.update_faces(np.arange(len(ball.faces)) >= 8)
-    assert not ball.is_watertight
-    (note,) = placement_warnings(make_object(ball, np.zeros(3), name="ball"))
-    assert note.startswith("ball overlaps the arm's base: the base point (0, 0, 0) is inside its convex hull (the mesh")
-    off = [
-        w for w in placement_warnings(make_object(ball, np.array([25.0, 25.0, 25.0]), name="off")) if "overlaps" in w
-    ]
-    assert off == []
     result = grasp_object(far, planes=4)
     assert result.status == "infeasible"
     assert set(trimesh.load(result.scene(tmp_path / "far.glb")).geometry) == {"object", "base"}

@@ -111,13 +111,10 @@ def _depth(mesh: trimesh.Trimesh, obstacle: trimesh.Trimesh) -> tuple[float, boo
 
 
 def overlap(mesh: trimesh.Trimesh, obstacle: Obstacle, model: fcl.CollisionObject) -> tuple[str, str] | None:
-    """How the obstacle overlaps the object's ``mesh`` (its BVH ``model``), in words: a verb ("crosses the
-    surface of") and how deep ("" when not told); None when it does not (or, for a mesh that is not closed,
-    when their surfaces do not cross)."""
+    """How the obstacle overlaps the object's ``mesh`` (its BVH ``model``; their boxes meet), in words: a
+    verb ("crosses the surface of") and how deep ("" when not told); None when it does not (or, for a mesh
+    that is not closed, when their surfaces do not cross)."""
     other = obstacle.mesh
-    lo, hi = mesh.bounds
-    if np.any(other.bounds[0] > hi) or np.any(other.bounds[1] < lo):
-        return None  # their boxes are apart
     crossing = fcl.collide(model, bvh(other), fcl.CollisionRequest(), fcl.CollisionResult()) > 0
     inside = not crossing and mesh.is_watertight and bool(mesh.contains(other.vertices[:1])[0])
     around = not crossing and other.is_watertight and bool(other.contains(mesh.vertices[:1])[0])
@@ -134,7 +131,10 @@ def obstacle_warnings(obj: GraspObject) -> list[str]:
     """A warning for each obstacle (the support aside) that overlaps the object (the module docstring)."""
     found = []
     model = None
+    lo, hi = obj.mesh.bounds
     for obstacle in (o for o in obj.obstacles if o.name != SUPPORT_NAME):
+        if np.any(obstacle.mesh.bounds[0] > hi) or np.any(obstacle.mesh.bounds[1] < lo):
+            continue  # their boxes are apart: the object's BVH is built only when some box meets it
         model = bvh(obj.mesh) if model is None else model
         said = overlap(obj.mesh, obstacle, model)
         if said:
