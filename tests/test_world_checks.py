@@ -100,5 +100,12 @@ def test_obstacles_that_overlap_the_object_are_named_with_their_depth(tmp_path):
         assert said == ([] if start is None else [f"the obstacle {name} {said[0].split(f'{name} ', 1)[1]}"]), name
         if start is not None:
             assert start in said[0], (name, said)
+    # an open object (two faces removed): inside it cannot be told, inside its convex hull can
+    mesh = trimesh.creation.box(extents=list(SIZE))
+    mesh.update_faces(np.arange(len(mesh.faces)) >= 2)
+    mesh.export(tmp_path / "open.stl")
+    inside = _block(tmp_path, extents=(4.0, 4.0, 4.0), name="inside")
+    said = obstacle_warnings(_load(str(tmp_path / "open.stl"), obstacles=(inside,)))
+    assert [w.split(":")[0] for w in said] == ["the obstacle inside lies inside the convex hull of open"]
     # the support is not an obstacle here: its own warnings say where it is
     assert obstacle_warnings(_load(block, support=70.0)) == []

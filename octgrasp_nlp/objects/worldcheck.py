@@ -19,7 +19,8 @@ entered by the arm, whatever it overlaps):
 - an **obstacle** (not the support: its own checks above) that **overlaps the object**: their
   surfaces cross (FCL's collision of the two meshes' BVHs), or, where the mesh is closed, one
   lies inside the other (a vertex of one inside the other: surfaces that do not cross leave it
-  wholly inside).  The warning says how deep the obstacle's vertices reach into the object when
+  wholly inside); for an object that is not closed, where inside cannot be told, the obstacle
+  inside its convex hull.  The warning says how deep the obstacle's vertices reach into the object when
   the object is closed (the largest signed distance of its vertices, trimesh's).
 """
 
@@ -113,15 +114,18 @@ def _depth(mesh: trimesh.Trimesh, obstacle: trimesh.Trimesh) -> tuple[float, boo
 def overlap(mesh: trimesh.Trimesh, obstacle: Obstacle, model: fcl.CollisionObject) -> tuple[str, str] | None:
     """How the obstacle overlaps the object's ``mesh`` (its BVH ``model``; their boxes meet), in words: a
     verb ("crosses the surface of") and how deep ("" when not told); None when it does not (or, for a mesh
-    that is not closed, when their surfaces do not cross)."""
+    that is not closed, when their surfaces do not cross and the obstacle is outside its convex hull)."""
     other = obstacle.mesh
     crossing = fcl.collide(model, bvh(other), fcl.CollisionRequest(), fcl.CollisionResult()) > 0
-    inside = not crossing and mesh.is_watertight and bool(mesh.contains(other.vertices[:1])[0])
+    closed = mesh if mesh.is_watertight else mesh.convex_hull  # inside an open mesh cannot be told: its hull's
+    inside = not crossing and bool(closed.contains(other.vertices[:1])[0])
     around = not crossing and other.is_watertight and bool(other.contains(mesh.vertices[:1])[0])
     if not (crossing or inside or around):
         return None
-    said = "lies inside" if inside else "encloses" if around else "crosses the surface of"
-    if not mesh.is_watertight or around:
+    said = "encloses" if around else "crosses the surface of" if crossing else "lies inside"
+    if not mesh.is_watertight:
+        return said + (" the convex hull of" if inside and not around else ""), ""
+    if around:
         return said, ""
     depth, every = _depth(mesh, other)
     return said, f" (the obstacle's vertices reach {'' if every else 'at least '}{depth:.2f} cm into it)"
