@@ -238,6 +238,10 @@ class GraspResult:
         The object's mass and weight (:mod:`objects.mass`); None: weightless, not given.
     safety : float
         The safety factor a grasp had to reach to hold.
+    friction : float
+        The friction coefficient mu the holding was judged with.
+    gravity : (3,) float
+        The unit direction of gravity in the base frame the holding was judged with.
     """
 
     status: str
@@ -250,6 +254,8 @@ class GraspResult:
     reason: str | None = None
     mass: ObjectMass | None = None
     safety: float = 2.0
+    friction: float = 0.5
+    gravity: tuple[float, float, float] = (0.0, 0.0, -1.0)
 
     def to_dict(self, timing: bool = True) -> dict[str, Any]:
         mass = self.mass if self.mass is not None else ObjectMass(0.0, 0.0, "given")
@@ -261,6 +267,8 @@ class GraspResult:
             **mass.to_dict(),
             "g_m_s2": GRAVITY_M_S2,
             "safety": self.safety,
+            "friction": self.friction,
+            "gravity": [float(g) for g in self.gravity],
             "limits": arm_limits(self.robot),
             "width": self.robot.width,
             "delta": self.robot.delta,
@@ -390,11 +398,16 @@ class GraspResult:
         return "\n".join(lines)
 
     def weight_line(self) -> str:
-        """The object's weight, how it was found, and the arm's limits' source, in a line."""
+        """The object's weight, how it was found, the friction coefficient, gravity's direction and the
+        arm's limits' source, in a line."""
         mass = self.mass if self.mass is not None else ObjectMass(0.0, 0.0, "given")
         how = "given" if mass.source == "given" else f"{mass.density_kg_m3:g} kg/m^3 x {mass.source.split(' x ')[1]}"
         weight = "weightless" if mass.weightless else f"{mass.mass_kg:.4g} kg ({how}), weight {mass.weight_N:.4g} N"
-        return f"object {weight}, safety factor {self.safety:g}; arm limits: {self.robot.limits_source}"
+        down = ", ".join(f"{g + 0.0:.4g}" for g in self.gravity)  # + 0.0: no "-0"
+        return (
+            f"object {weight}, safety factor {self.safety:g}, mu {self.friction:g}, gravity ({down}); "
+            f"arm limits: {self.robot.limits_source}"
+        )
 
     def _world_line(self) -> list[str]:
         """The table's line on the obstacles (none without): their names, what they blocked, the
