@@ -6,6 +6,9 @@ import json
 import math
 from pathlib import Path
 
+import pytest
+
+from octgrasp_nlp import GraspOptions, InputError
 from octgrasp_nlp.cli.commands import main
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -22,3 +25,16 @@ def test_the_answer_records_friction_and_gravity_as_the_batch_header_names_them(
     assert main(["grasp", DISC, *FAST, "--friction", "0.9", "--gravity", "3", "0", "-4"]) == 0
     weight = [line for line in capsys.readouterr().out.splitlines() if line.startswith("object ")]
     assert len(weight) == 1 and "safety factor 2, mu 0.9, gravity (0.6, 0, -0.8); arm limits" in weight[0]
+
+
+@pytest.mark.parametrize("flag", ["--top", "--planes"])
+def test_top_0_is_refused_like_planes_0(flag, capsys):
+    assert main(["grasp", DISC, *FAST, flag, "0"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and err.count("\n") == 1 and ">= 1" in err, err
+
+
+def test_the_api_refuses_top_0_naming_it():
+    with pytest.raises(InputError, match=r"top must be an integer >= 1, got 0"):
+        GraspOptions(top=0)
+    assert GraspOptions(top=1).top == 1

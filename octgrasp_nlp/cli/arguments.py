@@ -206,7 +206,7 @@ def add_grasp_options(g: argparse.ArgumentParser, planes: int = 256) -> None:
         help=f"one of {', '.join(GRASP_OBJECTIVES)} (default max-wrap; feasible chooses alike, every configuration "
         "wrapping the most); min-s1 needs --method nlp",
     )
-    g.add_argument("--top", type=count, default=5, help="grasps to report: the first of the ranking (default 5)")
+    g.add_argument("--top", type=positive, default=5, help="grasps to report: the first of the ranking (default 5)")
     g.add_argument(
         "--max-solves", type=count, metavar="N", help="search at most N (circle, model) pairs (status partial)"
     )

@@ -179,7 +179,7 @@ class GraspOptions:
         already wraps the most.  ``min-s1`` needs ``nlp`` (the exact and
         sweep methods do not optimise): refused with the others.
     top : int
-        Grasps to return: the first ``top`` of the ranking.
+        Grasps to return (>= 1): the first ``top`` of the ranking.
     max_solves : int or None
         Largest number of (circle, model) pairs searched; None: every
         screened pair (the complete search).
@@ -245,7 +245,7 @@ class GraspOptions:
         check_count(self.planes, "planes", 1, MAX_PLANES)
         if isinstance(self.wrap, bool) or not isinstance(self.wrap, (int, float)) or not 0 < self.wrap <= 2:
             raise InputError(f"wrap must be in (0, 2], got {self.wrap!r}")
-        check_count(self.top, "top", 0, MAX_TOP)
+        check_count(self.top, "top", 1, MAX_TOP)
         if self.max_solves is not None:
             check_count(self.max_solves, "max solves", 0, MAX_SOLVES)
         check_count(self.workers, "workers", 1, MAX_WORKERS)
