@@ -470,10 +470,8 @@ def grasp_object(
     uncertified, notes = _uncertified(report, pairs, refined)
     stats = _stats(total, len(pairs), refined, searches, uncertified, hold_ms, world_stats(world, walled, searches))
     obj = replace(obj, warnings=obj.warnings + notes)
-    seconds = time.perf_counter() - started
-    return GraspResult(
-        status, obj, robot, grasps, report, stats, seconds, reason, mass=mass, safety=options.safety,
-        friction=options.friction, gravity=options.gravity)  # fmt: skip
+    return GraspResult(status, obj, robot, grasps, report, stats, time.perf_counter() - started, reason, mass=mass,
+        safety=options.safety, friction=options.friction, gravity=options.gravity)  # fmt: skip
 
 
 def grasp(
