@@ -38,3 +38,33 @@ def test_the_api_refuses_top_0_naming_it():
     with pytest.raises(InputError, match=r"top must be an integer >= 1, got 0"):
         GraspOptions(top=0)
     assert GraspOptions(top=1).top == 1
+
+
+@pytest.mark.parametrize(
+    "option, name, message",
+    [
+        ("--json", "missing/x.json", "its folder does not exist"),
+        ("--json", ".", "it is a directory"),
+        ("--plot", "missing/x.png", "its folder does not exist"),
+        ("--plot", "out.txt", "cannot write a picture as .txt"),
+        ("--scene", "missing/x.glb", "its folder does not exist"),
+        ("--scene", "x.png", "must end in .glb or .html"),
+    ],
+)
+def test_bad_output_paths_are_refused_before_the_search(option, name, message, tmp_path, capsys, monkeypatch):
+    import octgrasp_nlp.grasping.pipeline as pipeline  # noqa: PLC0415 (patched: the search must not run)
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(pipeline, "grasp_object", lambda *a, **k: pytest.fail("the search ran"))
+    assert main(["grasp", DISC, *FAST, option, name]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and err.count("\n") == 1 and message in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == []  # nothing written
+
+
+def test_good_output_paths_are_written(tmp_path, capsys):
+    out = [tmp_path / "a.json", tmp_path / "a.png", tmp_path / "a.glb"]
+    args = ["--json", str(out[0]), "--plot", str(out[1]), "--scene", str(out[2])]
+    assert main(["grasp", DISC, *FAST, "--mass", "0", *args]) == 0
+    assert json.loads(out[0].read_text())["status"] == "ok"
+    assert out[1].read_bytes()[:4] == b"\x89PNG" and out[2].read_bytes()[:4] == b"glTF"

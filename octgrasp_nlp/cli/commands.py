@@ -73,13 +73,24 @@ def _emit(result: Any, args: argparse.Namespace) -> None:
 # and trimesh cost about a second to import, which --help never needs.
 
 
-def _check_scene_path(args: argparse.Namespace) -> None:
-    """A ``--scene`` path of the wrong kind is refused before any solving."""
+def _check_output_paths(args: argparse.Namespace) -> None:
+    """The ``--json``, ``--plot`` and ``--scene`` paths, refused before any solving when they cannot
+    be written: a missing folder or a directory (as ``batch --out``), a picture or scene suffix
+    of no format written."""
+    from ..batch.batchfile import check_output  # deferred: the batch layer, only when writing (see above)
+
+    if args.json and args.json != "-":
+        check_output(args.json)
+    if getattr(args, "plot", None):
+        from ..viz.views import check_figure_path  # deferred: numpy, matplotlib (see above)
+
+        check_figure_path(check_output(args.plot))
     if getattr(args, "scene", None):
         from ..viz.scene import SUFFIXES  # deferred: trimesh (see above)
 
         if Path(args.scene).suffix.lower() not in SUFFIXES:
             raise InputError(f"--scene {args.scene}: the file must end in {' or '.join(SUFFIXES)}")
+        check_output(args.scene)
 
 
 def _load_problem(args: argparse.Namespace) -> Any:
@@ -104,7 +115,7 @@ def _run_solve(args: argparse.Namespace) -> None:
     from ..core.reference import read_reference  # deferred: casadi, scipy (see above)
     from ..solving.solver import solve  # deferred: casadi, scipy (see above)
 
-    _check_scene_path(args)
+    _check_output_paths(args)
     problem = _load_problem(args)
     if (args.object or args.start) and not args.approach:
         raise InputError("--object and --start are options of --approach")
@@ -151,6 +162,7 @@ def _approach(problem: Any, result: Any, args: argparse.Namespace) -> None:
 def _run_compare(args: argparse.Namespace) -> None:
     from ..solving.comparison import compare  # deferred: casadi, scipy (see above)
 
+    _check_output_paths(args)
     _emit(compare(_load_problem(args), seed=args.seed, starts=args.starts), args)
 
 
@@ -199,7 +211,7 @@ def _run_grasp(args: argparse.Namespace) -> None:
     from ..objects.loading import load_object  # deferred: trimesh (see above)
     from ..objects.placement import placement_warnings  # deferred: trimesh (see above)
 
-    _check_scene_path(args)
+    _check_output_paths(args)
     settings = _grasp_settings(args)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # a non-watertight mesh is reported in the result's warnings

@@ -175,6 +175,18 @@ def two_views(
     return fig
 
 
+def check_figure_path(path: str | Path) -> Path:
+    """``path`` if :func:`save_figure` can write its format (the suffix's; none: PNG), else an
+    InputError naming the formats, so that a bad picture path fails before the work that draws it."""
+    from matplotlib.backend_bases import FigureCanvasBase  # deferred: matplotlib, only for pictures (see pyplot)
+
+    suffix = Path(path).suffix.lstrip(".").lower()
+    formats = sorted(FigureCanvasBase.get_supported_filetypes())
+    if suffix and suffix not in formats:
+        raise InputError(f"cannot write a picture as .{suffix}: use .png (or {', '.join('.' + f for f in formats)})")
+    return Path(path)
+
+
 def save_figure(plt: Any, fig: Any, path: str | Path, tight: bool = False) -> Path:
     """Write a figure to PNG (or the format the suffix names), rendered in
     memory and then written atomically (:func:`atomicio.write_atomic`: a full
