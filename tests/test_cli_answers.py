@@ -8,8 +8,9 @@ from pathlib import Path
 
 import pytest
 
-from octgrasp_nlp import GraspOptions, InputError
+from octgrasp_nlp import GraspOptions, InputError, grasp, load_object
 from octgrasp_nlp.cli.commands import main
+from octgrasp_nlp.grasping.pipeline import grasp_object
 
 ROOT = Path(__file__).resolve().parents[1]
 DISC = str(ROOT / "problems" / "objects" / "disc.toml")
@@ -68,3 +69,29 @@ def test_good_output_paths_are_written(tmp_path, capsys):
     assert main(["grasp", DISC, *FAST, "--mass", "0", *args]) == 0
     assert json.loads(out[0].read_text())["status"] == "ok"
     assert out[1].read_bytes()[:4] == b"\x89PNG" and out[2].read_bytes()[:4] == b"glTF"
+
+
+@pytest.mark.parametrize("keyword", [{"rotate": (0.5, 0.0, 0.0)}, {"bogus": 1}])
+def test_a_bad_grasp_keyword_is_an_input_error_before_the_mesh_loads(keyword, monkeypatch):
+    import octgrasp_nlp.grasping.pipeline as pipeline  # noqa: PLC0415 (patched: the mesh must not load)
+
+    monkeypatch.setattr(pipeline, "load_object", lambda *a, **k: pytest.fail("the mesh was loaded"))
+    name = next(iter(keyword))
+    with pytest.raises(InputError, match=rf"unknown grasp keyword '{name}' \(the settings: planes, wrap") as caught:
+        grasp(DISC, **keyword)
+    assert "pose (Pose: units, scale, translation, rotation, at" in str(caught.value)
+
+
+def test_grasp_object_names_a_bad_keyword_and_the_valid_ones():
+    with pytest.raises(InputError, match=r"unknown grasp keyword 'bogus' \(the settings: planes, .*safety; besides"):
+        grasp_object(load_object(DISC), bogus=1)
+
+
+def test_the_holding_results_are_read_from_python_as_the_json_gives_them():
+    found = grasp(DISC, planes=8, top=1, mass=0.2)
+    best = found.grasps[0]
+    hold = best.holding()
+    quality = found.to_dict()["grasps"][0]["quality"]
+    assert {k: quality[k] for k in hold} == hold  # the JSON's quality holds the same values
+    assert hold["safety_factor"] == pytest.approx(hold["payload_N"] / (0.2 * 9.81))
+    assert hold["holds"] is best.holds is (hold["safety_factor"] >= 2)

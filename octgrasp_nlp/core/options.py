@@ -7,7 +7,8 @@ check its arguments before any numerical package is imported.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
+from typing import Any, Mapping
 
 from .errors import InputError
 from .limits import MAX_PLANES, MAX_REFINE, MAX_SOLVES, MAX_STARTS, MAX_TOP, MAX_WORKERS, check_limit
@@ -265,3 +266,22 @@ class GraspOptions:
             raise InputError(f"gravity must be a non-zero finite 3-vector, got {self.gravity!r}")
         object.__setattr__(self, "gravity", tuple(g / norm for g in gravity))
         object.__setattr__(self, "time_limit", check_seconds(self.time_limit))
+
+
+def check_settings(settings: Mapping[str, Any], besides: tuple[str, ...] = ()) -> None:
+    """An InputError naming every keyword of ``settings`` that is no field of :class:`GraspOptions`,
+    and the fields (and ``besides``, the caller's own keywords), so that a misspelt setting is
+    refused before any work and says what was meant."""
+    known = tuple(f.name for f in fields(GraspOptions))
+    unknown = [repr(k) for k in settings if k not in known]
+    if unknown:
+        own = f"; besides them: {', '.join(besides)}" if besides else ""
+        raise InputError(f"unknown grasp keyword {', '.join(unknown)} (the settings: {', '.join(known)}{own})")
+
+
+def grasp_options(options: GraspOptions | None, settings: Mapping[str, Any]) -> GraspOptions:
+    """The search settings given as one value or as keywords (:func:`check_settings`), not both."""
+    if options is not None and settings:
+        raise InputError("give the grasp settings as options=GraspOptions(...) or as keywords, not both")
+    check_settings(settings, ("robot", "progress", "options"))
+    return GraspOptions(**settings) if options is None else options

@@ -34,9 +34,8 @@ import numpy as np
 import trimesh
 
 from ..core.circle import model_radii
-from ..core.errors import InputError
 from ..core.models import GraspModel
-from ..core.options import GraspOptions
+from ..core.options import GraspOptions, check_settings, grasp_options
 from ..core.robot import Robot, octarm
 from ..objects.collision import ObjectModel
 from ..objects.crosssections import Candidate, CutReport, candidate_circles
@@ -435,9 +434,7 @@ def grasp_object(
     -------
     GraspResult
     """
-    if options is not None and settings:
-        raise InputError("give the grasp settings as options=GraspOptions(...) or as keywords, not both")
-    options = GraspOptions(**settings) if options is None else options
+    options = grasp_options(options, settings)
     started = time.perf_counter()
     deadline = Deadline.after(options.time_limit)
     robot, obj, mass = _weighed(obj, robot, options)  # the caller's object is left as it was
@@ -474,6 +471,11 @@ def grasp_object(
         safety=options.safety, friction=options.friction, gravity=options.gravity)  # fmt: skip
 
 
+#: :func:`grasp`'s own keywords (the object's placement, the arm, how it runs), besides the settings.
+PLACEMENT_KEYWORDS = ("robot", "grasp_point", "units", "at", "scale", "pose (Pose: units, scale, translation, "
+                      "rotation, at, grasp_point)", "options", "progress")  # fmt: skip
+
+
 def grasp(
     target: Any,
     robot: Robot | None = None,
@@ -494,8 +496,11 @@ def grasp(
     the keywords go over it).
     ``settings`` go to :func:`grasp_object`: ``options=GraspOptions(...)``, or its fields as
     keywords (planes, wrap, method, objective, top, workers, time_limit ...); a bad one is an
-    InputError.
+    InputError (checked before the mesh is read).  To turn or move the object:
+    ``pose=Pose(rotation=(rx, ry, rz), at=(x, y, z))`` (rad, cm; :class:`objects.Pose`).
     """
+    # the placement keywords, besides the settings: named in the error of a bad keyword
+    check_settings({k: v for k, v in settings.items() if k not in ("options", "progress")}, PLACEMENT_KEYWORDS)
     if isinstance(target, GraspObject):
         obj = target
     elif isinstance(target, (trimesh.Trimesh, str, Path)):
