@@ -95,3 +95,24 @@ def test_the_holding_results_are_read_from_python_as_the_json_gives_them():
     assert {k: quality[k] for k in hold} == hold  # the JSON's quality holds the same values
     assert hold["safety_factor"] == pytest.approx(hold["payload_N"] / (0.2 * 9.81))
     assert hold["holds"] is best.holds is (hold["safety_factor"] >= 2)
+
+
+def test_density_0_is_refused_on_the_command_line_in_the_api_and_in_object_files(tmp_path, capsys):
+    assert main(["grasp", DISC, *FAST, "--density", "0"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and err.count("\n") == 1 and "density must be > 0" in err and "mass 0" in err
+    with pytest.raises(InputError, match="density must be > 0"):
+        GraspOptions(density=0)
+    assert GraspOptions(density=1e-9).density == 1e-9
+    toml = tmp_path / "light.toml"
+    toml.write_text('[object]\nshape = "box"\nextents = [10.0, 10.0, 10.0]\ndensity = 0\n')
+    with pytest.raises(InputError, match="object.density must be > 0"):
+        load_object(toml)
+
+
+def test_weightless_squeeze_is_0_where_the_cones_hold_a_weight_and_null_where_they_hold_none():
+    found = grasp(DISC, planes=8, top=5, mass=0)
+    qualities = [g.holding() for g in found.grasps]
+    assert qualities and all(q["safety_factor"] is None and q["holds"] for q in qualities)
+    for q in qualities:  # as docs/objects.md says
+        assert (q["required_squeeze_N"] == 0.0) if q["payload_N"] > 0 else (q["required_squeeze_N"] is None)

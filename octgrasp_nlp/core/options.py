@@ -52,6 +52,15 @@ def check_amount(value: object, what: str, high: float) -> float:
     return float(value)
 
 
+def check_density(value: object, what: str = "density") -> float:
+    """A density (kg/m^3) in (0, :data:`MAX_MASS`], else an InputError: a density of 0 would
+    be a weightless object in disguise; a mass of 0 says that."""
+    density = check_amount(value, what, MAX_MASS)
+    if density == 0:
+        raise InputError(f"{what} must be > 0 kg/m^3 (for a weightless object give mass 0), got {value!r}")
+    return density
+
+
 def check_seconds(value: object, what: str = "time limit") -> float | None:
     """None, or a positive finite number of seconds, else an InputError."""
     if value is None:
@@ -228,10 +237,10 @@ class GraspOptions:
     def __post_init__(self) -> None:
         check_choice(self.method, METHODS, "method")
         check_choice(self.objective, GRASP_OBJECTIVES, "objective")
-        for name in ("mass", "density"):
-            value = getattr(self, name)
-            if value is not None:
-                object.__setattr__(self, name, check_amount(value, name, MAX_MASS))
+        if self.mass is not None:
+            object.__setattr__(self, "mass", check_amount(self.mass, "mass", MAX_MASS))
+        if self.density is not None:
+            object.__setattr__(self, "density", check_density(self.density))
         if self.mass is not None and self.density is not None:
             raise InputError("give the object's mass or its density, not both")
         object.__setattr__(self, "safety", check_amount(self.safety, "safety factor", MAX_SAFETY))

@@ -50,6 +50,7 @@ from ..core.limits import (
     check_scale,
     regular_file_size,
 )
+from ..core.options import check_density
 from ..core.problem import read_toml, vector3
 from .mass import check_mass
 from .pose import KEYS as POSE_KEYS
@@ -566,8 +567,10 @@ def _tuple(vector: np.ndarray | None) -> tuple[float, float, float] | None:
 
 
 def _file_mass(table: Mapping[str, Any], key: str) -> float | None:
-    """The file's ``mass`` or ``density`` (checked by :func:`mass.check_mass`), None when not given."""
-    return None if key not in table else check_mass(table[key], f"object.{key}")
+    """The file's ``mass`` or ``density`` (checked by :func:`mass.check_mass`, a density by
+    :func:`options.check_density`: > 0), None when not given."""
+    check = check_density if key == "density" else check_mass
+    return None if key not in table else check(table[key], f"object.{key}")
 
 
 def mesh_formats() -> list[str]:

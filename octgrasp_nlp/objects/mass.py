@@ -20,7 +20,7 @@ import numpy as np
 import trimesh
 
 from ..core.errors import InputError
-from ..core.options import MAX_MASS, check_amount
+from ..core.options import MAX_MASS, check_amount, check_density
 
 #: Standard gravity, m/s^2 (rounded: the weights are N = kg x 9.81).
 GRAVITY_M_S2 = 9.81
@@ -124,7 +124,7 @@ def object_mass(
         kg = check_mass(given, "mass")
         return ObjectMass(kg, kg * GRAVITY_M_S2, "given"), []
     chosen = density if density is not None else file_density
-    rho = DEFAULT_DENSITY_KG_M3 if chosen is None else check_mass(chosen, "density")
+    rho = DEFAULT_DENSITY_KG_M3 if chosen is None else check_density(chosen)
     volume, own = mesh_volume_cm3(mesh)
     kg = rho * volume * M3_PER_CM3
     source = "density x mesh volume" if own else "density x convex hull volume"
