@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import math
 from pathlib import Path
@@ -116,3 +117,20 @@ def test_weightless_squeeze_is_0_where_the_cones_hold_a_weight_and_null_where_th
     assert qualities and all(q["safety_factor"] is None and q["holds"] for q in qualities)
     for q in qualities:  # as docs/objects.md says
         assert (q["required_squeeze_N"] == 0.0) if q["payload_N"] > 0 else (q["required_squeeze_N"] is None)
+
+
+COLLADA = """<?xml version="1.0" encoding="utf-8"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+  <asset><unit name="meter" meter="1"/><up_axis>Z_UP</up_axis></asset>
+</COLLADA>
+"""
+
+
+def test_a_collada_file_without_pycollada_says_to_install_it(tmp_path, capsys):
+    if importlib.util.find_spec("collada") is not None:
+        pytest.skip("pycollada is installed: trimesh reads the file")
+    dae = tmp_path / "duck.dae"
+    dae.write_text(COLLADA)  # valid XML: the missing package is the cause
+    assert main(["grasp", str(dae), *FAST]) == 2
+    err = capsys.readouterr().err
+    assert err == f"error: cannot read {dae}: trimesh needs pycollada to read DAE files (pip install pycollada)\n"

@@ -31,6 +31,7 @@ of mass of a watertight mesh, else the centroid of its surface
 from __future__ import annotations
 
 import difflib
+import importlib.util
 import math
 import warnings
 from dataclasses import dataclass, field
@@ -195,11 +196,18 @@ def _as_mesh(loaded: Any, source: str) -> trimesh.Trimesh:
     return loaded
 
 
+#: Formats trimesh reads only with an optional package: the suffix, the module, the package to install.
+LOADER_PACKAGES = {".dae": ("collada", "pycollada")}
+
+
 def unreadable_mesh(path: Path, exc: Exception) -> InputError:
     """The error for a file trimesh cannot load, in words: its loaders raise
     whatever their parsing meets (an index error, a missing optional package
     it wanted for guessing a text encoding ...), none of it meant for a user."""
     kind = path.suffix.lstrip(".").upper() or "mesh"
+    module, package = LOADER_PACKAGES.get(path.suffix.lower(), (None, None))
+    if isinstance(exc, ImportError) and module is not None and importlib.util.find_spec(module) is None:
+        return InputError(f"cannot read {path}: trimesh needs {package} to read {kind} files (pip install {package})")
     if isinstance(exc, ImportError):
         return InputError(f"cannot read {path}: it is neither a binary {kind} file nor UTF-8 text")
     if isinstance(exc, MemoryError):
