@@ -7,7 +7,8 @@ check its arguments before any numerical package is imported.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
+from typing import Any, Mapping
 
 from .errors import InputError
 from .limits import MAX_PLANES, MAX_REFINE, MAX_SOLVES, MAX_STARTS, MAX_TOP, MAX_WORKERS, check_limit
@@ -49,6 +50,15 @@ def check_amount(value: object, what: str, high: float) -> float:
     if not (math.isfinite(value) and 0 <= value <= high):
         raise InputError(f"{what} must be in [0, {high:g}], got {value!r}")
     return float(value)
+
+
+def check_density(value: object, what: str = "density") -> float:
+    """A density (kg/m^3) in (0, :data:`MAX_MASS`], else an InputError: a density of 0 would
+    be a weightless object in disguise; a mass of 0 says that."""
+    density = check_amount(value, what, MAX_MASS)
+    if density == 0:
+        raise InputError(f"{what} must be > 0 kg/m^3 (for a weightless object give mass 0), got {value!r}")
+    return density
 
 
 def check_seconds(value: object, what: str = "time limit") -> float | None:
@@ -179,7 +189,7 @@ class GraspOptions:
         already wraps the most.  ``min-s1`` needs ``nlp`` (the exact and
         sweep methods do not optimise): refused with the others.
     top : int
-        Grasps to return: the first ``top`` of the ranking.
+        Grasps to return (>= 1): the first ``top`` of the ranking.
     max_solves : int or None
         Largest number of (circle, model) pairs searched; None: every
         screened pair (the complete search).
@@ -227,10 +237,10 @@ class GraspOptions:
     def __post_init__(self) -> None:
         check_choice(self.method, METHODS, "method")
         check_choice(self.objective, GRASP_OBJECTIVES, "objective")
-        for name in ("mass", "density"):
-            value = getattr(self, name)
-            if value is not None:
-                object.__setattr__(self, name, check_amount(value, name, MAX_MASS))
+        if self.mass is not None:
+            object.__setattr__(self, "mass", check_amount(self.mass, "mass", MAX_MASS))
+        if self.density is not None:
+            object.__setattr__(self, "density", check_density(self.density))
         if self.mass is not None and self.density is not None:
             raise InputError("give the object's mass or its density, not both")
         object.__setattr__(self, "safety", check_amount(self.safety, "safety factor", MAX_SAFETY))
@@ -245,7 +255,7 @@ class GraspOptions:
         check_count(self.planes, "planes", 1, MAX_PLANES)
         if isinstance(self.wrap, bool) or not isinstance(self.wrap, (int, float)) or not 0 < self.wrap <= 2:
             raise InputError(f"wrap must be in (0, 2], got {self.wrap!r}")
-        check_count(self.top, "top", 0, MAX_TOP)
+        check_count(self.top, "top", 1, MAX_TOP)
         if self.max_solves is not None:
             check_count(self.max_solves, "max solves", 0, MAX_SOLVES)
         check_count(self.workers, "workers", 1, MAX_WORKERS)
@@ -265,3 +275,22 @@ class GraspOptions:
             raise InputError(f"gravity must be a non-zero finite 3-vector, got {self.gravity!r}")
         object.__setattr__(self, "gravity", tuple(g / norm for g in gravity))
         object.__setattr__(self, "time_limit", check_seconds(self.time_limit))
+
+
+def check_settings(settings: Mapping[str, Any], besides: tuple[str, ...] = ()) -> None:
+    """An InputError naming every keyword of ``settings`` that is no field of :class:`GraspOptions`,
+    and the fields (and ``besides``, the caller's own keywords), so that a misspelt setting is
+    refused before any work and says what was meant."""
+    known = tuple(f.name for f in fields(GraspOptions))
+    unknown = [repr(k) for k in settings if k not in known]
+    if unknown:
+        own = f"; besides them: {', '.join(besides)}" if besides else ""
+        raise InputError(f"unknown grasp keyword {', '.join(unknown)} (the settings: {', '.join(known)}{own})")
+
+
+def grasp_options(options: GraspOptions | None, settings: Mapping[str, Any]) -> GraspOptions:
+    """The search settings given as one value or as keywords (:func:`check_settings`), not both."""
+    if options is not None and settings:
+        raise InputError("give the grasp settings as options=GraspOptions(...) or as keywords, not both")
+    check_settings(settings, ("robot", "progress", "options"))
+    return GraspOptions(**settings) if options is None else options

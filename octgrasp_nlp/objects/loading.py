@@ -31,6 +31,7 @@ of mass of a watertight mesh, else the centroid of its surface
 from __future__ import annotations
 
 import difflib
+import importlib.util
 import math
 import warnings
 from dataclasses import dataclass, field
@@ -50,6 +51,7 @@ from ..core.limits import (
     check_scale,
     regular_file_size,
 )
+from ..core.options import check_density
 from ..core.problem import read_toml, vector3
 from .mass import check_mass
 from .pose import KEYS as POSE_KEYS
@@ -194,11 +196,18 @@ def _as_mesh(loaded: Any, source: str) -> trimesh.Trimesh:
     return loaded
 
 
+#: Formats trimesh reads only with an optional package: the suffix, the module, the package to install.
+LOADER_PACKAGES = {".dae": ("collada", "pycollada")}
+
+
 def unreadable_mesh(path: Path, exc: Exception) -> InputError:
     """The error for a file trimesh cannot load, in words: its loaders raise
     whatever their parsing meets (an index error, a missing optional package
     it wanted for guessing a text encoding ...), none of it meant for a user."""
     kind = path.suffix.lstrip(".").upper() or "mesh"
+    module, package = LOADER_PACKAGES.get(path.suffix.lower(), (None, None))
+    if isinstance(exc, ImportError) and module is not None and importlib.util.find_spec(module) is None:
+        return InputError(f"cannot read {path}: trimesh needs {package} to read {kind} files (pip install {package})")
     if isinstance(exc, ImportError):
         return InputError(f"cannot read {path}: it is neither a binary {kind} file nor UTF-8 text")
     if isinstance(exc, MemoryError):
@@ -566,8 +575,10 @@ def _tuple(vector: np.ndarray | None) -> tuple[float, float, float] | None:
 
 
 def _file_mass(table: Mapping[str, Any], key: str) -> float | None:
-    """The file's ``mass`` or ``density`` (checked by :func:`mass.check_mass`), None when not given."""
-    return None if key not in table else check_mass(table[key], f"object.{key}")
+    """The file's ``mass`` or ``density`` (checked by :func:`mass.check_mass`, a density by
+    :func:`options.check_density`: > 0), None when not given."""
+    check = check_density if key == "density" else check_mass
+    return None if key not in table else check(table[key], f"object.{key}")
 
 
 def mesh_formats() -> list[str]:
