@@ -41,7 +41,6 @@ import subprocess
 import sys
 import time
 import warnings
-import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Any
 
@@ -50,6 +49,7 @@ from scipy.spatial.transform import Rotation
 
 from octgrasp_nlp.core.errors import InputError
 from octgrasp_nlp.objects.loading import load_mesh
+from octgrasp_nlp.objects.urdf import urdf_mesh
 
 ROOT = Path(__file__).resolve().parents[1]
 SIZE_CM = (20.0, 50.0)
@@ -64,24 +64,6 @@ def random_urdfs() -> list[Path]:
 
     folder = Path(pybullet_data.getDataPath()) / "random_urdfs"
     return sorted(folder.glob("*/*.urdf"))
-
-
-def urdf_mesh(urdf: Path) -> tuple[Path, float]:
-    """The URDF's collision mesh and its scale (one factor: the URDF's three must be equal).
-
-    Returns
-    -------
-    Path, float
-        The mesh file (resolved beside the URDF) and the factor its coordinates are multiplied by
-        to give metres.
-    """
-    mesh = ET.parse(urdf).getroot().find("./link/collision/geometry/mesh")
-    if mesh is None:
-        raise ValueError(f"{urdf}: no collision mesh")
-    factors = [float(v) for v in mesh.get("scale", "1 1 1").split()]
-    if len(factors) != 3 or not np.allclose(factors, factors[0], rtol=0.0, atol=0.0):
-        raise ValueError(f"{urdf}: a non-uniform scale {factors} (a job takes one factor)")
-    return (urdf.parent / mesh.get("filename")).resolve(), factors[0]
 
 
 def draw(seed: int, index: int) -> tuple[float, np.ndarray, np.ndarray]:

@@ -56,6 +56,7 @@ from ..core.problem import read_toml, vector3
 from .mass import check_mass
 from .pose import KEYS as POSE_KEYS
 from .pose import UNITS, Pose, check_units
+from .urdf import urdf_advice
 from .world import OBSTACLE_KEYS, Obstacle, World, placed, scene_parts, support_slab, unique_names
 
 PRIMITIVES = ("cylinder", "box", "sphere", "capsule")
@@ -226,6 +227,8 @@ def load_mesh(path: str | Path, units: str = "cm") -> trimesh.Trimesh:
     check_units(units)
     if regular_file_size(path, MAX_MESH_BYTES, "mesh file") == 0:
         raise InputError(f"{path} is empty")
+    if path.suffix.lower() == ".urdf":  # a robotics package's object: say which mesh it names
+        raise urdf_advice(path)
     try:
         loaded = trimesh.load(str(path))
     except Exception as exc:  # trimesh raises many kinds for unreadable files

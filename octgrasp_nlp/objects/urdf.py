@@ -1,0 +1,63 @@
+"""The mesh a URDF names: robotics packages (pybullet_data, robosuite) ship objects as a URDF
+beside its mesh, the mesh in the URDF's own units times the URDF's ``scale`` (metres, by the URDF
+convention).  octgrasp grasps meshes; this reads which mesh and scale a URDF gives, so that the
+answer to a URDF path can say what to run instead.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+from ..core.errors import InputError
+
+
+def urdf_mesh(urdf: str | Path) -> tuple[Path, float]:
+    """The URDF's first collision mesh (else its first visual mesh) and its scale.
+
+    Parameters
+    ----------
+    urdf : str or Path
+        A URDF file.
+
+    Returns
+    -------
+    Path, float
+        The mesh file, resolved beside the URDF, and the one factor its coordinates are
+        multiplied by to give metres.
+
+    Raises
+    ------
+    InputError
+        When the file is not XML, names no mesh, or scales the mesh unevenly (a job takes one
+        factor).
+    """
+    urdf = Path(urdf)
+    try:
+        root = ET.parse(urdf).getroot()
+    except (ET.ParseError, OSError) as exc:
+        raise InputError(f"cannot read {urdf} as a URDF: {exc}") from None
+    mesh = root.find("./link/collision/geometry/mesh")
+    if mesh is None:
+        mesh = root.find("./link/visual/geometry/mesh")
+    if mesh is None or not mesh.get("filename"):
+        raise InputError(f"{urdf} names no mesh (no link/collision or link/visual geometry/mesh)")
+    try:
+        factors = [float(v) for v in mesh.get("scale", "1 1 1").split()]
+    except ValueError:
+        raise InputError(f"{urdf}: its mesh scale {mesh.get('scale')!r} is not three numbers") from None
+    if len(factors) != 3 or len(set(factors)) != 1:
+        raise InputError(f"{urdf}: its mesh scale {factors} is not one factor (octgrasp takes one scale)")
+    return (urdf.parent / mesh.get("filename", "")).resolve(), factors[0]
+
+
+def urdf_advice(urdf: Path) -> InputError:
+    """The error for a URDF given where a mesh is expected: the command that grasps its mesh."""
+    try:
+        mesh, scale = urdf_mesh(urdf)
+    except InputError as exc:
+        return InputError(f"{urdf} is a URDF, not a mesh, and no mesh can be read from it: {exc}")
+    return InputError(
+        f"{urdf} is a URDF, not a mesh: it names {mesh} at scale {scale:g} (metres); grasp that mesh "
+        f"with --units m --scale {scale:g} (and --at X Y Z to place it in reach)"
+    )

@@ -1,0 +1,54 @@
+"""A URDF given where a mesh is expected: the answer names the mesh and the scale the URDF gives."""
+
+from __future__ import annotations
+
+import trimesh
+
+from octgrasp_nlp.cli.commands import main
+from octgrasp_nlp.objects.urdf import urdf_mesh
+
+URDF = """<?xml version="1.0"?>
+<robot name="block">
+  <link name="base">
+    <visual><geometry><mesh filename="{visual}" scale="{scale} {scale} {scale}"/></geometry></visual>
+    {collision}
+  </link>
+</robot>
+"""
+
+
+def _write(tmp_path, scale="0.05", collision=True, visual="block.obj"):
+    trimesh.creation.box(extents=(4.0, 5.0, 6.0)).export(tmp_path / "block.obj")
+    hull = f'<collision><geometry><mesh filename="block.obj" scale="{scale} {scale} {scale}"/></geometry></collision>'
+    path = tmp_path / "block.urdf"
+    path.write_text(URDF.format(visual=visual, scale=scale, collision=hull if collision else ""))
+    return path
+
+
+def test_the_urdf_names_its_collision_mesh_and_scale(tmp_path):
+    mesh, scale = urdf_mesh(_write(tmp_path, visual="other.obj"))
+    assert mesh == (tmp_path / "block.obj").resolve() and scale == 0.05
+
+
+def test_without_a_collision_mesh_the_visual_one_is_named(tmp_path):
+    mesh, scale = urdf_mesh(_write(tmp_path, scale="0.2", collision=False))
+    assert mesh == (tmp_path / "block.obj").resolve() and scale == 0.2
+
+
+def test_grasp_of_a_urdf_is_one_line_naming_the_command_for_its_mesh(tmp_path, capsys):
+    path = _write(tmp_path)
+    assert main(["grasp", str(path), "--planes", "2"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "Traceback" not in err
+    assert err.startswith(f"error: {path} is a URDF, not a mesh")
+    assert str((tmp_path / "block.obj").resolve()) in err and "--units m --scale 0.05" in err
+
+
+def test_an_uneven_or_missing_mesh_is_said_in_one_line(tmp_path, capsys):
+    path = tmp_path / "odd.urdf"
+    path.write_text(URDF.format(visual="block.obj", scale="1", collision="").replace('scale="1 1 1"', 'scale="1 2 1"'))
+    assert main(["grasp", str(path)]) == 2
+    assert "is not one factor" in capsys.readouterr().err
+    (tmp_path / "none.urdf").write_text("<robot name='x'><link name='a'/></robot>")
+    assert main(["grasp", str(tmp_path / "none.urdf")]) == 2
+    assert "names no mesh" in capsys.readouterr().err
