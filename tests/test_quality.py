@@ -382,6 +382,10 @@ def test_margin_lp_is_linprogs_to_the_bit(degrees, mu, monkeypatch):
     direct = wrenchspace.margin_lp(primitives, load)
     monkeypatch.setattr(wrenchspace, "_highs", None)
     assert wrenchspace.margin_lp(primitives, load) == direct
+    # a scipy whose private HiGHS module has other names: linprog itself, the same answer
+    monkeypatch.setattr(wrenchspace, "_highs", object())
+    monkeypatch.setattr(wrenchspace, "_solver", lambda: object())
+    assert wrenchspace._solve(primitives, load, t_max)[2].tobytes() == x.tobytes()
 
 
 # -- capstan and the result type -----------------------------------------------

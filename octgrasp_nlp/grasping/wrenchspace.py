@@ -226,21 +226,31 @@ def _solve(primitives: np.ndarray, load: np.ndarray, t_max: float) -> tuple[int,
     HiGHS is called directly, given exactly what ``linprog(method="highs")`` gives it (its
     rows, bounds and options), so the answer is linprog's to the bit at a fifth of its cost
     (linprog's checks and option handling cost four times the solve of these small programs).
+    The module is scipy's private one: where its names differ (another scipy), linprog itself.
     """
+    if _highs is not None:
+        try:
+            return _solve_directly(primitives, load, t_max)
+        except (AttributeError, TypeError):  # a scipy whose private HiGHS module is not this one
+            pass
+    count = len(primitives)
+    result = linprog(
+        np.append(np.zeros(count), -1.0),
+        A_ub=np.concatenate([np.ones(count), [0.0]])[None, :],
+        b_ub=[1.0],
+        A_eq=np.hstack([primitives.T, load[:, None]]),
+        b_eq=np.zeros(6),
+        bounds=[(0.0, None)] * count + [(0.0, t_max)],
+        method="highs",
+    )
+    return result.status, result.message, result.x
+
+
+def _solve_directly(primitives: np.ndarray, load: np.ndarray, t_max: float) -> tuple[int, str, np.ndarray | None]:
+    """:func:`_solve` by scipy's HiGHS build itself."""
     count = len(primitives)
     cost = np.zeros(count + 1)
     cost[-1] = -1.0
-    if _highs is None:
-        result = linprog(
-            cost,
-            A_ub=np.concatenate([np.ones(count), [0.0]])[None, :],
-            b_ub=[1.0],
-            A_eq=np.hstack([primitives.T, load[:, None]]),
-            b_eq=np.zeros(6),
-            bounds=[(0.0, None)] * count + [(0.0, t_max)],
-            method="highs",
-        )
-        return result.status, result.message, result.x
     # linprog's matrix: the budget row over the six equalities, column-wise, its zeros left out
     dense = np.vstack([np.concatenate([np.ones(count), [0.0]]), np.hstack([primitives.T, load[:, None]])])
     columns = dense.T
