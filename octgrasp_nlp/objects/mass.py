@@ -31,8 +31,8 @@ M3_PER_CM3 = 1e-6
 
 
 def check_mass(value: Any, what: str) -> float:
-    """A mass (kg) or density (kg/m^3): a finite number in [0, :data:`options.MAX_MASS`]
-    (beyond any object an arm lifts; osmium is 22,590 kg/m^3), else an InputError."""
+    """A mass (kg): a finite number in [0, :data:`options.MAX_MASS`] (beyond any object an arm
+    lifts), else an InputError; a density is :func:`options.check_density`'s (> 0)."""
     return check_amount(value, what, MAX_MASS)
 
 
