@@ -18,7 +18,7 @@ from octgrasp_nlp.core.kinematics import frames_from_config
 from octgrasp_nlp.core.models import GraspModel
 from octgrasp_nlp.core.problem import Problem, load_robot, random_problem
 from octgrasp_nlp.core.robot import Robot, Section
-from octgrasp_nlp.exact.necessary import Workspace, base_distances, shortfall
+from octgrasp_nlp.exact.necessary import Workspace, base_distances, meets_conditions, shortfall
 from octgrasp_nlp.objects.crosssections import candidate_circles
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -121,6 +121,21 @@ def test_a_rejected_circle_has_no_solution_by_the_exact_method_or_the_nlp(number
     for circle in _rejected(number, count, most, seed=7):
         result = solve(Problem(octarm(), GraspModel(number, 3), circle), method=method, starts=8)
         assert result.solutions == [], (number, circle.to_dict())
+
+
+@pytest.mark.parametrize("arm", sorted(ARMS))
+def test_the_screens_test_agrees_with_the_shortfall_on_circles_either_side_of_the_boundary(arm):
+    """meets_conditions (the screen's test, without the messages' numbers) is True exactly where
+    shortfall finds nothing, on solvable circles moved up to 40 cm (many rejected, of every kind)."""
+    robot, rng, kinds = ARMS[arm], np.random.default_rng(11), set()
+    for number in range(1, robot.n_sections + 1):
+        model = GraspModel(number, robot.n_sections)
+        for _ in range(60):
+            moved = _moved(random_problem(robot, model, rng, max_radius=80.0)[1], rng, 40.0)
+            found = shortfall(robot, number, moved)
+            assert meets_conditions(robot, number, moved) == (found is None)
+            kinds.add(None if found is None else found.kind)
+    assert None in kinds and len(kinds) >= 3, kinds
 
 
 def _cut_circles(result) -> list[ObjectCircle]:

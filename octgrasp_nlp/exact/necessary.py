@@ -245,37 +245,64 @@ def polar_samples(circle: ObjectCircle, spacing: float = SAMPLE_SPACING_CM) -> t
     return d, np.arccos(np.clip(points[:, 2] / np.maximum(d, 1e-300), -1.0, 1.0)), gap
 
 
+def _reach(robot: Robot, before: int) -> tuple[float, float]:
+    """How far off the circle the tip may lie (``ACCEPT_DEVIATION * delta`` + slack), and the
+    most sections 2..``before`` add to section 1's tip reach, cm."""
+    rest = sum(s.length[1] for s in robot.sections[1:before]) * (1 + RANGE_SLACK)
+    return ACCEPT_DEVIATION * robot.delta + JUNCTION_SLACK_CM, rest
+
+
+def _samples(circle: ObjectCircle, tol: float, rest: float, samples: list) -> tuple[np.ndarray, np.ndarray, float]:
+    """:func:`polar_samples` of the circle at the test's spacing, computed once into ``samples``."""
+    if not samples:
+        samples.extend(polar_samples(circle, max(SAMPLE_SPACING_CM, (tol + rest) / 4)))
+    return samples[0], samples[1], samples[2]
+
+
+def _failed_kind(robot: Robot, model_number: int, circle: ObjectCircle, samples: list) -> str | None:
+    """The kind of necessary condition (:class:`Shortfall`) ``circle`` fails for Model
+    ``model_number``, or None; ``samples`` as in :func:`_samples`."""
+    j = GraspModel(model_number, robot.n_sections).first_on_circle
+    tol, rest = _reach(robot, j)
+    nearest, farthest = base_distances(circle)
+    if j == 0:
+        return "base" if nearest > tol else None
+    space = Workspace.of(robot)
+    lo, hi = space.distance_range
+    if nearest > hi + rest + tol:
+        return "far"
+    if farthest < lo - rest - tol:
+        return "near"
+    d, alpha, gap = _samples(circle, tol, rest, samples)
+    if not np.any(space.near(d, alpha, tol + rest + gap)):
+        return "workspace"
+    return None
+
+
+def meets_conditions(robot: Robot, model_number: int, circle: ObjectCircle) -> bool:
+    """Whether ``circle`` meets every necessary condition of Model ``model_number``
+    (:func:`shortfall` is None), without the numbers of the one it fails: the screen's test
+    (the gap to the workspace, for the messages only, costs more than the test)."""
+    return _failed_kind(robot, model_number, circle, []) is None
+
+
 def shortfall(robot: Robot, model_number: int, circle: ObjectCircle) -> Shortfall | None:
     """The necessary condition (module docstring) that ``circle`` fails for Model
-    ``model_number`` of ``robot``, or None when it meets them all (the search decides)."""
+    ``model_number`` of ``robot``, with its numbers, or None when it meets them all (the search decides)."""
+    samples: list = []
+    kind = _failed_kind(robot, model_number, circle, samples)
+    if kind is None:
+        return None
     j = GraspModel(model_number, robot.n_sections).first_on_circle
-    tol = ACCEPT_DEVIATION * robot.delta + JUNCTION_SLACK_CM
+    tol, rest = _reach(robot, j)
     nearest, farthest = base_distances(circle)
-    space = Workspace.of(robot)
-    rest = sum(s.length[1] for s in robot.sections[1:j]) * (1 + RANGE_SLACK)
-    lo, hi = space.distance_range
-    polar: list = []  # the samples, computed once when needed
-
-    def samples() -> tuple[np.ndarray, np.ndarray, float]:
-        if not polar:
-            polar.extend(polar_samples(circle, max(SAMPLE_SPACING_CM, (tol + rest) / 4)))
-        return polar[0], polar[1], polar[2]
-
-    def failed(kind: str) -> Shortfall:
-        gap = nearest if j == 0 else float(np.min(space.distance(*samples()[:2])))
-        centre = float(np.linalg.norm(circle.center))
-        return Shortfall(model_number, j, kind, centre, circle.radius, nearest, farthest, gap, tol)
-
     if j == 0:
-        return failed("base") if nearest > tol else None
-    if nearest > hi + rest + tol:
-        return failed("far")
-    if farthest < lo - rest - tol:
-        return failed("near")
-    d, alpha, gap = samples()
-    if not np.any(space.near(d, alpha, tol + rest + gap)):
-        return failed("workspace")
-    return None
+        gap = nearest
+    else:
+        d, alpha, _ = _samples(circle, tol, rest, samples)
+        gap = float(np.min(Workspace.of(robot).distance(d, alpha)))
+    centre = float(np.linalg.norm(circle.center))
+    return Shortfall(model_number, j, kind, centre, circle.radius, nearest, farthest, gap, tol)
 
 
 def span_text(values: list[float], digits: int = 2) -> str:

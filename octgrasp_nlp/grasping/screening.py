@@ -30,7 +30,7 @@ from ..core.options import GraspOptions
 from ..core.robot import Robot
 from ..exact.closedform import first_solution
 from ..exact.model2 import model2_candidates, model2_measure
-from ..exact.necessary import circles_text, describe, shortfall, span_text
+from ..exact.necessary import circles_text, describe, meets_conditions, shortfall, span_text
 from ..objects.crosssections import Candidate, PlaneCuts, circle_of_points
 from ..objects.loading import GraspObject
 from ..runtime.deadline import NEVER, Deadline
@@ -44,7 +44,7 @@ def screen(robot: Robot, candidate: Candidate, model_number: int) -> bool:
     """Whether the candidate's circle meets the geometric necessary conditions
     of ``model_number`` and a closed form finds a configuration on it (True
     where no closed form exists: the solver decides)."""
-    if shortfall(robot, model_number, candidate.circle) is not None:
+    if not meets_conditions(robot, model_number, candidate.circle):
         return False
     model = GraspModel(model_number, robot.n_sections)
     kind = structure(robot, model)
