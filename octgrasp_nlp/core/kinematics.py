@@ -25,6 +25,7 @@ so that it and its derivatives are exact through ``k = 0``.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Any
 
 import casadi as ca
@@ -139,6 +140,12 @@ class Frames:
     def tangents(self) -> np.ndarray:
         """(B..., n + 1, 3) float: unit tangents at ``p_0 .. p_n``."""
         return self.tip_frames[..., :, 2]
+
+    def take(self, index: np.ndarray | list[int]) -> Frames:
+        """The frames of configurations ``index`` of a (K,) batch: the same floats as
+        :func:`frames_from_config` of those configurations (its operations are per
+        configuration)."""
+        return Frames(self.points[index], self.section_frames[index], self.tip_frames[index])
 
 
 def _as_array3(vec: tuple, shape: tuple) -> np.ndarray:
@@ -270,11 +277,25 @@ def backbone_points(config: np.ndarray, per_section: int = 16, frames: Frames | 
     """
     config = np.asarray(config, dtype=float)
     frames = frames_from_config(config) if frames is None else frames
-    fractions = np.linspace(0.0, 1.0, per_section + 1)
+    fractions = _fractions(per_section)
     kappa, s = config[..., 0, None], config[..., 1, None]  # (B..., n, 1)
-    local = _as_array3(section_offset(kappa, fractions * s), kappa.shape[:-1] + fractions.shape)  # (B..., n, m, 3)
-    turned = np.einsum("...nij,...nmj->...nmi", frames.section_frames, local)
+    local = section_offset(kappa, fractions * s)  # 3 components, (B..., n, m) each
+    rotation = frames.section_frames[..., None, :, :]  # (B..., n, 1, 3, 3)
+    turned = np.empty(kappa.shape[:-1] + fractions.shape + (3,))  # (B..., n, m, 3)
+    for i in range(3):
+        # R_i0 l_0 + R_i1 l_1 + R_i2 l_2 summed in that order, as the einsum this replaces
+        # did (it starts from +0.0: the + 0.0 gives its zeros' signs): the same floats
+        turned[..., i] = rotation[..., i, 0] * local[0] + rotation[..., i, 1] * local[1] + rotation[..., i, 2] * local[2]
+    turned += 0.0
     return frames.points[..., :-1, None, :] + turned
+
+
+@lru_cache(maxsize=8)
+def _fractions(per_section: int) -> np.ndarray:
+    """``linspace(0, 1, per_section + 1)``, read-only, built once a sample count."""
+    fractions = np.linspace(0.0, 1.0, per_section + 1)
+    fractions.setflags(write=False)
+    return fractions
 
 
 def backbone_at(

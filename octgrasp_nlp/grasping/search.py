@@ -36,7 +36,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..core.kinematics import backbone_points
+from ..core.kinematics import Frames, backbone_points, frames_from_config
 from ..core.models import (
     COSPHERICAL,
     GENERAL,
@@ -250,19 +250,23 @@ class _Screen:
         the free members that touch the object most.
     bounds : (K, n, SCREEN_SAMPLES + 1) float
         The k-d upper bounds on the distances of the screened samples, cm.
+    frames : Frames
+        The members' frames (:func:`kinematics.frames_from_config`), for their exact-check backbones.
     """
 
     sinks: np.ndarray
     safest: np.ndarray
     tightest: np.ndarray
     bounds: np.ndarray
+    frames: Frames
 
 
 def _screen(target: SearchTarget, configs: np.ndarray) -> _Screen:
     """The k-d screen of configurations ((K, n, 3)) (see :class:`_Screen`)."""
     robot = target.robot
     radius = robot.width / 2
-    points = backbone_points(configs, SCREEN_SAMPLES)  # (K, n, m, 3)
+    frames = frames_from_config(configs)
+    points = backbone_points(configs, SCREEN_SAMPLES, frames)  # (K, n, m, 3)
     bound = target.object_model.distance_bounds(points)  # (K, n, m): upper bounds on the distances
     shrunk = radius - robot.delta - sagitta(configs)  # the exact check's tube radii, (K, n)
     sinks = np.any(bound < shrunk[..., None], axis=2)
@@ -272,7 +276,7 @@ def _screen(target: SearchTarget, configs: np.ndarray) -> _Screen:
     index = np.arange(len(configs))
     safest = np.lexsort((index, -margin))
     tightest = np.lexsort((index, -margin, -contact))
-    return _Screen(sinks, safest[keep[safest]], tightest[keep[tightest]], bound)
+    return _Screen(sinks, safest[keep[safest]], tightest[keep[tightest]], bound, frames)
 
 
 @dataclass(frozen=True)
@@ -418,7 +422,7 @@ def _free_members(
         index = order[position]
         if index not in backbones:  # this member and the next ones to be tried, at once
             batch = order[position : position + BACKBONE_BATCH]
-            bones = backbone_points(configs[batch], SAMPLES_PER_SECTION)
+            bones = backbone_points(configs[batch], SAMPLES_PER_SECTION, screen.frames.take(batch))
             backbones.update(zip(batch, zip(bones, target.object_model.distance_floor(bones))))
         tried.add(index)
         found.checked += 1
