@@ -157,8 +157,14 @@ def _nearest_two(
     group_start = np.cumsum(counts) - counts
     within = np.arange(total) - np.repeat(group_start, counts)
     candidate = order[np.repeat(lo, counts) + within]
-    diff = feats[candidate] - np.repeat(feats, counts, axis=0)  # feats[source], by a block copy
-    squares = np.einsum("...i,...i->...", diff, diff)  # (total, m)
+    flat = feats.reshape(len(feats), -1)  # (N, 3 m): take's row gather is several times faster than [candidate]'s
+    diff = flat.take(candidate, axis=0) - np.repeat(flat, counts, axis=0)  # feats[source], by a block copy
+    diff *= diff
+    # each point's squared distance summed as np.einsum("...i,...i->...") sums three terms (two
+    # accumulators: x^2 + z^2, then + y^2): the same floats, without its per-call cost
+    parts = diff.reshape(total, -1, 3)
+    squares = parts[..., 0] + parts[..., 2]  # (total, m)
+    squares += parts[..., 1]
     largest = squares[:, 0].copy()
     for k in range(1, squares.shape[1]):  # a reduction over a short last axis costs more than this
         np.maximum(largest, squares[:, k], out=largest)
