@@ -25,6 +25,7 @@ pieces of the union.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -35,7 +36,7 @@ from ..core.models import GraspModel, on_circle_curvature, on_circle_lengths
 from ..core.representation import in_bounds_representation, shapes_once_kappa_range
 from ..core.robot import Robot
 from .closedform import solutions
-from .cospherical import phi_onto_circle, phi_onto_frame
+from .cospherical import PlanarTips, phi_onto_circle, phi_onto_frame
 from .families import LINK_CM, components, neighbour_pairs, shape_points
 from .k1phi1_grid import GridSolutions
 from .resolutions import SOLVE_S1_GRID
@@ -100,14 +101,15 @@ class K1S1Grid:
 
     def all_nodes(self) -> tuple[np.ndarray, np.ndarray]:
         """Row and column indices ((K S,) int each) of every node, k1's index major."""
-        return tuple(
-            a.reshape(-1) for a in np.meshgrid(np.arange(len(self.kappa1)), np.arange(len(self.s1)), indexing="ij")
-        )
+        return _all_nodes(len(self.kappa1), len(self.s1))
 
-    def solutions(self, circle: ObjectCircle, row: np.ndarray, col: np.ndarray) -> dict[str, np.ndarray]:
+    def solutions(
+        self, circle: ObjectCircle, row: np.ndarray, col: np.ndarray, tips: PlanarTips | None = None
+    ) -> dict[str, np.ndarray]:
         """Every geometric solution at the nodes (row and column indices, (N,)
-        int each): :func:`closedform.solutions`, its ``node`` indexing them."""
-        return solutions(circle, self.kappa1[row], self.s1[col])
+        int each): :func:`closedform.solutions`, its ``node`` indexing them;
+        ``tips``: the nodes' :class:`cospherical.PlanarTips`, when the caller has them."""
+        return solutions(circle, self.kappa1[row], self.s1[col], tips=tips)
 
     def configurations(
         self,
@@ -188,9 +190,9 @@ def s1_solutions(
     if on_circle_curvature(robot, GraspModel(1, robot.n_sections), circle.radius) is None:
         return none
     grid = K1S1Grid.over(robot, kappa1, s1_points)
-    ik, js = grid.all_nodes()
+    ik, js, tips = _grid_nodes(tuple(kappa1.tolist()), tuple(robot.sections[0].length), s1_points)
     # listed by (node, branch), as candidates' slots are: the same solutions in the same order
-    found = grid.solutions(circle, ik, js)
+    found = grid.solutions(circle, ik, js, tips)
     node, branch = found["node"], found["layer"]
     if len(node) == 0:
         return none
@@ -205,6 +207,25 @@ def s1_solutions(
     index = -np.ones(len(node), dtype=int)
     index[valid] = np.arange(int(valid.sum()))
     return configs[valid], ik[node][valid], branch[valid], index[pairs]
+
+
+def _all_nodes(rows: int, columns: int) -> tuple[np.ndarray, np.ndarray]:
+    """Row and column indices ((rows columns,) int each) of a grid's nodes, the row's index major."""
+    return tuple(a.reshape(-1) for a in np.meshgrid(np.arange(rows), np.arange(columns), indexing="ij"))
+
+
+@lru_cache(maxsize=16)
+def _grid_nodes(
+    kappa1: tuple[float, ...], length_range: tuple[float, float], s1_points: int
+) -> tuple[np.ndarray, np.ndarray, PlanarTips]:
+    """:meth:`K1S1Grid.all_nodes` of the grid ``kappa1 x`` ``s1_points`` s1 values over
+    ``length_range`` (cm) and its nodes' :class:`cospherical.PlanarTips`: the same for
+    every circle the search meets, so computed once (read-only; the same floats)."""
+    ik, js = _all_nodes(len(kappa1), s1_points)
+    tips = PlanarTips.of(np.array(kappa1)[ik], np.linspace(*length_range, s1_points)[js])  # K1S1Grid.over's s1
+    for array in (ik, js, *vars(tips).values()):
+        array.setflags(write=False)
+    return ik, js, tips
 
 
 def s1_families(
