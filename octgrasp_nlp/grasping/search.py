@@ -267,7 +267,7 @@ def _screen(target: SearchTarget, configs: np.ndarray) -> _Screen:
     radius = robot.width / 2
     frames = frames_from_config(configs)
     points = backbone_points(configs, SCREEN_SAMPLES, frames)  # (K, n, m, 3)
-    bound = target.object_model.distance_bounds(points)  # (K, n, m): upper bounds on the distances
+    bound = _sample_bounds(target.object_model, points)  # (K, n, m): upper bounds on the distances
     shrunk = radius - robot.delta - sagitta(configs)  # the exact check's tube radii, (K, n)
     sinks = np.any(bound < shrunk[..., None], axis=2)
     keep = ~np.any(sinks, axis=1)
@@ -277,6 +277,23 @@ def _screen(target: SearchTarget, configs: np.ndarray) -> _Screen:
     safest = np.lexsort((index, -margin))
     tightest = np.lexsort((index, -margin, -contact))
     return _Screen(sinks, safest[keep[safest]], tightest[keep[tightest]], bound, frames)
+
+
+def _sample_bounds(object_model: ObjectModel, points: np.ndarray) -> np.ndarray:
+    """:meth:`collision.ObjectModel.distance_bounds` of backbone samples ((K, n, m, 3), cm),
+    each distinct point queried once: a section's base sample is the tip sample of the section
+    before (the same floats) and the first section's base the arm's base for every member (the
+    query is per point, so the same bounds); checked, and all queried where not so."""
+    base, tips = points[:, 1:, 0], points[:, :-1, -1]
+    if len(points) == 0 or not (np.array_equal(base, tips) and np.all(points[:, 0, 0] == points[0, 0, 0])):
+        return object_model.distance_bounds(points)
+    k, n, m, _ = points.shape
+    queried = object_model.distance_bounds(np.concatenate([points[:1, 0, 0], points[:, :, 1:].reshape(-1, 3)]))
+    bound = np.empty((k, n, m))
+    bound[:, 0, 0] = queried[0]
+    bound[:, :, 1:] = queried[1:].reshape(k, n, m - 1)
+    bound[:, 1:, 0] = bound[:, :-1, -1]
+    return bound
 
 
 @dataclass(frozen=True)
