@@ -43,3 +43,28 @@ def test_neighbour_pairs_match_a_brute_force_with_ties(seed):
     want = _brute_pairs(feats, cells, (K, P), periodic, 1.5, all_branches)
     assert got.dtype == want.dtype and np.array_equal(got, want)
     assert len(got) > 0
+
+
+def test_einsum_sums_three_squares_as_the_links_do():
+    """_nearest_two sums each point's squared distance as (x^2 + z^2) + y^2, which is
+    np.einsum("...i,...i->...")'s order for three terms (the links were recorded with it):
+    the same floats, and not those of the plain left-to-right sum."""
+    rng = np.random.default_rng(3)
+    diff = rng.normal(size=(4000, 2, 3)) * rng.choice([1e-3, 1.0, 30.0], size=(4000, 2, 1))
+    squares = diff * diff
+    einsum = np.einsum("...i,...i->...", diff, diff)
+    written = squares[..., 0] + squares[..., 2]
+    written += squares[..., 1]
+    assert np.array_equal(einsum, written)
+    assert not np.array_equal(einsum, (squares[..., 0] + squares[..., 1]) + squares[..., 2])
+
+
+def test_neighbour_pairs_of_float_features_match_the_brute_force():
+    """Float features (no ties): the links are the brute force's."""
+    rng = np.random.default_rng(11)
+    K, P, n = 6, 7, 300
+    cells = np.stack([rng.integers(0, K, n), rng.integers(0, P, n)], axis=-1)
+    feats = rng.normal(size=(n, 2, 3)) * 3.0
+    for periodic, all_branches in ((False, True), (True, False)):
+        got = neighbour_pairs(feats, cells, (K, P), periodic, 4.0, all_branches=all_branches)
+        assert np.array_equal(got, _brute_pairs(feats, cells, (K, P), periodic, 4.0, all_branches))

@@ -397,3 +397,18 @@ def test_a_hull_qhull_cannot_compute_is_null_and_ranks_last(monkeypatch):
     assert quality["epsilon"] is None and quality["volume"] is None
     assert quality["force_closure"] is None
     json.dumps(unknown.to_dict(), allow_nan=False)
+
+
+def test_the_screen_bounds_each_distinct_sample_once_with_the_same_floats():
+    """The k-d screen queries a section's base sample once (it is the section before's tip,
+    and the first section's base the arm's base): the bounds are, to the bit, those of every
+    sample queried; samples that do not share their ends are all queried."""
+    circle = ROW1.circle
+    model = ObjectModel(_disc_on(circle).mesh)
+    configs = np.array([c for c in family_map(ROW1.robot, circle, resolution=SEARCH_RESOLUTION).nodes.configs[:40]])
+    points = backbone_points(configs, search.SCREEN_SAMPLES)
+    got = search._sample_bounds(model, points)
+    assert got.tobytes() == model.distance_bounds(points).tobytes()
+    moved = points.copy()
+    moved[:, 1:, 0] += 0.5  # bases no longer the tips: every sample its own query
+    assert search._sample_bounds(model, moved).tobytes() == model.distance_bounds(moved).tobytes()

@@ -2,7 +2,14 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from octgrasp_nlp.core.kinematics import backbone_points, casadi_chain, chain, circle_from_section, frames_from_config
+from octgrasp_nlp.core.kinematics import (
+    backbone_points,
+    casadi_chain,
+    chain,
+    circle_from_section,
+    frames_from_config,
+    section_offset,
+)
 from octgrasp_nlp.core.representation import flip
 
 
@@ -171,3 +178,38 @@ def _components(item):
     if isinstance(item, (list, tuple)):
         return [x for part in item for x in _components(part)]
     return [item]
+
+
+def test_backbone_points_are_the_einsums_floats_to_the_bit():
+    """backbone_points writes out the rotation of the sections' local samples: the same
+    floats, zero signs included, as the einsum it replaced (frames.points + einsum of the
+    section frames and section_offset's samples), for any batch, sample count, straight
+    sections and signed zeros."""
+    rng = np.random.default_rng(7)
+    for shape in [(3, 3), (1, 3, 3), (16, 3, 3), (2, 4, 2, 3), (5, 1, 3), (0, 3, 3)]:
+        for per_section in (1, 8, 32):
+            for trial in range(6):
+                config = rng.normal(size=shape) * [0.05, 10.0, 2.0]
+                config[..., 1] = np.abs(config[..., 1])
+                if trial % 3 == 0:
+                    config[..., 0] = rng.choice([0.0, -0.0], size=shape[:-1])
+                if trial % 2 == 0:
+                    config[..., 2] = rng.choice([0.0, -0.0, np.pi], size=shape[:-1])
+                frames = frames_from_config(config)
+                fractions = np.linspace(0.0, 1.0, per_section + 1)
+                kappa, s = config[..., 0, None], config[..., 1, None]
+                local = np.stack(np.broadcast_arrays(*section_offset(kappa, fractions * s)), axis=-1)
+                want = frames.points[..., :-1, None, :] + np.einsum("...nij,...nmj->...nmi", frames.section_frames, local)
+                assert _same_floats(backbone_points(config, per_section), want), (shape, per_section, trial)
+
+
+def test_frames_take_is_the_frames_of_those_configurations():
+    """Frames.take of a batch's frames: the frames of the configurations taken, to the bit."""
+    rng = np.random.default_rng(8)
+    config = rng.normal(size=(40, 3, 3)) * [0.05, 10.0, 2.0]
+    index = [7, 3, 3, 39, 0]
+    taken, direct = frames_from_config(config).take(index), frames_from_config(config[index])
+    for got, want in ((taken.points, direct.points), (taken.section_frames, direct.section_frames)):
+        assert _same_floats(got, want)
+    assert _same_floats(taken.tip_frames, direct.tip_frames)
+    assert _same_floats(backbone_points(config[index], 32, taken), backbone_points(config[index], 32))
