@@ -130,6 +130,27 @@ def in_bounds_representation(configs: np.ndarray, robot: Robot, tol: float = 1e-
     return out
 
 
+def without_reading(configs: np.ndarray, robot: Robot, tol: float = 1e-9) -> np.ndarray:
+    """The configurations :func:`in_bounds_representation` (same ``tol``) writes as NaN
+    whatever their angles: some section's length outside its range, or its curvature outside
+    it both as written and flipped.  A caller may leave such rows' angles unset.
+
+    Parameters
+    ----------
+    configs : (N, n, 3) float
+
+    Returns
+    -------
+    (N,) bool
+    """
+    lo, hi = robot.lower, robot.upper
+    kappa, s = configs[..., 0], configs[..., 1]
+    as_written = (kappa >= lo[:, 0] - tol) & (kappa <= hi[:, 0] + tol)
+    flipped = (-kappa >= lo[:, 0] - tol) & (-kappa <= hi[:, 0] + tol)
+    out = ~(as_written | flipped) | (s < lo[:, 1] - tol) | (s > hi[:, 1] + tol)
+    return np.any(out, axis=-1)
+
+
 def _wrap(angle: float) -> float:
     """:func:`kinematics.wrap_to_pi` of a float (Python's float % is numpy's: the same bits)."""
     return (angle + math.pi) % (2 * math.pi) - math.pi

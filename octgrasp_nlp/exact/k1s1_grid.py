@@ -33,7 +33,7 @@ from scipy.spatial import cKDTree
 from ..core.circle import ObjectCircle
 from ..core.kinematics import cross
 from ..core.models import GraspModel, on_circle_curvature, on_circle_lengths
-from ..core.representation import in_bounds_representation, shapes_once_kappa_range
+from ..core.representation import in_bounds_representation, shapes_once_kappa_range, without_reading
 from ..core.robot import Robot
 from .closedform import solutions
 from .cospherical import PlanarTips, phi_onto_circle, phi_onto_frame
@@ -157,7 +157,10 @@ class K1S1Grid:
             configs[:, 1, 1] = np.clip(configs[:, 1, 1], *second.length)
         configs[:, 2, :2] = kappa3, on_circle_lengths(self.robot, self.model, circle.radius)[0]
         if phi3_from == "kinematics":
-            configs[:, 2, 2] = phi_onto_circle(configs, circle, kappa3)
+            # phi3 (the kinematics of sections 1 and 2, row by row) only where a row can have an
+            # in-bounds reading: most rows of a grid have none whatever their angles
+            read = ~without_reading(configs, self.robot)
+            configs[read, 2, 2] = phi_onto_circle(configs[read], circle, kappa3)
         else:
             picked = {k: found[k][pick] for k in ("t1", "x1", "p2", "kappa2", "s2", "phi2")}
             configs[:, 2, 2] = phi_onto_frame(picked["p2"], *tip_axes(picked), circle, kappa3)
