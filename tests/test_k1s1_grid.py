@@ -27,9 +27,9 @@ def test_s1_solutions_with_the_grids_tips_computed_once_are_the_fresh_ones():
 
 
 def test_phi3_left_unset_where_no_reading_exists_changes_no_configuration(monkeypatch):
-    """configurations computes phi3 only for rows with a possible in-bounds reading
-    (representation.without_reading): the configurations are, to the bit, those with phi3
-    computed for every row, and the rows it skips have no reading whatever their angles."""
+    """configurations computes phi3 and the in-range reading only for rows with a possible
+    one (representation.without_reading): the configurations are, to the bit, those with
+    both computed for every row."""
     problem = table1_problem(1)
     robot, circle = problem.robot, problem.circle
     kappa1 = np.linspace(*shapes_once_kappa_range(robot.sections[0]), 41)

@@ -156,16 +156,18 @@ class K1S1Grid:
             configs[:, 1, 0] = np.clip(configs[:, 1, 0], *shapes_once_kappa_range(second))
             configs[:, 1, 1] = np.clip(configs[:, 1, 1], *second.length)
         configs[:, 2, :2] = kappa3, on_circle_lengths(self.robot, self.model, circle.radius)[0]
+        # phi3 and the in-range reading (row by row) only where a row can have one: most
+        # rows of a grid have none whatever their angles (NaN rows)
+        read = ~without_reading(configs, self.robot)
         if phi3_from == "kinematics":
-            # phi3 (the kinematics of sections 1 and 2, row by row) only where a row can have an
-            # in-bounds reading: most rows of a grid have none whatever their angles
-            read = ~without_reading(configs, self.robot)
             configs[read, 2, 2] = phi_onto_circle(configs[read], circle, kappa3)
         else:
             picked = {k: found[k][pick] for k in ("t1", "x1", "p2", "kappa2", "s2", "phi2")}
             configs[:, 2, 2] = phi_onto_frame(picked["p2"], *tip_axes(picked), circle, kappa3)
+        out = np.full_like(configs, np.nan)
         # the flips of the in-range reading turn phi3 with section 2 (representation.flip)
-        return in_bounds_representation(configs, self.robot)
+        out[read] = in_bounds_representation(configs[read], self.robot)
+        return out
 
 
 def s1_solutions(
