@@ -9,6 +9,7 @@ from octgrasp_nlp.core.kinematics import (
     circle_from_section,
     frames_from_config,
     section_offset,
+    sinc,
 )
 from octgrasp_nlp.core.representation import flip
 
@@ -213,3 +214,15 @@ def test_frames_take_is_the_frames_of_those_configurations():
         assert _same_floats(got, want)
     assert _same_floats(taken.tip_frames, direct.tip_frames)
     assert _same_floats(backbone_points(config[index], 32, taken), backbone_points(config[index], 32))
+
+
+def test_numpy_sinc_is_numpys_to_the_bit():
+    """kinematics.sinc of numpy values: np.sinc(x / pi)'s floats (zeros, signed zeros, tiny,
+    huge, inf and NaN among them), for arrays and scalars."""
+    rng = np.random.default_rng(9)
+    x = np.concatenate([rng.normal(size=500) * 10.0 ** rng.integers(-12, 4, 500), [0.0, -0.0, 1e-300, np.inf, np.nan]])
+    with np.errstate(invalid="ignore"):  # sin(inf), as np.sinc's
+        assert _same_floats(sinc(x), np.sinc(x / np.pi))
+        assert _same_floats(sinc(x.reshape(5, -1)), np.sinc(x.reshape(5, -1) / np.pi))
+    for value in (0.0, -0.0, 0.3, -2.5):
+        assert sinc(value) == np.sinc(value / np.pi) and type(sinc(value)) is type(np.sinc(value / np.pi))

@@ -32,6 +32,7 @@ import casadi as ca
 import numpy as np
 
 _SINC_SERIES_BELOW = 1e-3  # |x| below which the Taylor series of sin(x)/x is used
+_EPS = float(np.finfo(float).eps)  # np.sinc's stand-in for a zero argument
 
 
 def _is_symbolic(*values: Any) -> bool:
@@ -57,7 +58,11 @@ def sinc(x: Any) -> Any:
         x_safe = ca.if_else(small, 1.0, x)
         x2 = x * x
         return ca.if_else(small, 1.0 - x2 / 6.0 + x2 * x2 / 120.0, ca.sin(x_safe) / x_safe)
-    return np.sinc(np.asarray(x) / np.pi)
+    # np.sinc(x / pi) step for step (pi times its argument, machine epsilon for a zero, sin over
+    # that): the same floats without its per-call overhead (the search's arrays are small)
+    y = np.pi * (np.asarray(x) / np.pi)
+    y = np.where(y, y, _EPS)
+    return np.sin(y) / y
 
 
 def _matmul(a: tuple, b: tuple) -> tuple:
