@@ -90,6 +90,10 @@ def section_offset(kappa: Any, s: Any) -> tuple:
     Returns the 3-tuple ``((cos(k s) - 1)/k, 0, sin(k s)/k)`` in cm, written
     with sinc so that it is exact at ``kappa = 0`` (a straight segment along z).
     """
+    if not _is_symbolic(kappa, s):  # k s once for numpy: the same floats, a third of the products
+        bend = kappa * s
+        half = sinc(bend / 2.0)
+        return (-(bend * s / 2.0) * half * half, 0.0 * s, s * sinc(bend))
     half = sinc(kappa * s / 2.0)
     return (-(kappa * s * s / 2.0) * half * half, 0.0 * s, s * sinc(kappa * s))
 

@@ -121,16 +121,19 @@ def neighbour_pairs(
     K, P = grid_shape
     flat = cells[:, 0] * P + cells[:, 1]
     order = np.argsort(flat, kind="stable")
-    sorted_flat = flat[order]
+    # the solutions of each node, as searchsorted on the sorted cells would find them: from
+    # start[node], count[node] of them
+    count = np.bincount(flat, minlength=K * P)
+    start = np.cumsum(count) - count
     pairs = []
     for di, dj in ((1, 0), (0, 1), (1, 1), (1, -1)):
         ni, nj = cells[:, 0] + di, cells[:, 1] + dj
         if periodic_phi:
             nj = nj % P
         ok = (ni < K) & (nj >= 0) & (nj < P)
-        target = ni * P + nj
-        lo = np.searchsorted(sorted_flat, target, side="left")
-        counts = np.where(ok, np.searchsorted(sorted_flat, target, side="right") - lo, 0)
+        target = np.where(ok, ni * P + nj, 0)
+        lo = start[target]
+        counts = np.where(ok, count[target], 0)
         if counts.sum() == 0:
             continue
         source, candidate, d1, d2 = _nearest_two(feats, order, lo, counts)
