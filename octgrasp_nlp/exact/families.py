@@ -200,7 +200,9 @@ def components(n_nodes: int, pairs: np.ndarray) -> np.ndarray:
     by smallest member)."""
     if n_nodes == 0:
         return np.zeros(0, dtype=int)
-    graph = sparse.coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n_nodes, n_nodes))
+    # built as CSR, the format connected_components works on (from COO it converts, at a cost
+    # like the search's); ranked makes the labels independent of the traversal
+    graph = sparse.csr_array((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n_nodes, n_nodes))
     _, raw = csgraph.connected_components(graph, directed=False)
     return ranked(raw)
 
