@@ -121,16 +121,19 @@ def neighbour_pairs(
     K, P = grid_shape
     flat = cells[:, 0] * P + cells[:, 1]
     order = np.argsort(flat, kind="stable")
-    sorted_flat = flat[order]
+    # the solutions of each node, as searchsorted on the sorted cells would find them: from
+    # start[node], count[node] of them
+    count = np.bincount(flat, minlength=K * P)
+    start = np.cumsum(count) - count
     pairs = []
     for di, dj in ((1, 0), (0, 1), (1, 1), (1, -1)):
         ni, nj = cells[:, 0] + di, cells[:, 1] + dj
         if periodic_phi:
             nj = nj % P
         ok = (ni < K) & (nj >= 0) & (nj < P)
-        target = ni * P + nj
-        lo = np.searchsorted(sorted_flat, target, side="left")
-        counts = np.where(ok, np.searchsorted(sorted_flat, target, side="right") - lo, 0)
+        target = np.where(ok, ni * P + nj, 0)
+        lo = start[target]
+        counts = np.where(ok, count[target], 0)
         if counts.sum() == 0:
             continue
         source, candidate, d1, d2 = _nearest_two(feats, order, lo, counts)
@@ -157,8 +160,14 @@ def _nearest_two(
     group_start = np.cumsum(counts) - counts
     within = np.arange(total) - np.repeat(group_start, counts)
     candidate = order[np.repeat(lo, counts) + within]
-    diff = feats[candidate] - np.repeat(feats, counts, axis=0)  # feats[source], by a block copy
-    squares = np.einsum("...i,...i->...", diff, diff)  # (total, m)
+    flat = feats.reshape(len(feats), -1)  # (N, 3 m): take's row gather is several times faster than [candidate]'s
+    diff = flat.take(candidate, axis=0) - np.repeat(flat, counts, axis=0)  # feats[source], by a block copy
+    diff *= diff
+    # each point's squared distance summed as np.einsum("...i,...i->...") sums three terms (two
+    # accumulators: x^2 + z^2, then + y^2): the same floats, without its per-call cost
+    parts = diff.reshape(total, -1, 3)
+    squares = parts[..., 0] + parts[..., 2]  # (total, m)
+    squares += parts[..., 1]
     largest = squares[:, 0].copy()
     for k in range(1, squares.shape[1]):  # a reduction over a short last axis costs more than this
         np.maximum(largest, squares[:, k], out=largest)
@@ -191,7 +200,9 @@ def components(n_nodes: int, pairs: np.ndarray) -> np.ndarray:
     by smallest member)."""
     if n_nodes == 0:
         return np.zeros(0, dtype=int)
-    graph = sparse.coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n_nodes, n_nodes))
+    # built as CSR, the format connected_components works on (from COO it converts, at a cost
+    # like the search's); ranked makes the labels independent of the traversal
+    graph = sparse.csr_array((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n_nodes, n_nodes))
     _, raw = csgraph.connected_components(graph, directed=False)
     return ranked(raw)
 
