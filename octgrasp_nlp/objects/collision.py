@@ -95,21 +95,41 @@ def tube_capsules(starts: np.ndarray, ends: np.ndarray, radius: float) -> list[f
     ]
 
 
-def _capsule(start: np.ndarray, end: np.ndarray, radius: float) -> fcl.CollisionObject | None:
-    """One FCL capsule of ``radius`` cm from ``start`` to ``end`` ((3,) cm),
-    None for a zero-length one: :func:`tube_capsules` for a single segment, in
-    plain floats (a tenth of its cost there), rotated by the quaternion
-    taking z onto the chord (any such rotation: the capsule is round)."""
-    x, y, z = (float(c) for c in end - start)
-    length = math.sqrt(x * x + y * y + z * z)
-    if length < 1e-9:
-        return None
-    x, y, z = x / length, y / length, z / length
-    # q = (1 + z.d, z x d) normalised, (w, x, y, z); the half turn about x for d = -z
+class _Chord:
+    """One reusable FCL capsule, placed on a chord per query: in the state a new
+    ``CollisionObject(Capsule(radius, length), Transform(q, middle))`` has (its radius and
+    length set, its local box recomputed, the rotation of the quaternion ``q`` taking z onto
+    the chord, any such rotation since the capsule is round), without a new geometry,
+    transform and object per chord (a fifth of their cost).  Not for concurrent use (one per
+    :class:`ObjectModel`; the search's workers are processes)."""
+
+    def __init__(self) -> None:
+        self.capsule = fcl.Capsule(1.0, 1.0)
+        self.transform = fcl.Transform()
+        self.object = fcl.CollisionObject(self.capsule, self.transform)
+
+    def place(self, start: list[float], end: list[float], radius: float) -> bool:
+        """Put the capsule of ``radius`` cm from ``start`` to ``end`` ((3,) cm, Python floats:
+        the same IEEE differences and middles as numpy's); False for a zero-length one."""
+        x, y, z = end[0] - start[0], end[1] - start[1], end[2] - start[2]
+        length = math.sqrt(x * x + y * y + z * z)
+        if length < 1e-9:
+            return False
+        self.capsule.radius, self.capsule.lz = radius, length
+        self.capsule.computeLocalAABB()
+        self.transform.setQuatRotation(_quaternion_to(x / length, y / length, z / length))
+        middle = (0.5 * (start[0] + end[0]), 0.5 * (start[1] + end[1]), 0.5 * (start[2] + end[2]))
+        self.transform.setTranslation(np.array(middle))
+        self.object.setTransform(self.transform)
+        return True
+
+
+def _quaternion_to(x: float, y: float, z: float) -> tuple[float, float, float, float]:
+    """A unit quaternion (w, x, y, z) rotating z onto the unit direction ``(x, y, z)``:
+    ``(1 + z.d, z x d)`` normalised, the half turn about x for d = -z."""
     w = 1.0 + z
     norm = math.sqrt(w * w + x * x + y * y)
-    quaternion = np.array([w / norm, -y / norm, x / norm, 0.0]) if norm > 1e-12 else np.array([0.0, 1.0, 0.0, 0.0])
-    return fcl.CollisionObject(fcl.Capsule(radius, length), fcl.Transform(quaternion, 0.5 * (start + end)))
+    return (w / norm, -y / norm, x / norm, 0.0) if norm > 1e-12 else (0.0, 1.0, 0.0, 0.0)
 
 
 def _areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -155,6 +175,8 @@ class ObjectModel:
         self.object = fcl.CollisionObject(bvh, fcl.Transform())
         self._probe = fcl.CollisionObject(fcl.Sphere(1e-9), fcl.Transform())
         self._request = fcl.DistanceRequest(enable_nearest_points=True)
+        self._chord = _Chord()
+        self._collide_request = fcl.CollisionRequest()
 
     @cached_property
     def _tree(self) -> cKDTree:
@@ -269,7 +291,6 @@ class ObjectModel:
         bound = self.distance_bounds(points) if estimate is None else estimate
         length = np.linalg.norm(np.diff(points, axis=0), axis=-1)
         ends = [(j, j + 1) for j in np.argsort(bound[:-1] + bound[1:] - length, kind="stable")]
-        request = fcl.CollisionRequest()
         for j, k in ends if len(points) > 1 else [(0, 0)]:
             for i in (j, k):
                 if np.isnan(distance[i]):
@@ -277,10 +298,17 @@ class ObjectModel:
                     if distance[i] < radius:
                         return distance, nearest, True
             if j != k and (distance[j] + distance[k] - length[j]) / 2 < radius:
-                capsule = _capsule(points[j], points[k], radius)
-                if capsule is not None and fcl.collide(self.object, capsule, request, fcl.CollisionResult()):
+                if self._chord_touches(points[j].tolist(), points[k].tolist(), float(radius)):
                     return distance, nearest, True
         return distance, nearest, False
+
+    def _chord_touches(self, start: list[float], end: list[float], radius: float) -> bool:
+        """Whether the capsule of ``radius`` cm from ``start`` to ``end`` ((3,) cm) touches
+        the object (FCL; False for a zero-length one)."""
+        chord = self._chord
+        if not chord.place(start, end, radius):
+            return False
+        return fcl.collide(self.object, chord.object, self._collide_request, fcl.CollisionResult()) > 0
 
     def bounded_touch(
         self, points: np.ndarray, radius: float, lower: np.ndarray, distance: np.ndarray, nearest: np.ndarray
@@ -312,25 +340,25 @@ class ObjectModel:
         # Python floats in the loops (the same IEEE sums and comparisons as numpy's scalars, a
         # fraction of their cost: the check runs a few thousand times a search).
         measured = distance.tolist()
+        radius = float(radius)
 
         def touches(i: int) -> bool:  # whether sample i is nearer than the radius, measured on first need
-            if math.isnan(measured[i]):
-                distance[i], nearest[i] = self._distance(points[i])
-                measured[i] = float(distance[i])
-            return measured[i] < radius
+            d = measured[i]
+            if d != d:  # NaN: not measured yet
+                d, nearest[i] = self._distance(points[i])
+                distance[i] = measured[i] = d
+            return d < radius
 
         if len(points) > 1:
             length = np.linalg.norm(np.diff(points, axis=0), axis=-1)
             clear = (lower[:-1] + lower[1:] - length) / 2
             order = np.argsort(clear, kind="stable")
             lengths = length.tolist()
-            request = fcl.CollisionRequest()
             for j in order[clear[order] < radius].tolist():
                 if touches(j) or touches(j + 1):
                     return True
                 if (measured[j] + measured[j + 1] - lengths[j]) / 2 < radius:
-                    capsule = _capsule(points[j], points[j + 1], radius)
-                    if capsule is not None and fcl.collide(self.object, capsule, request, fcl.CollisionResult()):
+                    if self._chord_touches(points[j].tolist(), points[j + 1].tolist(), radius):
                         return True
         return any(touches(i) for i in np.flatnonzero(lower < radius).tolist())
 
