@@ -42,6 +42,7 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import fcl
+import igl
 import numpy as np
 import trimesh
 from scipy import ndimage
@@ -155,6 +156,33 @@ def _fine_vertices(vertices: np.ndarray, faces: np.ndarray, edge: float) -> np.n
             out.append(middle)
             tri = np.concatenate([np.stack([a, middle, c], axis=1), np.stack([middle, b, c], axis=1)])
     return np.concatenate(out)
+
+
+def open_samples(length: np.ndarray, lower: np.ndarray, radius: float | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """What lower bounds on a tube's sample distances leave open (:meth:`ObjectModel.bounded_touch`).
+
+    Parameters
+    ----------
+    length : (..., m - 1) float
+        The chords' lengths, cm.
+    lower : (..., m) float
+        Lower bounds on the samples' distances (:meth:`ObjectModel.distance_floor`), cm.
+    radius : float or (...) float
+        The tube's radius, cm (one per polyline).
+
+    Returns
+    -------
+    unsure : (..., m - 1) bool
+        The chords whose ends' bounds do not prove them clear by the Lipschitz test.
+    open : (..., m) bool
+        The samples whose bounds do not clear the radius, and the ends of the unsure chords.
+    """
+    radius = np.asarray(radius, dtype=float)[..., None]
+    unsure = (lower[..., :-1] + lower[..., 1:] - length) / 2 < radius
+    is_open = lower < radius
+    is_open[..., :-1] |= unsure
+    is_open[..., 1:] |= unsure
+    return unsure, is_open
 
 
 class ObjectModel:
@@ -311,15 +339,26 @@ class ObjectModel:
         return fcl.collide(self.object, chord.object, self._collide_request, fcl.CollisionResult()) > 0
 
     def bounded_touch(
-        self, points: np.ndarray, radius: float, lower: np.ndarray, distance: np.ndarray, nearest: np.ndarray
+        self,
+        points: np.ndarray,
+        radius: float,
+        lower: np.ndarray,
+        distance: np.ndarray,
+        nearest: np.ndarray,
+        near: np.ndarray | None = None,
     ) -> bool:
         """:meth:`first_touch`'s verdict, FCL queried only where lower bounds leave it open.
 
         A sample whose lower bound clears ``radius`` does not touch, and a capsule whose
         ends' lower bounds clear it by the Lipschitz test of :meth:`tube_touches` is clear;
-        the rest are measured (the samples, on first need) and tested (the capsules, the
-        least clear by the bounds first) as :meth:`first_touch` does, with its capsules:
-        the same verdict, from fewer queries.
+        the rest (:func:`open_samples`) are decided as :meth:`first_touch` decides them, with
+        its capsules: the same verdict, from fewer queries.  libigl's distances of the open
+        samples (:meth:`near_distances`, one batch) decide wherever they clear a threshold by
+        ``BOUND_MARGIN_CM`` (FCL's distance is then on the same side of it): a sample nearer
+        than ``radius``, or a capsule that the Lipschitz test leaves unsure (tested with FCL,
+        the least clear first), proves a touch at once; FCL measures a sample only where
+        libigl's distance is that close to a threshold, and every open sample of a tube
+        found clear, so that all the figures of an accepted tube are FCL's, as before.
 
         Parameters
         ----------
@@ -331,36 +370,70 @@ class ObjectModel:
             Lower bounds on the points' distances (:meth:`distance_floor`), cm.
         distance, nearest : (m,) float, (m, 3) float
             Filled in place where measured (FCL, :meth:`distances`); NaN marks the rest.
+        near : (m,) float, optional
+            libigl's distances of the open samples (NaN elsewhere), when the caller has them
+            (:func:`_tubes` measures a configuration's at once); default measured here.
 
         Returns
         -------
         bool
         """
-
+        radius = float(radius)
+        length = np.linalg.norm(np.diff(points, axis=0), axis=-1)
+        unsure, is_open = open_samples(length, lower, radius)
+        near = np.full(len(points), np.nan) if near is None else near
+        missing = is_open & np.isnan(near)
+        if np.any(missing):
+            near[missing] = self.near_distances(points[missing])
         # Python floats in the loops (the same IEEE sums and comparisons as numpy's scalars, a
         # fraction of their cost: the check runs a few thousand times a search).
-        measured = distance.tolist()
-        radius = float(radius)
+        measured, estimated, lengths = distance.tolist(), near.tolist(), length.tolist()
+        below, above = radius - BOUND_MARGIN_CM, radius + BOUND_MARGIN_CM
 
-        def touches(i: int) -> bool:  # whether sample i is nearer than the radius, measured on first need
+        def exact(i: int) -> float:  # FCL's distance of sample i, measured on first need
             d = measured[i]
             if d != d:  # NaN: not measured yet
                 d, nearest[i] = self._distance(points[i])
                 distance[i] = measured[i] = d
-            return d < radius
+            return d
 
-        if len(points) > 1:
-            length = np.linalg.norm(np.diff(points, axis=0), axis=-1)
-            clear = (lower[:-1] + lower[1:] - length) / 2
-            order = np.argsort(clear, kind="stable")
-            lengths = length.tolist()
-            for j in order[clear[order] < radius].tolist():
-                if touches(j) or touches(j + 1):
+        samples = np.flatnonzero(is_open).tolist()
+        if any(estimated[i] < below or (estimated[i] < above and exact(i) < radius) for i in samples):
+            return True
+        chords = np.flatnonzero(unsure).tolist()
+        clear = [(estimated[j] + estimated[j + 1] - lengths[j]) / 2 for j in chords]
+        for c, j in sorted(zip(clear, chords)):  # the least clear first
+            if c >= above:
+                break  # the rest clear radius, by FCL's distances too: no capsule to test
+            if c < below or (exact(j) + exact(j + 1) - lengths[j]) / 2 < radius:
+                if self._chord_touches(points[j].tolist(), points[j + 1].tolist(), radius):
                     return True
-                if (measured[j] + measured[j + 1] - lengths[j]) / 2 < radius:
-                    if self._chord_touches(points[j].tolist(), points[j + 1].tolist(), radius):
-                        return True
-        return any(touches(i) for i in np.flatnonzero(lower < radius).tolist())
+        for i in samples:  # clear: every open sample measured by FCL, as first_touch measures them
+            exact(i)
+        return False
+
+    @cached_property
+    def _igl_tree(self) -> tuple[igl.AABB, np.ndarray, np.ndarray]:
+        """libigl's AABB tree of the mesh and the vertices ((V, 3) float) and faces ((F, 3)
+        int64) it was built of (each query takes them again)."""
+        vertices = np.ascontiguousarray(self.mesh.vertices, dtype=float)
+        faces = np.ascontiguousarray(self.mesh.faces, dtype=np.int64)
+        tree = igl.AABB()
+        tree.init(vertices, faces)
+        return tree, vertices, faces
+
+    def near_distances(self, points: np.ndarray) -> np.ndarray:
+        """libigl's exact distances of points ((..., 3), cm) to the surface, cm, in one batch
+        (a couple of microseconds a point, against FCL's fifteen a query): FCL's
+        (:meth:`distances`) to about 1e-14 cm, not to the bit, so only verdicts that clear
+        their thresholds by ``BOUND_MARGIN_CM`` rest on them."""
+        points = np.asarray(points, dtype=float)
+        flat = np.ascontiguousarray(points.reshape(-1, 3))
+        if len(flat) == 0:
+            return np.zeros(points.shape[:-1])
+        tree, vertices, faces = self._igl_tree
+        squared = tree.squared_distance(vertices, faces, flat)[0]
+        return np.sqrt(squared).reshape(points.shape[:-1])
 
     def distance_bounds(self, points: np.ndarray) -> np.ndarray:
         """Upper bounds on the distances of points to the surface (to the
@@ -501,13 +574,17 @@ def _tubes(
     """
     n, m = backbone.shape[:2]
     distance, nearest = np.full((n, m), np.nan), np.full((n, m, 3), np.nan)
+    if floor is not None and not complete:  # libigl's distances of every section's open samples, one batch
+        is_open = open_samples(np.linalg.norm(np.diff(backbone, axis=1), axis=-1), floor, shrunk)[1]
+        near = np.full((n, m), np.nan)
+        near[is_open] = model.near_distances(backbone[is_open])
     sunk = None
     for i in list(range(first_on_circle, n)) + list(range(first_on_circle)):
         if complete:
             distance[i], nearest[i] = model.distances(backbone[i])
             touches = model.tube_touches(backbone[i], distance[i], shrunk[i])
         elif floor is not None:
-            touches = model.bounded_touch(backbone[i], shrunk[i], floor[i], distance[i], nearest[i])
+            touches = model.bounded_touch(backbone[i], shrunk[i], floor[i], distance[i], nearest[i], near[i])
         else:
             guess = None if estimate is None else estimate[i]
             distance[i], nearest[i], touches = model.first_touch(backbone[i], shrunk[i], guess)
