@@ -574,17 +574,13 @@ def _tubes(
     """
     n, m = backbone.shape[:2]
     distance, nearest = np.full((n, m), np.nan), np.full((n, m, 3), np.nan)
-    if floor is not None and not complete:  # libigl's distances of every section's open samples, one batch
-        is_open = open_samples(np.linalg.norm(np.diff(backbone, axis=1), axis=-1), floor, shrunk)[1]
-        near = np.full((n, m), np.nan)
-        near[is_open] = model.near_distances(backbone[is_open])
     sunk = None
     for i in list(range(first_on_circle, n)) + list(range(first_on_circle)):
         if complete:
             distance[i], nearest[i] = model.distances(backbone[i])
             touches = model.tube_touches(backbone[i], distance[i], shrunk[i])
         elif floor is not None:
-            touches = model.bounded_touch(backbone[i], shrunk[i], floor[i], distance[i], nearest[i], near[i])
+            touches = model.bounded_touch(backbone[i], shrunk[i], floor[i], distance[i], nearest[i])
         else:
             guess = None if estimate is None else estimate[i]
             distance[i], nearest[i], touches = model.first_touch(backbone[i], shrunk[i], guess)
