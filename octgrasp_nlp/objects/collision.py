@@ -32,7 +32,13 @@ sample): the search's check (:meth:`ObjectModel.bounded_touch`) measures only
 the samples and tests only the capsules they leave open, and of a member it
 accepts, only the samples that may be in contact; the member a family keeps
 is measured in full afterwards (:func:`completed`), so that every figure of
-a grasp is FCL's, as before, from about half the queries.
+a grasp is FCL's, as before, from about half the queries.  libigl's batched
+point distances (:meth:`ObjectModel.near_distances`, equal to FCL's to about
+1e-14 cm, several times cheaper a point) decide the check's samples and chords
+wherever they clear its thresholds by ``BOUND_MARGIN_CM``; FCL measures the
+rest and every sample of a tube found clear, so the verdicts and the figures
+are FCL's to the bit.  The chords' capsules are one FCL capsule placed anew
+for each (:class:`_Chord`), not a new FCL object a chord.
 """
 
 from __future__ import annotations
