@@ -351,7 +351,6 @@ class ObjectModel:
         lower: np.ndarray,
         distance: np.ndarray,
         nearest: np.ndarray,
-        near: np.ndarray | None = None,
     ) -> bool:
         """:meth:`first_touch`'s verdict, FCL queried only where lower bounds leave it open.
 
@@ -376,9 +375,6 @@ class ObjectModel:
             Lower bounds on the points' distances (:meth:`distance_floor`), cm.
         distance, nearest : (m,) float, (m, 3) float
             Filled in place where measured (FCL, :meth:`distances`); NaN marks the rest.
-        near : (m,) float, optional
-            libigl's distances of the open samples (NaN elsewhere), when the caller has them
-            (:func:`_tubes` measures a configuration's at once); default measured here.
 
         Returns
         -------
@@ -387,10 +383,8 @@ class ObjectModel:
         radius = float(radius)
         length = np.linalg.norm(np.diff(points, axis=0), axis=-1)
         unsure, is_open = open_samples(length, lower, radius)
-        near = np.full(len(points), np.nan) if near is None else near
-        missing = is_open & np.isnan(near)
-        if np.any(missing):
-            near[missing] = self.near_distances(points[missing])
+        near = np.full(len(points), np.nan)
+        near[is_open] = self.near_distances(points[is_open])  # one batch: a point costs a tenth of a call
         # Python floats in the loops (the same IEEE sums and comparisons as numpy's scalars, a
         # fraction of their cost: the check runs a few thousand times a search).
         measured, estimated, lengths = distance.tolist(), near.tolist(), length.tolist()
