@@ -359,11 +359,10 @@ class ObjectModel:
         the rest (:func:`open_samples`) are decided as :meth:`first_touch` decides them, with
         its capsules: the same verdict, from fewer queries.  libigl's distances of the open
         samples (:meth:`near_distances`, one batch) decide wherever they clear a threshold by
-        ``BOUND_MARGIN_CM`` (FCL's distance is then on the same side of it): a sample nearer
-        than ``radius``, or a capsule that the Lipschitz test leaves unsure (tested with FCL,
-        the least clear first), proves a touch at once; FCL measures a sample only where
-        libigl's distance is that close to a threshold, and every open sample of a tube
-        found clear, so that all the figures of an accepted tube are FCL's, as before.
+        ``BOUND_MARGIN_CM`` (FCL's is then on the same side): a sample nearer than ``radius``,
+        or a capsule the Lipschitz test leaves unsure (FCL, the least clear first), proves a
+        touch at once; FCL measures a sample only where libigl's distance is that close to a
+        threshold, and every open sample of a clear tube (its figures FCL's, as before).
 
         Parameters
         ----------
@@ -385,8 +384,7 @@ class ObjectModel:
         unsure, is_open = open_samples(length, lower, radius)
         near = np.full(len(points), np.nan)
         near[is_open] = self.near_distances(points[is_open])  # one batch: a point costs a tenth of a call
-        # Python floats in the loops (the same IEEE sums and comparisons as numpy's scalars, a
-        # fraction of their cost: the check runs a few thousand times a search).
+        # Python floats in the loops: numpy's IEEE sums and comparisons, a fraction of the cost
         measured, estimated, lengths = distance.tolist(), near.tolist(), length.tolist()
         below, above = radius - BOUND_MARGIN_CM, radius + BOUND_MARGIN_CM
 
