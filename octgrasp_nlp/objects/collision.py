@@ -382,11 +382,12 @@ class ObjectModel:
         radius = float(radius)
         length = np.linalg.norm(np.diff(points, axis=0), axis=-1)
         unsure, is_open = open_samples(length, lower, radius)
-        near = np.full(len(points), np.nan)
-        near[is_open] = self.near_distances(points[is_open])  # one batch: a point costs a tenth of a call
-        # Python floats in the loops: numpy's IEEE sums and comparisons, a fraction of the cost
-        measured, estimated, lengths = distance.tolist(), near.tolist(), length.tolist()
+        samples = np.flatnonzero(is_open)
+        near = self.near_distances(points[samples])  # one batch: a point costs a tenth of a call
         below, above = radius - BOUND_MARGIN_CM, radius + BOUND_MARGIN_CM
+        if len(near) and near.min() < below:  # the common rejection, without FCL
+            return True
+        measured = distance.tolist()  # Python floats in the loops: numpy's IEEE sums, a fraction of the cost
 
         def exact(i: int) -> float:  # FCL's distance of sample i, measured on first need
             d = measured[i]
@@ -395,18 +396,20 @@ class ObjectModel:
                 distance[i] = measured[i] = d
             return d
 
-        samples = np.flatnonzero(is_open).tolist()
-        if any(estimated[i] < below or (estimated[i] < above and exact(i) < radius) for i in samples):
+        if any(exact(i) < radius for i in samples[near < above].tolist()):
             return True
-        chords = np.flatnonzero(unsure).tolist()
-        clear = [(estimated[j] + estimated[j + 1] - lengths[j]) / 2 for j in chords]
-        for c, j in sorted(zip(clear, chords)):  # the least clear first
-            if c >= above:
-                break  # the rest clear radius, by FCL's distances too: no capsule to test
+        estimated = np.full(len(points), np.nan)
+        estimated[samples] = near
+        chords = np.flatnonzero(unsure)
+        clear = (estimated[chords] + estimated[chords + 1] - length[chords]) / 2
+        order = np.argsort(clear, kind="stable")
+        order = order[clear[order] < above]  # the least clear first; the rest clear radius by FCL's too
+        lengths = length.tolist()
+        for c, j in zip(clear[order].tolist(), chords[order].tolist()):
             if c < below or (exact(j) + exact(j + 1) - lengths[j]) / 2 < radius:
                 if self._chord_touches(points[j].tolist(), points[j + 1].tolist(), radius):
                     return True
-        for i in samples:  # clear: every open sample measured by FCL, as first_touch measures them
+        for i in samples.tolist():  # clear: every open sample measured by FCL, as first_touch measures them
             exact(i)
         return False
 
