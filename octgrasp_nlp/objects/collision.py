@@ -131,6 +131,21 @@ class _Chord:
         return True
 
 
+def _unclear_chords(
+    length: np.ndarray, unsure: np.ndarray, samples: np.ndarray, near: np.ndarray, above: float
+) -> list[tuple[float, int]]:
+    """The Lipschitz bounds ``(d_j + d_j+1 - L_j) / 2`` (cm) of the ``unsure`` chords ((m - 1,)
+    bool; lengths ``length`` (m - 1,) cm) from the distances ``near`` of the ``samples`` (their
+    indices), with the chords' indices, those below ``above`` only, the least first (stable)."""
+    estimated = np.full(len(length) + 1, np.nan)
+    estimated[samples] = near
+    chords = np.flatnonzero(unsure)
+    clear = (estimated[chords] + estimated[chords + 1] - length[chords]) / 2
+    order = np.argsort(clear, kind="stable")
+    order = order[clear[order] < above]
+    return list(zip(clear[order].tolist(), chords[order].tolist()))
+
+
 def _quaternion_to(x: float, y: float, z: float) -> tuple[float, float, float, float]:
     """A unit quaternion (w, x, y, z) rotating z onto the unit direction ``(x, y, z)``:
     ``(1 + z.d, z x d)`` normalised, the half turn about x for d = -z."""
@@ -398,14 +413,8 @@ class ObjectModel:
 
         if any(exact(i) < radius for i in samples[near < above].tolist()):
             return True
-        estimated = np.full(len(points), np.nan)
-        estimated[samples] = near
-        chords = np.flatnonzero(unsure)
-        clear = (estimated[chords] + estimated[chords + 1] - length[chords]) / 2
-        order = np.argsort(clear, kind="stable")
-        order = order[clear[order] < above]  # the least clear first; the rest clear radius by FCL's too
         lengths = length.tolist()
-        for c, j in zip(clear[order].tolist(), chords[order].tolist()):
+        for c, j in _unclear_chords(length, unsure, samples, near, above):  # the rest clear by FCL's too
             if c < below or (exact(j) + exact(j + 1) - lengths[j]) / 2 < radius:
                 if self._chord_touches(points[j].tolist(), points[j + 1].tolist(), radius):
                     return True
