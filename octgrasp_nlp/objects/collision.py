@@ -32,7 +32,13 @@ sample): the search's check (:meth:`ObjectModel.bounded_touch`) measures only
 the samples and tests only the capsules they leave open, and of a member it
 accepts, only the samples that may be in contact; the member a family keeps
 is measured in full afterwards (:func:`completed`), so that every figure of
-a grasp is FCL's, as before, from about half the queries.
+a grasp is FCL's, as before, from about half the queries.  libigl's batched
+point distances (:meth:`ObjectModel.near_distances`, equal to FCL's to about
+1e-14 cm, several times cheaper a point) decide the check's samples and chords
+wherever they clear its thresholds by ``BOUND_MARGIN_CM``; FCL measures the
+rest and every sample of a tube found clear, so the verdicts and the figures
+are FCL's to the bit.  The chords' capsules are one FCL capsule placed anew
+for each (:class:`_Chord`), not a new FCL object a chord.
 """
 
 from __future__ import annotations
@@ -42,6 +48,7 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import fcl
+import igl
 import numpy as np
 import trimesh
 from scipy import ndimage
@@ -95,21 +102,56 @@ def tube_capsules(starts: np.ndarray, ends: np.ndarray, radius: float) -> list[f
     ]
 
 
-def _capsule(start: np.ndarray, end: np.ndarray, radius: float) -> fcl.CollisionObject | None:
-    """One FCL capsule of ``radius`` cm from ``start`` to ``end`` ((3,) cm),
-    None for a zero-length one: :func:`tube_capsules` for a single segment, in
-    plain floats (a tenth of its cost there), rotated by the quaternion
-    taking z onto the chord (any such rotation: the capsule is round)."""
-    x, y, z = (float(c) for c in end - start)
-    length = math.sqrt(x * x + y * y + z * z)
-    if length < 1e-9:
-        return None
-    x, y, z = x / length, y / length, z / length
-    # q = (1 + z.d, z x d) normalised, (w, x, y, z); the half turn about x for d = -z
+class _Chord:
+    """One reusable FCL capsule, placed on a chord per query: in the state a new
+    ``CollisionObject(Capsule(radius, length), Transform(q, middle))`` has (its radius and
+    length set, its local box recomputed, the rotation of the quaternion ``q`` taking z onto
+    the chord, any such rotation since the capsule is round), without a new geometry,
+    transform and object per chord (a fifth of their cost).  Not for concurrent use (one per
+    :class:`ObjectModel`; the search's workers are processes)."""
+
+    def __init__(self) -> None:
+        self.capsule = fcl.Capsule(1.0, 1.0)
+        self.transform = fcl.Transform()
+        self.object = fcl.CollisionObject(self.capsule, self.transform)
+
+    def place(self, start: list[float], end: list[float], radius: float) -> bool:
+        """Put the capsule of ``radius`` cm from ``start`` to ``end`` ((3,) cm, Python floats:
+        the same IEEE differences and middles as numpy's); False for a zero-length one."""
+        x, y, z = end[0] - start[0], end[1] - start[1], end[2] - start[2]
+        length = math.sqrt(x * x + y * y + z * z)
+        if length < 1e-9:
+            return False
+        self.capsule.radius, self.capsule.lz = radius, length
+        self.capsule.computeLocalAABB()
+        self.transform.setQuatRotation(_quaternion_to(x / length, y / length, z / length))
+        middle = (0.5 * (start[0] + end[0]), 0.5 * (start[1] + end[1]), 0.5 * (start[2] + end[2]))
+        self.transform.setTranslation(np.array(middle))
+        self.object.setTransform(self.transform)
+        return True
+
+
+def _unclear_chords(
+    length: np.ndarray, unsure: np.ndarray, samples: np.ndarray, near: np.ndarray, above: float
+) -> list[tuple[float, int]]:
+    """The Lipschitz bounds ``(d_j + d_j+1 - L_j) / 2`` (cm) of the ``unsure`` chords ((m - 1,)
+    bool; lengths ``length`` (m - 1,) cm) from the distances ``near`` of the ``samples`` (their
+    indices), with the chords' indices, those below ``above`` only, the least first (stable)."""
+    estimated = np.full(len(length) + 1, np.nan)
+    estimated[samples] = near
+    chords = np.flatnonzero(unsure)
+    clear = (estimated[chords] + estimated[chords + 1] - length[chords]) / 2
+    order = np.argsort(clear, kind="stable")
+    order = order[clear[order] < above]
+    return list(zip(clear[order].tolist(), chords[order].tolist()))
+
+
+def _quaternion_to(x: float, y: float, z: float) -> tuple[float, float, float, float]:
+    """A unit quaternion (w, x, y, z) rotating z onto the unit direction ``(x, y, z)``:
+    ``(1 + z.d, z x d)`` normalised, the half turn about x for d = -z."""
     w = 1.0 + z
     norm = math.sqrt(w * w + x * x + y * y)
-    quaternion = np.array([w / norm, -y / norm, x / norm, 0.0]) if norm > 1e-12 else np.array([0.0, 1.0, 0.0, 0.0])
-    return fcl.CollisionObject(fcl.Capsule(radius, length), fcl.Transform(quaternion, 0.5 * (start + end)))
+    return (w / norm, -y / norm, x / norm, 0.0) if norm > 1e-12 else (0.0, 1.0, 0.0, 0.0)
 
 
 def _areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -137,6 +179,33 @@ def _fine_vertices(vertices: np.ndarray, faces: np.ndarray, edge: float) -> np.n
     return np.concatenate(out)
 
 
+def open_samples(length: np.ndarray, lower: np.ndarray, radius: float | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """What lower bounds on a tube's sample distances leave open (:meth:`ObjectModel.bounded_touch`).
+
+    Parameters
+    ----------
+    length : (..., m - 1) float
+        The chords' lengths, cm.
+    lower : (..., m) float
+        Lower bounds on the samples' distances (:meth:`ObjectModel.distance_floor`), cm.
+    radius : float or (...) float
+        The tube's radius, cm (one per polyline).
+
+    Returns
+    -------
+    unsure : (..., m - 1) bool
+        The chords whose ends' bounds do not prove them clear by the Lipschitz test.
+    open : (..., m) bool
+        The samples whose bounds do not clear the radius, and the ends of the unsure chords.
+    """
+    radius = np.asarray(radius, dtype=float)[..., None]
+    unsure = (lower[..., :-1] + lower[..., 1:] - length) / 2 < radius
+    is_open = lower < radius
+    is_open[..., :-1] |= unsure
+    is_open[..., 1:] |= unsure
+    return unsure, is_open
+
+
 class ObjectModel:
     """A mesh ready for repeated queries: an FCL BVH and surface samples.
 
@@ -155,6 +224,8 @@ class ObjectModel:
         self.object = fcl.CollisionObject(bvh, fcl.Transform())
         self._probe = fcl.CollisionObject(fcl.Sphere(1e-9), fcl.Transform())
         self._request = fcl.DistanceRequest(enable_nearest_points=True)
+        self._chord = _Chord()
+        self._collide_request = fcl.CollisionRequest()
 
     @cached_property
     def _tree(self) -> cKDTree:
@@ -269,7 +340,6 @@ class ObjectModel:
         bound = self.distance_bounds(points) if estimate is None else estimate
         length = np.linalg.norm(np.diff(points, axis=0), axis=-1)
         ends = [(j, j + 1) for j in np.argsort(bound[:-1] + bound[1:] - length, kind="stable")]
-        request = fcl.CollisionRequest()
         for j, k in ends if len(points) > 1 else [(0, 0)]:
             for i in (j, k):
                 if np.isnan(distance[i]):
@@ -277,21 +347,37 @@ class ObjectModel:
                     if distance[i] < radius:
                         return distance, nearest, True
             if j != k and (distance[j] + distance[k] - length[j]) / 2 < radius:
-                capsule = _capsule(points[j], points[k], radius)
-                if capsule is not None and fcl.collide(self.object, capsule, request, fcl.CollisionResult()):
+                if self._chord_touches(points[j].tolist(), points[k].tolist(), float(radius)):
                     return distance, nearest, True
         return distance, nearest, False
 
+    def _chord_touches(self, start: list[float], end: list[float], radius: float) -> bool:
+        """Whether the capsule of ``radius`` cm from ``start`` to ``end`` ((3,) cm) touches
+        the object (FCL; False for a zero-length one)."""
+        chord = self._chord
+        if not chord.place(start, end, radius):
+            return False
+        return fcl.collide(self.object, chord.object, self._collide_request, fcl.CollisionResult()) > 0
+
     def bounded_touch(
-        self, points: np.ndarray, radius: float, lower: np.ndarray, distance: np.ndarray, nearest: np.ndarray
+        self,
+        points: np.ndarray,
+        radius: float,
+        lower: np.ndarray,
+        distance: np.ndarray,
+        nearest: np.ndarray,
     ) -> bool:
         """:meth:`first_touch`'s verdict, FCL queried only where lower bounds leave it open.
 
         A sample whose lower bound clears ``radius`` does not touch, and a capsule whose
         ends' lower bounds clear it by the Lipschitz test of :meth:`tube_touches` is clear;
-        the rest are measured (the samples, on first need) and tested (the capsules, the
-        least clear by the bounds first) as :meth:`first_touch` does, with its capsules:
-        the same verdict, from fewer queries.
+        the rest (:func:`open_samples`) are decided as :meth:`first_touch` decides them, with
+        its capsules: the same verdict, from fewer queries.  libigl's distances of the open
+        samples (:meth:`near_distances`, one batch) decide wherever they clear a threshold by
+        ``BOUND_MARGIN_CM`` (FCL's is then on the same side): a sample nearer than ``radius``,
+        or a capsule the Lipschitz test leaves unsure (FCL, the least clear first), proves a
+        touch at once; FCL measures a sample only where libigl's distance is that close to a
+        threshold, and every open sample of a clear tube (its figures FCL's, as before).
 
         Parameters
         ----------
@@ -308,31 +394,56 @@ class ObjectModel:
         -------
         bool
         """
+        radius = float(radius)
+        length = np.linalg.norm(np.diff(points, axis=0), axis=-1)
+        unsure, is_open = open_samples(length, lower, radius)
+        samples = np.flatnonzero(is_open)
+        near = self.near_distances(points[samples])  # one batch: a point costs a tenth of a call
+        below, above = radius - BOUND_MARGIN_CM, radius + BOUND_MARGIN_CM
+        if len(near) and near.min() < below:  # the common rejection, without FCL
+            return True
+        measured = distance.tolist()  # Python floats in the loops: numpy's IEEE sums, a fraction of the cost
 
-        # Python floats in the loops (the same IEEE sums and comparisons as numpy's scalars, a
-        # fraction of their cost: the check runs a few thousand times a search).
-        measured = distance.tolist()
+        def exact(i: int) -> float:  # FCL's distance of sample i, measured on first need
+            d = measured[i]
+            if d != d:  # NaN: not measured yet
+                d, nearest[i] = self._distance(points[i])
+                distance[i] = measured[i] = d
+            return d
 
-        def touches(i: int) -> bool:  # whether sample i is nearer than the radius, measured on first need
-            if math.isnan(measured[i]):
-                distance[i], nearest[i] = self._distance(points[i])
-                measured[i] = float(distance[i])
-            return measured[i] < radius
-
-        if len(points) > 1:
-            length = np.linalg.norm(np.diff(points, axis=0), axis=-1)
-            clear = (lower[:-1] + lower[1:] - length) / 2
-            order = np.argsort(clear, kind="stable")
-            lengths = length.tolist()
-            request = fcl.CollisionRequest()
-            for j in order[clear[order] < radius].tolist():
-                if touches(j) or touches(j + 1):
+        if any(exact(i) < radius for i in samples[near < above].tolist()):
+            return True
+        lengths = length.tolist()
+        for c, j in _unclear_chords(length, unsure, samples, near, above):  # the rest clear by FCL's too
+            if c < below or (exact(j) + exact(j + 1) - lengths[j]) / 2 < radius:
+                if self._chord_touches(points[j].tolist(), points[j + 1].tolist(), radius):
                     return True
-                if (measured[j] + measured[j + 1] - lengths[j]) / 2 < radius:
-                    capsule = _capsule(points[j], points[j + 1], radius)
-                    if capsule is not None and fcl.collide(self.object, capsule, request, fcl.CollisionResult()):
-                        return True
-        return any(touches(i) for i in np.flatnonzero(lower < radius).tolist())
+        for i in samples.tolist():  # clear: every open sample measured by FCL, as first_touch measures them
+            exact(i)
+        return False
+
+    @cached_property
+    def _igl_tree(self) -> tuple[igl.AABB, np.ndarray, np.ndarray]:
+        """libigl's AABB tree of the mesh and the vertices ((V, 3) float) and faces ((F, 3)
+        int64) it was built of (each query takes them again)."""
+        vertices = np.ascontiguousarray(self.mesh.vertices, dtype=float)
+        faces = np.ascontiguousarray(self.mesh.faces, dtype=np.int64)
+        tree = igl.AABB()
+        tree.init(vertices, faces)
+        return tree, vertices, faces
+
+    def near_distances(self, points: np.ndarray) -> np.ndarray:
+        """libigl's exact distances of points ((..., 3), cm) to the surface, cm, in one batch
+        (a couple of microseconds a point, against FCL's fifteen a query): FCL's
+        (:meth:`distances`) to about 1e-14 cm, not to the bit, so only verdicts that clear
+        their thresholds by ``BOUND_MARGIN_CM`` rest on them."""
+        points = np.asarray(points, dtype=float)
+        flat = np.ascontiguousarray(points.reshape(-1, 3))
+        if len(flat) == 0:
+            return np.zeros(points.shape[:-1])
+        tree, vertices, faces = self._igl_tree
+        squared = tree.squared_distance(vertices, faces, flat)[0]
+        return np.sqrt(squared).reshape(points.shape[:-1])
 
     def distance_bounds(self, points: np.ndarray) -> np.ndarray:
         """Upper bounds on the distances of points to the surface (to the
