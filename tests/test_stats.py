@@ -33,10 +33,10 @@ def test_no_fit_paths_keep_their_own_key_orders():
 
 def test_a_stats_reads_like_its_dict_and_takes_later_keys():
     world = WorldStats(1, {"box1": 4})
-    stats = GraspStats(*range(13), {"1": {"map": 2}}, 0, 1.5, world=world)
+    stats = GraspStats(*range(14), {"1": {"map": 2}}, 0, 1.5, world=world)
     keys = list(stats)
     assert keys[:3] == ["pairs", "screened", "refined"] and keys[-2:] == ["walled_pairs", "blocked_members"]
     assert stats["screened"] == 1 and stats.get("missing", "no") == "no" and "hold_cpu_ms" in stats
     stats["approach"] = {"free": True}  # a later stage's key, after the fields
     assert list(stats)[-1] == "approach" and stats == json.loads(json.dumps(stats.to_dict()))
-    assert list(GraspStats(*range(13), {}, 0, 0.0))[-1] == "hold_cpu_ms"  # no world: no world keys
+    assert list(GraspStats(*range(14), {}, 0, 0.0))[-1] == "hold_cpu_ms"  # no world: no world keys

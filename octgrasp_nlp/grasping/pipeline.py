@@ -344,6 +344,7 @@ def _stats(
         configurations_tried=sum(s.tried for s in searches),
         discarded_by_bounds=sum(s.discarded for s in searches),
         fcl_checks=sum(s.checked for s in searches),
+        certified=sum(s.certified for s in searches),
         free_members=sum(s.free for s in searches),
         touchless_dropped=sum(s.touchless for s in searches),
         grasps_found=sum(len(s.grasps) for s in searches),

@@ -16,7 +16,10 @@ bounds of :class:`collision.ObjectModel` discard those that surely sink
 deeper than delta, the rest are checked exactly (FCL, stopping at the first
 sample that proves a penetration, and measuring only what the distance floors
 of :meth:`collision.ObjectModel.distance_floor` leave open), until one is free; so a family is
-rejected only when none of its members is.  A few more, in most estimated
+rejected only when none of its members is.  Where the family's rejected members sank, FCL's
+surface points prove most later members sinking by the distance's Lipschitz bound
+(:mod:`certificates`): those are rejected where the exact check would reject them, in the same
+section, without FCL.  A few more, in most estimated
 contact, are then tried, and the free member with the most contact is the
 family's grasp (under the NLP's min-s1 objective, polished once by IPOPT and
 kept when still free and in more contact); its contact set gives its grasp
@@ -59,6 +62,7 @@ from ..objects.mass import mass_centre
 from ..objects.obstacles import ObstacleModel
 from ..optim.nlp import cached_nlp
 from ..solving.solver import solve
+from .certificates import Witnesses
 from .grasps import Grasp
 from .holding import hold_bound
 from .quality import quality_parts
@@ -167,6 +171,11 @@ class CircleSearch:
         Of those, surely penetrating by the k-d bounds (no exact check).
     checked : int
         Exact (FCL) checks made.
+    certified : int
+        Members a family's witnesses proved sinking (:class:`certificates.Witnesses`) where the exact
+        check would have found it: not counted in ``checked`` (their sum is the checks
+        without certificates), though the sections the exact check would test before the
+        proved one are checked exactly.
     free : int
         Penetration-free configurations found.
     touchless : int
@@ -190,6 +199,7 @@ class CircleSearch:
     tried: int = 0
     discarded: int = 0
     checked: int = 0
+    certified: int = 0
     free: int = 0
     touchless: int = 0
     penetrating: Counter = field(default_factory=Counter)
@@ -329,18 +339,26 @@ def _free(
     config: np.ndarray,
     backbone: np.ndarray | None = None,
     floor: np.ndarray | None = None,
+    witnesses: Witnesses | None = None,
+    member: int | None = None,
 ) -> tuple[_Free | None, int | None, str | None]:
     """The configuration with its contact report if it is free (else None),
     the section (0-based) found sinking deeper than delta (None if free of the object or
     blocked), and the obstacle whose clearance its tube breaks, checked first (None if none);
     ``backbone`` and ``floor`` as in :func:`collision.check_contact` (with a floor the
-    report is partial)."""
+    report is partial); with ``witnesses`` (a family's, watching the ``member``, and a
+    ``floor``) a member they prove sinking is rejected where the exact check would reject it
+    (:meth:`certificates.Witnesses.sunk`), and a rejected member gives them witnesses."""
     robot = target.robot
     backbone = backbone_points(config, SAMPLES_PER_SECTION) if backbone is None else backbone
     if target.obstacles is not None:  # first: a blocked tube is found in a query or two, the object takes dozens
         hit = target.obstacles.blocker(backbone, np.asarray(config, dtype=float), robot.width)
         if hit is not None:
             return None, None, target.obstacles.names[hit[0]]
+    if witnesses is not None:
+        sunk = witnesses.sunk(member, target.object_model, backbone, floor, model.first_on_circle)
+        if sunk is not None:
+            return None, sunk, None
     contact = check_contact(
         target.object_model,
         config,
@@ -351,6 +369,8 @@ def _free(
         backbone=backbone,
         floor=floor,
     )
+    if witnesses is not None and not contact.accepted:
+        witnesses.add(member, target.object_model, backbone, contact.sunk)
     free = _Free(np.asarray(config, dtype=float), contact, backbone) if contact.accepted else None
     return free, contact.sunk, None
 
@@ -432,6 +452,7 @@ def _free_members(
     found.penetrating.update(int(i) + 1 for i in np.nonzero(screen.sinks)[1])
     tried: set[int] = set()
     free: list[_Free] = []
+    witnesses = Witnesses(target.robot.width, target.robot.delta)
     # member -> its (n, m, 3) backbone and the floors of its samples' distances, in batches
     backbones: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
@@ -440,10 +461,12 @@ def _free_members(
         if index not in backbones:  # this member and the next ones to be tried, at once
             batch = order[position : position + BACKBONE_BATCH]
             bones = backbone_points(configs[batch], SAMPLES_PER_SECTION, screen.frames.take(batch))
-            backbones.update(zip(batch, zip(bones, target.object_model.distance_floor(bones))))
+            floors = target.object_model.distance_floor(bones)
+            backbones.update(zip(batch, zip(bones, floors)))
+            witnesses.watch(batch, bones, floors, configs[batch])
         tried.add(index)
         found.checked += 1
-        member, sunk, blocker = _free(target, model, configs[index], *backbones[index])
+        member, sunk, blocker = _free(target, model, configs[index], *backbones[index], witnesses, index)
         if sunk is not None:
             found.penetrating[sunk + 1] += 1
         if blocker is not None:
@@ -462,6 +485,8 @@ def _free_members(
             attempt(tightest, position)
             if len(free) > settings.free_per_family:
                 break
+    found.checked -= witnesses.certified
+    found.certified += witnesses.certified
     return free
 
 

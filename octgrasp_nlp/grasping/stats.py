@@ -36,6 +36,10 @@ class GraspStats(Stats):
     families, configurations_tried, discarded_by_bounds, fcl_checks, free_members : int
         The searches' families, members tried, members out of bounds, collision checks and
         penetration-free members.
+    certified : int
+        Members rejected by a certificate, without the exact check of the section it proves
+        sinking (:attr:`search.CircleSearch.certified`): ``fcl_checks + certified`` is the
+        checks the search makes without certificates.
     touchless_dropped : int
         Penetration-free families that touch nothing (no grasp).
     grasps_found : int
@@ -61,6 +65,7 @@ class GraspStats(Stats):
     configurations_tried: int
     discarded_by_bounds: int
     fcl_checks: int
+    certified: int
     free_members: int
     touchless_dropped: int
     grasps_found: int

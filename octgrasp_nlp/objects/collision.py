@@ -501,6 +501,32 @@ class ObjectModel:
         capsules = tube_capsules(points[unsure], points[unsure + 1], radius)
         return any(fcl.collide(self.object, c, request, fcl.CollisionResult()) for c in capsules)
 
+    def near_points(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`near_distances` with the surface points nearest to the points ((k, 3) cm):
+        (k,) float cm and (k, 3) float cm, libigl's, in one batch."""
+        flat = np.ascontiguousarray(np.asarray(points, dtype=float).reshape(-1, 3))
+        if len(flat) == 0:
+            return np.zeros(0), np.zeros((0, 3))
+        tree, vertices, faces = self._igl_tree
+        squared, _, closest = tree.squared_distance(vertices, faces, flat)
+        return np.sqrt(squared).reshape(-1), np.asarray(closest, dtype=float).reshape(-1, 3)
+
+    def segment_nearest(self, start: np.ndarray, end: np.ndarray) -> np.ndarray | None:
+        """The point of the segment from ``start`` to ``end`` ((3,) cm) nearest to the surface, (3,)
+        cm, from FCL's distance of a capsule of radius ~0 around it; None when the segment reaches
+        the surface (FCL gives no nearest points then) or has no length."""
+        chord = np.asarray(end, dtype=float) - np.asarray(start, dtype=float)
+        length = float(np.linalg.norm(chord))
+        if length < 1e-9:
+            return None
+        rotation = _quaternion_to(*(chord / length).tolist())
+        middle = 0.5 * (np.asarray(start, dtype=float) + np.asarray(end, dtype=float))
+        capsule = fcl.CollisionObject(fcl.Capsule(1e-9, length), fcl.Transform(np.array(rotation), middle))
+        result = fcl.DistanceResult()
+        if fcl.distance(self.object, capsule, self._request, result) <= 0:
+            return None
+        return np.array(result.nearest_points[1], dtype=float)
+
 
 @dataclass(frozen=True)
 class ContactReport:

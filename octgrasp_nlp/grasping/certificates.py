@@ -1,0 +1,190 @@
+"""Lipschitz certificates: a family's members proved sinking without FCL.
+
+The search rejects a family only when none of its members is free, so a
+rejected family has every member checked exactly (:func:`search._free_members`),
+and most of a search's exact checks are in such families.  The members of a
+family are close to one another: where one sank, the next ones mostly sink too.
+
+The distance to the object's surface is 1-Lipschitz.  A point ``q`` of a
+section's backbone polyline with ``|q - p| + d(p)`` below the section's shrunk
+radius (the exact check's, :func:`collision.check_contact`), less
+:data:`CERTIFICATE_MARGIN_CM`, for a point ``p`` at distance ``d(p)`` (a
+witness) is nearer to the surface than that radius: at a sample the exact
+check finds it by its distance, between two by their chord's capsule (which the
+Lipschitz test of the ends' distances leaves unsure), so it finds the section
+touching.  The witnesses are surface points (distance 0) found where the
+family's rejected members sank: in the section the exact check rejected, the
+nearest to each sample nearer than its radius (libigl's closest points,
+:meth:`collision.ObjectModel.near_points`) and, where a capsule rejected it, the
+nearest to the points of its unsure chords that come nearest to the surface
+(:meth:`collision.ObjectModel.segment_nearest`); a point on the surface is its
+own witness, at its distance.
+
+The exact check reports the first touching section in its order (the on-circle
+ones first), and the search counts members per sunk section for its reasons:
+so the sections before the first proved one are still checked exactly
+(:meth:`Witnesses.sunk`), and the answer and every count but the checks are as
+without certificates.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..objects.collision import BOUND_MARGIN_CM, ObjectModel, sagitta
+
+#: How far (cm) a certificate's bound must clear a section's shrunk radius: far above the
+#: rounding of FCL's distances (about 1e-12 cm), of its capsules' placement and of the
+#: tolerance of its capsule tests; the members certified sink by hundredths of a cm.
+CERTIFICATE_MARGIN_CM = 1e-6
+
+
+@dataclass
+class _Batch:
+    """Members watched together: their sections' shrunk radii, the chords a witness may prove
+    touching, and what the first ``seen`` witnesses have proved of them.
+
+    Attributes
+    ----------
+    rows : dict
+        Member -> its row in ``shrunk`` and ``proved``.
+    shrunk : (k, n) float
+        The exact check's tube radii, cm.
+    proved : (k, n) bool
+        Sections proved sinking.
+    owner : (c,) int
+        The flat index into ``proved`` of each chord's section.
+    start, chord : (c, 3) float
+        The chords' starts and their vectors to their ends, cm.
+    inverse : (c,) float
+        One over each chord's squared length, 1/cm^2 (0 for a chord of no length).
+    radius : (c,) float
+        Their sections' shrunk radii, cm.
+    seen : int
+    """
+
+    rows: dict[int, int]
+    shrunk: np.ndarray
+    proved: np.ndarray
+    owner: np.ndarray
+    start: np.ndarray
+    chord: np.ndarray
+    inverse: np.ndarray
+    radius: np.ndarray
+    seen: int = 0
+
+
+class Witnesses:
+    """A family's witnesses (see the module docstring) and its members they prove sinking.
+
+    Parameters
+    ----------
+    width, delta : float
+        The arm's diameter and compliance, cm (the shrunk radii, as the exact check has them).
+
+    Attributes
+    ----------
+    points : (w, 3) float
+        The witnesses, cm.
+    offsets : (w,) float
+        Their distances to the surface, cm.
+    certified : int
+        Members whose rejection they decided (:meth:`sunk`).
+    """
+
+    def __init__(self, width: float, delta: float) -> None:
+        self.width, self.delta = width, delta
+        self.points, self.offsets, self.certified = np.zeros((0, 3)), np.zeros(0), 0
+        self._batches: dict[int, _Batch] = {}  # member -> its batch
+
+    def watch(self, members: list[int], backbones: np.ndarray, floors: np.ndarray, configs: np.ndarray) -> None:
+        """Members (their indices) to be tried, with their backbone samples ((k, n, m, 3) cm), the
+        floors of their distances ((k, n, m) cm, :meth:`collision.ObjectModel.distance_floor`) and
+        their configurations ((k, n, 3)): the chords the floors leave unsure (the only ones the
+        exact check tests, and the only ones a witness can prove touching), kept to test against
+        witnesses as they come, many members at once."""
+        shrunk = self.width / 2 - self.delta - sagitta(configs)  # as check_contact computes them
+        start, chord = backbones[:, :, :-1], np.diff(backbones, axis=2)
+        squared = np.einsum("...i,...i->...", chord, chord)
+        clear = (floors[..., :-1] + floors[..., 1:] - np.sqrt(squared)) / 2  # the exact check's test
+        unsure = np.nonzero(clear < shrunk[..., None])
+        squared = squared[unsure]
+        inverse = np.divide(1.0, squared, out=np.zeros_like(squared), where=squared > 0)
+        batch = _Batch(
+            {m: k for k, m in enumerate(members)}, shrunk, np.zeros(shrunk.shape, dtype=bool),
+            unsure[0] * shrunk.shape[1] + unsure[1], start[unsure], chord[unsure], inverse, shrunk[unsure[:2]],
+        )  # fmt: skip
+        self._batches.update(dict.fromkeys(members, batch))
+
+    def proved(self, member: int) -> np.ndarray:
+        """The sections ((n,) bool) of a watched member the witnesses prove sinking."""
+        batch = self._batches[member]
+        if batch.seen < len(self.points) and len(batch.owner):  # the new witnesses, against the whole batch
+            points, offsets = self.points[batch.seen :], self.offsets[batch.seen :]
+            along = points - batch.start[:, None]  # (c, w, 3)
+            t = np.einsum("cwi,ci->cw", along, batch.chord) * batch.inverse[:, None]
+            np.clip(t, 0.0, 1.0, out=t)  # the chord's point nearest to the witness
+            off = along - t[..., None] * batch.chord[:, None]
+            gap = np.min(np.sqrt(np.einsum("cwi,cwi->cw", off, off)) + offsets, axis=1)  # (c,)
+            batch.proved.flat[batch.owner[gap + CERTIFICATE_MARGIN_CM < batch.radius]] = True
+        batch.seen = len(self.points)
+        return batch.proved[batch.rows[member]]
+
+    def shrunk(self, member: int) -> np.ndarray:
+        """The exact check's tube radii ((n,) cm) of a watched member."""
+        batch = self._batches[member]
+        return batch.shrunk[batch.rows[member]]
+
+    def sunk(
+        self, member: int, object_model: ObjectModel, backbone: np.ndarray, floor: np.ndarray, first_on_circle: int
+    ) -> int | None:
+        """The section (0-based) the exact check (:func:`collision.check_contact` with ``floor``,
+        (n, m) cm) finds sinking for a watched member (its ``backbone`` (n, m, 3) cm), when the
+        witnesses prove some section sinks; None when they prove none (not known).
+
+        The exact check tests the sections in its order and reports the first that touches:
+        those before the first proved one are tested here as it tests them
+        (:meth:`collision.ObjectModel.bounded_touch`); if none touches, the proved one is the
+        answer, without FCL.
+        """
+        proved = self.proved(member)
+        if not np.any(proved):
+            return None
+        n, m = backbone.shape[:2]
+        order = list(range(first_on_circle, n)) + list(range(first_on_circle))
+        first = next(i for i in order if proved[i])
+        shrunk = self.shrunk(member)
+        distance, nearest = np.full((n, m), np.nan), np.full((n, m, 3), np.nan)
+        for i in order[: order.index(first)]:
+            if object_model.bounded_touch(backbone[i], shrunk[i], floor[i], distance[i], nearest[i]):
+                self.add(member, object_model, backbone, i)
+                return i
+        self.certified += 1
+        return first
+
+    def add(self, member: int, object_model: ObjectModel, backbone: np.ndarray, sunk: int) -> None:
+        """The witnesses of a watched member (its backbone samples (n, m, 3) cm) the exact check
+        rejected in section ``sunk``: the surface points nearest to that section's samples nearer
+        than its shrunk radius (libigl's, :meth:`collision.ObjectModel.near_points`); if it has
+        none (a capsule touched), those nearest to its unsure chords' points that come nearest to
+        the surface (:meth:`collision.ObjectModel.segment_nearest`)."""
+        radius, points = self.shrunk(member)[sunk], backbone[sunk]
+        distance, nearest = object_model.near_points(points)
+        below = distance < radius
+        if np.any(below):
+            self._take(points[below], distance[below], nearest[below])
+            return
+        length = np.linalg.norm(np.diff(points, axis=0), axis=-1)
+        unsure = np.flatnonzero((distance[:-1] + distance[1:] - length) / 2 < radius)
+        found = [object_model.segment_nearest(points[j], points[j + 1]) for j in unsure.tolist()]
+        found = [q for q in found if q is not None]
+        if found:
+            self._take(np.array(found), *object_model.near_points(np.array(found)))
+
+    def _take(self, points: np.ndarray, distance: np.ndarray, nearest: np.ndarray) -> None:
+        """Measured points ((k, 3) cm; their distances (k,) cm and nearest surface points (k, 3) cm)."""
+        on = distance <= BOUND_MARGIN_CM  # on the surface (FCL would give no nearest point): its own witness
+        self.points = np.concatenate([self.points, np.where(on[:, None], points, nearest)])
+        self.offsets = np.concatenate([self.offsets, np.where(on, distance, 0.0)])
