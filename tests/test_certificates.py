@@ -65,9 +65,9 @@ def test_a_proved_section_is_the_answer_only_when_the_sections_checked_before_it
     assert exact.sunk == (2 if both else 1)
     assert witnesses.sunk(0, model, backbone, floor, 2) == exact.sunk
     assert witnesses.certified == (0 if both else 1)
-    found = witnesses.points[1:]  # the exact rejection's: the block's points nearest to the samples within 2.5 cm
-    if both:  # samples 1.25 cm apart from x = 20: those at 22.5 ... 27.5 are within 2.5 cm of the face y = 2
-        assert np.allclose(found, [[23.0, 2, 0], [23.75, 2, 0], [25.0, 2, 0], [26.25, 2, 0], [27.0, 2, 0]])
+    found = witnesses.points[1:]  # the exact rejection's: the block's point nearest to its deepest sample
+    if both:  # samples 1.25 cm apart from x = 20: those at 23.75, 25 and 26.25 are 2 cm from the face y = 2
+        assert np.allclose(found, [[23.75, 2.0, 0.0]])
     else:
         assert len(found) == 0
 
