@@ -200,7 +200,8 @@ def test_backbone_points_are_the_einsums_floats_to_the_bit():
                 fractions = np.linspace(0.0, 1.0, per_section + 1)
                 kappa, s = config[..., 0, None], config[..., 1, None]
                 local = np.stack(np.broadcast_arrays(*section_offset(kappa, fractions * s)), axis=-1)
-                want = frames.points[..., :-1, None, :] + np.einsum("...nij,...nmj->...nmi", frames.section_frames, local)
+                turned = np.einsum("...nij,...nmj->...nmi", frames.section_frames, local)
+                want = frames.points[..., :-1, None, :] + turned
                 assert _same_floats(backbone_points(config, per_section), want), (shape, per_section, trial)
 
 

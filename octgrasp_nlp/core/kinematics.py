@@ -294,7 +294,8 @@ def backbone_points(config: np.ndarray, per_section: int = 16, frames: Frames | 
     for i in range(3):
         # R_i0 l_0 + R_i1 l_1 + R_i2 l_2 summed in that order, as the einsum this replaces
         # did (it starts from +0.0: the + 0.0 gives its zeros' signs): the same floats
-        turned[..., i] = rotation[..., i, 0] * local[0] + rotation[..., i, 1] * local[1] + rotation[..., i, 2] * local[2]
+        row = rotation[..., i, :]
+        turned[..., i] = row[..., 0] * local[0] + row[..., 1] * local[1] + row[..., 2] * local[2]
     turned += 0.0
     return frames.points[..., :-1, None, :] + turned
 
