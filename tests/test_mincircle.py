@@ -374,6 +374,35 @@ def test_plane_cuts_reused_give_each_plane_the_crossings_of_a_fresh_cut():
         assert np.all(radius <= 7.0 + 1e-12) and np.all(radius >= 6.0)
 
 
+def test_plane_cuts_cached_edge_ends_give_the_uncached_crossings_to_the_bit():
+    # PlaneCuts keeps each edge's start and direction (b - a) for every plane; the crossings
+    # must equal, byte for byte, those computed from the vertices on each call (a + t (b - a)
+    # with b and a gathered for the crossing edges), for single planes and blocks, and for a
+    # plane through vertices (whose points are appended).
+    mesh = trimesh.creation.icosphere(subdivisions=2, radius=7.0)
+    point = np.array([0.5, -0.3, 0.2])
+    rel = np.asarray(mesh.vertices, dtype=float) - point
+    normals = np.concatenate([hemisphere_normals(9), [[0.0, 0.0, 1.0]]])
+    cuts = PlaneCuts(mesh, point)
+    flat = PlaneCuts(mesh, mesh.vertices[0])  # planes through a vertex: on_plane points
+    for pc, base in ((cuts, rel), (flat, np.asarray(mesh.vertices, dtype=float) - mesh.vertices[0])):
+        edges = pc.edges
+        a, b = base[edges[:, 0]], base[edges[:, 1]]
+        # heights as the cut takes them: one matrix product per block of planes
+        block = list(zip(list(pc(normals)), (base @ normals.T).T))
+        single = [(next(pc(n[None])), (base @ n[None].T)[:, 0]) for n in normals]
+        for got in (block, single):
+            for points, h in got:
+                ha, hb = h[edges[:, 0]], h[edges[:, 1]]
+                cross = (ha * hb) < 0
+                t = ha[cross] / (ha[cross] - hb[cross])
+                want = a[cross] + t[:, None] * (b[cross] - a[cross])
+                on = base[h == 0]
+                want = np.concatenate([want, on]) if len(on) else want
+                assert points.tobytes() == want.tobytes()
+    assert len(next(flat(np.array([[0.0, 0.0, 1.0]])))) > 0
+
+
 def test_a_failed_certificate_falls_back_to_an_uncertified_enclosing_circle(monkeypatch, caplog):
     points = np.loadtxt(COCIRCULAR, delimiter=",")
     good = minimum_enclosing_circle(points, use_geos=False)

@@ -129,20 +129,26 @@ class PlaneCuts:
     def __init__(self, mesh: trimesh.Trimesh, point: np.ndarray) -> None:
         self.rel = np.asarray(mesh.vertices, dtype=float) - point
         self.edges = unique_edges(mesh.faces, len(self.rel))
+        # The same for every plane: each edge's ends and its direction (b - a,
+        # elementwise, so its selected rows equal b[cross] - a[cross] to the bit).
+        self._lo, self._hi = np.ascontiguousarray(self.edges[:, 0]), np.ascontiguousarray(self.edges[:, 1])
+        self._start = self.rel[self._lo]
+        self._step = self.rel[self._hi] - self._start
 
     def __call__(self, normals: np.ndarray) -> Iterator[np.ndarray]:
         """:func:`cut_points` of these planes."""
-        rel, edges = self.rel, self.edges
-        a, b = rel[edges[:, 0]], rel[edges[:, 1]]
-        block = max(1, CUT_BLOCK // max(len(edges), 1))
+        rel, lo, hi, a, step = self.rel, self._lo, self._hi, self._start, self._step
+        block = max(1, CUT_BLOCK // max(len(lo), 1))
         for start in range(0, len(normals), block):
             chunk = normals[start : start + block]
             height = rel @ chunk.T  # (V, P): signed distance of each vertex to each plane
-            ha, hb = height[edges[:, 0]], height[edges[:, 1]]
+            ha, hb = height[lo].T, height[hi].T  # (P, E): a contiguous row per plane
             for p in range(len(chunk)):
-                cross = (ha[:, p] * hb[:, p]) < 0
-                t = ha[cross, p] / (ha[cross, p] - hb[cross, p])
-                points = a[cross] + t[:, None] * (b[cross] - a[cross])
+                hp, hq = ha[p], hb[p]
+                cross = np.flatnonzero((hp * hq) < 0)
+                da = hp[cross]
+                t = da / (da - hq[cross])
+                points = a[cross] + t[:, None] * step[cross]
                 on_plane = rel[height[:, p] == 0]
                 yield np.concatenate([points, on_plane]) if len(on_plane) else points
 
