@@ -141,15 +141,16 @@ class PlaneCuts:
         block = max(1, CUT_BLOCK // max(len(lo), 1))
         for start in range(0, len(normals), block):
             chunk = normals[start : start + block]
-            height = rel @ chunk.T  # (V, P): signed distance of each vertex to each plane
-            ha, hb = height[lo].T, height[hi].T  # (P, E): a contiguous row per plane
+            # (P, V): signed distance of each vertex to each plane, a contiguous row per
+            # plane (the product as (V, P), then transposed: the same sums, to the bit)
+            height = np.ascontiguousarray((rel @ chunk.T).T)
             for p in range(len(chunk)):
-                hp, hq = ha[p], hb[p]
+                hp, hq = height[p][lo], height[p][hi]  # (E,): at each edge's two ends
                 cross = np.flatnonzero((hp * hq) < 0)
                 da = hp[cross]
                 t = da / (da - hq[cross])
                 points = a[cross] + t[:, None] * step[cross]
-                on_plane = rel[height[:, p] == 0]
+                on_plane = rel[height[p] == 0]
                 yield np.concatenate([points, on_plane]) if len(on_plane) else points
 
 
