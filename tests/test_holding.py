@@ -371,3 +371,25 @@ def test_the_programs_matrices_are_scipys():
             assert np.array_equal(ours.data, theirs.data)
         else:
             np.testing.assert_allclose(ours.data, theirs.data, rtol=0, atol=1e-12)
+
+
+def test_shared_frames_give_the_check_and_the_hold_of_fresh_frames_to_the_bit():
+    # the search computes a grasp's frames once for check_configuration and hold_bound:
+    # each must return exactly what it returns computing them itself
+    from octgrasp_nlp.core.kinematics import frames_from_config
+    from octgrasp_nlp.core.models import GraspModel, check_configuration
+
+    result, target = _grasps_of("bottle", planes=8, top=4)
+    robot = octarm()
+    assert result.grasps
+    for g in result.grasps:
+        frames = frames_from_config(np.asarray(g.config, dtype=float))
+        model = GraspModel(g.model, robot.n_sections) if isinstance(g.model, int) else g.model
+        assert check_configuration(g.config, robot, model, g.circle, frames) == check_configuration(
+            g.config, robot, model, g.circle
+        )
+        shared = hold_bound(g.config, robot, target.object_model, target.centre, 0.5, DOWN, frames=frames)
+        fresh = hold_bound(g.config, robot, target.object_model, target.centre, 0.5, DOWN)
+        assert shared.bound_N == fresh.bound_N
+        assert shared.samples.points.tobytes() == fresh.samples.points.tobytes()
+        assert shared.samples.normals.tobytes() == fresh.samples.normals.tobytes()

@@ -35,7 +35,7 @@ import numpy as np
 
 from .circle import ObjectCircle
 from .errors import InputError, UnsupportedMethod
-from .kinematics import SectionCircle, backbone_points, circle_from_section, frames_from_config
+from .kinematics import Frames, SectionCircle, backbone_points, circle_from_section, frames_from_config
 from .representation import shared_curvature
 from .robot import Robot
 
@@ -243,17 +243,21 @@ class Check:
 EXACT_TOLERANCE = 1e-6  # cm: a well-determined model's conditions must hold to this
 
 
-def check_configuration(config: np.ndarray, robot: Robot, model: GraspModel, circle: ObjectCircle) -> Check:
+def check_configuration(
+    config: np.ndarray, robot: Robot, model: GraspModel, circle: ObjectCircle, frames: Frames | None = None
+) -> Check:
     """Re-evaluate a configuration with the numpy kinematics.
 
     Parameters
     ----------
     config : (n, 3) float
+    frames : Frames, optional
+        :func:`kinematics.frames_from_config` of ``config``, when the caller has it.
     """
     config = np.asarray(config, dtype=float)
     if config.shape != (robot.n_sections, 3) or not np.all(np.isfinite(config)):
         return Check(False, math.inf, math.inf, math.inf, False)
-    frames = frames_from_config(config)
+    frames = frames_from_config(config) if frames is None else frames
     j = model.first_on_circle
     kappa = config[j, 0]
     if kappa == 0:

@@ -51,7 +51,7 @@ from typing import Any
 import numpy as np
 import trimesh
 
-from ..core.kinematics import frames_from_config
+from ..core.kinematics import Frames, frames_from_config
 from ..core.robot import Robot
 from ..objects.collision import ContactReport, ObjectModel, check_contact
 from ..objects.mass import mass_centre
@@ -272,6 +272,7 @@ def _rank(factor: float | None, holds: bool) -> tuple:
 def hold_bound(
     config: np.ndarray, robot: Robot, model: ObjectModel, centre: np.ndarray, mu: float, gravity: np.ndarray,
     length: float = 1.0, report: ContactReport | None = None, pyramids: np.ndarray | None = None,
+    frames: Frames | None = None,
 ) -> Hold:  # fmt: skip
     """Step 1 of :class:`Hold`: its contact samples, whether a squeeze is known to hold the
     weight, and the payload's bound from the arm before the first possible contact.
@@ -286,7 +287,8 @@ def hold_bound(
     ``pyramids``: the friction pyramids' primitive wrenches of those contacts
     (:attr:`Hold.pyramids`: a positive load margin of theirs proves a squeeze holds the
     weight, as they lie inside the cones); step 2 solves the least squeeze first and the
-    pyramids' LP only where the squeeze's certificate does not settle it."""
+    pyramids' LP only where the squeeze's certificate does not settle it.  ``frames``:
+    :func:`kinematics.frames_from_config` of ``config``, when the caller has it."""
     gravity = np.asarray(gravity, dtype=float)
     config = np.asarray(config, dtype=float)
     centre = np.asarray(centre, dtype=float)
@@ -295,7 +297,7 @@ def hold_bound(
         report = check_contact(model, config, robot.width, robot.delta, len(config) - 1)
         known = known_distances(config, report.distance)
     assert report is not None and report.distance is not None and known is not None
-    frames = frames_from_config(config)
+    frames = frames_from_config(config) if frames is None else frames
     samples = grid_contacts(config, robot, report.distance, report.contact_points, report.contact_normals, frames)
     hold = Hold(config, robot, samples, None, known, 0.0, centre, float(mu), gravity, float(length), pyramids=pyramids)
     first = first_possible_contact(known, robot.width / 2 + robot.delta)

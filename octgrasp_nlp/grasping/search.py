@@ -373,13 +373,14 @@ def _grasp(
         wrap_angle=wrap,
         contact_length_cm=contact.contact_length,
     )
-    residual = check_configuration(free.config, robot, model, candidate.circle).residual
+    frames = frames_from_config(free.config)  # for the check and the hold: computed once
+    residual = check_configuration(free.config, robot, model, candidate.circle, frames).residual
     world = target.obstacles
     gap = None if world is None else world.clearance_cm(backbone_points(free.config, SAMPLES_PER_SECTION), robot.width)
     started = time.process_time()  # CPU time: the measure of its share of the search, whatever the load
     hold = hold_bound(
         free.config, robot, target.object_model, target.centre, settings.friction, np.asarray(settings.gravity),
-        target.length, contact, pyramids=parts.pyramids,
+        target.length, contact, pyramids=parts.pyramids, frames=frames,
     )  # fmt: skip
     hold_cpu_ms = (time.process_time() - started) * 1e3
     grasp = Grasp(
