@@ -526,22 +526,3 @@ def test_the_load_margin_is_solved_on_first_use_and_kept(monkeypatch):
     assert solved == [1] and first == again
     assert first == pytest.approx(load_margin(points, normals, centre, 0.5), rel=1e-9)
     assert parts.complete((0.1, 0.2)).load_margin == first and solved == [1]
-
-
-def test_primitive_wrenches_are_np_cross_s_to_the_bit(monkeypatch):
-    # the pyramids' edges and torques use kinematics.cross (np.cross's products without its
-    # axis handling): the same bits as with np.cross, for tangents along the contact
-    # sequence and for the world-axis tangents
-    from octgrasp_nlp.grasping import wrenches
-
-    rng = np.random.default_rng(7)
-    points = rng.normal(size=(9, 3)) * 5
-    normals = rng.normal(size=(9, 3))
-    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-    centre = np.array([0.3, -0.2, 1.0])
-    ours = [primitive_wrenches(points, normals, centre, 0.4, 7.0), friction_edges(normals, 0.4, 8)]
-    with monkeypatch.context() as patch:
-        patch.setattr(wrenches, "cross", np.cross)
-        numpys = [primitive_wrenches(points, normals, centre, 0.4, 7.0), friction_edges(normals, 0.4, 8)]
-    for a, b in zip(ours, numpys):
-        assert a.shape == b.shape and a.tobytes() == b.tobytes()

@@ -17,8 +17,6 @@ import math
 
 import numpy as np
 
-from ..core.kinematics import cross  # np.cross's bits, without its axis handling
-
 EDGES = 8
 """Friction-pyramid edges per contact (GraspIt's point contact)."""
 
@@ -75,7 +73,7 @@ def _helper_tangents(normals: np.ndarray) -> np.ndarray:
     when the object turns; only used where nothing better is known.
     """
     axes = np.eye(3)[np.argmin(np.abs(normals), axis=1)]
-    tangents = cross(normals, axes)
+    tangents = np.cross(normals, axes)
     return tangents / np.linalg.norm(tangents, axis=1, keepdims=True)
 
 
@@ -158,7 +156,7 @@ def friction_edges(normals, mu: float, edges: int = EDGES, tangents=None) -> np.
         t1, usable = _in_tangent_plane(as_points("tangents", tangents, len(normals)), normals)
         if not np.all(usable):
             raise ValueError(f"tangents must not be zero or parallel to the normal (contact {np.argmin(usable)})")
-    t2 = cross(normals, t1)
+    t2 = np.cross(normals, t1)
     angles = 2.0 * np.pi * np.arange(edges) / edges
     tangential = np.cos(angles)[None, :, None] * t1[:, None, :] + np.sin(angles)[None, :, None] * t2[:, None, :]
     return -normals[:, None, :] + mu * tangential
@@ -229,5 +227,5 @@ def primitive_wrenches(
     if tangents is None:
         tangents = tangents_from_points(points, normals)
     forces = friction_edges(normals, mu, edges, tangents)
-    torques = cross((points - centre)[:, None, :], forces) / scale
+    torques = np.cross((points - centre)[:, None, :], forces) / scale
     return np.concatenate([forces, torques], axis=2)
