@@ -186,7 +186,8 @@ def report(folder: Path, results: Path) -> str:
     rows, runs, count = joined(folder), read_jsonl(folder / "runs.jsonl"), len(read_jsonl(folder / "objects.jsonl"))
     header = next(iter(read_jsonl(folder / "records.jsonl")), {}).get("options", {})
     seed = rows[0]["seed"] if rows else None
-    commands = sorted({" ".join(run["command"]) for run in runs})
+    # the repository's own paths shown relative to it (a run given the default --out has absolute ones)
+    commands = sorted({" ".join(run["command"]).replace(f"{ROOT}/", "") for run in runs})
     plot(rows, results / "dataset.png")
     wall = sum(run["seconds"] for run in runs)
     failed, unrun = verdicts(rows)["failed"].sum(), sum(r["record"] is None for r in rows)
