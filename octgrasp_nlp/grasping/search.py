@@ -16,8 +16,8 @@ bounds of :class:`collision.ObjectModel` discard those that surely sink
 deeper than delta, the rest are checked exactly (FCL, stopping at the first
 sample that proves a penetration, and measuring only what the distance floors
 of :meth:`collision.ObjectModel.distance_floor` leave open), until one is free; so a family is
-rejected only when none of its members is.  Where the family's rejected members sank, FCL's
-surface points prove most later members sinking by the distance's Lipschitz bound
+rejected only when none of its members is.  The surface points nearest to where the family's
+rejected members sank prove most later members sinking by the distance's Lipschitz bound
 (:mod:`certificates`): those are rejected where the exact check would reject them, in the same
 section, without FCL.  A few more, in most estimated
 contact, are then tried, and the free member with the most contact is the
