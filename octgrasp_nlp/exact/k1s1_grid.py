@@ -195,7 +195,7 @@ def s1_solutions(
     if on_circle_curvature(robot, GraspModel(1, robot.n_sections), circle.radius) is None:
         return none
     grid = K1S1Grid.over(robot, kappa1, s1_points)
-    ik, js, tips = _grid_nodes(tuple(kappa1.tolist()), tuple(robot.sections[0].length), s1_points)
+    ik, js, tips = _grid_nodes(tuple(grid.kappa1.tolist()), tuple(grid.s1.tolist()))
     # listed by (node, branch), as candidates' slots are: the same solutions in the same order
     found = grid.solutions(circle, ik, js, tips)
     node, branch = found["node"], found["layer"]
@@ -220,14 +220,12 @@ def _all_nodes(rows: int, columns: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 @lru_cache(maxsize=16)
-def _grid_nodes(
-    kappa1: tuple[float, ...], length_range: tuple[float, float], s1_points: int
-) -> tuple[np.ndarray, np.ndarray, PlanarTips]:
-    """:meth:`K1S1Grid.all_nodes` of the grid ``kappa1 x`` ``s1_points`` s1 values over
-    ``length_range`` (cm) and its nodes' :class:`cospherical.PlanarTips`: the same for
-    every circle the search meets, so computed once (read-only; the same floats)."""
-    ik, js = _all_nodes(len(kappa1), s1_points)
-    tips = PlanarTips.of(np.array(kappa1)[ik], np.linspace(*length_range, s1_points)[js])  # K1S1Grid.over's s1
+def _grid_nodes(kappa1: tuple[float, ...], s1: tuple[float, ...]) -> tuple[np.ndarray, np.ndarray, PlanarTips]:
+    """:meth:`K1S1Grid.all_nodes` of the grid ``kappa1 x s1`` (1/cm, cm) and its nodes'
+    :class:`cospherical.PlanarTips`: the same for every circle the search meets, so computed
+    once (read-only; the same floats)."""
+    ik, js = _all_nodes(len(kappa1), len(s1))
+    tips = PlanarTips.of(np.array(kappa1)[ik], np.array(s1)[js])
     for array in (ik, js, *vars(tips).values()):
         array.setflags(write=False)
     return ik, js, tips

@@ -33,7 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..objects.collision import BOUND_MARGIN_CM, ObjectModel, sagitta
+from ..objects.collision import BOUND_MARGIN_CM, ObjectModel, open_samples, section_order, shrunk_radii
 
 #: How far (cm) a certificate's bound must clear a section's shrunk radius: far above the
 #: rounding of FCL's distances (about 1e-12 cm), of its capsules' placement and of the
@@ -105,12 +105,11 @@ class Witnesses:
         their configurations ((k, n, 3)): the chords the floors leave unsure (the only ones the
         exact check tests, and the only ones a witness can prove touching), kept to test against
         witnesses as they come, many members at once."""
-        shrunk = self.width / 2 - self.delta - sagitta(configs)  # as check_contact computes them
+        shrunk = shrunk_radii(configs, self.width, self.delta)  # check_contact's
         start, chord = backbones[:, :, :-1], np.diff(backbones, axis=2)
-        squared = np.einsum("...i,...i->...", chord, chord)
-        clear = (floors[..., :-1] + floors[..., 1:] - np.sqrt(squared)) / 2  # the exact check's test
-        unsure = np.nonzero(clear < shrunk[..., None])
-        squared = squared[unsure]
+        # the chords the exact check tests (bounded_touch's open_samples, its lengths)
+        unsure = np.nonzero(open_samples(np.linalg.norm(chord, axis=-1), floors, shrunk)[0])
+        squared = np.einsum("...i,...i->...", chord, chord)[unsure]
         inverse = np.divide(1.0, squared, out=np.zeros_like(squared), where=squared > 0)
         batch = _Batch(
             {m: k for k, m in enumerate(members)}, shrunk, np.zeros(shrunk.shape, dtype=bool),
@@ -153,7 +152,7 @@ class Witnesses:
         if not np.any(proved):
             return None
         n, m = backbone.shape[:2]
-        order = list(range(first_on_circle, n)) + list(range(first_on_circle))
+        order = section_order(n, first_on_circle)
         first = next(i for i in order if proved[i])
         shrunk = self.shrunk(member)
         distance, nearest = np.full((n, m), np.nan), np.full((n, m, 3), np.nan)

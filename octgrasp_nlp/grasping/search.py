@@ -56,7 +56,14 @@ from ..core.robot import Robot
 from ..exact.familymap import family_map
 from ..exact.k1s1_grid import s1_families
 from ..exact.resolutions import SEARCH_RESOLUTION, SEARCH_S1_GRID
-from ..objects.collision import SAMPLES_PER_SECTION, ContactReport, ObjectModel, check_contact, completed, sagitta
+from ..objects.collision import (
+    SAMPLES_PER_SECTION,
+    ContactReport,
+    ObjectModel,
+    check_contact,
+    completed,
+    shrunk_radii,
+)
 from ..objects.crosssections import Candidate
 from ..objects.mass import mass_centre
 from ..objects.obstacles import ObstacleModel
@@ -278,7 +285,7 @@ def _screen(target: SearchTarget, configs: np.ndarray) -> _Screen:
     frames = frames_from_config(configs)
     points = backbone_points(configs, SCREEN_SAMPLES, frames)  # (K, n, m, 3)
     bound = _sample_bounds(target.object_model, points)  # (K, n, m): upper bounds on the distances
-    shrunk = radius - robot.delta - sagitta(configs)  # the exact check's tube radii, (K, n)
+    shrunk = shrunk_radii(configs, robot.width, robot.delta)  # the exact check's tube radii, (K, n)
     sinks = np.any(bound < shrunk[..., None], axis=2)
     keep = ~np.any(sinks, axis=1)
     margin = np.min(bound - shrunk[..., None], axis=(1, 2))

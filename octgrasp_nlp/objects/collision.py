@@ -438,12 +438,7 @@ class ObjectModel:
         (:meth:`distances`) to about 1e-14 cm, not to the bit, so only verdicts that clear
         their thresholds by ``BOUND_MARGIN_CM`` rest on them."""
         points = np.asarray(points, dtype=float)
-        flat = np.ascontiguousarray(points.reshape(-1, 3))
-        if len(flat) == 0:
-            return np.zeros(points.shape[:-1])
-        tree, vertices, faces = self._igl_tree
-        squared = tree.squared_distance(vertices, faces, flat)[0]
-        return np.sqrt(squared).reshape(points.shape[:-1])
+        return self.near_points(points)[0].reshape(points.shape[:-1])
 
     def distance_bounds(self, points: np.ndarray) -> np.ndarray:
         """Upper bounds on the distances of points to the surface (to the
@@ -583,6 +578,20 @@ def sagitta(config: np.ndarray, per_section: int = SAMPLES_PER_SECTION) -> np.nd
     return (config[..., 1] / per_section) ** 2 * np.abs(config[..., 0]) / 8
 
 
+def shrunk_radii(config: np.ndarray, width: float, delta: float, per_section: int = SAMPLES_PER_SECTION) -> np.ndarray:
+    """The exact check's tube radii, cm: (..., n) float for configurations (..., n, 3) of an arm
+    ``width`` cm wide with compliance ``delta`` cm, its chords ``per_section`` a section
+    (:func:`check_contact`: the radius less delta and the chords' sagitta).  The k-d screen and
+    the certificates prove rejections against these same radii."""
+    return width / 2 - delta - sagitta(config, per_section)
+
+
+def section_order(n: int, first_on_circle: int) -> list[int]:
+    """The order in which the exact check tests an arm's ``n`` sections: the on-circle ones
+    first (:func:`_tubes`), then those before the circle; it reports the first that touches."""
+    return list(range(first_on_circle, n)) + list(range(first_on_circle))
+
+
 def _tubes(
     model: ObjectModel,
     backbone: np.ndarray,
@@ -611,7 +620,7 @@ def _tubes(
     n, m = backbone.shape[:2]
     distance, nearest = np.full((n, m), np.nan), np.full((n, m, 3), np.nan)
     sunk = None
-    for i in list(range(first_on_circle, n)) + list(range(first_on_circle)):
+    for i in section_order(n, first_on_circle):
         if complete:
             distance[i], nearest[i] = model.distances(backbone[i])
             touches = model.tube_touches(backbone[i], distance[i], shrunk[i])
@@ -671,7 +680,7 @@ def check_contact(
     backbone = backbone_points(config, per_section) if backbone is None else backbone  # (n, m, 3)
     radius = width / 2
     # One shrunk tube per section decides acceptance.
-    shrunk = radius - delta - sagitta(config, per_section)
+    shrunk = shrunk_radii(config, width, delta, per_section)
     floor = None if complete else floor
     distance, nearest, sunk = _tubes(model, backbone, shrunk, first_on_circle, complete, estimate, floor)
     if floor is not None and sunk is None:  # the samples that may be in contact, measured
