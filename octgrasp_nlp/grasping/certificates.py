@@ -149,10 +149,13 @@ class Witnesses:
         answer, without FCL.
         """
         proved = self.proved(member)
-        if not np.any(proved):
-            return None
         n, m = backbone.shape[:2]
         order = section_order(n, first_on_circle)
+        if proved[order[0]]:  # the common case: no section before it to test
+            self.certified += 1
+            return order[0]
+        if not np.any(proved):
+            return None
         first = next(i for i in order if proved[i])
         shrunk = self.shrunk(member)
         distance, nearest = np.full((n, m), np.nan), np.full((n, m, 3), np.nan)

@@ -81,8 +81,11 @@ from .wrenches import characteristic_length
 SCREEN_SAMPLES = 8
 
 #: Members whose exact-check backbones are computed together, in the order
-#: they are tried (a family has hundreds; a dozen or so are tried).
+#: they are tried: the first batch of a family (a family has hundreds; one with
+#: a free member finds it in a few tries), each next one twice the last, to
+#: the most (a family with none has every member tried, mostly certified).
 BACKBONE_BATCH = 16
+BACKBONE_BATCH_MAX = 128
 
 
 @dataclass(frozen=True)
@@ -265,8 +268,6 @@ class _Screen:
     tightest : (S,) int
         The same members, most estimated contact first: the order that finds
         the free members that touch the object most.
-    bounds : (K, n, SCREEN_SAMPLES + 1) float
-        The k-d upper bounds on the distances of the screened samples, cm.
     frames : Frames
         The members' frames (:func:`kinematics.frames_from_config`), for their exact-check backbones.
     """
@@ -274,43 +275,44 @@ class _Screen:
     sinks: np.ndarray
     safest: np.ndarray
     tightest: np.ndarray
-    bounds: np.ndarray
     frames: Frames
 
 
 def _screen(target: SearchTarget, configs: np.ndarray) -> _Screen:
-    """The k-d screen of configurations ((K, n, 3)) (see :class:`_Screen`)."""
+    """The k-d screen of configurations ((K, n, 3)) (see :class:`_Screen`).
+
+    Its figures are the k-d upper bounds of the screened samples (:meth:`collision.ObjectModel.
+    distance_bounds`): sections whose bound sinks below the shrunk radius, each member's least
+    bound less its radius (its margin) and the bounds within delta of the arm's radius (its
+    contact).  A sample whose distance floor (:meth:`collision.ObjectModel.distance_floor`, a
+    lookup) clears the radius plus delta can neither sink nor touch, and its bound (no less than
+    its floor) can be a member's least only if its floor less the radius is below the least of
+    the member's other bounds: its k-d query is made only then (most of a member's samples are
+    that far from the object; the figures are those of every sample's query)."""
     robot = target.robot
     radius = robot.width / 2
     frames = frames_from_config(configs)
     points = backbone_points(configs, SCREEN_SAMPLES, frames)  # (K, n, m, 3)
-    bound = _sample_bounds(target.object_model, points)  # (K, n, m): upper bounds on the distances
-    shrunk = shrunk_radii(configs, robot.width, robot.delta)  # the exact check's tube radii, (K, n)
-    sinks = np.any(bound < shrunk[..., None], axis=2)
+    shrunk = shrunk_radii(configs, robot.width, robot.delta)[..., None]  # the exact check's tube radii, (K, n, 1)
+    floor = target.object_model.distance_floor(points)  # (K, n, m): lower bounds on the distances
+    near = floor <= radius + robot.delta
+    bound = np.full(floor.shape, np.inf)  # upper bounds on the distances (inf: far, not queried)
+    bound[near] = target.object_model.distance_bounds(points[near])
+    margin = np.min(bound - shrunk, axis=(1, 2))
+    far_least = np.min(np.where(near, np.inf, floor - shrunk), axis=(1, 2))
+    open_margin = np.flatnonzero(far_least < margin)  # a far sample's bound may be the least
+    if len(open_margin):
+        far = ~near[open_margin]
+        rest = bound[open_margin]
+        rest[far] = target.object_model.distance_bounds(points[open_margin][far])
+        margin[open_margin] = np.min(rest - shrunk[open_margin], axis=(1, 2))
+    sinks = np.any(bound < shrunk, axis=2)
     keep = ~np.any(sinks, axis=1)
-    margin = np.min(bound - shrunk[..., None], axis=(1, 2))
     contact = np.sum(np.abs(bound - radius) <= robot.delta, axis=(1, 2))
     index = np.arange(len(configs))
     safest = np.lexsort((index, -margin))
     tightest = np.lexsort((index, -margin, -contact))
-    return _Screen(sinks, safest[keep[safest]], tightest[keep[tightest]], bound, frames)
-
-
-def _sample_bounds(object_model: ObjectModel, points: np.ndarray) -> np.ndarray:
-    """:meth:`collision.ObjectModel.distance_bounds` of backbone samples ((K, n, m, 3), cm),
-    each distinct point queried once: a section's base sample is the tip sample of the section
-    before (the same floats) and the first section's base the arm's base for every member (the
-    query is per point, so the same bounds); checked, and all queried where not so."""
-    base, tips = points[:, 1:, 0], points[:, :-1, -1]
-    if len(points) == 0 or not (np.array_equal(base, tips) and np.all(points[:, 0, 0] == points[0, 0, 0])):
-        return object_model.distance_bounds(points)
-    k, n, m, _ = points.shape
-    queried = object_model.distance_bounds(np.concatenate([points[:1, 0, 0], points[:, :, 1:].reshape(-1, 3)]))
-    bound = np.empty((k, n, m))
-    bound[:, 0, 0] = queried[0]
-    bound[:, :, 1:] = queried[1:].reshape(k, n, m - 1)
-    bound[:, 1:, 0] = bound[:, :-1, -1]
-    return bound
+    return _Screen(sinks, safest[keep[safest]], tightest[keep[tightest]], frames)
 
 
 @dataclass(frozen=True)
@@ -464,10 +466,17 @@ def _free_members(
     # member -> its (n, m, 3) backbone and the floors of its samples' distances, in batches
     backbones: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
+    batches = 0
+
     def attempt(order: list[int], position: int) -> None:
+        nonlocal batches
         index = order[position]
         if index not in backbones:  # this member and the next ones to be tried, at once
-            batch = order[position : position + BACKBONE_BATCH]
+            # each batch twice the last (to BACKBONE_BATCH_MAX): a family found free in a try or two
+            # computes a few backbones, one rejected whole (every member tried) a few batches
+            size = min(BACKBONE_BATCH << batches, BACKBONE_BATCH_MAX)
+            batches += 1
+            batch = order[position : position + size]
             bones = backbone_points(configs[batch], SAMPLES_PER_SECTION, screen.frames.take(batch))
             floors = target.object_model.distance_floor(bones)
             backbones.update(zip(batch, zip(bones, floors)))

@@ -45,7 +45,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import fcl
 import igl
@@ -586,10 +586,11 @@ def shrunk_radii(config: np.ndarray, width: float, delta: float, per_section: in
     return width / 2 - delta - sagitta(config, per_section)
 
 
-def section_order(n: int, first_on_circle: int) -> list[int]:
+@lru_cache(maxsize=None)
+def section_order(n: int, first_on_circle: int) -> tuple[int, ...]:
     """The order in which the exact check tests an arm's ``n`` sections: the on-circle ones
     first (:func:`_tubes`), then those before the circle; it reports the first that touches."""
-    return list(range(first_on_circle, n)) + list(range(first_on_circle))
+    return tuple(range(first_on_circle, n)) + tuple(range(first_on_circle))
 
 
 def _tubes(
