@@ -399,16 +399,35 @@ def test_a_hull_qhull_cannot_compute_is_null_and_ranks_last(monkeypatch):
     json.dumps(unknown.to_dict(), allow_nan=False)
 
 
-def test_the_screen_bounds_each_distinct_sample_once_with_the_same_floats():
-    """The k-d screen queries a section's base sample once (it is the section before's tip,
-    and the first section's base the arm's base): the bounds are, to the bit, those of every
-    sample queried; samples that do not share their ends are all queried."""
-    circle = ROW1.circle
-    model = ObjectModel(_disc_on(circle).mesh)
-    configs = np.array([c for c in family_map(ROW1.robot, circle, resolution=SEARCH_RESOLUTION).nodes.configs[:40]])
+def _screen_of_every_sample(target, configs):
+    """The k-d screen's sinks and orders with every sample queried (the reference)."""
+    robot = target.robot
     points = backbone_points(configs, search.SCREEN_SAMPLES)
-    got = search._sample_bounds(model, points)
-    assert got.tobytes() == model.distance_bounds(points).tobytes()
-    moved = points.copy()
-    moved[:, 1:, 0] += 0.5  # bases no longer the tips: every sample its own query
-    assert search._sample_bounds(model, moved).tobytes() == model.distance_bounds(moved).tobytes()
+    bound = target.object_model.distance_bounds(points)
+    shrunk = search.shrunk_radii(configs, robot.width, robot.delta)[..., None]
+    sinks = np.any(bound < shrunk, axis=2)
+    keep = ~np.any(sinks, axis=1)
+    margin = np.min(bound - shrunk, axis=(1, 2))
+    contact = np.sum(np.abs(bound - robot.width / 2) <= robot.delta, axis=(1, 2))
+    index = np.arange(len(configs))
+    safest, tightest = np.lexsort((index, -margin)), np.lexsort((index, -margin, -contact))
+    return sinks, safest[keep[safest]], tightest[keep[tightest]]
+
+
+def test_the_screen_queries_only_the_samples_that_matter_and_gives_every_samples_figures():
+    """The k-d screen skips the samples whose distance floors clear the radius plus delta, unless
+    one may hold a member's least bound: its sinks and both orders are, to the bit, those of
+    every sample queried, on a disc the members wrap (most samples near) and on a box far from
+    them (no sample near: every member's margin from its far samples)."""
+    circle = ROW1.circle
+    configs = np.array([c for c in family_map(ROW1.robot, circle, resolution=SEARCH_RESOLUTION).nodes.configs[:60]])
+    far_box = make_object(trimesh.creation.box((4.0, 4.0, 4.0)), circle.center + 40.0 * circle.normal, name="box")
+    for obj in (_disc_on(circle), far_box):
+        target = SearchTarget.of(ROW1.robot, ObjectModel(obj.mesh))
+        got = search._screen(target, configs)
+        sinks, safest, tightest = _screen_of_every_sample(target, configs)
+        assert np.array_equal(got.sinks, sinks)
+        assert got.safest.tolist() == safest.tolist() and got.tightest.tolist() == tightest.tolist()
+    near = target.object_model.distance_floor(backbone_points(configs, search.SCREEN_SAMPLES))
+    assert np.all(near > ROW1.robot.width / 2 + ROW1.robot.delta)  # the box's case: no sample near
+    assert len(safest) == len(configs)
