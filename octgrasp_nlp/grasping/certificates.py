@@ -131,6 +131,15 @@ class Witnesses:
         batch.seen = len(self.points)
         return batch.proved[batch.rows[member]]
 
+    def proved_in(self, members: list[int], section: int) -> np.ndarray:
+        """Whether the witnesses prove ``section`` of each member sinking ((k,) bool), for
+        members of one batch (watched together, :meth:`watch`)."""
+        if not members:
+            return np.zeros(0, dtype=bool)
+        self.proved(members[0])  # the batch brought up to date with every witness
+        batch = self._batches[members[0]]
+        return batch.proved[[batch.rows[m] for m in members], section]
+
     def shrunk(self, member: int) -> np.ndarray:
         """The exact check's tube radii ((n,) cm) of a watched member."""
         batch = self._batches[member]

@@ -62,6 +62,7 @@ from ..objects.collision import (
     ObjectModel,
     check_contact,
     completed,
+    section_order,
     shrunk_radii,
 )
 from ..objects.crosssections import Candidate
@@ -466,21 +467,26 @@ def _free_members(
     # member -> its (n, m, 3) backbone and the floors of its samples' distances, in batches
     backbones: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
-    batches = 0
+    batches, batch_end = 0, 0  # batches made; where the last one ends in its order
+
+    def prepare(order: list[int], position: int) -> None:
+        """The backbones of the member at ``position`` and the next ones to be tried, at once."""
+        nonlocal batches, batch_end
+        if order[position] in backbones:
+            return
+        # each batch twice the last (to BACKBONE_BATCH_MAX): a family found free in a try or two
+        # computes a few backbones, one rejected whole (every member tried) a few batches
+        size = min(BACKBONE_BATCH << batches, BACKBONE_BATCH_MAX)
+        batches, batch_end = batches + 1, position + size
+        batch = order[position:batch_end]
+        bones = backbone_points(configs[batch], SAMPLES_PER_SECTION, screen.frames.take(batch))
+        floors = target.object_model.distance_floor(bones)
+        backbones.update(zip(batch, zip(bones, floors)))
+        witnesses.watch(batch, bones, floors, configs[batch])
 
     def attempt(order: list[int], position: int) -> None:
-        nonlocal batches
         index = order[position]
-        if index not in backbones:  # this member and the next ones to be tried, at once
-            # each batch twice the last (to BACKBONE_BATCH_MAX): a family found free in a try or two
-            # computes a few backbones, one rejected whole (every member tried) a few batches
-            size = min(BACKBONE_BATCH << batches, BACKBONE_BATCH_MAX)
-            batches += 1
-            batch = order[position : position + size]
-            bones = backbone_points(configs[batch], SAMPLES_PER_SECTION, screen.frames.take(batch))
-            floors = target.object_model.distance_floor(bones)
-            backbones.update(zip(batch, zip(bones, floors)))
-            witnesses.watch(batch, bones, floors, configs[batch])
+        prepare(order, position)
         tried.add(index)
         found.checked += 1
         member, sunk, blocker = _free(target, model, configs[index], *backbones[index], witnesses, index)
@@ -491,11 +497,32 @@ def _free_members(
         if member is not None:
             free.append(member)
 
+    # Without obstacles (checked first: a blocked member is counted so, not as sinking), a run of
+    # members the witnesses prove sinking in the section the exact check tests first is rejected
+    # there at once, as :meth:`Witnesses.sunk` rejects each (no witness is added in between).
+    first_section = section_order(len(configs[0]), model.first_on_circle)[0] if len(configs) else 0
+    bulk = target.obstacles is None
+
+    def certify_run(order: list[int], position: int) -> int:
+        prepare(order, position)
+        run = order[position:batch_end]
+        proved = witnesses.proved_in(run, first_section)
+        count = len(run) if proved.all() else int(np.argmin(proved))
+        tried.update(run[:count])
+        found.checked += count
+        found.penetrating[first_section + 1] += count
+        witnesses.certified += count
+        return count
+
     safest = [int(i) for i in screen.safest]
-    for position in range(len(safest)):
+    position = 0
+    while position < len(safest) and not free:
+        if bulk:
+            position += certify_run(safest, position)
+            if position == len(safest):
+                break
         attempt(safest, position)
-        if free:
-            break
+        position += 1
     if free:
         tightest = [int(i) for i in screen.tightest if int(i) not in tried][: settings.tighten]
         for position in range(len(tightest)):
