@@ -6,7 +6,7 @@ import pytest
 import trimesh
 
 from octgrasp_nlp import grasp_object
-from octgrasp_nlp.grasping import search
+from octgrasp_nlp.grasping import pipeline, search
 from octgrasp_nlp.grasping.certificates import CERTIFICATE_MARGIN_CM, Witnesses
 from octgrasp_nlp.objects.collision import ObjectModel, check_contact
 from octgrasp_nlp.objects.loading import make_object
@@ -33,6 +33,7 @@ def test_every_certified_member_is_rejected_by_the_exact_check_in_the_same_secti
         return out
 
     monkeypatch.setattr(search, "_free", recording)
+    monkeypatch.setattr(search, "BULK_CERTIFY", False)  # each member through _free (see the next test)
     result = grasp_object(box, planes=2)
     assert result.stats["certified"] == len(certified) > 100
     for model, first, config, backbone, floor, (member, sunk, blocker) in certified:
@@ -72,9 +73,30 @@ def test_a_proved_section_is_the_answer_only_when_the_sections_checked_before_it
         assert len(found) == 0
 
 
+def test_runs_certified_at_once_give_the_answer_and_counts_of_one_by_one(box, monkeypatch):
+    counts = []
+    search_circle = search.search_circle
+
+    def recording(*args):
+        found = search_circle(*args)
+        names = ("tried", "discarded", "checked", "certified", "free", "penetrating")
+        counts.append([getattr(found, k) for k in names])
+        return found
+
+    monkeypatch.setattr(pipeline, "search_circle", recording)
+    at_once = grasp_object(box, planes=2).to_dict(timing=False)
+    monkeypatch.setattr(search, "BULK_CERTIFY", False)
+    one_by_one = grasp_object(box, planes=2).to_dict(timing=False)
+    assert at_once["stats"]["certified"] > 100
+    assert at_once == one_by_one  # counts of checks and certified members included
+    half = len(counts) // 2
+    assert half > 0 and counts[:half] == counts[half:]  # and the members counted sinking in each section
+
+
 def test_certificates_change_only_the_counts_of_checks(box, monkeypatch):
     with_them = grasp_object(box, planes=2).to_dict(timing=False)
     monkeypatch.setattr(Witnesses, "proved", lambda self, member: np.zeros(len(self.shrunk(member)), dtype=bool))
+    monkeypatch.setattr(Witnesses, "proved_in", lambda self, members, section: np.zeros(len(members), dtype=bool))
     without = grasp_object(box, planes=2).to_dict(timing=False)
     counts, plain = with_them.pop("stats"), without.pop("stats")
     assert counts["certified"] > 0 and plain["certified"] == 0

@@ -81,6 +81,11 @@ from .wrenches import characteristic_length
 #: the exact check would fail).
 SCREEN_SAMPLES = 8
 
+#: Whether a run of members the witnesses prove sinking in the section the exact check tests
+#: first is rejected at once (:func:`_free_members`); else each through :meth:`Witnesses.sunk`,
+#: with the same answer and counts (tests/test_certificates.py).
+BULK_CERTIFY = True
+
 #: Members whose exact-check backbones are computed together, in the order
 #: they are tried: the first batch of a family (a family has hundreds; one with
 #: a free member finds it in a few tries), each next one twice the last, to
@@ -501,7 +506,7 @@ def _free_members(
     # members the witnesses prove sinking in the section the exact check tests first is rejected
     # there at once, as :meth:`Witnesses.sunk` rejects each (no witness is added in between).
     first_section = section_order(len(configs[0]), model.first_on_circle)[0] if len(configs) else 0
-    bulk = target.obstacles is None
+    bulk = BULK_CERTIFY and target.obstacles is None
 
     def certify_run(order: list[int], position: int) -> int:
         prepare(order, position)
