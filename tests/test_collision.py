@@ -1,5 +1,6 @@
-"""The exact penetration check's fast paths against FCL: libigl's batched distances, the
-reused capsule, and bounded_touch's verdicts where libigl's distances sit on a threshold."""
+"""The exact penetration check against independent references: libigl's batched distances
+against FCL's point queries, the reused capsule against fresh ones, and bounded_touch's verdicts,
+also where a distance sits on a threshold, against the rule without bounds."""
 
 import math
 
@@ -28,18 +29,30 @@ def _near_points(mesh: trimesh.Trimesh, count: int, spread: float, seed: int) ->
     return surface + rng.normal(scale=spread, size=(count, 3))
 
 
+def _fcl_distances(model: ObjectModel, points: np.ndarray) -> np.ndarray:
+    """FCL's distances of points ((k, 3) cm) to the object: a sphere of 1e-9 cm against its BVH
+    (the way the check measured them before libigl), cm."""
+    probe, request = fcl.CollisionObject(fcl.Sphere(1e-9), fcl.Transform()), fcl.DistanceRequest()
+    out = []
+    for point in points:
+        probe.setTranslation(point)
+        out.append(max(fcl.distance(model.object, probe, request, fcl.DistanceResult()) + 1e-9, 0.0))
+    return np.array(out)
+
+
 def test_libigls_batched_distances_are_fcls_far_within_the_margin():
-    """near_distances (one libigl batch) against FCL's point queries (distances) on a torus
-    and a box, inside and outside: equal to 1e-12 cm, a millionth of BOUND_MARGIN_CM, the
-    margin the verdicts keep from them; shapes kept, an empty batch empty."""
+    """distances (one libigl batch) against FCL's point queries on a torus and a box, inside and
+    outside: equal to 1e-11 cm (FCL's own error), a 1e-5 of BOUND_MARGIN_CM, the margin the floors
+    and certificates keep; the nearest points on the surface (at their distance from the points);
+    an empty batch empty."""
     for mesh in (_torus(), trimesh.creation.box(extents=(10.0, 6.0, 4.0))):
         model = ObjectModel(mesh)
         points = _near_points(mesh, 600, 3.0, seed=1)
-        exact, _ = model.distances(points)
-        near = model.near_distances(points.reshape(20, 30, 3))
-        assert near.shape == (20, 30)
-        assert np.max(np.abs(near.ravel() - exact)) < 1e-12 < BOUND_MARGIN_CM * 1e-5
-    assert model.near_distances(np.zeros((0, 3))).shape == (0,)
+        distance, nearest = model.distances(points)
+        assert np.max(np.abs(distance - _fcl_distances(model, points))) < 1e-11 < BOUND_MARGIN_CM * 1e-5
+        np.testing.assert_allclose(np.linalg.norm(points - nearest, axis=1), distance, atol=1e-12)
+        assert np.max(np.abs(trimesh.proximity.closest_point(mesh, nearest)[1])) < 1e-9
+    assert model.distances(np.zeros((0, 3)))[0].shape == (0,)
 
 
 def _fresh(start: np.ndarray, end: np.ndarray, radius: float) -> fcl.CollisionObject:
@@ -81,26 +94,25 @@ def test_the_reused_capsule_is_a_fresh_one():
     assert not chord.place([1.0, 2.0, 3.0], [1.0, 2.0, 3.0], 1.0)  # zero length: no capsule
 
 
-def _lazy_fcl_verdict(model: ObjectModel, points: np.ndarray, radius: float, lower: np.ndarray) -> bool:
-    """bounded_touch's verdict from FCL alone (main's way): any open sample nearer than the
-    radius, or any chord the ends' exact distances leave unsure whose capsule touches."""
+def _verdict_without_bounds(model: ObjectModel, points: np.ndarray, radius: float) -> bool:
+    """The rule bounded_touch keeps, with every sample measured: a sample nearer than the radius,
+    or a chord the ends' distances leave unsure whose (fresh) FCL capsule touches."""
     length = np.linalg.norm(np.diff(points, axis=0), axis=-1)
-    unsure, is_open = open_samples(length, lower, radius)
     distance, _ = model.distances(points)
-    if np.any(distance[is_open] < radius):
+    if np.any(distance < radius):
         return True
     request = fcl.CollisionRequest()
-    for j in np.flatnonzero(unsure & ((distance[:-1] + distance[1:] - length) / 2 < radius)):
+    for j in np.flatnonzero((distance[:-1] + distance[1:] - length) / 2 < radius):
         if fcl.collide(model.object, _fresh(points[j], points[j + 1], radius), request, fcl.CollisionResult()):
             return True
     return False
 
 
-def test_bounded_touch_keeps_fcls_verdict_on_its_thresholds():
-    """Tubes whose radius is the nearest sample's FCL distance to the bit, or one ulp either
-    side (or a chord's least Lipschitz bound: where libigl's distances cannot decide), get the verdict
-    FCL's distances and capsules give; an accepted tube has every open sample measured by
-    FCL, with FCL's nearest points, and nothing else."""
+def test_bounded_touch_gives_the_verdict_without_bounds_also_on_its_thresholds():
+    """Tubes whose radius is the nearest sample's distance to the bit, or one ulp either side (or
+    a chord's least Lipschitz bound), get the verdict of every sample measured and every unsure
+    chord's capsule tested (the floors only skip what cannot decide it); a clear tube has every
+    open sample measured, with its nearest point, and nothing else."""
     mesh = _torus()
     model = ObjectModel(mesh)
     rng = np.random.default_rng(4)
@@ -120,7 +132,8 @@ def test_bounded_touch_keeps_fcls_verdict_on_its_thresholds():
                 continue
             distance, nearest = np.full(len(points), np.nan), np.full((len(points), 3), np.nan)
             touches = model.bounded_touch(points, radius, lower, distance, nearest)
-            assert touches == _lazy_fcl_verdict(model, points, radius, lower)
+            assert touches == _verdict_without_bounds(model, points, radius)
+            assert touches == model.first_touch(points, radius)[2]
             measured = ~np.isnan(distance)
             np.testing.assert_array_equal(distance[measured], exact[measured])
             np.testing.assert_array_equal(nearest[measured], closest[measured])

@@ -36,7 +36,7 @@ import numpy as np
 from ..objects.collision import BOUND_MARGIN_CM, ObjectModel, open_samples, section_order, shrunk_radii
 
 #: How far (cm) a certificate's bound must clear a section's shrunk radius: far above the
-#: rounding of FCL's distances (about 1e-12 cm), of its capsules' placement and of the
+#: rounding of the distances (about 1e-14 cm), of FCL's capsules' placement and of the
 #: tolerance of its capsule tests; the members certified sink by hundredths of a cm.
 CERTIFICATE_MARGIN_CM = 1e-6
 

@@ -13,13 +13,14 @@ its longest, capped at one turn), so ``max-wrap`` has nothing to choose
 between and chooses as ``feasible`` does.  In each
 family the members are tried against the object, the safest first: the k-d
 bounds of :class:`collision.ObjectModel` discard those that surely sink
-deeper than delta, the rest are checked exactly (FCL, stopping at the first
-sample that proves a penetration, and measuring only what the distance floors
+deeper than delta, the rest are checked exactly (libigl's distances and FCL's
+capsules, stopping at the first sample or capsule that proves a penetration, and
+measuring only what the distance floors
 of :meth:`collision.ObjectModel.distance_floor` leave open), until one is free; so a family is
 rejected only when none of its members is.  The surface points nearest to where the family's
 rejected members sank prove most later members sinking by the distance's Lipschitz bound
 (:mod:`certificates`): those are rejected where the exact check would reject them, in the same
-section, without FCL.  A few more, in most estimated
+section, without the exact check.  A few more, in most estimated
 contact, are then tried, and the free member with the most contact is the
 family's grasp (under the NLP's min-s1 objective, polished once by IPOPT and
 kept when still free and in more contact); its contact set gives its grasp
@@ -186,7 +187,7 @@ class CircleSearch:
     discarded : int
         Of those, surely penetrating by the k-d bounds (no exact check).
     checked : int
-        Exact (FCL) checks made.
+        Exact checks made (:func:`collision.check_contact`: the stats' ``fcl_checks``).
     certified : int
         Members a family's witnesses proved sinking (:class:`certificates.Witnesses`) where the exact
         check would have found it: not counted in ``checked`` (their sum is the checks

@@ -1,11 +1,12 @@
-"""The arm against the object: penetration, clearance, contact (FCL).
+"""The arm against the object: penetration, clearance, contact (libigl's distances, FCL's capsules).
 
 The arm's body is a tube of radius ``w/2`` around its backbone, modelled as
 a chain of capsules between backbone samples; a chord cuts inside its arc by
 the sagitta ``L^2 |kappa| / 8`` (0.016 cm for 32 steps of 53.5 cm at
 0.0444 1/cm), which is taken off the capsule radius so that a tube pressing
 exactly delta into the object is not rejected for the chords' sake.  The
-object is an FCL BVH of its mesh.
+object is an FCL BVH of its mesh (for the capsules) and a libigl AABB tree
+of it (for the distances of points).
 
 A grasp is rejected when some section sinks into the object deeper than
 ``delta`` (the tight wrap may press by delta, no more; paper Section VI):
@@ -15,30 +16,28 @@ object (the circle lies in its cut's plane beyond the cut's bounding
 circle), so a tube that enters the object crosses its surface: unsigned
 distances decide, and no inside/outside test is needed.
 
-The test is exact and cheap: FCL distances from every backbone sample to
-the mesh (a few microseconds each, any mesh size) settle most capsules at
-once: one sample nearer than the shrunk radius means a collision; a capsule
+The test is exact and cheap: the exact distances from the backbone samples
+to the mesh (libigl's point-to-triangle distances, :meth:`ObjectModel.distances`,
+a microsecond or two a point in one batch, any mesh size) settle most capsules
+at once: one sample nearer than the shrunk radius means a collision; a capsule
 whose two end distances ``d_a, d_b`` leave ``(d_a + d_b - L) / 2`` (the
 distance function is 1-Lipschitz along the chord of length L) at least the
 shrunk radius is clear; only the capsules in between get an FCL collision
 query.  A k-d tree of surface samples gives upper bounds on the distances of
 many configurations at once (a sample nearer than the shrunk radius proves a
-collision), to discard members of a family before any exact query.  The
-search's rejection (:meth:`ObjectModel.first_touch`) visits the capsules in
-the order those bounds suggest and stops at the first that touches: most
-members it rejects sink between samples, at an edge of the object.  A voxel
+collision), to discard members of a family before any exact query.  A voxel
 grid gives lower bounds (:meth:`ObjectModel.distance_floor`, a lookup a
 sample): the search's check (:meth:`ObjectModel.bounded_touch`) measures only
 the samples and tests only the capsules they leave open, and of a member it
 accepts, only the samples that may be in contact; the member a family keeps
-is measured in full afterwards (:func:`completed`), so that every figure of
-a grasp is FCL's, as before, from about half the queries.  libigl's batched
-point distances (:meth:`ObjectModel.near_distances`, equal to FCL's to about
-1e-14 cm, several times cheaper a point) decide the check's samples and chords
-wherever they clear its thresholds by ``BOUND_MARGIN_CM``; FCL measures the
-rest and every sample of a tube found clear, so the verdicts and the figures
-are FCL's to the bit.  The chords' capsules are one FCL capsule placed anew
-for each (:class:`_Chord`), not a new FCL object a chord.
+is measured in full afterwards (:func:`completed`).  The chords' capsules are
+one FCL capsule placed anew for each (:class:`_Chord`), not a new FCL object a
+chord.
+
+Until issue 24 the samples' distances were FCL's too (a sphere of 1e-9 cm
+against the BVH, about fifteen microseconds a query, to about 1e-12 cm);
+libigl's are exact to rounding, so the verdicts are those FCL's distances gave
+and the figures moved by at most 1e-14 cm (docs/benchmarks.md).
 """
 
 from __future__ import annotations
@@ -67,8 +66,9 @@ SURFACE_SAMPLES = (2_000, 60_000)
 FLOOR_CELL_CM = 1.0
 FLOOR_CELLS = 100_000
 FLOOR_MARGIN_CM = 8.0
-#: How far (cm) a two-sided bound must clear a threshold before it decides without FCL: far
-#: above FCL's rounding (its distances carry a 1e-9 cm offset and about 1e-12 cm of error).
+#: How far (cm) the distance floors are kept below the distances they bound, and a
+#: certificate's bound below a threshold (:mod:`grasping.certificates`): far above the
+#: rounding of the distances (about 1e-14 cm) and of FCL's capsule tests.
 BOUND_MARGIN_CM = 1e-6
 
 
@@ -222,7 +222,6 @@ class ObjectModel:
         bvh.addSubModel(np.asarray(mesh.vertices, dtype=float), np.asarray(mesh.faces, dtype=np.int32))
         bvh.endModel()
         self.object = fcl.CollisionObject(bvh, fcl.Transform())
-        self._probe = fcl.CollisionObject(fcl.Sphere(1e-9), fcl.Transform())
         self._request = fcl.DistanceRequest(enable_nearest_points=True)
         self._chord = _Chord()
         self._collide_request = fcl.CollisionRequest()
@@ -278,15 +277,9 @@ class ObjectModel:
         grid = np.where(inside, floor[index[..., 0], index[..., 1], index[..., 2]], -np.inf)
         return np.maximum(beyond, grid) - BOUND_MARGIN_CM
 
-    def _distance(self, point: np.ndarray) -> tuple[float, np.ndarray]:
-        """Exact distance (cm, unsigned) of one point to the surface, and the nearest surface point."""
-        self._probe.setTranslation(point)
-        result = fcl.DistanceResult()
-        distance = max(fcl.distance(self.object, self._probe, self._request, result) + 1e-9, 0.0)
-        return distance, result.nearest_points[0]
-
     def distances(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Exact distances of points to the surface and the nearest surface points.
+        """Exact distances of points to the surface and the nearest surface points (libigl's,
+        :meth:`near_points`, in one batch).
 
         Parameters
         ----------
@@ -297,26 +290,18 @@ class ObjectModel:
         distance : (M,) float, cm (unsigned)
         nearest : (M, 3) float, cm
         """
-        points = np.asarray(points, dtype=float).reshape(-1, 3)
-        distance, nearest = np.empty(len(points)), np.empty((len(points), 3))
-        for k, point in enumerate(points):
-            distance[k], nearest[k] = self._distance(point)
-        return distance, nearest
+        return self.near_points(points)
 
     def first_touch(
         self, points: np.ndarray, radius: float, estimate: np.ndarray | None = None
     ) -> tuple[np.ndarray, np.ndarray, bool]:
-        """:meth:`tube_touches` with as few exact queries as the k-d bounds allow.
+        """:meth:`tube_touches` with the capsules tested least clear first.
 
-        The capsules are visited in the order of their clearance estimated
-        from their ends' k-d bounds, the least first; each end's distance is
-        queried once, on first need; the first end nearer than ``radius`` or
-        unsure capsule that FCL finds touching ends it.  A tube that touches
-        is so found after a few queries instead of all of them (in the grasp
-        search most rejected members sink between samples, at an edge of the
-        object, so the capsule test decides them); one that does not has
-        every sample measured and every unsure capsule tested, as
-        :meth:`tube_touches` does: the same answer, the same distances.
+        Every sample is measured (one batch, :meth:`distances`); a sample nearer than
+        ``radius`` touches, and otherwise the capsules the Lipschitz test leaves unsure are
+        tested in the order of their clearance estimated from their ends' distances (or from
+        ``estimate``), the first that FCL finds touching ending it: most members that sink
+        between samples, at an edge of the object, are so found at the first capsule.
 
         Parameters
         ----------
@@ -325,30 +310,26 @@ class ObjectModel:
         radius : float
             The tube's radius, cm.
         estimate : (m,) float, optional
-            Estimated distances of the points (cm), only to order the
-            capsules; default their k-d bounds.
+            Estimated distances of the points (cm), only to order the capsules; default
+            their exact distances.
 
         Returns
         -------
         distance : (m,) float
-            cm; NaN where not queried (only when the tube touches).
+            cm.
         nearest : (m, 3) float
         touches : bool
         """
         points = np.asarray(points, dtype=float).reshape(-1, 3)
-        distance, nearest = np.full(len(points), np.nan), np.full((len(points), 3), np.nan)
-        bound = self.distance_bounds(points) if estimate is None else estimate
+        distance, nearest = self.distances(points)
+        if np.any(distance < radius):
+            return distance, nearest, True
         length = np.linalg.norm(np.diff(points, axis=0), axis=-1)
-        ends = [(j, j + 1) for j in np.argsort(bound[:-1] + bound[1:] - length, kind="stable")]
-        for j, k in ends if len(points) > 1 else [(0, 0)]:
-            for i in (j, k):
-                if np.isnan(distance[i]):
-                    distance[i], nearest[i] = self._distance(points[i])
-                    if distance[i] < radius:
-                        return distance, nearest, True
-            if j != k and (distance[j] + distance[k] - length[j]) / 2 < radius:
-                if self._chord_touches(points[j].tolist(), points[k].tolist(), float(radius)):
-                    return distance, nearest, True
+        clear = (distance[:-1] + distance[1:] - length) / 2
+        guess = distance if estimate is None else estimate
+        for j in np.argsort(guess[:-1] + guess[1:] - length, kind="stable").tolist():
+            if clear[j] < radius and self._chord_touches(points[j].tolist(), points[j + 1].tolist(), float(radius)):
+                return distance, nearest, True
         return distance, nearest, False
 
     def _chord_touches(self, start: list[float], end: list[float], radius: float) -> bool:
@@ -367,17 +348,13 @@ class ObjectModel:
         distance: np.ndarray,
         nearest: np.ndarray,
     ) -> bool:
-        """:meth:`first_touch`'s verdict, FCL queried only where lower bounds leave it open.
+        """:meth:`first_touch`'s verdict, measuring only what lower bounds leave open.
 
         A sample whose lower bound clears ``radius`` does not touch, and a capsule whose
         ends' lower bounds clear it by the Lipschitz test of :meth:`tube_touches` is clear;
-        the rest (:func:`open_samples`) are decided as :meth:`first_touch` decides them, with
-        its capsules: the same verdict, from fewer queries.  libigl's distances of the open
-        samples (:meth:`near_distances`, one batch) decide wherever they clear a threshold by
-        ``BOUND_MARGIN_CM`` (FCL's is then on the same side): a sample nearer than ``radius``,
-        or a capsule the Lipschitz test leaves unsure (FCL, the least clear first), proves a
-        touch at once; FCL measures a sample only where libigl's distance is that close to a
-        threshold, and every open sample of a clear tube (its figures FCL's, as before).
+        the rest (:func:`open_samples`) are measured in one batch (:meth:`distances`): an
+        open sample nearer than ``radius`` touches, and otherwise the open capsules the
+        measured ends leave unsure are tested by FCL, the least clear first.
 
         Parameters
         ----------
@@ -388,7 +365,8 @@ class ObjectModel:
         lower : (m,) float
             Lower bounds on the points' distances (:meth:`distance_floor`), cm.
         distance, nearest : (m,) float, (m, 3) float
-            Filled in place where measured (FCL, :meth:`distances`); NaN marks the rest.
+            The open samples' distances and nearest surface points, filled in place when
+            the tube is clear; NaN marks the rest.
 
         Returns
         -------
@@ -398,28 +376,13 @@ class ObjectModel:
         length = np.linalg.norm(np.diff(points, axis=0), axis=-1)
         unsure, is_open = open_samples(length, lower, radius)
         samples = np.flatnonzero(is_open)
-        near = self.near_distances(points[samples])  # one batch: a point costs a tenth of a call
-        below, above = radius - BOUND_MARGIN_CM, radius + BOUND_MARGIN_CM
-        if len(near) and near.min() < below:  # the common rejection, without FCL
+        measured, closest = self.distances(points[samples])
+        if len(measured) and measured.min() < radius:
             return True
-        measured = distance.tolist()  # Python floats in the loops: numpy's IEEE sums, a fraction of the cost
-
-        def exact(i: int) -> float:  # FCL's distance of sample i, measured on first need
-            d = measured[i]
-            if d != d:  # NaN: not measured yet
-                d, nearest[i] = self._distance(points[i])
-                distance[i] = measured[i] = d
-            return d
-
-        if any(exact(i) < radius for i in samples[near < above].tolist()):
-            return True
-        lengths = length.tolist()
-        for c, j in _unclear_chords(length, unsure, samples, near, above):  # the rest clear by FCL's too
-            if c < below or (exact(j) + exact(j + 1) - lengths[j]) / 2 < radius:
-                if self._chord_touches(points[j].tolist(), points[j + 1].tolist(), radius):
-                    return True
-        for i in samples.tolist():  # clear: every open sample measured by FCL, as first_touch measures them
-            exact(i)
+        for _, j in _unclear_chords(length, unsure, samples, measured, radius):
+            if self._chord_touches(points[j].tolist(), points[j + 1].tolist(), radius):
+                return True
+        distance[samples], nearest[samples] = measured, closest
         return False
 
     @cached_property
@@ -431,14 +394,6 @@ class ObjectModel:
         tree = igl.AABB()
         tree.init(vertices, faces)
         return tree, vertices, faces
-
-    def near_distances(self, points: np.ndarray) -> np.ndarray:
-        """libigl's exact distances of points ((..., 3), cm) to the surface, cm, in one batch
-        (a couple of microseconds a point, against FCL's fifteen a query): FCL's
-        (:meth:`distances`) to about 1e-14 cm, not to the bit, so only verdicts that clear
-        their thresholds by ``BOUND_MARGIN_CM`` rest on them."""
-        points = np.asarray(points, dtype=float)
-        return self.near_points(points)[0].reshape(points.shape[:-1])
 
     def distance_bounds(self, points: np.ndarray) -> np.ndarray:
         """Upper bounds on the distances of points to the surface (to the
@@ -497,8 +452,9 @@ class ObjectModel:
         return any(fcl.collide(self.object, c, request, fcl.CollisionResult()) for c in capsules)
 
     def near_points(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """:meth:`near_distances` with the surface points nearest to the points ((k, 3) cm):
-        (k,) float cm and (k, 3) float cm, libigl's, in one batch."""
+        """libigl's exact distances of points ((..., 3) cm) to the surface and the surface
+        points nearest to them: (k,) float cm and (k, 3) float cm for the k points, in one
+        batch (a microsecond or two a point)."""
         flat = np.ascontiguousarray(np.asarray(points, dtype=float).reshape(-1, 3))
         if len(flat) == 0:
             return np.zeros(0), np.zeros((0, 3))
@@ -696,7 +652,7 @@ def check_contact(
 def completed(model: ObjectModel, report: ContactReport, backbone: np.ndarray, config: np.ndarray, width: float,
               delta: float, first_on_circle: int) -> ContactReport:  # fmt: skip
     """An accepted ``partial`` report (:func:`check_contact` with a floor) with every sample
-    measured: the report the check without bounds gives (the same FCL queries, at the same
+    measured: the report the check without bounds gives (the same distances, at the same
     ``backbone`` points (n, m, 3)); any other report as it is."""
     if not report.partial or not report.accepted:
         return report
