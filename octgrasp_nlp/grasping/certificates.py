@@ -50,9 +50,12 @@ class _Batch:
     ----------
     rows : dict
         Member -> its row in ``shrunk`` and ``proved``.
-    shrunk : (k, n) float
+    sections : tuple of int
+        The arm's sections (0-based) the columns of ``shrunk`` and ``proved`` are: all n, or
+        the one a run's certification needs (:meth:`Witnesses.watch`).
+    shrunk : (k, s) float
         The exact check's tube radii, cm.
-    proved : (k, n) bool
+    proved : (k, s) bool
         Sections proved sinking.
     owner : (c,) int
         The flat index into ``proved`` of each chord's section.
@@ -66,6 +69,7 @@ class _Batch:
     """
 
     rows: dict[int, int]
+    sections: tuple[int, ...]
     shrunk: np.ndarray
     proved: np.ndarray
     owner: np.ndarray
@@ -99,27 +103,51 @@ class Witnesses:
         self.points, self.offsets, self.certified = np.zeros((0, 3)), np.zeros(0), 0
         self._batches: dict[int, _Batch] = {}  # member -> its batch
 
-    def watch(self, members: list[int], backbones: np.ndarray, floors: np.ndarray, configs: np.ndarray) -> None:
-        """Members (their indices) to be tried, with their backbone samples ((k, n, m, 3) cm), the
-        floors of their distances ((k, n, m) cm, :meth:`collision.ObjectModel.distance_floor`) and
-        their configurations ((k, n, 3)): the chords the floors leave unsure (the only ones the
-        exact check tests, and the only ones a witness can prove touching), kept to test against
-        witnesses as they come, many members at once."""
+    def watch(
+        self,
+        members: list[int],
+        backbones: np.ndarray,
+        floors: np.ndarray,
+        configs: np.ndarray,
+        sections: tuple[int, ...] | None = None,
+    ) -> None:
+        """Members (their indices) to be tried, with their backbone samples ((k, s, m, 3) cm), the
+        floors of their distances ((k, s, m) cm, :meth:`collision.ObjectModel.distance_floor`) and
+        their configurations ((k, s, 3)), of the arm's ``sections`` (default all n: the watch
+        :meth:`sunk` needs; one section is :meth:`proved_in`'s): the chords the floors leave
+        unsure (the only ones the exact check tests, and the only ones a witness can prove
+        touching), kept to test against witnesses as they come, many members at once.  A member
+        watched again is watched as the last watch says."""
         shrunk = shrunk_radii(configs, self.width, self.delta)  # check_contact's
         start, chord = backbones[:, :, :-1], np.diff(backbones, axis=2)
         # the chords the exact check tests (bounded_touch's open_samples, its lengths)
         unsure = np.nonzero(open_samples(np.linalg.norm(chord, axis=-1), floors, shrunk)[0])
         squared = np.einsum("...i,...i->...", chord, chord)[unsure]
         inverse = np.divide(1.0, squared, out=np.zeros_like(squared), where=squared > 0)
+        sections = tuple(range(shrunk.shape[1])) if sections is None else tuple(sections)
         batch = _Batch(
-            {m: k for k, m in enumerate(members)}, shrunk, np.zeros(shrunk.shape, dtype=bool),
+            {m: k for k, m in enumerate(members)}, sections, shrunk, np.zeros(shrunk.shape, dtype=bool),
             unsure[0] * shrunk.shape[1] + unsure[1], start[unsure], chord[unsure], inverse, shrunk[unsure[:2]],
         )  # fmt: skip
         self._batches.update(dict.fromkeys(members, batch))
 
+    @property
+    def count(self) -> int:
+        """How many witnesses there are."""
+        return len(self.points)
+
+    def watched(self, member: int) -> bool:
+        """Whether the member is watched (:meth:`watch`)."""
+        return member in self._batches
+
     def proved(self, member: int) -> np.ndarray:
-        """The sections ((n,) bool) of a watched member the witnesses prove sinking."""
+        """The sections ((n,) bool) of a member watched in all sections the witnesses prove sinking."""
         batch = self._batches[member]
+        self._update(batch)
+        return batch.proved[batch.rows[member]]
+
+    def _update(self, batch: _Batch) -> None:
+        """The batch's proofs brought up to date with every witness."""
         if batch.seen < len(self.points) and len(batch.owner):  # the new witnesses, against the whole batch
             points, offsets = self.points[batch.seen :], self.offsets[batch.seen :]
             along = points - batch.start[:, None]  # (c, w, 3)
@@ -129,16 +157,22 @@ class Witnesses:
             gap = np.min(np.sqrt(np.einsum("cwi,cwi->cw", off, off)) + offsets, axis=1)  # (c,)
             batch.proved.flat[batch.owner[gap + CERTIFICATE_MARGIN_CM < batch.radius]] = True
         batch.seen = len(self.points)
-        return batch.proved[batch.rows[member]]
 
     def proved_in(self, members: list[int], section: int) -> np.ndarray:
-        """Whether the witnesses prove ``section`` of each member sinking ((k,) bool), for
-        members of one batch (watched together, :meth:`watch`)."""
-        if not members:
-            return np.zeros(0, dtype=bool)
-        self.proved(members[0])  # the batch brought up to date with every witness
-        batch = self._batches[members[0]]
-        return batch.proved[[batch.rows[m] for m in members], section]
+        """Whether the witnesses prove ``section`` of each watched member sinking ((k,) bool),
+        its batch watching that section."""
+        out = np.zeros(len(members), dtype=bool)
+        start = 0
+        while start < len(members):  # the members' batches, each in one lookup
+            batch = self._batches[members[start]]
+            end = start + 1
+            while end < len(members) and self._batches[members[end]] is batch:
+                end += 1
+            self._update(batch)
+            rows = [batch.rows[m] for m in members[start:end]]
+            out[start:end] = batch.proved[rows, batch.sections.index(section)]
+            start = end
+        return out
 
     def shrunk(self, member: int) -> np.ndarray:
         """The exact check's tube radii ((n,) cm) of a watched member."""

@@ -36,6 +36,7 @@ from __future__ import annotations
 import math
 import time
 from collections import Counter
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -93,6 +94,10 @@ BULK_CERTIFY = True
 #: the most (a family with none has every member tried, mostly certified).
 BACKBONE_BATCH = 16
 BACKBONE_BATCH_MAX = 128
+
+#: The exact check's batch where runs are certified (:data:`BULK_CERTIFY`): its members are
+#: the few a family's runs stop at, the runs' own backbones one section each.
+CHECK_BATCH = 8
 
 
 @dataclass(frozen=True)
@@ -473,22 +478,45 @@ def _free_members(
     # member -> its (n, m, 3) backbone and the floors of its samples' distances, in batches
     backbones: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
-    batches, batch_end = 0, 0  # batches made; where the last one ends in its order
+    # Without obstacles (checked first: a blocked member is counted so, not as sinking), a run of
+    # members the witnesses prove sinking in the section the exact check tests first is rejected
+    # there at once, as :meth:`Witnesses.sunk` rejects each (no witness is added in between): such
+    # a run needs only that section's backbones (a "lead" watch), the exact check all of them.
+    first_section = section_order(len(configs[0]), model.first_on_circle)[0] if len(configs) else 0
+    bulk = BULK_CERTIFY and target.obstacles is None
+    batches = {"full": 0, "lead": 0}  # batches made of each kind
+
+    def batch_after(order: list[int], position: int, kind: str, made: Callable[[int], bool]) -> list[int]:
+        """The member at ``position`` and the next ones of ``order`` that ``made`` says are not
+        computed yet: as many as this kind's next batch holds (each twice the last, to
+        BACKBONE_BATCH_MAX: a family found free in a try or two computes a few, one rejected
+        whole a few batches; the exact check's a constant CHECK_BATCH where runs are
+        certified: its members are the few the runs stop at)."""
+        doubling = kind == "lead" or not bulk
+        size = min(BACKBONE_BATCH << batches[kind], BACKBONE_BATCH_MAX) if doubling else CHECK_BATCH
+        batches[kind] += 1
+        return [m for m in order[position : position + size] if not made(m)]
 
     def prepare(order: list[int], position: int) -> None:
-        """The backbones of the member at ``position`` and the next ones to be tried, at once."""
-        nonlocal batches, batch_end
+        """Every section's backbone of the member at ``position`` and the next ones, for the exact check."""
         if order[position] in backbones:
             return
-        # each batch twice the last (to BACKBONE_BATCH_MAX): a family found free in a try or two
-        # computes a few backbones, one rejected whole (every member tried) a few batches
-        size = min(BACKBONE_BATCH << batches, BACKBONE_BATCH_MAX)
-        batches, batch_end = batches + 1, position + size
-        batch = order[position:batch_end]
+        batch = batch_after(order, position, "full", backbones.__contains__)
         bones = backbone_points(configs[batch], SAMPLES_PER_SECTION, screen.frames.take(batch))
         floors = target.object_model.distance_floor(bones)
         backbones.update(zip(batch, zip(bones, floors)))
         witnesses.watch(batch, bones, floors, configs[batch])
+
+    def lead(order: list[int], position: int) -> None:
+        """The first section's backbone of the member at ``position`` and the next ones, watched."""
+        batch = batch_after(order, position, "lead", witnesses.watched)
+        one = slice(first_section, first_section + 1)
+        frames = screen.frames.take(batch)
+        frames = Frames(frames.points[:, first_section : first_section + 2], frames.section_frames[:, one],
+                        frames.tip_frames[:, first_section : first_section + 2])  # fmt: skip
+        bones = backbone_points(configs[batch][:, one], SAMPLES_PER_SECTION, frames)  # (k, 1, m, 3)
+        witnesses.watch(batch, bones, target.object_model.distance_floor(bones), configs[batch][:, one],
+                        (first_section,))  # fmt: skip
 
     def attempt(order: list[int], position: int) -> None:
         index = order[position]
@@ -503,18 +531,22 @@ def _free_members(
         if member is not None:
             free.append(member)
 
-    # Without obstacles (checked first: a blocked member is counted so, not as sinking), a run of
-    # members the witnesses prove sinking in the section the exact check tests first is rejected
-    # there at once, as :meth:`Witnesses.sunk` rejects each (no witness is added in between).
-    first_section = section_order(len(configs[0]), model.first_on_circle)[0] if len(configs) else 0
-    bulk = BULK_CERTIFY and target.obstacles is None
-
     def certify_run(order: list[int], position: int) -> int:
-        prepare(order, position)
-        run = order[position:batch_end]
-        proved = witnesses.proved_in(run, first_section)
-        count = len(run) if proved.all() else int(np.argmin(proved))
-        tried.update(run[:count])
+        """The members from ``position`` on the witnesses prove sinking in the first section,
+        up to the first they do not: rejected, and counted."""
+        count = 0
+        while position + count < len(order) and witnesses.count:  # none yet: none proved
+            at = position + count
+            if not witnesses.watched(order[at]):
+                lead(order, at)
+            end = at + 1
+            while end < min(len(order), at + BACKBONE_BATCH_MAX) and witnesses.watched(order[end]):
+                end += 1
+            proved = witnesses.proved_in(order[at:end], first_section)
+            count += end - at if proved.all() else int(np.argmin(proved))
+            if not proved.all():
+                break
+        tried.update(order[position : position + count])
         found.checked += count
         found.penetrating[first_section + 1] += count
         witnesses.certified += count
