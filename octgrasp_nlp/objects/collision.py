@@ -269,13 +269,23 @@ class ObjectModel:
         object) and the bounding box's beyond it; vectorised, a lookup a point."""
         points = np.asarray(points, dtype=float)
         origin, cell, floor, box = self._floor_grid
-        outside = np.maximum(np.maximum(box[0] - points, points - box[1]), 0.0)
+        outside = np.maximum(box[0] - points, points - box[1])
+        np.maximum(outside, 0.0, out=outside)
         beyond = np.sqrt(np.einsum("...i,...i->...", outside, outside))  # the surface lies in its bounding box
-        index = np.floor((points - origin) / cell).astype(int)
-        inside = np.all((index >= 0) & (index < floor.shape), axis=-1)
-        np.clip(index, 0, np.array(floor.shape) - 1, out=index)
-        grid = np.where(inside, floor[index[..., 0], index[..., 1], index[..., 2]], -np.inf)
-        return np.maximum(beyond, grid) - BOUND_MARGIN_CM
+        # the grid padded by a layer of -inf cells, where every point beyond it is clipped to
+        padded, strides = self._padded_floor
+        index = np.floor((points - origin) / cell).astype(np.intp)
+        index += 1
+        np.clip(index, 0, np.array(padded.shape) - 1, out=index)
+        return np.maximum(beyond, padded.ravel().take(index @ strides)) - BOUND_MARGIN_CM
+
+    @cached_property
+    def _padded_floor(self) -> tuple[np.ndarray, np.ndarray]:
+        """The floor grid of :attr:`_floor_grid` padded by one cell of -inf on every side
+        ((nx + 2, ny + 2, nz + 2) float, cm) and its strides in cells ((3,) int)."""
+        floor = self._floor_grid[2]
+        padded = np.pad(floor, 1, constant_values=-np.inf)
+        return padded, np.array([padded.shape[1] * padded.shape[2], padded.shape[2], 1], dtype=np.intp)
 
     def distances(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Exact distances of points to the surface and the nearest surface points (libigl's,
