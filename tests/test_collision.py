@@ -141,3 +141,34 @@ def test_bounded_touch_gives_the_verdict_without_bounds_also_on_its_thresholds()
                 np.testing.assert_array_equal(measured, open_samples(length, lower, radius)[1])
             verdicts.append(touches)
     assert 0.1 < np.mean(verdicts) < 0.9
+
+
+def _floor_by_axes(model: ObjectModel, points: np.ndarray) -> np.ndarray:
+    """distance_floor read cell by cell, with a test per axis for the points beyond the grid."""
+    origin, cell, floor, box = model._floor_grid
+    outside = np.maximum(np.maximum(box[0] - points, points - box[1]), 0.0)
+    beyond = np.sqrt(np.einsum("...i,...i->...", outside, outside))
+    index = np.floor((points - origin) / cell).astype(int)
+    inside = np.all((index >= 0) & (index < floor.shape), axis=-1)
+    np.clip(index, 0, np.array(floor.shape) - 1, out=index)
+    grid = np.where(inside, floor[index[..., 0], index[..., 1], index[..., 2]], -np.inf)
+    return np.maximum(beyond, grid) - BOUND_MARGIN_CM
+
+
+def test_the_padded_floor_grid_reads_as_the_grid_and_bounds_the_distances_from_below():
+    """Points in the grid, beyond it on every side and far away: the padded grid's one flat
+    lookup gives, to the bit, the cell-by-cell reading; every floor is below the exact distance;
+    one point gives a scalar."""
+    mesh = _torus()
+    model = ObjectModel(mesh)
+    lo, hi = mesh.bounds
+    rng = np.random.default_rng(5)
+    points = lo - 12.0 + rng.random((40, 3, 17, 3)) * (hi - lo + 24.0)
+    points[:2] += 100.0  # far away
+    floor = model.distance_floor(points)
+    assert floor.tobytes() == _floor_by_axes(model, points).tobytes()
+    origin, _, grid, _ = model._floor_grid
+    beyond = np.any((points < origin) | (points >= origin + np.array(grid.shape) * model._floor_grid[1]), axis=-1)
+    assert 0.2 < np.mean(beyond) < 0.8  # both kinds of points
+    assert np.all(floor.reshape(-1) < model.distances(points.reshape(-1, 3))[0])
+    assert model.distance_floor(points[0, 0, 0]).shape == ()
