@@ -461,115 +461,135 @@ def _polished(
     return _free(target, model, out.config)[0]
 
 
+class _FamilyTrial:
+    """The trial of one family's members against the object (:func:`_free_members`).
+
+    The members are tried safest first until one is free (every member, if need be: the
+    family is rejected only when none is), then up to ``settings.tighten`` more in most
+    estimated contact.  Without obstacles (checked first: a blocked member is counted so,
+    not as sinking), a run of members the family's witnesses prove sinking in the section
+    the exact check tests first is rejected there at once, as :meth:`Witnesses.sunk` rejects
+    each (no witness is added in between): such a run needs only that section's backbones
+    (a "lead" watch), the exact check all of them.  Counts go to ``found``.
+    """
+
+    def __init__(
+        self, target: SearchTarget, model: GraspModel, configs: np.ndarray, settings: SearchSettings,
+        found: CircleSearch,
+    ) -> None:  # fmt: skip
+        self.target, self.model, self.configs, self.settings, self.found = target, model, configs, settings, found
+        self.screen = _screen(target, configs)
+        found.discarded += int(np.any(self.screen.sinks, axis=1).sum())
+        found.penetrating.update(int(i) + 1 for i in np.nonzero(self.screen.sinks)[1])
+        self.tried: set[int] = set()
+        self.free: list[_Free] = []
+        self.witnesses = Witnesses(target.robot.width, target.robot.delta)
+        # member -> its (n, m, 3) backbone and the floors of its samples' distances, in batches
+        self.backbones: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self.first_section = section_order(len(configs[0]), model.first_on_circle)[0] if len(configs) else 0
+        self.bulk = BULK_CERTIFY and target.obstacles is None
+        self.batches = {"full": 0, "lead": 0}  # batches made of each kind
+
+    def run(self) -> list[_Free]:
+        """The family's free members (see the class docstring)."""
+        safest = [int(i) for i in self.screen.safest]
+        position = 0
+        while position < len(safest) and not self.free:
+            if self.bulk:
+                position += self.certify_run(safest, position)
+                if position == len(safest):
+                    break
+            self.attempt(safest, position)
+            position += 1
+        if self.free:
+            tightest = [int(i) for i in self.screen.tightest if int(i) not in self.tried][: self.settings.tighten]
+            for position in range(len(tightest)):
+                self.attempt(tightest, position)
+                if len(self.free) > self.settings.free_per_family:
+                    break
+        self.found.checked -= self.witnesses.certified
+        self.found.certified += self.witnesses.certified
+        return self.free
+
+    def batch_after(self, order: list[int], position: int, kind: str, made: Callable[[int], bool]) -> list[int]:
+        """The member at ``position`` and the next ones of ``order`` that ``made`` says are not
+        computed yet: as many as this kind's next batch holds (each twice the last, to
+        BACKBONE_BATCH_MAX: a family found free in a try or two computes a few, one rejected
+        whole a few batches; the exact check's a constant CHECK_BATCH where runs are
+        certified: its members are the few the runs stop at)."""
+        doubling = kind == "lead" or not self.bulk
+        size = min(BACKBONE_BATCH << self.batches[kind], BACKBONE_BATCH_MAX) if doubling else CHECK_BATCH
+        self.batches[kind] += 1
+        return [m for m in order[position : position + size] if not made(m)]
+
+    def prepare(self, order: list[int], position: int) -> None:
+        """Every section's backbone of the member at ``position`` and the next ones, for the exact check."""
+        if order[position] in self.backbones:
+            return
+        batch = self.batch_after(order, position, "full", self.backbones.__contains__)
+        bones = backbone_points(self.configs[batch], SAMPLES_PER_SECTION, self.screen.frames.take(batch))
+        floors = self.target.object_model.distance_floor(bones)
+        self.backbones.update(zip(batch, zip(bones, floors)))
+        self.witnesses.watch(batch, bones, floors, self.configs[batch])
+
+    def lead(self, order: list[int], position: int) -> None:
+        """The first section's backbone of the member at ``position`` and the next ones, watched."""
+        batch = self.batch_after(order, position, "lead", self.witnesses.watched)
+        at = self.first_section
+        one = slice(at, at + 1)
+        frames = self.screen.frames.take(batch)
+        frames = Frames(frames.points[:, at : at + 2], frames.section_frames[:, one], frames.tip_frames[:, at : at + 2])
+        bones = backbone_points(self.configs[batch][:, one], SAMPLES_PER_SECTION, frames)  # (k, 1, m, 3)
+        floors = self.target.object_model.distance_floor(bones)
+        self.witnesses.watch(batch, bones, floors, self.configs[batch][:, one], (at,))
+
+    def attempt(self, order: list[int], position: int) -> None:
+        """The exact check of the member at ``position``, counted."""
+        index, found = order[position], self.found
+        self.prepare(order, position)
+        self.tried.add(index)
+        found.checked += 1
+        member, sunk, blocker = _free(
+            self.target, self.model, self.configs[index], *self.backbones[index], self.witnesses, index
+        )
+        if sunk is not None:
+            found.penetrating[sunk + 1] += 1
+        if blocker is not None:
+            found.blocked[blocker] += 1
+        if member is not None:
+            self.free.append(member)
+
+    def certify_run(self, order: list[int], position: int) -> int:
+        """The members from ``position`` on the witnesses prove sinking in the first section,
+        up to the first they do not: rejected, and counted (how many)."""
+        witnesses, count = self.witnesses, 0
+        while position + count < len(order) and witnesses.count:  # none yet: none proved
+            at = position + count
+            if not witnesses.watched(order[at]):
+                self.lead(order, at)
+            end = at + 1
+            while end < min(len(order), at + BACKBONE_BATCH_MAX) and witnesses.watched(order[end]):
+                end += 1
+            proved = witnesses.proved_in(order[at:end], self.first_section)
+            count += end - at if proved.all() else int(np.argmin(proved))
+            if not proved.all():
+                break
+        self.tried.update(order[position : position + count])
+        self.found.checked += count
+        self.found.penetrating[self.first_section + 1] += count
+        witnesses.certified += count
+        return count
+
+
 def _free_members(
     target: SearchTarget, model: GraspModel, configs: np.ndarray, settings: SearchSettings, found: CircleSearch
 ) -> list[_Free]:
     """A family's free members: first one found by trying its members safest
     first (every member, if need be: the family is rejected only when none is
     free), then up to ``settings.tighten`` more tries of the members in most
-    estimated contact, for the grasps that touch the object most.  Counts go
-    to ``found``."""
-    screen = _screen(target, configs)
-    found.discarded += int(np.any(screen.sinks, axis=1).sum())
-    found.penetrating.update(int(i) + 1 for i in np.nonzero(screen.sinks)[1])
-    tried: set[int] = set()
-    free: list[_Free] = []
-    witnesses = Witnesses(target.robot.width, target.robot.delta)
-    # member -> its (n, m, 3) backbone and the floors of its samples' distances, in batches
-    backbones: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-
-    # Without obstacles (checked first: a blocked member is counted so, not as sinking), a run of
-    # members the witnesses prove sinking in the section the exact check tests first is rejected
-    # there at once, as :meth:`Witnesses.sunk` rejects each (no witness is added in between): such
-    # a run needs only that section's backbones (a "lead" watch), the exact check all of them.
-    first_section = section_order(len(configs[0]), model.first_on_circle)[0] if len(configs) else 0
-    bulk = BULK_CERTIFY and target.obstacles is None
-    batches = {"full": 0, "lead": 0}  # batches made of each kind
-
-    def batch_after(order: list[int], position: int, kind: str, made: Callable[[int], bool]) -> list[int]:
-        """The member at ``position`` and the next ones of ``order`` that ``made`` says are not
-        computed yet: as many as this kind's next batch holds (each twice the last, to
-        BACKBONE_BATCH_MAX: a family found free in a try or two computes a few, one rejected
-        whole a few batches; the exact check's a constant CHECK_BATCH where runs are
-        certified: its members are the few the runs stop at)."""
-        doubling = kind == "lead" or not bulk
-        size = min(BACKBONE_BATCH << batches[kind], BACKBONE_BATCH_MAX) if doubling else CHECK_BATCH
-        batches[kind] += 1
-        return [m for m in order[position : position + size] if not made(m)]
-
-    def prepare(order: list[int], position: int) -> None:
-        """Every section's backbone of the member at ``position`` and the next ones, for the exact check."""
-        if order[position] in backbones:
-            return
-        batch = batch_after(order, position, "full", backbones.__contains__)
-        bones = backbone_points(configs[batch], SAMPLES_PER_SECTION, screen.frames.take(batch))
-        floors = target.object_model.distance_floor(bones)
-        backbones.update(zip(batch, zip(bones, floors)))
-        witnesses.watch(batch, bones, floors, configs[batch])
-
-    def lead(order: list[int], position: int) -> None:
-        """The first section's backbone of the member at ``position`` and the next ones, watched."""
-        batch = batch_after(order, position, "lead", witnesses.watched)
-        one = slice(first_section, first_section + 1)
-        frames = screen.frames.take(batch)
-        frames = Frames(frames.points[:, first_section : first_section + 2], frames.section_frames[:, one],
-                        frames.tip_frames[:, first_section : first_section + 2])  # fmt: skip
-        bones = backbone_points(configs[batch][:, one], SAMPLES_PER_SECTION, frames)  # (k, 1, m, 3)
-        witnesses.watch(batch, bones, target.object_model.distance_floor(bones), configs[batch][:, one],
-                        (first_section,))  # fmt: skip
-
-    def attempt(order: list[int], position: int) -> None:
-        index = order[position]
-        prepare(order, position)
-        tried.add(index)
-        found.checked += 1
-        member, sunk, blocker = _free(target, model, configs[index], *backbones[index], witnesses, index)
-        if sunk is not None:
-            found.penetrating[sunk + 1] += 1
-        if blocker is not None:
-            found.blocked[blocker] += 1
-        if member is not None:
-            free.append(member)
-
-    def certify_run(order: list[int], position: int) -> int:
-        """The members from ``position`` on the witnesses prove sinking in the first section,
-        up to the first they do not: rejected, and counted."""
-        count = 0
-        while position + count < len(order) and witnesses.count:  # none yet: none proved
-            at = position + count
-            if not witnesses.watched(order[at]):
-                lead(order, at)
-            end = at + 1
-            while end < min(len(order), at + BACKBONE_BATCH_MAX) and witnesses.watched(order[end]):
-                end += 1
-            proved = witnesses.proved_in(order[at:end], first_section)
-            count += end - at if proved.all() else int(np.argmin(proved))
-            if not proved.all():
-                break
-        tried.update(order[position : position + count])
-        found.checked += count
-        found.penetrating[first_section + 1] += count
-        witnesses.certified += count
-        return count
-
-    safest = [int(i) for i in screen.safest]
-    position = 0
-    while position < len(safest) and not free:
-        if bulk:
-            position += certify_run(safest, position)
-            if position == len(safest):
-                break
-        attempt(safest, position)
-        position += 1
-    if free:
-        tightest = [int(i) for i in screen.tightest if int(i) not in tried][: settings.tighten]
-        for position in range(len(tightest)):
-            attempt(tightest, position)
-            if len(free) > settings.free_per_family:
-                break
-    found.checked -= witnesses.certified
-    found.certified += witnesses.certified
-    return free
+    estimated contact, for the grasps that touch the object most
+    (:class:`_FamilyTrial`).  Counts go to ``found``."""
+    return _FamilyTrial(target, model, configs, settings, found).run()
 
 
 def search_circle(
