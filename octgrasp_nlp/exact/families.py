@@ -125,49 +125,43 @@ def neighbour_pairs(
     # start[node], count[node] of them
     count = np.bincount(flat, minlength=K * P)
     start = np.cumsum(count) - count
-    blocks = []  # each direction's first candidates and their counts, (N,) each
+    pairs = []
     for di, dj in ((1, 0), (0, 1), (1, 1), (1, -1)):
         ni, nj = cells[:, 0] + di, cells[:, 1] + dj
         if periodic_phi:
             nj = nj % P
         ok = (ni < K) & (nj >= 0) & (nj < P)
         target = np.where(ok, ni * P + nj, 0)
+        lo = start[target]
         counts = np.where(ok, count[target], 0)
-        if counts.sum():
-            blocks.append((start[target], counts))
-    if not blocks:
-        return np.zeros((0, 2), dtype=int)
-    pairs = []
-    for source, candidate, d1, d2 in _nearest_two(feats, order, blocks):  # every direction in one pass
+        if counts.sum() == 0:
+            continue
+        source, candidate, d1, d2 = _nearest_two(feats, order, lo, counts)
         unambiguous = all_branches & (d1 <= STEEP_FACTOR * link_cm) & (d1 <= UNIQUE_RATIO * d2)
         keep = (d1 <= link_cm) | unambiguous
         pairs.append(np.stack([source[keep], candidate[keep]], axis=-1))
-    return np.concatenate(pairs)
+    return np.concatenate(pairs) if pairs else np.zeros((0, 2), dtype=int)
 
 
 def _nearest_two(
-    feats: np.ndarray, order: np.ndarray, blocks: list[tuple[np.ndarray, np.ndarray]]
-) -> list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
-    """For each solution with candidates in a block (``counts[i]`` of them, at
-    ``order[lo[i]:lo[i] + counts[i]]``, for each block's ``(lo, counts)``, (N,) int each),
-    its nearest candidate and the distances (cm) to the nearest and the second nearest (inf
-    if none): each block's as a pass over it alone finds them, all blocks in one pass.
+    feats: np.ndarray, order: np.ndarray, lo: np.ndarray, counts: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """For each solution with candidates (``counts[i]`` of them, at
+    ``order[lo[i]:lo[i] + counts[i]]``), its nearest candidate and the
+    distances (cm) to the nearest and the second nearest (inf if none).
 
     Returns
     -------
-    list, a block each, of (source, nearest, first, second)
-        (S,) int, (S,) int, (S,) float, (S,) float.
+    source, nearest : (S,) int
+    first, second : (S,) float
     """
-    n = len(feats)
-    counts = np.concatenate([c for _, c in blocks])  # (B N,): block-major groups of candidates
-    lo = np.concatenate([low for low, _ in blocks])
     total = int(counts.sum())
+    source = np.repeat(np.arange(len(feats)), counts)
     group_start = np.cumsum(counts) - counts
     within = np.arange(total) - np.repeat(group_start, counts)
     candidate = order[np.repeat(lo, counts) + within]
-    source = np.repeat(np.tile(np.arange(n), len(blocks)), counts)
-    flat = feats.reshape(n, -1)  # (N, 3 m): take's row gather is several times faster than [candidate]'s
-    diff = flat.take(candidate, axis=0) - flat.take(source, axis=0)
+    flat = feats.reshape(len(feats), -1)  # (N, 3 m): take's row gather is several times faster than [candidate]'s
+    diff = flat.take(candidate, axis=0) - np.repeat(flat, counts, axis=0)  # feats[source], by a block copy
     diff *= diff
     # each point's squared distance summed as np.einsum("...i,...i->...") sums three terms (two
     # accumulators: x^2 + z^2, then + y^2): the same floats, without its per-call cost
@@ -178,14 +172,10 @@ def _nearest_two(
     for k in range(1, squares.shape[1]):  # a reduction over a short last axis costs more than this
         np.maximum(largest, squares[:, k], out=largest)
     dist = np.sqrt(largest)
-    # Order each source's candidates by (source, distance) in one float key a block, stably: the
+    # Order each source's candidates by (source, distance) in one float key, stably: the
     # sources' groups are contiguous and ascending, so that this is the order one stable sort
-    # of a block's keys gives; sorted row by row, a row a group, padded with inf.
-    ends = np.cumsum([int(c.sum()) for _, c in blocks])
-    scale = np.empty(total)
-    for begin, end in zip(np.concatenate([[0], ends[:-1]]), ends):
-        scale[begin:end] = 2.0 * float(dist[begin:end].max()) + 1.0
-    key = source + dist / scale
+    # of all the keys gives; sorted row by row, a row a group, padded with inf.
+    key = source + dist / (2.0 * float(dist.max()) + 1.0)
     nonempty = counts > 0
     starts, sizes = group_start[nonempty], counts[nonempty]
     rows = np.full((len(sizes), int(sizes.max())), np.inf)
@@ -202,10 +192,7 @@ def _nearest_two(
     first = starts + nearest
     after = np.minimum(starts + runner_up, total - 1)  # a padding's where sizes == 1: unused
     second = np.where(sizes > 1, dist[after], np.inf)
-    found = (source[first], candidate[first], dist[first], second)
-    # the groups of each block: the nonempty among its N
-    per_block = np.cumsum([0] + [int(np.count_nonzero(c)) for _, c in blocks])
-    return [tuple(a[b:e] for a in found) for b, e in zip(per_block[:-1], per_block[1:])]
+    return source[first], candidate[first], dist[first], second
 
 
 def components(n_nodes: int, pairs: np.ndarray) -> np.ndarray:
