@@ -36,8 +36,10 @@ chord.
 
 Until issue 24 the samples' distances were FCL's too (a sphere of 1e-9 cm
 against the BVH, about fifteen microseconds a query, to about 1e-12 cm);
-libigl's are exact to rounding, so the verdicts are those FCL's distances gave
-and the figures moved by at most 1e-14 cm (docs/benchmarks.md).
+libigl's are exact to rounding: on every benchmark object and problem file
+the verdicts, grasps and counts stayed those FCL's distances gave, the
+geometric figures moved by at most 1e-14 cm and the quality figures computed
+from them by at most 2e-5 (docs/benchmarks.md).
 """
 
 from __future__ import annotations
@@ -207,7 +209,7 @@ def open_samples(length: np.ndarray, lower: np.ndarray, radius: float | np.ndarr
 
 
 class ObjectModel:
-    """A mesh ready for repeated queries: an FCL BVH and surface samples.
+    """A mesh ready for repeated queries: an FCL BVH, a libigl AABB tree and surface samples.
 
     Parameters
     ----------
