@@ -18,7 +18,8 @@ distances decide, and no inside/outside test is needed.
 
 The test is exact and cheap: the exact distances from the backbone samples
 to the mesh (libigl's point-to-triangle distances, :meth:`ObjectModel.distances`,
-a microsecond or two a point in one batch, any mesh size) settle most capsules
+in one batch: a few microseconds a point near the surface and some 15 a call, on a
+few thousand faces; FCL took about 15 a point) settle most capsules
 at once: one sample nearer than the shrunk radius means a collision; a capsule
 whose two end distances ``d_a, d_b`` leave ``(d_a + d_b - L) / 2`` (the
 distance function is 1-Lipschitz along the chord of length L) at least the
@@ -466,7 +467,7 @@ class ObjectModel:
     def near_points(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """libigl's exact distances of points ((..., 3) cm) to the surface and the surface
         points nearest to them: (k,) float cm and (k, 3) float cm for the k points, in one
-        batch (a microsecond or two a point)."""
+        batch (a few microseconds a point, and some 15 a call whatever the batch)."""
         flat = np.ascontiguousarray(np.asarray(points, dtype=float).reshape(-1, 3))
         if len(flat) == 0:
             return np.zeros(0), np.zeros((0, 3))
