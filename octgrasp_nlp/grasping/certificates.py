@@ -15,7 +15,7 @@ Lipschitz test of the ends' distances leaves unsure), so it finds the section
 touching.  The witnesses are surface points (distance 0) found where the
 family's rejected members sank: in the section the exact check rejected, the
 nearest to the deepest sample if nearer than its radius (libigl's closest points,
-:meth:`collision.ObjectModel.near_points`) and, where a capsule rejected it, the
+:meth:`collision.ObjectModel.distances`) and, where a capsule rejected it, the
 nearest to the points of its unsure chords that come nearest to the surface
 (:meth:`collision.ObjectModel.segment_nearest`); a point on the surface is its
 own witness, at its distance.
@@ -212,12 +212,12 @@ class Witnesses:
     def add(self, member: int, object_model: ObjectModel, backbone: np.ndarray, sunk: int) -> None:
         """The witnesses of a watched member (its backbone samples (n, m, 3) cm) the exact check
         rejected in section ``sunk``: the surface point nearest to that section's deepest sample
-        if nearer than its shrunk radius (libigl's, :meth:`collision.ObjectModel.near_points`);
+        if nearer than its shrunk radius (libigl's, :meth:`collision.ObjectModel.distances`);
         else (a capsule touched) those nearest to its unsure chords' points that come nearest to
         the surface (:meth:`collision.ObjectModel.segment_nearest`), where nearer than the radius
         (a few witnesses where the members sink: the fewer, the cheaper each proof)."""
         radius, points = self.shrunk(member)[sunk], backbone[sunk]
-        distance, nearest = object_model.near_points(points)
+        distance, nearest = object_model.distances(points)
         deepest = int(np.argmin(distance))
         if distance[deepest] < radius:
             self._take(points[deepest : deepest + 1], distance[deepest : deepest + 1], nearest[deepest : deepest + 1])
@@ -226,7 +226,7 @@ class Witnesses:
         unsure = np.flatnonzero((distance[:-1] + distance[1:] - length) / 2 < radius)
         found = [object_model.segment_nearest(points[j], points[j + 1]) for j in unsure.tolist()]
         found = np.array([q for q in found if q is not None]).reshape(-1, 3)
-        near, closest = object_model.near_points(found)
+        near, closest = object_model.distances(found)
         inside = near < radius  # the chords that touch: where later members sink too
         self._take(found[inside], near[inside], closest[inside])
 

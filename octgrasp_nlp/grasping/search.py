@@ -575,9 +575,8 @@ class _FamilyTrial:
             if not proved.all():
                 break
         self.tried.update(order[position : position + count])
-        self.found.checked += count
+        self.found.certified += count  # no exact check made: not in found.checked
         self.found.penetrating[self.first_section + 1] += count
-        witnesses.certified += count
         return count
 
 

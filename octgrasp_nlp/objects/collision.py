@@ -291,19 +291,26 @@ class ObjectModel:
         return padded, np.array([padded.shape[1] * padded.shape[2], padded.shape[2], 1], dtype=np.intp)
 
     def distances(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Exact distances of points to the surface and the nearest surface points (libigl's,
-        :meth:`near_points`, in one batch).
+        """Exact distances of points to the surface and the surface points nearest to them
+        (libigl's point-to-triangle distances, in one batch: a few microseconds a point, and
+        some 15 a call whatever the batch).
 
         Parameters
         ----------
-        points : (M, 3) float, cm
+        points : (..., 3) float, cm
+            k points in all.
 
         Returns
         -------
-        distance : (M,) float, cm (unsigned)
-        nearest : (M, 3) float, cm
+        distance : (k,) float, cm (unsigned)
+        nearest : (k, 3) float, cm
         """
-        return self.near_points(points)
+        flat = np.ascontiguousarray(np.asarray(points, dtype=float).reshape(-1, 3))
+        if len(flat) == 0:
+            return np.zeros(0), np.zeros((0, 3))
+        tree, vertices, faces = self._igl_tree
+        squared, _, closest = tree.squared_distance(vertices, faces, flat)
+        return np.sqrt(squared).reshape(-1), np.asarray(closest, dtype=float).reshape(-1, 3)
 
     def first_touch(
         self, points: np.ndarray, radius: float, estimate: np.ndarray | None = None
@@ -463,17 +470,6 @@ class ObjectModel:
         request = fcl.CollisionRequest()  # the unsure capsules only
         capsules = tube_capsules(points[unsure], points[unsure + 1], radius)
         return any(fcl.collide(self.object, c, request, fcl.CollisionResult()) for c in capsules)
-
-    def near_points(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """libigl's exact distances of points ((..., 3) cm) to the surface and the surface
-        points nearest to them: (k,) float cm and (k, 3) float cm for the k points, in one
-        batch (a few microseconds a point, and some 15 a call whatever the batch)."""
-        flat = np.ascontiguousarray(np.asarray(points, dtype=float).reshape(-1, 3))
-        if len(flat) == 0:
-            return np.zeros(0), np.zeros((0, 3))
-        tree, vertices, faces = self._igl_tree
-        squared, _, closest = tree.squared_distance(vertices, faces, flat)
-        return np.sqrt(squared).reshape(-1), np.asarray(closest, dtype=float).reshape(-1, 3)
 
     def segment_nearest(self, start: np.ndarray, end: np.ndarray) -> np.ndarray | None:
         """The point of the segment from ``start`` to ``end`` ((3,) cm) nearest to the surface, (3,)
