@@ -131,36 +131,50 @@ def test_the_required_squeeze_changes_by_under_one_percent_from_N_to_2N_samples(
     assert checked >= 1
 
 
+def _skew(a):
+    """(..., 3, 3): the matrices of a x . for vectors a (..., 3)."""
+    out = np.zeros(a.shape[:-1] + (3, 3))
+    out[..., 0, 1], out[..., 0, 2], out[..., 1, 2] = -a[..., 2], a[..., 1], -a[..., 0]
+    out[..., 1, 0], out[..., 2, 0], out[..., 2, 1] = a[..., 2], -a[..., 1], a[..., 0]
+    return out
+
+
 def _cvxpy_payload(contacts, centre, mu, gravity):
     """The payload by cvxpy (Clarabel), from an independent formulation: every sample's
     internal wrench written directly as the sum of the loads beyond it and the arm's own
-    weight beyond it (no recursion, no closed form before the first contact)."""
+    weight beyond it (no recursion, no closed form before the first contact).  The k contact
+    forces are one vector f (3k,); a sum of their moments about a point o is the constant
+    matrix [skew(p_i - o) if i is beyond, else 0]_i times f, built in numpy (cvxpy compiles
+    one matrix product a constraint much faster than a sum of thousands of scalar terms)."""
     cp = pytest.importorskip("cvxpy")
     arm, k = contacts.arm, contacts.count
-    forces = cp.Variable((k, 3))
+    f = cp.Variable(3 * k)
+    forces = cp.reshape(f, (k, 3), order="C")
     weight = cp.Variable()
-    r = (contacts.points - centre) * 0.01
     n = contacts.normals
     normal = -cp.sum(cp.multiply(forces, n), axis=1)
-    constraints = [cp.sum(forces, axis=0) + weight * gravity == 0, weight >= 0]
-    constraints.append(sum(cp.hstack(_cross_rows(r[i], forces[i])) for i in range(k)) == 0)
+    rows = np.arange(k)
+    moment_about = np.concatenate(_skew((contacts.points - centre) * 0.01), axis=1)  # (3, 3k)
+    total = np.tile(np.eye(3), k)  # (3, 3k): the sum of the forces
+    constraints = [total @ f + weight * gravity == 0, weight >= 0, moment_about @ f == 0]
     for i in range(k):
         constraints.append(cp.norm(forces[i] + normal[i] * n[i]) <= mu * normal[i])
     own = arm.points * 0.01
     for j in range(arm.count):
-        beyond = np.nonzero(contacts.at >= j)[0]
+        beyond = (contacts.at >= j).astype(float)[rows]  # (k,) 1 for the contacts beyond sample j
         w = arm.weight_N[j:]
         n_own = w.sum() * gravity
         m_own = np.cross(own[j:] - own[j], np.outer(w, gravity)).sum(axis=0)
         t = arm.tangents[j]
         bending, twist, tension, compression = arm.limits[j]
         across = np.eye(3) - np.outer(t, t)
-        if len(beyond) == 0:  # the arm's own weight alone: constants within the limits
+        if not beyond.any():  # the arm's own weight alone: constants within the limits
             assert np.linalg.norm(across @ m_own) <= bending and abs(t @ m_own) <= twist
             continue
-        n_j = n_own - cp.sum(forces[beyond], axis=0)
-        lever = (contacts.points[beyond] - arm.points[j]) * 0.01
-        m_j = m_own - sum(cp.hstack(_cross_rows(lever[a], forces[i])) for a, i in enumerate(beyond))
+        sums = total * np.repeat(beyond, 3)  # (3, 3k): the forces beyond j, summed
+        levers = _skew((contacts.points - arm.points[j]) * 0.01) * beyond[:, None, None]
+        n_j = n_own - sums @ f
+        m_j = m_own - np.concatenate(levers, axis=1) @ f
         constraints += [cp.norm(across @ m_j) <= bending, cp.abs(t @ m_j) <= twist, t @ n_j <= tension]
         constraints.append(-(t @ n_j) <= compression)
     problem = cp.Problem(cp.Maximize(weight), constraints)

@@ -8,7 +8,7 @@ import pytest
 import trimesh
 from scipy.spatial.transform import Rotation
 
-from octgrasp_nlp import check_configuration, load_problem, solve
+from octgrasp_nlp import check_configuration, grasp, load_problem, solve
 from octgrasp_nlp.cli.commands import main
 from octgrasp_nlp.core.errors import InputError
 from octgrasp_nlp.core.kinematics import backbone_points, circle_from_section
@@ -182,9 +182,14 @@ def test_grasp_point_outside_the_mesh_is_an_error(tmp_path, capsys):
 def test_non_watertight_mesh_works_with_a_warning():
     mesh = trimesh.creation.box(extents=[20, 20, 20])
     mesh.update_faces(np.arange(len(mesh.faces) - 1))  # open it
-    with pytest.warns(UserWarning, match="not watertight"):
+    with pytest.warns(UserWarning, match="not watertight") as said:
         obj = make_object(mesh, np.array([30.0, 0.0, 40.0]))
     assert obj.point_source == "centroid"
+    # the warning points at the user's line, here, not inside the package; through grasp too
+    assert [w.filename for w in said] == [__file__]
+    with pytest.warns(UserWarning, match="not watertight") as said:
+        grasp(mesh, at=[30.0, 0.0, 40.0], planes=2)
+    assert [w.filename for w in said] == [__file__]
     result = grasp_object(obj, planes=8)
     assert result.status in ("ok", "infeasible")
 

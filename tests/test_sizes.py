@@ -61,3 +61,17 @@ def test_a_millimetre_mesh_far_away_is_told_its_height_and_the_unit_that_fits(tm
     small = make_object(trimesh.creation.box(extents=[20, 20, 20]), np.array([500.0, 0.0, 0.0]), name="far")
     (far,) = placement_warnings(small)
     assert "tall" not in far and "--units" not in far
+
+
+def test_a_posed_mesh_is_told_its_own_size_along_its_own_axes(tmp_path):
+    # robosuite's milk carton (4.4 x 4.4 x 16 cm, in metres) turned half a radian about x: the
+    # warning gives the file's numbers, whatever the pose; the turned mesh's box is deeper than 0.044
+    milk = trimesh.creation.box(extents=(0.044, 0.044, 0.16))
+    stl = tmp_path / "milk.stl"
+    milk.export(stl)
+    for rotation in (None, [0.5, 0.0, 0.0], [0.3, -0.7, 1.1]):
+        obj = load_object(stl, units="m", scale=0.9, at=np.array(OCTARM_AT), rotation=rotation)
+        if rotation is not None:
+            assert obj.mesh.extents[1] > 0.044 * 90 * 1.05  # posed: its y extent grew
+        (note,) = [w for w in placement_warnings(obj) if "too small" in w]
+        assert "the mesh measures 0.044 x 0.044 x 0.16 (x, y, z, read as m, before the scale 0.9)" in note

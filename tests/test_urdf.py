@@ -52,3 +52,15 @@ def test_an_uneven_or_missing_mesh_is_said_in_one_line(tmp_path, capsys):
     (tmp_path / "none.urdf").write_text("<robot name='x'><link name='a'/></robot>")
     assert main(["grasp", str(tmp_path / "none.urdf")]) == 2
     assert "names no mesh" in capsys.readouterr().err
+
+
+def test_a_visual_mesh_other_than_the_collision_one_is_named_too(tmp_path, capsys):
+    # pybullet's duck_vhacd.urdf: the collision mesh is a convex decomposition, the visual one the duck
+    path = _write(tmp_path, visual="duck.obj")
+    assert main(["grasp", str(path), "--planes", "2"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert f"its collision mesh is {(tmp_path / 'block.obj').resolve()} at scale 0.05" in err
+    assert f"its visual mesh is {(tmp_path / 'duck.obj').resolve()} at scale 0.05" in err
+    # one mesh for both: named once
+    assert main(["grasp", str(_write(tmp_path)), "--planes", "2"]) == 2
+    assert "visual mesh" not in capsys.readouterr().err

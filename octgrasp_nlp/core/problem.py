@@ -17,6 +17,7 @@ one-line message.
 
 from __future__ import annotations
 
+import difflib
 import math
 import sys
 from dataclasses import dataclass
@@ -95,9 +96,7 @@ def problem_from_dict(data: Mapping[str, Any], robot: Robot | None = None, name:
     robot : Robot, optional
         Overrides the file's ``[robot]`` table (the CLI's ``--robot``).
     """
-    unknown = set(data) - {"model", "situation", "circle", "robot", "name"}
-    if unknown:
-        raise InputError(f"unknown top-level keys: {', '.join(sorted(unknown))}")
+    _no_unknown(data, ("model", "situation", "circle", "robot", "name"), "the top level")
     if "model" not in data:
         raise InputError("missing key: model")
     model_number = data["model"]
@@ -111,17 +110,31 @@ def problem_from_dict(data: Mapping[str, Any], robot: Robot | None = None, name:
     circle_raw = data["circle"]
     if not isinstance(circle_raw, Mapping):
         raise InputError("[circle] must be a table")
+    # unknown keys first: a misspelt key ("centre") is also a missing one, and its hint says which
+    _no_unknown(circle_raw, ("center", "normal", "radius"), "[circle]")
     for key in ("center", "normal", "radius"):
         if key not in circle_raw:
             raise InputError(f"missing key: circle.{key}")
-    extra = set(circle_raw) - {"center", "normal", "radius"}
-    if extra:
-        raise InputError(f"[circle] has unknown keys: {', '.join(sorted(extra))}")
     circle = checked_circle(circle_raw["center"], circle_raw["normal"], circle_raw["radius"], "circle.")
     if robot is None:
         robot = robot_from_dict(data["robot"]) if "robot" in data else octarm()
     model = GraspModel(model_number, robot.n_sections, special=(situation == "special"))
     return Problem(robot=robot, model=model, circle=circle, name=str(data.get("name", name)))
+
+
+def _no_unknown(table: Mapping[str, Any], known: tuple[str, ...], where: str) -> None:
+    """An InputError naming the keys of ``table`` not in ``known``, and for each the known key
+    it most likely meant (a British "centre" for "center", say)."""
+    unknown = sorted(set(table) - set(known))
+    if not unknown:
+        return
+    hints = [
+        f"did you mean {close[0]}?" if len(unknown) == 1 else f"{key}: did you mean {close[0]}?"
+        for key in unknown
+        if (close := difflib.get_close_matches(key, known, n=1, cutoff=0.6))
+    ]
+    keys = f"key{'s' if len(unknown) > 1 else ''} {', '.join(unknown)}"
+    raise InputError(f"unknown {keys} in {where} (known: {', '.join(known)}){''.join('; ' + h for h in hints)}")
 
 
 def checked_circle(center: Any, normal: Any, radius: Any, prefix: str = "") -> ObjectCircle:
@@ -159,7 +172,11 @@ def load_problem(path: str | Path, robot: Robot | str | Path | None = None) -> P
     """
     if robot is not None and not isinstance(robot, Robot):
         robot = load_robot(robot)
-    return problem_from_dict(read_toml(path), robot=robot, name=Path(path).stem)
+    data = read_toml(path)
+    try:
+        return problem_from_dict(data, robot=robot, name=Path(path).stem)
+    except InputError as exc:  # which file: a batch or a script reads many
+        raise InputError(f"{path}: {exc}") from None
 
 
 def random_problem(

@@ -33,6 +33,7 @@ from __future__ import annotations
 import difflib
 import importlib.util
 import math
+import sys
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -337,6 +338,20 @@ def make_object(
     return obj
 
 
+#: The package's folder: frames in it are not the user's.
+_PACKAGE = str(Path(__file__).parents[1])  # as the frames name their files (unresolved)
+
+
+def _caller_outside() -> int:
+    """The ``stacklevel`` of :func:`warnings.warn` that names the first frame outside the
+    package, the user's own call, whichever of the loaders (``grasp``, ``load_object``,
+    ``make_object``, a batch) led to the one that warns."""
+    level, frame = 1, sys._getframe(1)  # 1: the warning function's own line
+    while frame is not None and frame.f_code.co_filename.startswith(_PACKAGE):
+        frame, level = frame.f_back, level + 1
+    return level
+
+
 def posed_object(mesh: trimesh.Trimesh, pose: Pose, name: str = "object") -> GraspObject:
     """A mesh already in cm (the pose's units and scale applied) moved by the pose's rotation
     and translation or ``at``, with its cutting point (:func:`make_object`)."""
@@ -351,7 +366,7 @@ def posed_object(mesh: trimesh.Trimesh, pose: Pose, name: str = "object") -> Gra
     notes = []
     if not placed.is_watertight:
         notes.append(f"{name} is not watertight: using the centroid of its surface, not a centre of mass")
-        warnings.warn(notes[-1], stacklevel=3)
+        warnings.warn(notes[-1], stacklevel=_caller_outside())
     point, source = _cutting_point(placed, pose.vector("grasp_point"))
     if pose.at is not None:
         target = vector3(list(pose.at), "at")

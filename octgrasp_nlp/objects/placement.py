@@ -82,8 +82,11 @@ def _limits(robot: Robot, wrap: float, rule: str) -> tuple[float, int, float, in
 def _unit_hint(obj: GraspObject, far: float, inner: float, grow: float, radii: tuple[float, float]) -> str:
     """ "if it is in metres, pass --units m" for the nearest other unit that brings some cut into
     ``radii`` (cm) and not every cut above it; "" when none does."""
-    size = " x ".join(_fmt(v) for v in np.ravel(obj.mesh.extents) / 10.0 ** UNITS[obj.units] / obj.scale)
-    scaled = f", before the scale {obj.scale:g}" if obj.scale != 1.0 else ""  # the file's own numbers
+    # the file's own numbers: along its own axes (the placed mesh turned back by the pose's
+    # rotation), in its units, before the scale
+    own = np.ptp(np.asarray(obj.mesh.vertices) @ obj.rotation, axis=0)
+    size = " x ".join(_fmt(v) for v in own / 10.0 ** UNITS[obj.units] / obj.scale)
+    scaled = f", before the scale {obj.scale:g}" if obj.scale != 1.0 else ""
     said = f"the mesh measures {size} (x, y, z, read as {obj.units}{scaled})"
     for unit in sorted(UNITS, key=lambda u: abs(UNITS[u] - UNITS[obj.units])):
         factor = 10.0 ** (UNITS[unit] - UNITS[obj.units])

@@ -32,32 +32,48 @@ def urdf_mesh(urdf: str | Path) -> tuple[Path, float]:
         When the file is not XML, names no mesh, or scales the mesh unevenly (a job takes one
         factor).
     """
+    meshes = urdf_meshes(urdf)
+    kind = "collision" if "collision" in meshes else "visual"
+    return meshes[kind]
+
+
+def urdf_meshes(urdf: str | Path) -> dict[str, tuple[Path, float]]:
+    """The URDF's first collision mesh and first visual mesh, each with its scale: the
+    ``collision`` and ``visual`` entries, those it has (at least one; see :func:`urdf_mesh`)."""
     urdf = Path(urdf)
     try:
         root = ET.parse(urdf).getroot()
     except (ET.ParseError, OSError) as exc:
         raise InputError(f"cannot read {urdf} as a URDF: {exc}") from None
-    mesh = root.find("./link/collision/geometry/mesh")
-    if mesh is None:
-        mesh = root.find("./link/visual/geometry/mesh")
-    if mesh is None or not mesh.get("filename"):
+    found = {}
+    for kind in ("collision", "visual"):
+        mesh = root.find(f"./link/{kind}/geometry/mesh")
+        if mesh is None or not mesh.get("filename"):
+            continue
+        try:
+            factors = [float(v) for v in mesh.get("scale", "1 1 1").split()]
+        except ValueError:
+            raise InputError(f"{urdf}: its {kind} mesh scale {mesh.get('scale')!r} is not three numbers") from None
+        if len(factors) != 3 or len(set(factors)) != 1:
+            raise InputError(f"{urdf}: its {kind} mesh scale {factors} is not one factor (octgrasp takes one scale)")
+        found[kind] = ((urdf.parent / mesh.get("filename", "")).resolve(), factors[0])
+    if not found:
         raise InputError(f"{urdf} names no mesh (no link/collision or link/visual geometry/mesh)")
-    try:
-        factors = [float(v) for v in mesh.get("scale", "1 1 1").split()]
-    except ValueError:
-        raise InputError(f"{urdf}: its mesh scale {mesh.get('scale')!r} is not three numbers") from None
-    if len(factors) != 3 or len(set(factors)) != 1:
-        raise InputError(f"{urdf}: its mesh scale {factors} is not one factor (octgrasp takes one scale)")
-    return (urdf.parent / mesh.get("filename", "")).resolve(), factors[0]
+    return found
 
 
 def urdf_advice(urdf: Path) -> InputError:
     """The error for a URDF given where a mesh is expected: the command that grasps its mesh."""
     try:
+        meshes = urdf_meshes(urdf)
         mesh, scale = urdf_mesh(urdf)
     except InputError as exc:
         return InputError(f"{urdf} is a URDF, not a mesh, and no mesh can be read from it: {exc}")
+    kind = "collision" if "collision" in meshes else "visual"
+    other = meshes.get("visual") if kind == "collision" else None
+    # the collision mesh is the shape a simulator holds; a visual mesh that differs is named too
+    also = f"; its visual mesh is {other[0]} at scale {other[1]:g}" if other and other[0] != mesh else ""
     return InputError(
-        f"{urdf} is a URDF, not a mesh: it names {mesh} at scale {scale:g} (metres); grasp that mesh "
-        f"with --units m --scale {scale:g} (and --at X Y Z to place it in reach)"
+        f"{urdf} is a URDF, not a mesh: its {kind} mesh is {mesh} at scale {scale:g} (metres){also}; grasp "
+        f"that mesh with --units m --scale {scale:g} (and --at X Y Z to place it in reach)"
     )
