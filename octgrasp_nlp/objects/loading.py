@@ -55,6 +55,7 @@ from ..core.limits import (
 from ..core.options import check_density
 from ..core.problem import read_toml, vector3
 from .mass import check_mass
+from .mjcf import mjcf_advice, mjcf_root
 from .pose import KEYS as POSE_KEYS
 from .pose import UNITS, Pose, check_units
 from .urdf import urdf_advice
@@ -230,6 +231,8 @@ def load_mesh(path: str | Path, units: str = "cm") -> trimesh.Trimesh:
         raise InputError(f"{path} is empty")
     if path.suffix.lower() == ".urdf":  # a robotics package's object: say which mesh it names
         raise urdf_advice(path)
+    if path.suffix.lower() == ".xml" and (model := mjcf_root(path)) is not None:  # robosuite's: the same
+        raise mjcf_advice(path, model)
     try:
         loaded = trimesh.load(str(path))
     except Exception as exc:  # trimesh raises many kinds for unreadable files
