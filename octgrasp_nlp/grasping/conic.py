@@ -32,6 +32,14 @@ import scipy.sparse as sp
 SOLVED = ("Solved", "AlmostSolved")
 INFEASIBLE = ("PrimalInfeasible", "AlmostPrimalInfeasible")
 UNBOUNDED = ("DualInfeasible", "AlmostDualInfeasible")
+#: Clarabel's settings tried in turn, (iterative refinement, equilibration), until one gives a
+#: status above.  Refinement of the KKT solves halves the speed of these programs and moves
+#: their answers by about 1e-10 relative, so it is the second try.  Equilibration (Ruiz
+#: scaling of the data) makes some small programs stop with NumericalError or
+#: InsufficientProgress that solve without it (Clarabel.rs issue 217, open in 2026; seen on a
+#: payload program of pybullet's random_urdfs/198: NumericalError at iteration 10, solved in
+#: 13 without equilibration, 2.5017 N): the last try.
+ATTEMPTS = ((False, True), (True, True), (True, False))
 
 
 @dataclass(frozen=True)
@@ -117,11 +125,10 @@ class ConicProgram:
         b = np.concatenate(self._rhs)
         p = _no_quadratic(self.n)
         cost = np.asarray(cost, dtype=float)
-        for refine in (False, True):
-            # Iterative refinement of the KKT solves halves the speed of these programs and moves
-            # their answers by about 1e-10 relative; a solve that fails without it is redone with it.
+        for refine, equilibrate in ATTEMPTS:
             settings = clarabel.DefaultSettings()
             settings.verbose, settings.iterative_refinement_enable = False, refine
+            settings.equilibrate_enable = equilibrate
             solution = clarabel.DefaultSolver(p, cost, a, b, self._cones, settings).solve()
             status = str(solution.status)
             if status in SOLVED + INFEASIBLE + UNBOUNDED:
