@@ -119,26 +119,39 @@ class ConicProgram:
         self._cones.extend(clarabel.SecondOrderConeT(size) for _ in range(count // size))
 
     def solve(self, cost) -> ConicSolution:
-        """Minimise ``cost . x`` (Clarabel, quiet)."""
+        """Minimise ``cost . x`` (Clarabel, quiet: :func:`solve_standard`)."""
         rows, cols, vals = (np.concatenate(part) for part in (self._rows, self._cols, self._vals))
         a = triplets_csc(rows, cols, vals, (self._count, self.n))
-        b = np.concatenate(self._rhs)
-        p = _no_quadratic(self.n)
-        cost = np.asarray(cost, dtype=float)
-        for refine, equilibrate in ATTEMPTS:
-            settings = clarabel.DefaultSettings()
-            settings.verbose, settings.iterative_refinement_enable = False, refine
-            settings.equilibrate_enable = equilibrate
-            solution = clarabel.DefaultSolver(p, cost, a, b, self._cones, settings).solve()
-            status = str(solution.status)
-            if status in SOLVED + INFEASIBLE + UNBOUNDED:
-                break
-        if status in SOLVED:
-            x = np.asarray(solution.x, dtype=float)
-            return ConicSolution("solved", x, float(np.dot(cost, x)), np.asarray(solution.z, dtype=float))
-        kind = "infeasible" if status in INFEASIBLE else "unbounded" if status in UNBOUNDED else "failed"
-        z = np.asarray(solution.z, dtype=float) if kind == "infeasible" else np.full(self._count, np.nan)
-        return ConicSolution(kind, np.full(self.n, np.nan), float("nan"), z)
+        return solve_standard(a, np.concatenate(self._rhs), self._cones, cost)
+
+
+def solve_standard(a: sp.csc_matrix, b: np.ndarray, cones: list, cost) -> ConicSolution:
+    """Minimise ``cost . x`` subject to ``b - A x`` in ``cones`` (Clarabel's standard form, its
+    cone objects in row order), with Clarabel's settings of :data:`ATTEMPTS` in turn.
+
+    Parameters
+    ----------
+    a : (m, n) sparse CSC float
+    b : (m,) float
+    cones : list of Clarabel cones (``ZeroConeT``, ``NonnegativeConeT``, ``SecondOrderConeT``)
+    cost : (n,) float
+    """
+    m, n = a.shape
+    cost = np.asarray(cost, dtype=float)
+    for refine, equilibrate in ATTEMPTS:
+        settings = clarabel.DefaultSettings()
+        settings.verbose, settings.iterative_refinement_enable = False, refine
+        settings.equilibrate_enable = equilibrate
+        solution = clarabel.DefaultSolver(_no_quadratic(n), cost, a, b, cones, settings).solve()
+        status = str(solution.status)
+        if status in SOLVED + INFEASIBLE + UNBOUNDED:
+            break
+    if status in SOLVED:
+        x = np.asarray(solution.x, dtype=float)
+        return ConicSolution("solved", x, float(np.dot(cost, x)), np.asarray(solution.z, dtype=float))
+    kind = "infeasible" if status in INFEASIBLE else "unbounded" if status in UNBOUNDED else "failed"
+    z = np.asarray(solution.z, dtype=float) if kind == "infeasible" else np.full(m, np.nan)
+    return ConicSolution(kind, np.full(n, np.nan), float("nan"), z)
 
 
 def triplets_csc(rows: np.ndarray, cols: np.ndarray, vals: np.ndarray, shape: tuple[int, int]) -> sp.csc_matrix:
