@@ -13,6 +13,7 @@ import json
 import math
 import re
 import sys
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -140,6 +141,12 @@ def test_a_light_object_stays_with_its_weight_on_the_contact(cylinder_grasps):
     assert check.prediction.source.startswith("hold analysis") and check.analysis["payload_N"] > 0
     assert check.predicted_holds and check.agrees
     assert sim.sections == (2,) and "is this cylinder" in check.cylinder.note
+    lines = check.table().splitlines()
+    assert f"closed form W / mu: {sim.weight_N / 0.5:.3g} N" in lines
+    # where no closed form applies (a wrap under 180 degrees), the line says why (docs/physics.md)
+    axis = np.array([0.0, 0.0, 1.0])
+    under = replace(check, closed_form=closed_form(sim.weight_N, 0.5, 3.0, -axis, axis))
+    assert "no closed form: the wrap is 172 degrees, under 180" in under.table().splitlines()
 
 
 def test_a_heavy_object_drops_and_slides_with_friction_mu_times_the_squeeze(cylinder_grasps):

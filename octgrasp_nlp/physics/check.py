@@ -112,8 +112,9 @@ class GraspCheck:
                 f"prediction: {figure} ({self.prediction.source}): {said}; the simulation "
                 f"{'agrees' if self.agrees else 'disagrees'}"
             )
-        if self.closed_form.least_squeeze_N is not None and self.closed_form is not self.prediction:
-            lines.append(f"closed form W / mu: {self.closed_form.least_squeeze_N:.3g} N")
+        if self.closed_form is not self.prediction:  # where none applies, the line says why
+            closed = self.closed_form.least_squeeze_N
+            lines.append(f"closed form W / mu: {closed:.3g} N" if closed is not None else self.closed_form.source)
         if self.analysis and self.analysis.get("payload_N") is not None:
             factor = self.analysis.get("safety_factor")
             lines.append(
