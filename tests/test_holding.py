@@ -220,6 +220,30 @@ def test_the_payload_is_within_its_first_step_bound():
         assert bound.evaluated().payload_N <= bound.bound_N + 1e-6
 
 
+def test_a_payload_program_the_solver_cannot_answer_is_not_told_as_a_limit(monkeypatch):
+    """Where Clarabel stops without an answer at every setting, the payload is 0 with the
+    solver named as the reason (not a limit of the arm), and the grasp does not hold."""
+    import octgrasp_nlp.grasping.conic as conic
+    from octgrasp_nlp.grasping.payload import payload
+
+    result, target = _grasps_of("bottle", planes=8, top=2)
+    hold = hold_bound(result.grasps[0].config, octarm(), target.object_model, target.centre, 0.5, DOWN)
+    contacts = statics_contacts(result.grasps[0].config, octarm(), hold.samples, 64)
+    assert payload(contacts, target.centre, 0.5, DOWN).newtons > 0  # answered, normally
+    real = conic.solve_standard
+
+    def failing(a, b, cones, cost):
+        answer = real(a, b, cones, cost)
+        wanted = len(cost) > 3 * contacts.count  # the payload program (the squeeze has 3k variables)
+        return replace(answer, status="failed", x=np.full(len(cost), np.nan)) if wanted else answer
+
+    monkeypatch.setattr(conic, "solve_standard", failing)
+    load = payload(contacts, target.centre, 0.5, DOWN)
+    assert load.newtons == 0.0 and load.binding.limit == "solver"
+    assert load.binding.words().startswith("its solver: Clarabel stopped without an answer")
+    assert load.binding.to_dict()["section"] is None
+
+
 def test_an_infeasible_squeezes_certificate_proves_the_pyramids_cannot_hold_either():
     """Where no squeeze in the exact cones holds the weight, the least squeeze's certificate
     proves the inscribed pyramids' load margin 0 (:func:`squeeze.pyramids_excluded`): checked

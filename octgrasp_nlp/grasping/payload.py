@@ -74,7 +74,9 @@ def payload(
     answer = program.solve(cost)
     if answer.status == "unbounded":
         return Payload(None, None, np.zeros((k, 3)))
-    if answer.status != "solved":  # the arm's own weight breaks a limit among the contacts (or the solver gave up)
+    if answer.status == "failed":  # Clarabel stopped without an answer at every setting: no claim of a limit
+        return Payload(0.0, BindingLimit("solver"), np.zeros((k, 3)))
+    if answer.status != "solved":  # infeasible: the arm's own weight breaks a limit among the contacts
         return _own_weight_breaks(contacts, gravity)
     forces = np.einsum("kij,kj->ki", basis, answer.x[: 3 * k].reshape(k, 3))
     force, moment = internal_wrench(arm, contacts.at, contacts.points, -forces, gravity)

@@ -205,7 +205,10 @@ class BindingLimit:
     ----------
     limit : str
         One of :data:`LIMIT_NAMES`, or ``"friction"`` (the contacts cannot
-        hold the weight along gravity at any squeeze: no limit is reached).
+        hold the weight along gravity at any squeeze: no limit is reached), or
+        ``"solver"`` (the payload program's solver stopped without an answer at
+        every setting of :data:`conic.ATTEMPTS`: the payload is unknown, and
+        taken as 0, which claims no limit).
     section : int or None
         1-based.
     s_cm : float or None
@@ -236,6 +239,10 @@ class BindingLimit:
         """The limit in words: ``"the bending moment of section 1 at s = 0.0 cm (15.6 N m)"``."""
         if self.limit == "friction":
             return "friction: the contacts cannot hold the weight along gravity at any squeeze"
+        if self.limit == "solver":
+            return (
+                "its solver: Clarabel stopped without an answer at every setting (the payload is unknown, taken as 0)"
+            )
         what = {"bending": "bending moment", "twist": "twisting moment"}.get(self.limit, self.limit)
         return f"the {what} of section {self.section} at s = {self.s_cm:.1f} cm ({self.maximum:g} {self.unit})"
 
