@@ -13,6 +13,7 @@ from octgrasp_nlp.objects.collision import (
     ObjectModel,
     _Chord,
     _quaternion_to,
+    ball_clearance,
     open_samples,
     tube_capsules,
 )
@@ -172,3 +173,68 @@ def test_the_padded_floor_grid_reads_as_the_grid_and_bounds_the_distances_from_b
     assert 0.2 < np.mean(beyond) < 0.8  # both kinds of points
     assert np.all(floor.reshape(-1) < model.distances(points.reshape(-1, 3))[0])
     assert model.distance_floor(points[0, 0, 0]).shape == ()
+
+
+def _segment_distance(model: ObjectModel, start: np.ndarray, end: np.ndarray) -> float:
+    """FCL's distance from a segment to the object (a capsule of radius 1e-9 cm around it), cm;
+    0 where it reaches the surface."""
+    chord = end - start
+    length = float(np.linalg.norm(chord))
+    rotation = np.array(_quaternion_to(*(chord / length).tolist()))
+    capsule = fcl.CollisionObject(fcl.Capsule(1e-9, length), fcl.Transform(rotation, 0.5 * (start + end)))
+    return max(fcl.distance(model.object, capsule, fcl.DistanceRequest(), fcl.DistanceResult()), 0.0)
+
+
+def test_the_ball_bound_is_a_lower_bound_and_exact_over_a_plane():
+    # closed form: a chord of length L parallel to a plane at height d is d from it; its ends'
+    # balls meet d^2 - L^2 / 4 under the chord's middle
+    d, length = np.array([3.0, 2.5, 4.0]), np.array([1.7, 1.0, 0.4])
+    assert np.allclose(ball_clearance(d, d, length), np.sqrt(d**2 - length**2 / 4), rtol=0, atol=1e-14)
+    assert ball_clearance(np.array([5.0]), np.array([1.0]), np.array([3.0]))[0] == 2.0  # one ball holds the other
+    assert ball_clearance(np.array([1.0]), np.array([1.0]), np.array([2.5]))[0] == -0.25  # a gap: (da + db - L) / 2
+    assert ball_clearance(np.array([2.0]), np.array([3.0]), np.array([0.0]))[0] == 2.0  # no length: its end
+    # on two meshes, 600 chords of 0.2-3 cm within a few cm of the surface, outside it: never above
+    # FCL's distance from the chord, and above the Lipschitz bound (d_a + d_b - L) / 2
+    for mesh in (_torus(), trimesh.creation.box(extents=(20.0, 8.0, 30.0))):
+        model = ObjectModel(mesh)
+        rng = np.random.default_rng(3)
+        start = _near_points(mesh, 300, 3.0, seed=4)
+        start = start[~mesh.contains(start)]
+        end = start + rng.normal(size=start.shape) * rng.uniform(0.2, 3.0, size=(len(start), 1)) / np.sqrt(3)
+        da, db = model.distances(start)[0], model.distances(end)[0]
+        length = np.linalg.norm(end - start, axis=-1)
+        bound = ball_clearance(da, db, length)
+        truth = np.array([_segment_distance(model, a, b) for a, b in zip(start, end)])
+        assert np.all(bound <= truth + 1e-9), np.max(bound - truth)
+        assert np.all(bound >= (da + db - length) / 2 - 1e-12)
+        assert np.mean(bound > (da + db - length) / 2 + 0.05) > 0.3  # and often much above it
+
+
+def test_the_chords_verdict_is_fcls_and_fcl_tests_few():
+    # chords over a box's edge, their ends clear of a radius and their middles from sinking to
+    # clear (the case the check meets: a tube between samples over a ridge): the verdict of
+    # _chords_touch is FCL's capsule test's on every chord, with FCL asked about few of them
+    mesh = trimesh.creation.box(extents=(20.0, 20.0, 20.0))
+    model = ObjectModel(mesh)
+    rng = np.random.default_rng(8)
+    radius, count = 2.4, 400
+    across = rng.uniform(1.45, 2.0, size=count)  # the middle's offset from the edge x = y = 10, along x and y
+    half = rng.uniform(0.8, 1.3, size=(count, 1))
+    middle = np.stack([10.0 + across, 10.0 + across, rng.uniform(-8.0, 8.0, size=count)], axis=-1)
+    along = np.array([1.0, -1.0, 0.0]) / math.sqrt(2.0) + rng.normal(scale=0.1, size=(count, 3))
+    along /= np.linalg.norm(along, axis=-1, keepdims=True)
+    start, end = middle - half * along, middle + half * along
+    asked = []
+    real = model._chord_touches
+    model._chord_touches = lambda a, b, r: asked.append(1) or real(a, b, r)
+    verdicts, references = [], []
+    for a, b in zip(start, end):
+        points = np.stack([a, b])
+        d = model.distances(points)[0]
+        if d.min() < radius or (d.sum() - np.linalg.norm(b - a)) / 2 >= radius:
+            continue  # settled by the samples or the Lipschitz test: never reaches _chords_touch
+        verdicts.append(model._chords_touch(points, [0], d, radius))
+        references.append(real(a.tolist(), b.tolist(), radius))
+    assert len(references) > 150 and 0.2 < np.mean(references) < 0.8  # both verdicts among them
+    assert verdicts == references
+    assert len(asked) < 0.2 * len(references)

@@ -23,8 +23,13 @@ few thousand faces; FCL took about 15 a point) settle most capsules
 at once: one sample nearer than the shrunk radius means a collision; a capsule
 whose two end distances ``d_a, d_b`` leave ``(d_a + d_b - L) / 2`` (the
 distance function is 1-Lipschitz along the chord of length L) at least the
-shrunk radius is clear; only the capsules in between get an FCL collision
-query.  A k-d tree of surface samples gives upper bounds on the distances of
+shrunk radius is clear; of the capsules in between, those the balls of radii
+``d_a``, ``d_b`` about the ends (no surface point inside either) prove clear
+are clear (:func:`ball_clearance`), the rest are measured at their quarters,
+a point nearer than the radius proving a touch and the quarters' balls proving
+most of them clear, and FCL's collision query confirms what is left
+(:meth:`ObjectModel._chords_touch`: 4 % of the chords the Lipschitz test left
+open on the pybullet soccer ball, with FCL's verdict on all of them).  A k-d tree of surface samples gives upper bounds on the distances of
 many configurations at once (a sample nearer than the shrunk radius proves a
 collision), to discard members of a family before any exact query.  A voxel
 grid gives lower bounds (:meth:`ObjectModel.distance_floor`, a lookup a
@@ -159,7 +164,7 @@ def ball_clearance(start_distance: np.ndarray, end_distance: np.ndarray, length:
     chord is the circle where they cross, at ``h = (L^2 + d_a^2 - d_b^2) / (2 L)`` along the
     chord from ``a`` and of radius ``rho = sqrt(d_a^2 - h^2)``: the bound is ``rho`` where
     ``0 <= h <= L``, else the nearer end's distance.  Where one ball holds the other it is
-    ``max(d_a, d_b) - L``; where they leave a gap, -inf.  For ``d_a = d_b = d`` this is
+    ``max(d_a, d_b) - L``; where they leave a gap, the Lipschitz bound (at most 0).  For ``d_a = d_b = d`` this is
     ``sqrt(d^2 - L^2 / 4)``, about ``d - L^2 / (8 d)``, against the Lipschitz bound's
     ``d - L / 2``: a chord grazing the object by a tenth of a millimetre is proved clear.
     A chord of no length is its end's distance.
@@ -170,7 +175,7 @@ def ball_clearance(start_distance: np.ndarray, end_distance: np.ndarray, length:
         crossing = np.sqrt(np.maximum(da * da - along * along, 0.0))
     bound = np.where(along < 0.0, da, np.where(along > length, db, crossing))
     bound = np.where(length <= np.abs(da - db), np.maximum(da, db) - length, bound)
-    bound = np.where(length >= da + db, -np.inf, bound)
+    bound = np.where(length >= da + db, (da + db - length) / 2, bound)  # a gap: the Lipschitz bound, <= 0
     return np.where(length < 1e-9, np.minimum(da, db), bound)
 
 
