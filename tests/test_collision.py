@@ -6,8 +6,10 @@ import math
 
 import fcl
 import numpy as np
+import pytest
 import trimesh
 
+from octgrasp_nlp.objects import collision
 from octgrasp_nlp.objects.collision import (
     BOUND_MARGIN_CM,
     ObjectModel,
@@ -210,12 +212,15 @@ def test_the_ball_bound_is_a_lower_bound_and_exact_over_a_plane():
         assert np.mean(bound > (da + db - length) / 2 + 0.05) > 0.3  # and often much above it
 
 
-def test_the_chords_verdict_is_fcls_and_fcl_tests_few():
+@pytest.mark.parametrize("quarters", [True, False])
+def test_the_chords_verdict_is_fcls_and_fcl_tests_few(quarters, monkeypatch):
     # chords over a box's edge, their ends clear of a radius and their middles from sinking to
     # clear (the case the check meets: a tube between samples over a ridge): the verdict of
     # _chords_touch is FCL's capsule test's on every chord, with FCL asked about few of them
     mesh = trimesh.creation.box(extents=(20.0, 20.0, 20.0))
     model = ObjectModel(mesh)
+    # a 12-face box: measured at the quarters only when the threshold is lowered
+    monkeypatch.setattr(collision, "QUARTER_FACES", 0 if quarters else 10**9)
     rng = np.random.default_rng(8)
     radius, count = 2.4, 400
     across = rng.uniform(1.45, 2.0, size=count)  # the middle's offset from the edge x = y = 10, along x and y
@@ -237,4 +242,4 @@ def test_the_chords_verdict_is_fcls_and_fcl_tests_few():
         references.append(real(a.tolist(), b.tolist(), radius))
     assert len(references) > 150 and 0.2 < np.mean(references) < 0.8  # both verdicts among them
     assert verdicts == references
-    assert len(asked) < 0.2 * len(references)
+    assert len(asked) < (0.2 if quarters else 0.8) * len(references)

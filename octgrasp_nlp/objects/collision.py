@@ -25,11 +25,12 @@ whose two end distances ``d_a, d_b`` leave ``(d_a + d_b - L) / 2`` (the
 distance function is 1-Lipschitz along the chord of length L) at least the
 shrunk radius is clear; of the capsules in between, those the balls of radii
 ``d_a``, ``d_b`` about the ends (no surface point inside either) prove clear
-are clear (:func:`ball_clearance`), the rest are measured at their quarters,
-a point nearer than the radius proving a touch and the quarters' balls proving
-most of them clear, and FCL's collision query confirms what is left
-(:meth:`ObjectModel._chords_touch`: 4 % of the chords the Lipschitz test left
-open on the pybullet soccer ball, with FCL's verdict on all of them).  A k-d tree of surface samples gives upper bounds on the distances of
+are clear (:func:`ball_clearance`); on a large mesh the rest are measured at
+their quarters, a point nearer than the radius proving a touch and the
+quarters' balls proving most of them clear; and FCL's collision query confirms
+what is left (:meth:`ObjectModel._chords_touch`: 4 % of the chords the
+Lipschitz test left open on the pybullet soccer ball, with FCL's verdict on
+all of them).  A k-d tree of surface samples gives upper bounds on the distances of
 many configurations at once (a sample nearer than the shrunk radius proves a
 collision), to discard members of a family before any exact query.  A voxel
 grid gives lower bounds (:meth:`ObjectModel.distance_floor`, a lookup a
@@ -182,6 +183,12 @@ def ball_clearance(start_distance: np.ndarray, end_distance: np.ndarray, length:
 #: Where along a chord :meth:`ObjectModel._chords_touch` measures it (fractions of its length):
 #: four pieces, each a quarter of the chord's length, so a sixteenth of its ball bound's loss.
 CHORD_FRACTIONS = (0.25, 0.5, 0.75)
+#: Meshes of at least this many faces have their open chords measured at
+#: :data:`CHORD_FRACTIONS` before FCL tests them.  A capsule test's cost grows with the faces
+#: near the chord (about 40 us on the torus's 2,048, 100 on the soccer ball's 9,048), a batch of
+#: libigl distances' much less: measured in user-space instructions of a search, the quarters
+#: took 25 % off the soccer ball and added 0.1-0.8 % on meshes of 384-4,212 faces (2026-12-21).
+QUARTER_FACES = 5_000
 
 
 def _quaternion_to(x: float, y: float, z: float) -> tuple[float, float, float, float]:
@@ -392,9 +399,10 @@ class ObjectModel:
         ``distance`` ((m,) cm, each at least ``radius``) given; FCL only to confirm.
 
         A chord whose :func:`ball_clearance` clears ``radius`` by :data:`BOUND_MARGIN_CM` is
-        clear.  The rest are measured at :data:`CHORD_FRACTIONS` of their length in one batch
-        (:meth:`distances`): a point nearer than ``radius`` by the margin touches, and a chord
-        whose four pieces' ball bounds all clear it is clear.  FCL tests what is left, in the
+        clear.  On a mesh of :data:`QUARTER_FACES` or more, the rest are measured at
+        :data:`CHORD_FRACTIONS` of their length in one batch (:meth:`distances`): a point nearer
+        than ``radius`` by the margin touches, and a chord whose four pieces' ball bounds all
+        clear it is clear.  FCL tests what is left, in the
         order given (the least clear first), the first that touches ending it.  On the pybullet
         soccer ball that leaves FCL 4 % of the 36,468 chords the Lipschitz test left open (each
         about 100 microseconds on its 9,048 faces), with FCL's verdict on every one.
@@ -408,20 +416,31 @@ class ObjectModel:
         if not open_.any():
             return False
         at, start, end = at[open_], start[open_], end[open_]
+        if len(self.mesh.faces) >= QUARTER_FACES:  # a capsule test costs more than 3 distances
+            at = self._unsettled_quarters(at, start, end, distance, radius)
+            if at is None:
+                return True
+        for j in at.tolist():
+            if self._chord_touches(points[j].tolist(), points[j + 1].tolist(), radius):
+                return True
+        return False
+
+    def _unsettled_quarters(
+        self, at: np.ndarray, start: np.ndarray, end: np.ndarray, distance: np.ndarray, radius: float
+    ) -> np.ndarray | None:
+        """The chords ``at`` (from ``start`` to ``end``) that their quarters' distances leave
+        open (:meth:`_chords_touch`), or None when a quarter point proves a touch."""
         fractions = np.array(CHORD_FRACTIONS)[None, :, None]
         inner = start[:, None] + fractions * (end - start)[:, None]  # (k, 3, 3)
         near, _ = self.distances(inner)
         near = near.reshape(len(at), -1)
         if near.min() < radius - BOUND_MARGIN_CM:  # a point of a chord that near: its capsule touches
-            return True
+            return None
         ends = np.concatenate([start[:, None], inner, end[:, None]], axis=1)  # (k, 5, 3)
         reach = np.concatenate([distance[at][:, None], near, distance[at + 1][:, None]], axis=1)
         pieces = np.linalg.norm(np.diff(ends, axis=1), axis=-1)
         bound = ball_clearance(reach[:, :-1], reach[:, 1:], pieces).min(axis=1)
-        for j in at[bound < radius + BOUND_MARGIN_CM].tolist():
-            if self._chord_touches(points[j].tolist(), points[j + 1].tolist(), radius):
-                return True
-        return False
+        return at[bound < radius + BOUND_MARGIN_CM]
 
     def _chord_touches(self, start: list[float], end: list[float], radius: float) -> bool:
         """Whether the capsule of ``radius`` cm from ``start`` to ``end`` ((3,) cm) touches
