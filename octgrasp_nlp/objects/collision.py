@@ -165,10 +165,10 @@ def ball_clearance(start_distance: np.ndarray, end_distance: np.ndarray, length:
     chord is the circle where they cross, at ``h = (L^2 + d_a^2 - d_b^2) / (2 L)`` along the
     chord from ``a`` and of radius ``rho = sqrt(d_a^2 - h^2)``: the bound is ``rho`` where
     ``0 <= h <= L``, else the nearer end's distance.  Where one ball holds the other it is
-    ``max(d_a, d_b) - L``; where they leave a gap, the Lipschitz bound (at most 0).  For ``d_a = d_b = d`` this is
-    ``sqrt(d^2 - L^2 / 4)``, about ``d - L^2 / (8 d)``, against the Lipschitz bound's
-    ``d - L / 2``: a chord grazing the object by a tenth of a millimetre is proved clear.
-    A chord of no length is its end's distance.
+    ``max(d_a, d_b) - L``; where they leave a gap, the Lipschitz bound (at most 0).  For
+    ``d_a = d_b = d`` it is ``sqrt(d^2 - L^2 / 4)``, about ``d - L^2 / (8 d)``, against the
+    Lipschitz bound's ``d - L / 2``: a chord of 1.7 cm at 2.5 cm grazing the object by 0.15 cm
+    is proved clear.  A chord of no length is its end's distance.
     """
     da, db, length = (np.asarray(v, dtype=float) for v in (start_distance, end_distance, length))
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -402,10 +402,10 @@ class ObjectModel:
         clear.  On a mesh of :data:`QUARTER_FACES` or more, the rest are measured at
         :data:`CHORD_FRACTIONS` of their length in one batch (:meth:`distances`): a point nearer
         than ``radius`` by the margin touches, and a chord whose four pieces' ball bounds all
-        clear it is clear.  FCL tests what is left, in the
-        order given (the least clear first), the first that touches ending it.  On the pybullet
-        soccer ball that leaves FCL 4 % of the 36,468 chords the Lipschitz test left open (each
-        about 100 microseconds on its 9,048 faces), with FCL's verdict on every one.
+        clear it is clear.  FCL tests what is left, in the order given (the least clear first),
+        the first that touches ending it.  On the pybullet soccer ball that leaves FCL 4 % of
+        the 36,468 chords the Lipschitz test left open (each about 100 microseconds on its 9,048
+        faces), with FCL's verdict on every one.
         """
         if not chords:
             return False
