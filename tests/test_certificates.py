@@ -6,7 +6,7 @@ import pytest
 import trimesh
 
 from octgrasp_nlp import grasp_object
-from octgrasp_nlp.grasping import pipeline, search
+from octgrasp_nlp.grasping import certificates, pipeline, search
 from octgrasp_nlp.grasping.certificates import CERTIFICATE_MARGIN_CM, Witnesses
 from octgrasp_nlp.objects.collision import ObjectModel, check_contact
 from octgrasp_nlp.objects.loading import make_object
@@ -105,6 +105,31 @@ def test_certificates_change_only_the_counts_of_checks(box, monkeypatch):
         k: v for k, v in plain.items() if k not in ("fcl_checks", "certified")
     }
     assert with_them == without and with_them["grasps"]  # the grasps, status and reason
+
+
+def test_the_chords_ball_bounds_leave_the_witnesses_as_they_were(box, monkeypatch):
+    # Witnesses.add asks FCL for the nearest point of only the chords its ends' balls do not
+    # prove clear: the others' points are never taken, so the witnesses and every count stay
+    taken = []
+    real = Witnesses._take
+
+    def recording(self, points, distance, nearest):
+        taken.append(np.array(points))
+        return real(self, points, distance, nearest)
+
+    monkeypatch.setattr(Witnesses, "_take", recording)
+    asked = []
+    nearest = ObjectModel.segment_nearest
+    monkeypatch.setattr(ObjectModel, "segment_nearest", lambda self, a, b: asked.append(1) or nearest(self, a, b))
+    filtered = grasp_object(box, planes=2).to_dict(timing=False)
+    witnesses, filtered_asks = taken[:], len(asked)
+    taken.clear()
+    asked.clear()
+    monkeypatch.setattr(certificates, "ball_clearance", lambda da, db, length: np.full(len(length), -np.inf))
+    plain = grasp_object(box, planes=2).to_dict(timing=False)
+    assert filtered == plain and filtered["stats"]["certified"] > 0
+    assert len(witnesses) == len(taken) and all(np.array_equal(a, b) for a, b in zip(witnesses, taken))
+    assert filtered_asks < len(asked)
 
 
 def test_a_chord_is_proved_sinking_exactly_when_a_witness_is_inside_its_shrunk_capsule():

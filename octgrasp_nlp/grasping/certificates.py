@@ -33,7 +33,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..objects.collision import BOUND_MARGIN_CM, ObjectModel, open_samples, section_order, shrunk_radii
+from ..objects.collision import (
+    BOUND_MARGIN_CM,
+    ObjectModel,
+    ball_clearance,
+    open_samples,
+    section_order,
+    shrunk_radii,
+)
 
 #: How far (cm) a certificate's bound must clear a section's shrunk radius: far above the
 #: rounding of the distances (about 1e-14 cm), of FCL's capsules' placement and of the
@@ -223,7 +230,12 @@ class Witnesses:
             self._take(points[deepest : deepest + 1], distance[deepest : deepest + 1], nearest[deepest : deepest + 1])
             return
         length = np.linalg.norm(np.diff(points, axis=0), axis=-1)
-        unsure = np.flatnonzero((distance[:-1] + distance[1:] - length) / 2 < radius)
+        # a chord its ends' balls prove clear of the radius comes no nearer than it: none of its
+        # points would be taken (below), so FCL is not asked for them (the same witnesses)
+        bound = ball_clearance(distance[:-1], distance[1:], length)
+        unsure = np.flatnonzero(
+            ((distance[:-1] + distance[1:] - length) / 2 < radius) & (bound < radius + BOUND_MARGIN_CM)
+        )
         found = [object_model.segment_nearest(points[j], points[j + 1]) for j in unsure.tolist()]
         found = np.array([q for q in found if q is not None]).reshape(-1, 3)
         near, closest = object_model.distances(found)
