@@ -64,3 +64,15 @@ def test_a_visual_mesh_other_than_the_collision_one_is_named_too(tmp_path, capsy
     # one mesh for both: named once
     assert main(["grasp", str(_write(tmp_path)), "--planes", "2"]) == 2
     assert "visual mesh" not in capsys.readouterr().err
+
+
+def test_an_uneven_visual_scale_beside_a_collision_mesh_is_not_the_one_taken(tmp_path, capsys):
+    path = _write(tmp_path, visual="duck.obj")
+    path.write_text(
+        path.read_text().replace('filename="duck.obj" scale="0.05 0.05 0.05"', 'filename="duck.obj" scale="1 2 1"')
+    )
+    mesh, scale = urdf_mesh(path)  # the collision mesh, as before the visual one was read
+    assert mesh == (tmp_path / "block.obj").resolve() and scale == 0.05
+    assert main(["grasp", str(path), "--planes", "2"]) == 2
+    err = capsys.readouterr().err
+    assert "its collision mesh is" in err and "visual mesh" not in err

@@ -39,13 +39,16 @@ def urdf_mesh(urdf: str | Path) -> tuple[Path, float]:
 
 def urdf_meshes(urdf: str | Path) -> dict[str, tuple[Path, float]]:
     """The URDF's first collision mesh and first visual mesh, each with its scale: the
-    ``collision`` and ``visual`` entries, those it has (at least one; see :func:`urdf_mesh`)."""
+    ``collision`` and ``visual`` entries, those it has with one scale factor (at least the one
+    :func:`urdf_mesh` takes: an InputError when that one is missing or scaled unevenly; a visual
+    mesh scaled unevenly beside a collision mesh is left out, as it is not the one taken)."""
     urdf = Path(urdf)
     try:
         root = ET.parse(urdf).getroot()
     except (ET.ParseError, OSError) as exc:
         raise InputError(f"cannot read {urdf} as a URDF: {exc}") from None
-    found = {}
+    found: dict[str, tuple[Path, float]] = {}
+    errors: dict[str, InputError] = {}
     for kind in ("collision", "visual"):
         mesh = root.find(f"./link/{kind}/geometry/mesh")
         if mesh is None or not mesh.get("filename"):
@@ -53,12 +56,19 @@ def urdf_meshes(urdf: str | Path) -> dict[str, tuple[Path, float]]:
         try:
             factors = [float(v) for v in mesh.get("scale", "1 1 1").split()]
         except ValueError:
-            raise InputError(f"{urdf}: its {kind} mesh scale {mesh.get('scale')!r} is not three numbers") from None
+            errors[kind] = InputError(f"{urdf}: its {kind} mesh scale {mesh.get('scale')!r} is not three numbers")
+            continue
         if len(factors) != 3 or len(set(factors)) != 1:
-            raise InputError(f"{urdf}: its {kind} mesh scale {factors} is not one factor (octgrasp takes one scale)")
+            errors[kind] = InputError(
+                f"{urdf}: its {kind} mesh scale {factors} is not one factor (octgrasp takes one scale)"
+            )
+            continue
         found[kind] = ((urdf.parent / mesh.get("filename", "")).resolve(), factors[0])
-    if not found:
+    taken = next((kind for kind in ("collision", "visual") if kind in found or kind in errors), None)
+    if taken is None:
         raise InputError(f"{urdf} names no mesh (no link/collision or link/visual geometry/mesh)")
+    if taken in errors:
+        raise errors[taken]
     return found
 
 
