@@ -187,7 +187,8 @@ CHORD_FRACTIONS = (0.25, 0.5, 0.75)
 #: :data:`CHORD_FRACTIONS` before FCL tests them.  A capsule test's cost grows with the faces
 #: near the chord (about 40 us on the torus's 2,048, 100 on the soccer ball's 9,048), a batch of
 #: libigl distances' much less: measured in user-space instructions of a search, the quarters
-#: took 25 % off the soccer ball and added 0.1-0.8 % on meshes of 384-4,212 faces (2026-12-21).
+#: took 20 % off the soccer ball (45.86 -> 36.76e9, the balls alone before) and added 0.1-0.8 % on
+#: meshes of 384-4,212 faces (2026-12-21).
 QUARTER_FACES = 5_000
 
 
