@@ -22,7 +22,7 @@ import math
 import sys
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 import numpy as np
 
@@ -96,7 +96,7 @@ def problem_from_dict(data: Mapping[str, Any], robot: Robot | None = None, name:
     robot : Robot, optional
         Overrides the file's ``[robot]`` table (the CLI's ``--robot``).
     """
-    _no_unknown(data, ("model", "situation", "circle", "robot", "name"), "the top level")
+    no_unknown_keys(data, ("model", "situation", "circle", "robot", "name"), "the top level")
     if "model" not in data:
         raise InputError("missing key: model")
     model_number = data["model"]
@@ -111,7 +111,7 @@ def problem_from_dict(data: Mapping[str, Any], robot: Robot | None = None, name:
     if not isinstance(circle_raw, Mapping):
         raise InputError("[circle] must be a table")
     # unknown keys first: a misspelt key ("centre") is also a missing one, and its hint says which
-    _no_unknown(circle_raw, ("center", "normal", "radius"), "[circle]")
+    no_unknown_keys(circle_raw, ("center", "normal", "radius"), "[circle]")
     for key in ("center", "normal", "radius"):
         if key not in circle_raw:
             raise InputError(f"missing key: circle.{key}")
@@ -122,17 +122,23 @@ def problem_from_dict(data: Mapping[str, Any], robot: Robot | None = None, name:
     return Problem(robot=robot, model=model, circle=circle, name=str(data.get("name", name)))
 
 
-def _no_unknown(table: Mapping[str, Any], known: tuple[str, ...], where: str) -> None:
-    """An InputError naming the keys of ``table`` not in ``known``, and for each the known key
-    it most likely meant (a British "centre" for "center", say)."""
+def no_unknown_keys(
+    table: Mapping[str, Any], known: tuple[str, ...], where: str, hint: Callable[[str], str | None] | None = None
+) -> None:
+    """An InputError naming the keys of ``table`` not in ``known`` and the known ones, and for
+    each unknown key ``hint(key)`` where it gives one, else the known key it most likely meant
+    (a British "centre" for "center", say)."""
     unknown = sorted(set(table) - set(known))
     if not unknown:
         return
-    hints = [
-        f"did you mean {close[0]}?" if len(unknown) == 1 else f"{key}: did you mean {close[0]}?"
-        for key in unknown
-        if (close := difflib.get_close_matches(key, known, n=1, cutoff=0.6))
-    ]
+    hints = []
+    for key in unknown:
+        said = None if hint is None else hint(key)
+        close = difflib.get_close_matches(key, known, n=1, cutoff=0.6)
+        if said:
+            hints.append(said)
+        elif close:
+            hints.append(f"did you mean {close[0]}?" if len(unknown) == 1 else f"{key}: did you mean {close[0]}?")
     keys = f"key{'s' if len(unknown) > 1 else ''} {', '.join(unknown)}"
     raise InputError(f"unknown {keys} in {where} (known: {', '.join(known)}){''.join('; ' + h for h in hints)}")
 

@@ -30,7 +30,6 @@ of mass of a watertight mesh, else the centroid of its surface
 
 from __future__ import annotations
 
-import difflib
 import importlib.util
 import math
 import sys
@@ -53,7 +52,7 @@ from ..core.limits import (
     regular_file_size,
 )
 from ..core.options import check_density
-from ..core.problem import read_toml, vector3
+from ..core.problem import no_unknown_keys, read_toml, vector3
 from .mass import check_mass
 from .mjcf import mjcf_advice, mjcf_root
 from .pose import KEYS as POSE_KEYS
@@ -381,20 +380,13 @@ def posed_object(mesh: trimesh.Trimesh, pose: Pose, name: str = "object") -> Gra
 
 def _unknown_keys(given: Any, known: tuple[str, ...], where: str) -> None:
     """An InputError naming the keys of ``given`` not in ``known``, the known ones, and for each
-    the shape it belongs to or the known key it most likely meant."""
-    unknown = sorted(set(given) - set(known))
-    if not unknown:
-        return
-    hints = []
-    for key in unknown:
+    the shape it belongs to or the known key it most likely meant (:func:`problem.no_unknown_keys`)."""
+
+    def shape_of(key: str) -> str | None:
         shapes = [shape for shape, keys in SHAPE_KEYS.items() if key in keys]
-        close = difflib.get_close_matches(key, known, n=1, cutoff=0.6)
-        if shapes:
-            hints.append(f"{key} is a key of shape {' or '.join(shapes)}")
-        elif close:
-            hints.append(f"did you mean {close[0]}?" if len(unknown) == 1 else f"{key}: did you mean {close[0]}?")
-    keys = f"key{'s' if len(unknown) > 1 else ''} {', '.join(unknown)}"
-    raise InputError(f"unknown {keys} in {where} (known: {', '.join(known)}){''.join('; ' + h for h in hints)}")
+        return f"{key} is a key of shape {' or '.join(shapes)}" if shapes else None
+
+    no_unknown_keys(given, known, where, shape_of)
 
 
 def object_table(data: Mapping[str, Any], path: Path) -> tuple[str, Mapping[str, Any]]:

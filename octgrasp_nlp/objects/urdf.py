@@ -33,8 +33,12 @@ def urdf_mesh(urdf: str | Path) -> tuple[Path, float]:
         factor).
     """
     meshes = urdf_meshes(urdf)
-    kind = "collision" if "collision" in meshes else "visual"
-    return meshes[kind]
+    return meshes[_taken(meshes)]
+
+
+def _taken(meshes: dict[str, tuple[Path, float]]) -> str:
+    """Which of :func:`urdf_meshes`' entries :func:`urdf_mesh` takes: the collision mesh, else the visual."""
+    return "collision" if "collision" in meshes else "visual"
 
 
 def urdf_meshes(urdf: str | Path) -> dict[str, tuple[Path, float]]:
@@ -76,10 +80,10 @@ def urdf_advice(urdf: Path) -> InputError:
     """The error for a URDF given where a mesh is expected: the command that grasps its mesh."""
     try:
         meshes = urdf_meshes(urdf)
-        mesh, scale = urdf_mesh(urdf)
     except InputError as exc:
         return InputError(f"{urdf} is a URDF, not a mesh, and no mesh can be read from it: {exc}")
-    kind = "collision" if "collision" in meshes else "visual"
+    kind = _taken(meshes)
+    mesh, scale = meshes[kind]
     other = meshes.get("visual") if kind == "collision" else None
     # the collision mesh is the shape a simulator holds; a visual mesh that differs is named too
     also = f"; its visual mesh is {other[0]} at scale {other[1]:g}" if other and other[0] != mesh else ""
