@@ -322,6 +322,11 @@ def _box_and_disc(tmp_path: Path) -> Path:
 
 def test_a_second_batch_on_one_output_is_refused_and_told_who_holds_it(tmp_path):
     folder = _box_and_disc(tmp_path)
+    # three times the work, so that the first run outlasts the second's start-up (about 1.5 s
+    # of imports) with room: the two objects alone took 4.0 s in all here (2026-12-21)
+    for copy in (2, 3):
+        for name in ("box", "disc"):
+            shutil.copy(folder / f"{name}.toml", folder / f"{name}{copy}.toml")
     out = tmp_path / "out.jsonl"
     first = octgrasp("batch", str(folder), "--out", str(out), *SLOW_GRASP)
     try:
