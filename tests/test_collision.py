@@ -175,6 +175,7 @@ def test_the_padded_floor_grid_reads_as_the_grid_and_bounds_the_distances_from_b
     assert 0.2 < np.mean(beyond) < 0.8  # both kinds of points
     assert np.all(floor.reshape(-1) < model.distances(points.reshape(-1, 3))[0])
     assert model.distance_floor(points[0, 0, 0]).shape == ()
+    assert np.isnan(model.distance_floor(np.array([[np.nan, 0.0, 0.0], [0.0, 0.0, 0.0]]))[0])  # no such point
 
 
 def _segment_distance(model: ObjectModel, start: np.ndarray, end: np.ndarray) -> float:

@@ -1,9 +1,12 @@
-"""Links between grid solutions (:func:`families.neighbour_pairs`) against a brute force."""
+"""Links between grid solutions (:func:`families.neighbour_pairs`) against a brute force, and
+their families (:func:`families.components`) against scipy's connected components."""
 
 import numpy as np
 import pytest
+from scipy import sparse
+from scipy.sparse import csgraph
 
-from octgrasp_nlp.exact.families import STEEP_FACTOR, UNIQUE_RATIO, neighbour_pairs
+from octgrasp_nlp.exact.families import STEEP_FACTOR, UNIQUE_RATIO, components, neighbour_pairs
 
 
 def _brute_pairs(feats, cells, grid_shape, periodic, link_cm, all_branches):
@@ -46,7 +49,7 @@ def test_neighbour_pairs_match_a_brute_force_with_ties(seed):
 
 
 def test_einsum_sums_three_squares_as_the_links_do():
-    """_nearest_two sums each point's squared distance as (x^2 + z^2) + y^2, which is
+    """The link kernel sums each point's squared distance as (x^2 + z^2) + y^2, which is
     np.einsum("...i,...i->...")'s order for three terms (the links were recorded with it):
     the same floats, and not those of the plain left-to-right sum."""
     rng = np.random.default_rng(3)
@@ -68,3 +71,36 @@ def test_neighbour_pairs_of_float_features_match_the_brute_force():
     for periodic, all_branches in ((False, True), (True, False)):
         got = neighbour_pairs(feats, cells, (K, P), periodic, 4.0, all_branches=all_branches)
         assert np.array_equal(got, _brute_pairs(feats, cells, (K, P), periodic, 4.0, all_branches))
+
+
+def test_a_nan_shape_is_never_the_nearest_of_a_finite_one():
+    """A NaN shape point (no such shape) ranks after every finite candidate, and links nothing."""
+    cells = np.array([[0, 0], [1, 0], [1, 0], [1, 0]])
+    feats = np.array([[[0.0, 0, 0]], [[np.nan, 0, 0]], [[1.0, 0, 0]], [[0.5, 0, 0]]])
+    got = neighbour_pairs(feats, cells, (2, 1), False, 2.0, all_branches=True)
+    assert got.tolist() == [[0, 3]]
+    assert len(neighbour_pairs(feats[:2], cells[:2], (2, 1), False, 2.0, all_branches=True)) == 0
+
+
+def _scipy_components(n_nodes, pairs):
+    """scipy's connected components, renumbered by decreasing size (ties: by first member)."""
+    graph = sparse.csr_array((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n_nodes, n_nodes))
+    _, raw = csgraph.connected_components(graph, directed=False)
+    _, inverse, counts = np.unique(raw, return_inverse=True, return_counts=True)
+    first = np.full(len(counts), n_nodes)
+    np.minimum.at(first, inverse, np.arange(n_nodes))
+    rank = np.empty(len(counts), dtype=int)
+    rank[np.lexsort((first, -counts))] = np.arange(len(counts))
+    return rank[inverse]
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_components_are_scipys_numbered_by_size(seed):
+    rng = np.random.default_rng(seed)
+    for _ in range(50):
+        n = int(rng.integers(1, 60))
+        pairs = rng.integers(0, n, (int(rng.integers(0, 2 * n)), 2))
+        got = components(n, pairs)
+        assert np.array_equal(got, _scipy_components(n, pairs))
+        sizes = np.bincount(got)
+        assert np.all(np.diff(sizes) <= 0)  # 0 = largest

@@ -12,10 +12,10 @@ never linked directly, but may still be joined through a fold elsewhere.
 from __future__ import annotations
 
 import numpy as np
-from scipy import ndimage, sparse
-from scipy.sparse import csgraph
+from scipy import ndimage
 
 from ..core.kinematics import frames_from_config
+from .link_kernel import component_labels, neighbour_links
 
 #: Largest end-point distance (cm) at which two solutions count as one shape.
 SAME_SHAPE_CM = 1e-3
@@ -118,81 +118,11 @@ def neighbour_pairs(
     pairs : (L, 2) int
         Indices (a, b) of linked solutions.
     """
-    K, P = grid_shape
-    flat = cells[:, 0] * P + cells[:, 1]
-    order = np.argsort(flat, kind="stable")
-    # the solutions of each node, as searchsorted on the sorted cells would find them: from
-    # start[node], count[node] of them
-    count = np.bincount(flat, minlength=K * P)
-    start = np.cumsum(count) - count
-    pairs = []
-    for di, dj in ((1, 0), (0, 1), (1, 1), (1, -1)):
-        ni, nj = cells[:, 0] + di, cells[:, 1] + dj
-        if periodic_phi:
-            nj = nj % P
-        ok = (ni < K) & (nj >= 0) & (nj < P)
-        target = np.where(ok, ni * P + nj, 0)
-        lo = start[target]
-        counts = np.where(ok, count[target], 0)
-        if counts.sum() == 0:
-            continue
-        source, candidate, d1, d2 = _nearest_two(feats, order, lo, counts)
-        unambiguous = all_branches & (d1 <= STEEP_FACTOR * link_cm) & (d1 <= UNIQUE_RATIO * d2)
-        keep = (d1 <= link_cm) | unambiguous
-        pairs.append(np.stack([source[keep], candidate[keep]], axis=-1))
-    return np.concatenate(pairs) if pairs else np.zeros((0, 2), dtype=int)
-
-
-def _nearest_two(
-    feats: np.ndarray, order: np.ndarray, lo: np.ndarray, counts: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """For each solution with candidates (``counts[i]`` of them, at
-    ``order[lo[i]:lo[i] + counts[i]]``), its nearest candidate and the
-    distances (cm) to the nearest and the second nearest (inf if none).
-
-    Returns
-    -------
-    source, nearest : (S,) int
-    first, second : (S,) float
-    """
-    total = int(counts.sum())
-    source = np.repeat(np.arange(len(feats)), counts)
-    group_start = np.cumsum(counts) - counts
-    within = np.arange(total) - np.repeat(group_start, counts)
-    candidate = order[np.repeat(lo, counts) + within]
-    flat = feats.reshape(len(feats), -1)  # (N, 3 m): take's row gather is several times faster than [candidate]'s
-    diff = flat.take(candidate, axis=0) - np.repeat(flat, counts, axis=0)  # feats[source], by a block copy
-    diff *= diff
-    # each point's squared distance summed as np.einsum("...i,...i->...") sums three terms (two
-    # accumulators: x^2 + z^2, then + y^2): the same floats, without its per-call cost
-    parts = diff.reshape(total, -1, 3)
-    squares = parts[..., 0] + parts[..., 2]  # (total, m)
-    squares += parts[..., 1]
-    largest = squares[:, 0].copy()
-    for k in range(1, squares.shape[1]):  # a reduction over a short last axis costs more than this
-        np.maximum(largest, squares[:, k], out=largest)
-    dist = np.sqrt(largest)
-    # Order each source's candidates by (source, distance) in one float key, stably: the
-    # sources' groups are contiguous and ascending, so that this is the order one stable sort
-    # of all the keys gives; sorted row by row, a row a group, padded with inf.
-    key = source + dist / (2.0 * float(dist.max()) + 1.0)
-    nonempty = counts > 0
-    starts, sizes = group_start[nonempty], counts[nonempty]
-    rows = np.full((len(sizes), int(sizes.max())), np.inf)
-    rows[np.repeat(np.arange(len(sizes)), sizes), within] = key
-    if np.isnan(key).any():  # NaN sorts last but is argmin's first: the stable sort's ranks
-        ranked = np.argsort(rows, axis=1, kind="stable")
-        nearest, runner_up = ranked[:, 0], (ranked[:, 1] if rows.shape[1] > 1 else 0)
-    else:
-        # The stable sort's first two ranks, cheaper: argmin is the first of the least keys,
-        # and, that one masked, again the first of the least of the rest.
-        nearest = np.argmin(rows, axis=1)
-        rows[np.arange(len(sizes)), nearest] = np.inf
-        runner_up = np.argmin(rows, axis=1)
-    first = starts + nearest
-    after = np.minimum(starts + runner_up, total - 1)  # a padding's where sizes == 1: unused
-    second = np.where(sizes > 1, dist[after], np.inf)
-    return source[first], candidate[first], dist[first], second
+    # one compiled pass (link_kernel): the numpy passes it replaces cost 3 ms a circle of the search
+    steep_cm = STEEP_FACTOR * link_cm if all_branches else -np.inf
+    flat = np.ascontiguousarray(feats.reshape(len(feats), -1), dtype=float)
+    cells = np.ascontiguousarray(cells, dtype=np.int64)
+    return neighbour_links(flat, cells, grid_shape[0], grid_shape[1], periodic_phi, link_cm, steep_cm, UNIQUE_RATIO)
 
 
 def components(n_nodes: int, pairs: np.ndarray) -> np.ndarray:
@@ -200,21 +130,7 @@ def components(n_nodes: int, pairs: np.ndarray) -> np.ndarray:
     by smallest member)."""
     if n_nodes == 0:
         return np.zeros(0, dtype=int)
-    # built as CSR, the format connected_components works on (from COO it converts, at a cost
-    # like the search's); ranked makes the labels independent of the traversal
-    graph = sparse.csr_array((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n_nodes, n_nodes))
-    _, raw = csgraph.connected_components(graph, directed=False)
-    return ranked(raw)
-
-
-def ranked(labels: np.ndarray) -> np.ndarray:
-    """Labels renumbered 0.. by decreasing group size (ties: by first member)."""
-    uniq, inverse, counts = np.unique(labels, return_inverse=True, return_counts=True)
-    first = np.full(len(uniq), len(labels))
-    np.minimum.at(first, inverse, np.arange(len(labels)))
-    rank = np.empty(len(uniq), dtype=int)
-    rank[np.lexsort((first, -counts))] = np.arange(len(uniq))
-    return rank[inverse]
+    return component_labels(n_nodes, np.ascontiguousarray(np.asarray(pairs).reshape(-1, 2), dtype=np.int64))
 
 
 def link_families(

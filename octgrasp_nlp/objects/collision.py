@@ -63,6 +63,7 @@ from scipy import ndimage
 from scipy.spatial import cKDTree
 
 from ..core.kinematics import backbone_points
+from .floor_lookup import floor_lookup
 
 SAMPLES_PER_SECTION = 32
 #: Surface samples of the k-d tree behind the bounds (uniform by area,
@@ -314,16 +315,13 @@ class ObjectModel:
         ``points`` (..., 3) cm): a voxel grid's (a cell or so below the distance near the
         object) and the bounding box's beyond it; vectorised, a lookup a point."""
         points = np.asarray(points, dtype=float)
-        origin, cell, floor, box = self._floor_grid
-        outside = np.maximum(box[0] - points, points - box[1])
-        np.maximum(outside, 0.0, out=outside)
-        beyond = np.sqrt(np.einsum("...i,...i->...", outside, outside))  # the surface lies in its bounding box
+        origin, cell, _, box = self._floor_grid
         # the grid padded by a layer of -inf cells, where every point beyond it is clipped to
         padded, strides = self._padded_floor
-        index = np.floor((points - origin) / cell).astype(np.intp)
-        index += 1
-        np.clip(index, 0, np.array(padded.shape) - 1, out=index)
-        return np.maximum(beyond, padded.ravel().take(index @ strides)) - BOUND_MARGIN_CM
+        flat = np.ascontiguousarray(points.reshape(-1, 3))
+        shape = np.array(padded.shape, dtype=np.intp)
+        floors = floor_lookup(flat, origin, cell, padded.ravel(), shape, strides, box, BOUND_MARGIN_CM)
+        return floors.reshape(points.shape[:-1])
 
     @cached_property
     def _padded_floor(self) -> tuple[np.ndarray, np.ndarray]:
