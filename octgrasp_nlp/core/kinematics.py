@@ -5,10 +5,10 @@ CasADi symbols, so that the NLP and the independent numpy re-check cannot
 drift apart.  Vectors are written as 3-tuples of components and rotations as
 3x3 nested tuples; every component is either a numpy array (broadcast) or a
 CasADi expression, and only ``+``, ``*``, ``sin``, ``cos`` and ``sinc`` are
-used on them.  :func:`frames_from_config` runs the same recursion on stacked
-(3, 3, batch) arrays (the same products summed in the same order: the same
-floats as :func:`chain` on the components, tests/test_kinematics.py checks it
-to the bit), for the per-call cost of the search's small batches.
+used on them.  :func:`frames_from_config` runs the same recursion compiled
+(:mod:`fk_kernel`: the same products summed in the same order, the same floats
+as :func:`chain` on the components, tests/test_kinematics.py checks it to the
+bit), for the per-call cost of the search's small batches.
 
 Conventions (docs/conventions.md):
 
@@ -30,6 +30,8 @@ from typing import Any
 
 import casadi as ca
 import numpy as np
+
+from .fk_kernel import backbones, chain_frames
 
 _SINC_SERIES_BELOW = 1e-3  # |x| below which the Taylor series of sin(x)/x is used
 _EPS = float(np.finfo(float).eps)  # np.sinc's stand-in for a zero argument
@@ -172,62 +174,9 @@ def _as_arrays(components: list, shape: tuple) -> np.ndarray:
     return stacked
 
 
-def _stacked_matmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """:func:`_matmul` of stacked 3x3 matrices ((3, 3, K) each, the batch last): the same
-    products summed in the same order (``a_i0 b_0j + a_i1 b_1j + a_i2 b_2j``), so the same
-    floats, in five array operations instead of 45."""
-    return a[:, 0, None] * b[None, 0] + a[:, 1, None] * b[None, 1] + a[:, 2, None] * b[None, 2]
-
-
-def _stacked_matvec(a: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """:func:`_matvec` of stacked matrices (3, 3, K) and vectors (3, K): the same floats."""
-    return a[:, 0] * v[0] + a[:, 1] * v[1] + a[:, 2] * v[2]
-
-
-def _stacked_chain(kappa: np.ndarray, s: np.ndarray, phi: np.ndarray) -> tuple[np.ndarray, ...]:
-    """:func:`chain` for numpy, its components stacked: the same operations on the same
-    operands (the constants of the identity and the rotations as array entries: the same
-    IEEE products and sums), so the same floats to the bit, with a few array operations a
-    section instead of some 120 (the per-call cost of small batches).
-
-    Parameters
-    ----------
-    kappa, s, phi : (n, K) float
-        The sections' variables (1/cm, cm, rad) of K configurations.
-
-    Returns
-    -------
-    points : (n + 1, 3, K) float
-    section_frames : (n, 3, 3, K) float
-    tip_frames : (n + 1, 3, 3, K) float
-    """
-    n, k = kappa.shape
-    cos_phi, sin_phi = np.cos(phi), np.sin(phi)
-    bend = kappa * s
-    cos_bend, sin_bend = np.cos(bend), np.sin(bend)
-    rot_z, rot_y_neg = np.zeros((2, n, 3, 3, k))  # _rot_z(phi), _rot_y_neg(k s) of every section
-    rot_z[:, 0, 0], rot_z[:, 0, 1], rot_z[:, 1, 0], rot_z[:, 1, 1], rot_z[:, 2, 2] = (
-        cos_phi, -sin_phi, sin_phi, cos_phi, 1.0,
-    )  # fmt: skip
-    rot_y_neg[:, 0, 0], rot_y_neg[:, 0, 2], rot_y_neg[:, 1, 1], rot_y_neg[:, 2, 0], rot_y_neg[:, 2, 2] = (
-        cos_bend, -sin_bend, 1.0, sin_bend, cos_bend,
-    )  # fmt: skip
-    offsets = np.empty((n, 3, k))
-    offsets[:, 0], offsets[:, 1], offsets[:, 2] = section_offset(kappa, s)
-    points = np.empty((n + 1, 3, k))
-    points[0] = 0.0 * kappa[0]
-    sections, tips = np.empty((n, 3, 3, k)), np.empty((n + 1, 3, 3, k))
-    tips[0] = np.eye(3)[:, :, None]
-    for i in range(n):
-        sections[i] = _stacked_matmul(tips[i], rot_z[i])
-        points[i + 1] = points[i] + _stacked_matvec(sections[i], offsets[i])
-        tips[i + 1] = _stacked_matmul(sections[i], rot_y_neg[i])
-    return points, sections, tips
-
-
 def frames_from_config(config: np.ndarray) -> Frames:
     """Forward kinematics with numpy: :func:`chain`'s recursion (the same floats), computed
-    on the stacked batch.
+    configuration by configuration in one compiled loop (:func:`fk_kernel.chain_frames`).
 
     Parameters
     ----------
@@ -243,12 +192,11 @@ def frames_from_config(config: np.ndarray) -> Frames:
         raise ValueError(f"config must have shape (..., n, 3), got {config.shape}")
     shape = config.shape[:-2]
     n = config.shape[-2]
-    kappa, s, phi = config.reshape(-1, n, 3).transpose(2, 1, 0)  # (n, K) each
-    points, section_frames, tip_frames = _stacked_chain(kappa, s, phi)
+    points, section_frames, tip_frames = chain_frames(np.ascontiguousarray(config.reshape(-1, n, 3)))
     return Frames(
-        points=np.moveaxis(points, -1, 0).reshape(shape + (n + 1, 3)),
-        section_frames=np.moveaxis(section_frames, -1, 0).reshape(shape + (n, 3, 3)),
-        tip_frames=np.moveaxis(tip_frames, -1, 0).reshape(shape + (n + 1, 3, 3)),
+        points=points.reshape(shape + (n + 1, 3)),
+        section_frames=section_frames.reshape(shape + (n, 3, 3)),
+        tip_frames=tip_frames.reshape(shape + (n + 1, 3, 3)),
     )
 
 
@@ -286,18 +234,14 @@ def backbone_points(config: np.ndarray, per_section: int = 16, frames: Frames | 
     """
     config = np.asarray(config, dtype=float)
     frames = frames_from_config(config) if frames is None else frames
-    fractions = _fractions(per_section)
-    kappa, s = config[..., 0, None], config[..., 1, None]  # (B..., n, 1)
-    local = section_offset(kappa, fractions * s)  # 3 components, (B..., n, m) each
-    rotation = frames.section_frames[..., None, :, :]  # (B..., n, 1, 3, 3)
-    turned = np.empty(kappa.shape[:-1] + fractions.shape + (3,))  # (B..., n, m, 3)
-    for i in range(3):
-        # R_i0 l_0 + R_i1 l_1 + R_i2 l_2 summed in that order, as the einsum this replaces
-        # did (it starts from +0.0: the + 0.0 gives its zeros' signs): the same floats
-        row = rotation[..., i, :]
-        turned[..., i] = row[..., 0] * local[0] + row[..., 1] * local[1] + row[..., 2] * local[2]
-    turned += 0.0
-    return frames.points[..., :-1, None, :] + turned
+    shape, n = config.shape[:-2], config.shape[-2]
+    flat = np.ascontiguousarray(config.reshape(-1, n, 3))
+    points = np.ascontiguousarray(frames.points.reshape(-1, n + 1, 3))
+    sections = np.ascontiguousarray(frames.section_frames.reshape(-1, n, 3, 3))
+    # section_offset at the fractions, turned by the section's frame (R_i0 l_0 + R_i1 l_1 + R_i2 l_2
+    # in that order, plus 0.0 for the zeros' signs, as the einsum it once was): the same floats
+    samples = backbones(flat, points, sections, _fractions(per_section))
+    return samples.reshape(shape + (n, per_section + 1, 3))
 
 
 @lru_cache(maxsize=8)
