@@ -37,10 +37,10 @@ from ..objects.collision import (
     BOUND_MARGIN_CM,
     ObjectModel,
     ball_clearance,
-    open_samples,
     section_order,
     shrunk_radii,
 )
+from .witness_kernel import prove_chords, unsure_chords
 
 #: How far (cm) a certificate's bound must clear a section's shrunk radius: far above the
 #: rounding of the distances (about 1e-14 cm), of FCL's capsules' placement and of the
@@ -126,16 +126,14 @@ class Witnesses:
         touching), kept to test against witnesses as they come, many members at once.  A member
         watched again is watched as the last watch says."""
         shrunk = shrunk_radii(configs, self.width, self.delta)  # check_contact's
-        start, chord = backbones[:, :, :-1], np.diff(backbones, axis=2)
-        # the chords the exact check tests (bounded_touch's open_samples, its lengths)
-        unsure = np.nonzero(open_samples(np.linalg.norm(chord, axis=-1), floors, shrunk)[0])
-        squared = np.einsum("...i,...i->...", chord, chord)[unsure]
-        inverse = np.divide(1.0, squared, out=np.zeros_like(squared), where=squared > 0)
+        # the chords the exact check tests (bounded_touch's open_samples, its lengths), compiled
+        owner, start, chord, inverse, radius = unsure_chords(
+            np.ascontiguousarray(backbones, dtype=float), np.ascontiguousarray(floors, dtype=float), shrunk
+        )
         sections = tuple(range(shrunk.shape[1])) if sections is None else tuple(sections)
-        batch = _Batch(
-            {m: k for k, m in enumerate(members)}, sections, shrunk, np.zeros(shrunk.shape, dtype=bool),
-            unsure[0] * shrunk.shape[1] + unsure[1], start[unsure], chord[unsure], inverse, shrunk[unsure[:2]],
-        )  # fmt: skip
+        rows = {m: k for k, m in enumerate(members)}
+        proved = np.zeros(shrunk.shape, dtype=bool)
+        batch = _Batch(rows, sections, shrunk, proved, owner, start, chord, inverse, radius)
         self._batches.update(dict.fromkeys(members, batch))
 
     @property
@@ -157,12 +155,10 @@ class Witnesses:
         """The batch's proofs brought up to date with every witness."""
         if batch.seen < len(self.points) and len(batch.owner):  # the new witnesses, against the whole batch
             points, offsets = self.points[batch.seen :], self.offsets[batch.seen :]
-            along = points - batch.start[:, None]  # (c, w, 3)
-            t = np.einsum("cwi,ci->cw", along, batch.chord) * batch.inverse[:, None]
-            np.clip(t, 0.0, 1.0, out=t)  # the chord's point nearest to the witness
-            off = along - t[..., None] * batch.chord[:, None]
-            gap = np.min(np.sqrt(np.einsum("cwi,cwi->cw", off, off)) + offsets, axis=1)  # (c,)
-            batch.proved.flat[batch.owner[gap + CERTIFICATE_MARGIN_CM < batch.radius]] = True
+            # each chord's point nearest to a witness, its distance from it plus the witness's
+            # offset: below the radius by the margin, the chord's section is proved (compiled)
+            prove_chords(points, offsets, batch.start, batch.chord, batch.inverse, batch.radius, batch.owner,
+                         batch.proved.reshape(-1), CERTIFICATE_MARGIN_CM)  # fmt: skip
         batch.seen = len(self.points)
 
     def proved_in(self, members: list[int], section: int) -> np.ndarray:

@@ -258,7 +258,7 @@ def _members(problem: Problem, settings: SearchSettings) -> tuple[list[tuple[np.
             fmap = family_map(robot, problem.circle, resolution=SEARCH_RESOLUTION)
             configs, labels = fmap.nodes.configs, fmap.labels
         families = int(labels.max()) + 1 if len(labels) else 0
-        return [(c, int(f)) for c, f in zip(configs, labels)], families, source
+        return list(zip(configs, labels.tolist())), families, source
     # Without closed-form seeds the Sobol starts are the NLP's only starts: keep the solver's floor.
     starts = max(settings.starts, STARTS_WITHOUT_SEEDS) if kind == GENERAL else settings.starts
     result = solve(problem, method=method, objective=settings.objective, starts=starts, seed=settings.seed)
