@@ -178,3 +178,55 @@ def test_phi_onto_circle_of_one_configuration_is_that_of_a_batch():
     config[2, 2] = singles[0]
     centre = circle_from_section(config, 2).center
     np.testing.assert_allclose(centre, circle.center, atol=1e-6)
+
+
+def _numpy_solutions(circle, kappa1, s1, reach=None):
+    """closedform.solutions as numpy passes of cospherical's functions (what the compiled
+    passes replaced): the reference they must equal to the bit."""
+    planar = cospherical.PlanarTips.of(kappa1, s1)
+    phi1, exists = cospherical.phi1_roots(kappa1, s1, circle, planar)
+    node, root = np.nonzero(exists)
+    phi = phi1[node, root]
+    cos_phi, sin_phi = np.cos(phi), np.sin(phi)
+    p1 = cospherical.tip_point(planar.radial[node], planar.axial[node], cos_phi, sin_phi)
+    longest = np.inf if reach is None else reach * (1 + 1e-9)
+    if reach is not None:
+        near = ~(circle.distance(p1) > longest)
+        node, root, p1, cos_phi, sin_phi = node[near], root[near], p1[near], cos_phi[near], sin_phi[near]
+    t1, x1 = cospherical.tip_axes(planar.st[node], planar.ct[node], cos_phi, sin_phi)
+    tips, touch = cospherical.tangent_points(p1, t1, circle)
+    short = np.ones(tips.shape[:2], dtype=bool)
+    if reach is not None:
+        short = ~(np.linalg.norm(tips - p1[:, None], axis=-1) > longest)
+        rows = np.any(short, axis=1)
+        node, root, p1, t1, x1 = node[rows], root[rows], p1[rows], t1[rows], x1[rows]
+        tips, touch, short = tips[rows], touch[rows], short[rows]
+    kappa2, s2, phi2 = cospherical.arc_through(p1[:, None], t1[:, None], x1[:, None], tips)
+    at, branch = np.nonzero(touch[:, None] & short & np.isfinite(kappa2) & np.isfinite(s2))
+    return {
+        "node": node[at], "layer": 2 * root[at] + branch, "phi1": phi1[node[at], root[at]],
+        "kappa2": kappa2[at, branch], "s2": s2[at, branch], "phi2": phi2[at, branch],
+        "p1": p1[at], "p2": tips[at, branch], "t1": t1[at], "x1": x1[at],
+    }  # fmt: skip
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_the_compiled_closed_form_is_the_numpy_passes_to_the_bit(seed):
+    """On random circles near the arm, over a (k1, s1) grid with k1 = 0 in it, with and
+    without a reach: the same solutions, in the same order, the same floats."""
+    robot, rng = octarm(), np.random.default_rng(seed)
+    k_range, s_range = shapes_once_kappa_range(robot.sections[0]), robot.sections[0].length
+    kappa1, s1 = (a.reshape(-1) for a in np.meshgrid(np.linspace(*k_range, 33), np.linspace(*s_range, 17)))
+    kappa1[0] = 0.0
+    found = 0
+    for _ in range(6):
+        centre = rng.uniform([-40, -40, 20], [40, 40, 90])
+        circle = ObjectCircle(centre, rng.normal(size=3), rng.uniform(4.0, 25.0))
+        for reach in (None, robot.sections[1].length[1]):
+            got, want = solutions(circle, kappa1, s1, reach), _numpy_solutions(circle, kappa1, s1, reach)
+            assert got.keys() == want.keys()
+            for key in want:
+                assert got[key].dtype == want[key].dtype and got[key].shape == want[key].shape, key
+                assert got[key].tobytes() == want[key].tobytes(), key
+            found += len(want["node"])
+    assert found > 100  # the circles have solutions to compare

@@ -16,17 +16,14 @@ from functools import lru_cache
 import numpy as np
 
 from ..core.circle import ObjectCircle
+from ..core.kinematics import wrap_to_pi
 from ..core.models import COSPHERICAL, GraspModel, on_circle_curvature, on_circle_lengths, structure
 from ..core.representation import in_bounds_representation, section_slack, shapes_once_kappa_range
 from ..core.robot import Robot
+from .closedform_kernel import arcs, coefficient_roots, root_tips, tangent_chords
 from .cospherical import (
     PlanarTips,
-    arc_through,
-    phi1_roots,
     phi_onto_circle,
-    tangent_points,
-    tip_axes,
-    tip_point,
 )
 from .resolutions import FIRST_SOLUTION_SIZES
 
@@ -65,31 +62,31 @@ def solutions(
         tangent and x-axis).
     """
     planar = PlanarTips.of(kappa1, s1) if tips is None else tips
-    phi1, exists = phi1_roots(kappa1, s1, circle, planar)  # (N, 2)
-    # Section 2 only behind the roots that exist (4-90 % of them on the
-    # sentinel's grids): the rest of the work is per root.
-    node, root = np.nonzero(exists)
-    phi = phi1[node, root]
-    cos_phi, sin_phi = np.cos(phi), np.sin(phi)
-    p1 = tip_point(planar.radial[node], planar.axial[node], cos_phi, sin_phi)  # (R, 3): section1_tip's
+    centre, normal, radius = circle.center, circle.normal, circle.radius
+    # F's coefficients (compiled), numpy's arccos and arctan2 of them (its own rounding)
+    k0, e = float(centre @ normal), radius**2 - float(centre @ centre)
+    arrays = [np.ascontiguousarray(np.broadcast_to(a, np.shape(kappa1)), dtype=float).reshape(-1) for a in
+              (planar.radial, planar.axial, planar.st, planar.ct, planar.q, planar.rr)]  # fmt: skip
+    a, b, ratio, exists = coefficient_roots(*arrays, centre, normal, k0, e)
+    with np.errstate(invalid="ignore"):
+        spread, turn = np.arccos(np.clip(ratio, -1.0, 1.0)), np.arctan2(b, a)
+    # Section 2 only behind the roots that exist (4-90 % of them on the sentinel's grids), and
+    # with a reach only behind the tips in reach: the rest of the work is per root.
     longest = math.inf if reach is None else reach * (1 + REACH_RTOL)
+    node, root, phi, p1, t1, x1 = root_tips(turn, spread, exists, *arrays[:4], centre, normal, radius, longest)
+    nt, lift = t1 @ normal, (centre - p1) @ normal  # numpy's products, as tangent_points has them
+    rows, tips, touch, short, chord, length, along = tangent_chords(p1, t1, nt, lift, centre, normal, radius, longest)
     if reach is not None:
-        near = ~(circle.distance(p1) > longest)  # NaN kept: decided as before
-        node, root, p1, cos_phi, sin_phi = node[near], root[near], p1[near], cos_phi[near], sin_phi[near]
-    t1, x1 = tip_axes(planar.st[node], planar.ct[node], cos_phi, sin_phi)  # the tips in reach only
-    tips, touch = tangent_points(p1, t1, circle)  # (R, 2, 3)
-    short = np.ones(tips.shape[:2], dtype=bool)
-    if reach is not None:
-        short = ~(np.linalg.norm(tips - p1[:, None], axis=-1) > longest)  # (R, 2)
-        rows = np.any(short, axis=1)
-        node, root, p1, t1, x1 = node[rows], root[rows], p1[rows], t1[rows], x1[rows]
-        tips, touch, short = tips[rows], touch[rows], short[rows]
-    kappa2, s2, phi2 = arc_through(p1[:, None], t1[:, None], x1[:, None], tips)  # (R, 2)
+        node, root, phi, p1, t1, x1 = node[rows], root[rows], phi[rows], p1[rows], t1[rows], x1[rows]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        beta = np.arccos(np.clip(along / length, -1.0, 1.0))
+    kappa2, s2, across, out = arcs(beta, chord, length, along, t1, x1)
+    phi2 = wrap_to_pi(np.arctan2(across, out))
     at, branch = np.nonzero(touch[:, None] & short & np.isfinite(kappa2) & np.isfinite(s2))
     return {
         "node": node[at],
         "layer": 2 * root[at] + branch,
-        "phi1": phi1[node[at], root[at]],
+        "phi1": phi[at],
         "kappa2": kappa2[at, branch],
         "s2": s2[at, branch],
         "phi2": phi2[at, branch],
