@@ -83,6 +83,15 @@ def _wrap(angle: float) -> float:
 
 
 @njit(cache=True, error_model="numpy")
+def _circle_distance(x: float, y: float, z: float, centre: np.ndarray, normal: np.ndarray, radius: float) -> float:
+    """:meth:`ObjectCircle.distance` of a point (cm), the product with the normal summed in order."""
+    rx, ry, rz = x - centre[0], y - centre[1], z - centre[2]
+    height = (rx * normal[0] + ry * normal[1]) + rz * normal[2]
+    ix, iy, iz = rx - height * normal[0], ry - height * normal[1], rz - height * normal[2]
+    return np.hypot(height, np.sqrt((ix * ix + iy * iy) + iz * iz) - radius)
+
+
+@njit(cache=True, error_model="numpy")
 def root_tips(
     turn: np.ndarray,
     spread: np.ndarray,
@@ -137,13 +146,8 @@ def root_tips(
             angle = _wrap(turn[i] + spread[i] if r == 0 else turn[i] - spread[i])
             cos_phi, sin_phi = np.cos(angle), np.sin(angle)
             px, py, pz = radial[i] * cos_phi, radial[i] * sin_phi, axial[i]
-            if longest < np.inf:  # circle.distance(p1) > longest, the root dropped
-                rx, ry, rz = px - centre[0], py - centre[1], pz - centre[2]
-                height = (rx * normal[0] + ry * normal[1]) + rz * normal[2]
-                ix, iy, iz = rx - height * normal[0], ry - height * normal[1], rz - height * normal[2]
-                in_plane = np.sqrt((ix * ix + iy * iy) + iz * iz)
-                if np.hypot(height, in_plane - radius) > longest:
-                    continue
+            if longest < np.inf and _circle_distance(px, py, pz, centre, normal, radius) > longest:
+                continue  # the tip out of reach: the root dropped
             node[kept], root[kept], phi[kept] = i, r, angle
             p1[kept, 0], p1[kept, 1], p1[kept, 2] = px, py, pz
             t1[kept, 0], t1[kept, 1], t1[kept, 2] = -st[i] * cos_phi, -st[i] * sin_phi, ct[i]
@@ -189,10 +193,8 @@ def tangent_chords(
         The tangent points kept (not farther than ``longest``).
     chord : (R', 2, 3) float
         From each tip to its tangent points, cm.
-    length : (R', 2) float
-        Their lengths, cm.
-    along : (R', 2) float
-        ``chord . t1``, cm.
+    length, along : (R', 2) float
+        Their lengths and ``chord . t1``, cm.
     """
     n = len(p1)
     points = np.empty((n, 2, 3))
@@ -200,50 +202,56 @@ def tangent_chords(
     short = np.empty((n, 2), dtype=np.bool_)
     rows = np.empty(n, dtype=np.int64)
     kept = 0
-    m = np.empty(3)
     for k in range(n):
-        for i in range(3):
-            m[i] = nt[k] * (p1[k, i] - centre[i]) + lift[k] * t1[k, i]
-        m2 = (m[0] * m[0] + m[2] * m[2]) + m[1] * m[1]
-        ratio2 = radius * radius * nt[k] * nt[k] / m2
-        valid = ratio2 <= 1.0 and m2 > 0
-        scale = radius * radius * nt[k] / m2
-        rest = 1.0 - ratio2
-        if rest < 0.0:  # np.clip(., 0, None): a NaN stays
-            rest = 0.0
-        side = radius * np.sqrt(rest) / np.sqrt(m2)
-        across = (
-            normal[1] * m[2] - normal[2] * m[1],
-            normal[2] * m[0] - normal[0] * m[2],
-            normal[0] * m[1] - normal[1] * m[0],
-        )
-        any_short = False
+        valid = _tangent_pair(p1[k], t1[k], nt[k], lift[k], centre, normal, radius, points[kept])
         for j in range(2):
-            distance2 = 0.0
-            for i in range(3):
-                value = centre[i] + scale * m[i]
-                value = value + side * across[i] if j == 0 else value - side * across[i]
-                points[kept, j, i] = value if valid else np.nan
-                gap = points[kept, j, i] - p1[k, i]
-                distance2 = distance2 + gap * gap if i else gap * gap
-            short[kept, j] = not (np.sqrt(distance2) > longest)  # NaN kept, as numpy's test does
-            any_short = any_short or short[kept, j]
-        if longest < np.inf and not any_short:
-            continue
-        touch[kept] = valid
-        rows[kept] = k
+            gap = points[kept, j] - p1[k]
+            short[kept, j] = not (np.sqrt((gap[0] * gap[0] + gap[1] * gap[1]) + gap[2] * gap[2]) > longest)
+        if longest < np.inf and not (short[kept, 0] or short[kept, 1]):
+            continue  # NaN points kept, as numpy's test keeps them
+        touch[kept], rows[kept] = valid, k
         kept += 1
     chord = np.empty((kept, 2, 3))
     length, along = np.empty((kept, 2)), np.empty((kept, 2))
     for r in range(kept):
-        k = rows[r]
+        t = t1[rows[r]]
         for j in range(2):
-            for i in range(3):
-                chord[r, j, i] = points[r, j, i] - p1[k, i]
             c = chord[r, j]
+            c[:] = points[r, j] - p1[rows[r]]
             length[r, j] = np.sqrt((c[0] * c[0] + c[1] * c[1]) + c[2] * c[2])
-            along[r, j] = (c[0] * t1[k, 0] + c[2] * t1[k, 2]) + c[1] * t1[k, 1]
+            along[r, j] = (c[0] * t[0] + c[2] * t[2]) + c[1] * t[1]
     return rows[:kept], points[:kept], touch[:kept], short[:kept], chord, length, along
+
+
+@njit(cache=True, error_model="numpy")
+def _tangent_pair(
+    p1: np.ndarray,
+    t1: np.ndarray,
+    nt: float,
+    lift: float,
+    centre: np.ndarray,
+    normal: np.ndarray,
+    radius: float,
+    out: np.ndarray,
+) -> bool:
+    """The two tangent points ((2, 3) cm, into ``out``; NaN where none) of one tip (``p1``,
+    ``t1``, (3,) each; ``nt``, ``lift`` its products with the normal), and whether there are."""
+    m = nt * (p1 - centre) + lift * t1
+    m2 = (m[0] * m[0] + m[2] * m[2]) + m[1] * m[1]
+    ratio2 = radius * radius * nt * nt / m2
+    valid = ratio2 <= 1.0 and m2 > 0
+    scale = radius * radius * nt / m2
+    rest = 1.0 - ratio2
+    if rest < 0.0:  # np.clip(., 0, None): a NaN stays
+        rest = 0.0
+    side = radius * np.sqrt(rest) / np.sqrt(m2)
+    across = np.array([normal[1] * m[2] - normal[2] * m[1], normal[2] * m[0] - normal[0] * m[2],
+                       normal[0] * m[1] - normal[1] * m[0]])  # fmt: skip
+    for i in range(3):
+        value = centre[i] + scale * m[i]
+        out[0, i] = value + side * across[i] if valid else np.nan
+        out[1, i] = value - side * across[i] if valid else np.nan
+    return valid
 
 
 @njit(cache=True, error_model="numpy")
