@@ -244,3 +244,38 @@ def test_the_chords_verdict_is_fcls_and_fcl_tests_few(quarters, monkeypatch):
     assert len(references) > 150 and 0.2 < np.mean(references) < 0.8  # both verdicts among them
     assert verdicts == references
     assert len(asked) < (0.2 if quarters else 0.8) * len(references)
+
+
+def test_the_compiled_tube_bookkeeping_is_the_numpy_passes():
+    """tube_kernel against the numpy passes it replaced, on polylines near a torus with floors a
+    random amount below the distances: the same lengths and samples to the bit, and the same
+    open chords in the same order (the Lipschitz bound's stable order, the ball bound's test)."""
+    from octgrasp_nlp.objects.tube_kernel import open_chords, open_plan
+
+    model = ObjectModel(_torus())
+    rng = np.random.default_rng(4)
+    chords_seen = 0
+    for trial in range(300):
+        start = _near_points(model.mesh, 1, 4.0, trial)[0]
+        points = start + np.cumsum(rng.normal(scale=0.8, size=(17, 3)), axis=0)
+        radius = float(rng.uniform(1.0, 3.0))
+        exact = model.distances(points)[0]
+        lower = exact - rng.uniform(0.0, 2.5, len(points))
+        length = np.linalg.norm(np.diff(points, axis=0), axis=-1)
+        unsure, is_open = open_samples(length, lower, radius)
+        got_length, got_unsure, samples = open_plan(points, lower, radius)
+        assert got_length.tobytes() == length.tobytes() and np.array_equal(got_unsure, unsure)
+        assert np.array_equal(samples, np.flatnonzero(is_open))
+        measured = exact[samples]
+        estimated = np.full(len(points), np.nan)
+        estimated[samples] = measured
+        chords = np.flatnonzero(unsure)
+        clear = (estimated[chords] + estimated[chords + 1] - length[chords]) / 2
+        order = np.argsort(clear, kind="stable")
+        listed = chords[order][clear[order] < radius]
+        ball = ball_clearance(estimated[listed], estimated[listed + 1], length[listed])
+        want = listed[ball < radius + BOUND_MARGIN_CM]
+        got = open_chords(length, unsure, samples, measured, radius, BOUND_MARGIN_CM)
+        assert got.tolist() == want.tolist()
+        chords_seen += len(want)
+    assert chords_seen > 50  # open chords to compare

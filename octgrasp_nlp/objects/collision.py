@@ -64,6 +64,7 @@ from scipy.spatial import cKDTree
 
 from ..core.kinematics import backbone_points
 from .floor_lookup import floor_lookup
+from .tube_kernel import open_chords, open_plan
 
 SAMPLES_PER_SECTION = 32
 #: Surface samples of the k-d tree behind the bounds (uniform by area,
@@ -139,21 +140,6 @@ class _Chord:
         self.transform.setTranslation(np.array(middle))
         self.object.setTransform(self.transform)
         return True
-
-
-def _unclear_chords(
-    length: np.ndarray, unsure: np.ndarray, samples: np.ndarray, near: np.ndarray, above: float
-) -> list[tuple[float, int]]:
-    """The Lipschitz bounds ``(d_j + d_j+1 - L_j) / 2`` (cm) of the ``unsure`` chords ((m - 1,)
-    bool; lengths ``length`` (m - 1,) cm) from the distances ``near`` of the ``samples`` (their
-    indices), with the chords' indices, those below ``above`` only, the least first (stable)."""
-    estimated = np.full(len(length) + 1, np.nan)
-    estimated[samples] = near
-    chords = np.flatnonzero(unsure)
-    clear = (estimated[chords] + estimated[chords + 1] - length[chords]) / 2
-    order = np.argsort(clear, kind="stable")
-    order = order[clear[order] < above]
-    return list(zip(clear[order].tolist(), chords[order].tolist()))
 
 
 def ball_clearance(start_distance: np.ndarray, end_distance: np.ndarray, length: np.ndarray) -> np.ndarray:
@@ -412,13 +398,16 @@ class ObjectModel:
         start, end = points[at], points[at + 1]
         length = np.linalg.norm(end - start, axis=-1)
         open_ = ball_clearance(distance[at], distance[at + 1], length) < radius + BOUND_MARGIN_CM
-        if not open_.any():
-            return False
-        at, start, end = at[open_], start[open_], end[open_]
+        return bool(open_.any()) and self._open_chords_touch(points, at[open_], distance, radius)
+
+    def _open_chords_touch(self, points: np.ndarray, at: np.ndarray, distance: np.ndarray, radius: float) -> bool:
+        """:meth:`_chords_touch` of the chords ``at`` ((k,) int) its ball bounds leave open: their
+        quarters measured on a large mesh, then FCL, in order."""
         if len(self.mesh.faces) >= QUARTER_FACES:  # a capsule test costs more than 3 distances
-            at = self._unsettled_quarters(at, start, end, distance, radius)
-            if at is None:
+            unsettled = self._unsettled_quarters(at, points[at], points[at + 1], distance, radius)
+            if unsettled is None:
                 return True
+            at = unsettled
         for j in at.tolist():
             if self._chord_touches(points[j].tolist(), points[j + 1].tolist(), radius):
                 return True
@@ -482,17 +471,17 @@ class ObjectModel:
         bool
         """
         radius = float(radius)
-        length = np.linalg.norm(np.diff(points, axis=0), axis=-1)
-        unsure, is_open = open_samples(length, lower, radius)
-        samples = np.flatnonzero(is_open)
+        # the open samples, and after their distances the open chords: compiled (tube_kernel)
+        length, unsure, samples = open_plan(np.ascontiguousarray(points, dtype=float), lower, radius)
         measured, closest = self.distances(points[samples])
         if len(measured) and measured.min() < radius:
             return True
-        chords = [j for _, j in _unclear_chords(length, unsure, samples, measured, radius)]
-        ends = np.full(len(points), np.nan)
-        ends[samples] = measured  # the unsure chords' ends are open samples: measured
-        if self._chords_touch(points, chords, ends, radius):
-            return True
+        at = open_chords(length, unsure, samples, measured, radius, BOUND_MARGIN_CM)
+        if len(at):
+            ends = np.full(len(points), np.nan)
+            ends[samples] = measured  # the unsure chords' ends are open samples: measured
+            if self._open_chords_touch(points, at, ends, radius):
+                return True
         distance[samples], nearest[samples] = measured, closest
         return False
 
