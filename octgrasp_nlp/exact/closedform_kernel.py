@@ -205,8 +205,8 @@ def tangent_chords(
     for k in range(n):
         valid = _tangent_pair(p1[k], t1[k], nt[k], lift[k], centre, normal, radius, points[kept])
         for j in range(2):
-            gap = points[kept, j] - p1[k]
-            short[kept, j] = not (np.sqrt((gap[0] * gap[0] + gap[1] * gap[1]) + gap[2] * gap[2]) > longest)
+            g0, g1, g2 = points[kept, j, 0] - p1[k, 0], points[kept, j, 1] - p1[k, 1], points[kept, j, 2] - p1[k, 2]
+            short[kept, j] = not (np.sqrt((g0 * g0 + g1 * g1) + g2 * g2) > longest)
         if longest < np.inf and not (short[kept, 0] or short[kept, 1]):
             continue  # NaN points kept, as numpy's test keeps them
         touch[kept], rows[kept] = valid, k
@@ -216,10 +216,11 @@ def tangent_chords(
     for r in range(kept):
         t = t1[rows[r]]
         for j in range(2):
-            c = chord[r, j]
-            c[:] = points[r, j] - p1[rows[r]]
-            length[r, j] = np.sqrt((c[0] * c[0] + c[1] * c[1]) + c[2] * c[2])
-            along[r, j] = (c[0] * t[0] + c[2] * t[2]) + c[1] * t[1]
+            k = rows[r]
+            c0, c1, c2 = points[r, j, 0] - p1[k, 0], points[r, j, 1] - p1[k, 1], points[r, j, 2] - p1[k, 2]
+            chord[r, j, 0], chord[r, j, 1], chord[r, j, 2] = c0, c1, c2
+            length[r, j] = np.sqrt((c0 * c0 + c1 * c1) + c2 * c2)
+            along[r, j] = (c0 * t[0] + c2 * t[2]) + c1 * t[1]
     return rows[:kept], points[:kept], touch[:kept], short[:kept], chord, length, along
 
 
@@ -236,8 +237,11 @@ def _tangent_pair(
 ) -> bool:
     """The two tangent points ((2, 3) cm, into ``out``; NaN where none) of one tip (``p1``,
     ``t1``, (3,) each; ``nt``, ``lift`` its products with the normal), and whether there are."""
-    m = nt * (p1 - centre) + lift * t1
-    m2 = (m[0] * m[0] + m[2] * m[2]) + m[1] * m[1]
+    # scalars throughout: an array a row would cost an allocation each
+    m0 = nt * (p1[0] - centre[0]) + lift * t1[0]
+    m1 = nt * (p1[1] - centre[1]) + lift * t1[1]
+    m2_ = nt * (p1[2] - centre[2]) + lift * t1[2]
+    m2 = (m0 * m0 + m2_ * m2_) + m1 * m1
     ratio2 = radius * radius * nt * nt / m2
     valid = ratio2 <= 1.0 and m2 > 0
     scale = radius * radius * nt / m2
@@ -245,8 +249,8 @@ def _tangent_pair(
     if rest < 0.0:  # np.clip(., 0, None): a NaN stays
         rest = 0.0
     side = radius * np.sqrt(rest) / np.sqrt(m2)
-    across = np.array([normal[1] * m[2] - normal[2] * m[1], normal[2] * m[0] - normal[0] * m[2],
-                       normal[0] * m[1] - normal[1] * m[0]])  # fmt: skip
+    m = (m0, m1, m2_)
+    across = (normal[1] * m2_ - normal[2] * m1, normal[2] * m0 - normal[0] * m2_, normal[0] * m1 - normal[1] * m0)
     for i in range(3):
         value = centre[i] + scale * m[i]
         out[0, i] = value + side * across[i] if valid else np.nan

@@ -67,14 +67,17 @@ def nearest_two(
         size = counts[i]
         if size == 0:
             continue
-        best = 0  # the first of the least keys
+        best, best_key = 0, _key(i, dist[k], scale)  # the first of the least keys
         for w in range(1, size):
-            if _key(i, dist[k + w], scale) < _key(i, dist[k + best], scale):
-                best = w
+            key = _key(i, dist[k + w], scale)
+            if key < best_key:
+                best, best_key = w, key
         runner = 1 if best == 0 else 0  # the first of the least of the rest
-        for w in range(size):
-            if w != best and _key(i, dist[k + w], scale) < _key(i, dist[k + runner], scale):
-                runner = w
+        runner_key = _key(i, dist[k + runner], scale) if size > 1 else np.inf
+        for w in range(runner + 1, size):
+            key = _key(i, dist[k + w], scale)
+            if w != best and key < runner_key:
+                runner, runner_key = w, key
         source[s] = i
         nearest[s] = order[lo[i] + best]
         first[s] = dist[k + best]
