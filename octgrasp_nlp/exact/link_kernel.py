@@ -50,8 +50,11 @@ def nearest_two(
     stable sort.
     """
     dist = _candidate_distances(flat, order, lo, counts)
-    finite = dist[np.isfinite(dist)]
-    scale = 2.0 * (finite.max() if len(finite) else -np.inf) + 1.0
+    largest = -np.inf  # of the finite distances
+    for d in dist:
+        if np.isfinite(d) and d > largest:
+            largest = d
+    scale = 2.0 * largest + 1.0
     n = len(flat)
     sources = 0
     for i in range(n):
@@ -128,12 +131,20 @@ def neighbour_links(
         The links, direction by direction ((1, 0), (0, 1), (1, 1), (1, -1)), by source.
     """
     n = len(flat)
-    flat_cell = cells[:, 0] * columns + cells[:, 1]
-    order = np.argsort(flat_cell, kind="mergesort")
+    # the solutions by node, stably (a counting sort: np.argsort's would cost seconds to compile)
     count = np.zeros(rows * columns, dtype=np.int64)
     for i in range(n):
-        count[flat_cell[i]] += 1
-    start = np.cumsum(count) - count
+        count[cells[i, 0] * columns + cells[i, 1]] += 1
+    start = np.empty(rows * columns, dtype=np.int64)
+    total = 0
+    for c in range(rows * columns):
+        start[c] = total
+        total += count[c]
+    order, filled = np.empty(n, dtype=np.int64), start.copy()
+    for i in range(n):
+        c = cells[i, 0] * columns + cells[i, 1]
+        order[filled[c]] = i
+        filled[c] += 1
     pairs = np.empty((4 * n, 2), dtype=np.int64)
     made = 0
     lo = np.empty(n, dtype=np.int64)
@@ -187,10 +198,21 @@ def component_labels(n_nodes: int, pairs: np.ndarray) -> np.ndarray:
             groups += 1
         member_group[i] = group[r]
         size[group[r]] += 1
-    by_size = np.argsort(-size[:groups], kind="mergesort")  # stable: ties by first member
+    # rank by decreasing size, ties by first member (group order): a stable counting sort
+    at_size = np.zeros(n_nodes + 2, dtype=np.int64)  # the first rank of each size
+    for g in range(groups):
+        at_size[size[g]] += 1
+    placed = 0
+    for sized in range(n_nodes + 1, -1, -1):
+        placed, at_size[sized] = placed + at_size[sized], placed
+    labels = np.empty(n_nodes, dtype=np.int64)
     rank = np.empty(groups, dtype=np.int64)
-    rank[by_size] = np.arange(groups)
-    return rank[member_group]
+    for g in range(groups):
+        rank[g] = at_size[size[g]]
+        at_size[size[g]] += 1
+    for i in range(n_nodes):
+        labels[i] = rank[member_group[i]]
+    return labels
 
 
 @njit(cache=True)
@@ -208,7 +230,10 @@ def _candidate_distances(flat: np.ndarray, order: np.ndarray, lo: np.ndarray, co
     the largest distance of corresponding points, each point's squares summed as np.einsum
     sums three (x, z, then y); NaN where a point is."""
     width = flat.shape[1]
-    dist = np.empty(counts.sum())
+    total = 0
+    for i in range(len(counts)):
+        total += counts[i]
+    dist = np.empty(total)
     k = 0
     for i in range(len(flat)):
         for w in range(counts[i]):

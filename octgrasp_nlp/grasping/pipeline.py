@@ -47,6 +47,7 @@ from ..objects.pose import Pose
 from ..runtime.deadline import NEVER, Deadline
 from ..runtime.processes import die_with_parent
 from ..runtime.progress import SearchProgress, Track
+from .compiled import start_numba
 from .grasps import Grasp, GraspResult
 from .holding import Hold, evaluate_hold
 from .ranking import serial_evaluations, serial_hulls, top_grasps
@@ -111,6 +112,7 @@ class _Workers:
 
     def pool(self) -> ProcessPoolExecutor | None:
         if self.count > 1 and self._pool is None:
+            start_numba()  # here, once: the forked workers inherit it (compiled)
             self._pool = ProcessPoolExecutor(self.count, initializer=_start_worker, initargs=self._initargs)
         return self._pool
 

@@ -50,7 +50,16 @@ def open_plan(points: np.ndarray, lower: np.ndarray, radius: float) -> tuple[np.
         unsure[j] = (lower[j] + lower[j + 1] - length[j]) / 2 < radius
         if unsure[j]:
             is_open[j] = is_open[j + 1] = True
-    return length, unsure, np.flatnonzero(is_open)
+    count = 0
+    for j in range(m):
+        count += is_open[j]
+    samples = np.empty(count, dtype=np.int64)
+    count = 0
+    for j in range(m):
+        if is_open[j]:
+            samples[count] = j
+            count += 1
+    return length, unsure, samples
 
 
 @njit(cache=True, error_model="numpy")
@@ -117,17 +126,28 @@ def open_chords(
     (c,) int
         The chords j (from point j to j + 1).
     """
-    estimated = np.full(len(length) + 1, np.nan)
+    estimated = np.empty(len(length) + 1)
+    estimated[:] = np.nan
     for k in range(len(samples)):
         estimated[samples[k]] = measured[k]
-    chords = np.flatnonzero(unsure)
-    clear = (estimated[chords] + estimated[chords + 1] - length[chords]) / 2
-    order = np.argsort(clear, kind="mergesort")  # stable, NaN last as numpy's
-    out = np.empty(len(order), dtype=np.int64)
+    # the unsure chords' Lipschitz bounds below the radius, stably by bound (an insertion sort
+    # of at most a section's chords: np.argsort would cost seconds to compile)
+    chords, clear = np.empty(len(length), dtype=np.int64), np.empty(len(length))
+    listed = 0
+    for j in range(len(length)):
+        bound = (estimated[j] + estimated[j + 1] - length[j]) / 2
+        if unsure[j] and bound < radius:
+            at = listed
+            while at > 0 and clear[at - 1] > bound:
+                chords[at], clear[at] = chords[at - 1], clear[at - 1]
+                at -= 1
+            chords[at], clear[at] = j, bound
+            listed += 1
+    out = np.empty(listed, dtype=np.int64)
     kept = 0
-    for k in order:
+    for k in range(listed):
         j = chords[k]
-        if clear[k] < radius and ball_bound(estimated[j], estimated[j + 1], length[j]) < radius + margin:
+        if ball_bound(estimated[j], estimated[j + 1], length[j]) < radius + margin:
             out[kept] = j
             kept += 1
     return out[:kept]
