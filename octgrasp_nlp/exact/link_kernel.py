@@ -50,16 +50,9 @@ def nearest_two(
     stable sort.
     """
     dist = _candidate_distances(flat, order, lo, counts)
-    largest = -np.inf  # of the finite distances
-    for d in dist:
-        if np.isfinite(d) and d > largest:
-            largest = d
-    scale = 2.0 * largest + 1.0
+    scale = 2.0 * _finite_max(dist) + 1.0
     n = len(flat)
-    sources = 0
-    for i in range(n):
-        if counts[i] > 0:
-            sources += 1
+    sources = np.count_nonzero(counts)
     source = np.empty(sources, dtype=np.int64)
     nearest = np.empty(sources, dtype=np.int64)
     first = np.empty(sources)
@@ -131,20 +124,7 @@ def neighbour_links(
         The links, direction by direction ((1, 0), (0, 1), (1, 1), (1, -1)), by source.
     """
     n = len(flat)
-    # the solutions by node, stably (a counting sort: np.argsort's would cost seconds to compile)
-    count = np.zeros(rows * columns, dtype=np.int64)
-    for i in range(n):
-        count[cells[i, 0] * columns + cells[i, 1]] += 1
-    start = np.empty(rows * columns, dtype=np.int64)
-    total = 0
-    for c in range(rows * columns):
-        start[c] = total
-        total += count[c]
-    order, filled = np.empty(n, dtype=np.int64), start.copy()
-    for i in range(n):
-        c = cells[i, 0] * columns + cells[i, 1]
-        order[filled[c]] = i
-        filled[c] += 1
+    order, start, count = _by_node(cells, rows * columns, columns)
     pairs = np.empty((4 * n, 2), dtype=np.int64)
     made = 0
     lo = np.empty(n, dtype=np.int64)
@@ -249,3 +229,33 @@ def _candidate_distances(flat: np.ndarray, order: np.ndarray, lo: np.ndarray, co
             dist[k] = np.sqrt(largest)
             k += 1
     return dist
+
+
+@njit(cache=True)
+def _finite_max(values: np.ndarray) -> float:
+    """The largest finite value (-inf if none)."""
+    largest = -np.inf
+    for value in values:
+        if np.isfinite(value) and value > largest:
+            largest = value
+    return largest
+
+
+@njit(cache=True)
+def _by_node(cells: np.ndarray, nodes: int, columns: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The solutions ((N, 2) int cells) sorted by node, stably (a counting sort: np.argsort's
+    would cost seconds to compile), where each node's start in that order, and their counts."""
+    count = np.zeros(nodes, dtype=np.int64)
+    for i in range(len(cells)):
+        count[cells[i, 0] * columns + cells[i, 1]] += 1
+    start = np.empty(nodes, dtype=np.int64)
+    total = 0
+    for c in range(nodes):
+        start[c] = total
+        total += count[c]
+    order, filled = np.empty(len(cells), dtype=np.int64), start.copy()
+    for i in range(len(cells)):
+        c = cells[i, 0] * columns + cells[i, 1]
+        order[filled[c]] = i
+        filled[c] += 1
+    return order, start, count
