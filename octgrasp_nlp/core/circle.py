@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -59,13 +60,7 @@ class ObjectCircle:
         ``u x v = normal`` (computed once: the circle is immutable)."""
         found = self.__dict__.get("_basis")
         if found is None:
-            n = self.normal
-            helper = np.eye(3)[int(np.argmin(np.abs(n)))]
-            u = cross(n, helper)
-            u /= np.linalg.norm(u)
-            found = (u, cross(n, u))
-            for vector in found:
-                vector.setflags(write=False)  # shared by every caller
+            found = _unit_basis(self.normal.tobytes())
             object.__setattr__(self, "_basis", found)
         return found
 
@@ -87,6 +82,30 @@ class ObjectCircle:
 
     def to_dict(self) -> dict:
         return {"center": self.center.tolist(), "normal": self.normal.tolist(), "radius": self.radius}
+
+
+def plane_basis(normal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:meth:`ObjectCircle.basis` of the plane with this normal ((3,) float, any length but
+    zero: normalised as :class:`ObjectCircle` normalises it), without building a circle: the
+    screen's tilted planes ask for it hundreds of times an object (the same floats, read-only)."""
+    normal = np.asarray(normal, dtype=float).reshape(-1)
+    norm = float(np.linalg.norm(normal))
+    if normal.shape != (3,) or not (np.all(np.isfinite(normal)) and norm > 1e-9):
+        raise InputError("circle normal must be a finite nonzero 3-vector")
+    return _unit_basis((normal / norm).tobytes())
+
+
+@lru_cache(maxsize=4096)
+def _unit_basis(normal_bytes: bytes) -> tuple[np.ndarray, np.ndarray]:
+    """The basis of a unit normal (its float64 bytes), computed once (read-only arrays)."""
+    n = np.frombuffer(normal_bytes, dtype=float)
+    helper = np.eye(3)[int(np.argmin(np.abs(n)))]
+    u = cross(n, helper)
+    u /= np.linalg.norm(u)
+    found = (u, cross(n, u))
+    for vector in found:
+        vector.setflags(write=False)  # shared by every caller
+    return found
 
 
 def suitable_models(circle_radius: float, robot: Robot, wrap: float = 0.7, rule: str = "at-least") -> list[int]:

@@ -24,7 +24,8 @@ from typing import Callable, Iterable, Iterator
 import numpy as np
 from scipy.optimize import minimize
 
-from ..core.circle import ObjectCircle, suitable_models
+from ..core.circle import ObjectCircle, plane_basis, suitable_models
+from ..core.kinematics import cross
 from ..core.models import COSPHERICAL, MODEL2, GraspModel, check_configuration, structure
 from ..core.options import GraspOptions
 from ..core.robot import Robot
@@ -110,7 +111,7 @@ def _tilted(
     cuts the object's mesh through its grasp point."""
     if np.linalg.norm(tilt) > MAX_TILT:
         return None
-    u, v = ObjectCircle(np.zeros(3), candidate.plane_normal, 1.0).basis()
+    u, v = plane_basis(candidate.plane_normal)
     normal = candidate.plane_normal + tilt[0] * u + tilt[1] * v
     normal = normal / np.linalg.norm(normal)
     rel = next(cuts(normal[None]))
@@ -210,7 +211,7 @@ def _refined(
 def _same_circle(a: ObjectCircle, b: ObjectCircle, tol_cm: float = 1e-6) -> bool:
     """Whether two circles are one: centres and radii within ``tol_cm``,
     planes parallel to ``tol_cm`` over the radius."""
-    tilt = float(np.linalg.norm(np.cross(a.normal, b.normal)))
+    tilt = float(np.linalg.norm(cross(a.normal, b.normal)))  # np.cross's products, without its overhead
     return bool(
         np.linalg.norm(a.center - b.center) <= tol_cm
         and abs(a.radius - b.radius) <= tol_cm

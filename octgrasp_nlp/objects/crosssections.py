@@ -22,7 +22,7 @@ from typing import Iterator
 import numpy as np
 import trimesh
 
-from ..core.circle import ObjectCircle, suitable_models
+from ..core.circle import ObjectCircle, plane_basis, suitable_models
 from ..core.options import GraspOptions
 from ..core.robot import Robot
 from ..runtime.deadline import NEVER, Deadline
@@ -193,7 +193,7 @@ def circle_of_points(point: np.ndarray, normal: np.ndarray, rel: np.ndarray) -> 
         Whether the radius is proved minimal (else it is the smallest
         enclosing circle found, and the failure is logged).
     """
-    u, v = ObjectCircle(point, normal, 1.0).basis()
+    u, v = plane_basis(normal)
     flat = np.stack([rel @ u, rel @ v], axis=-1)
     # Welzl's exact circle, verified; GEOS is skipped (but as the fallback of a
     # failed certificate): on cuts it is sometimes wrong and, with thousands
