@@ -13,13 +13,14 @@ against :func:`kinematics.chain`.  numba compiles them on first use and caches t
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from .jit import compiled
 
 #: np.sinc's stand-in for a zero argument
 _EPS = float(np.finfo(float).eps)
 
 
-@njit(cache=True)
+@compiled
 def _sinc(x: float) -> float:
     """sin(x)/x as np.sinc(x / pi) computes it (pi times its argument, eps for a zero)."""
     y = np.pi * (x / np.pi)
@@ -28,7 +29,7 @@ def _sinc(x: float) -> float:
     return np.sin(y) / y
 
 
-@njit(cache=True)
+@compiled
 def _offset(kappa: float, s: float) -> tuple[float, float, float]:
     """:func:`kinematics.section_offset` of numbers: the tip in the section's frame, cm."""
     bend = kappa * s
@@ -36,7 +37,7 @@ def _offset(kappa: float, s: float) -> tuple[float, float, float]:
     return -(bend * s / 2.0) * half * half, 0.0 * s, s * _sinc(bend)
 
 
-@njit(cache=True)
+@compiled
 def _product(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
     """``out = a b`` of 3x3 matrices, each entry ``a_i0 b_0j + a_i1 b_1j + a_i2 b_2j``."""
     for i in range(3):
@@ -44,7 +45,7 @@ def _product(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
             out[i, j] = a[i, 0] * b[0, j] + a[i, 1] * b[1, j] + a[i, 2] * b[2, j]
 
 
-@njit(cache=True)
+@compiled
 def chain_frames(config: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Frames of K configurations of n sections.
 
@@ -87,7 +88,7 @@ def chain_frames(config: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray
     return points, sections, tips
 
 
-@njit(cache=True)
+@compiled
 def backbones(config: np.ndarray, points: np.ndarray, sections: np.ndarray, fractions: np.ndarray) -> np.ndarray:
     """Points along the sections' central axes.
 

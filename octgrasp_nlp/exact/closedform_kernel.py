@@ -19,13 +19,14 @@ NaN, as numpy's does (``error_model="numpy"``).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from ..core.jit import compiled
 
 #: np.sinc's stand-in for a zero argument
 _EPS = float(np.finfo(float).eps)
 
 
-@njit(cache=True, error_model="numpy")
+@compiled(error_model="numpy")
 def coefficient_roots(
     radial: np.ndarray,
     axial: np.ndarray,
@@ -76,13 +77,13 @@ def coefficient_roots(
     return a, b, ratio, exists
 
 
-@njit(cache=True, error_model="numpy")
+@compiled(error_model="numpy")
 def _wrap(angle: float) -> float:
     """:func:`kinematics.wrap_to_pi` of a number (Python's float modulo is numpy's)."""
     return (angle + np.pi) % (2 * np.pi) - np.pi
 
 
-@njit(cache=True, error_model="numpy")
+@compiled(error_model="numpy")
 def _circle_distance(x: float, y: float, z: float, centre: np.ndarray, normal: np.ndarray, radius: float) -> float:
     """:meth:`ObjectCircle.distance` of a point (cm), the product with the normal summed in order."""
     rx, ry, rz = x - centre[0], y - centre[1], z - centre[2]
@@ -91,7 +92,7 @@ def _circle_distance(x: float, y: float, z: float, centre: np.ndarray, normal: n
     return np.hypot(height, np.sqrt((ix * ix + iy * iy) + iz * iz) - radius)
 
 
-@njit(cache=True, error_model="numpy")
+@compiled(error_model="numpy")
 def root_tips(
     turn: np.ndarray,
     spread: np.ndarray,
@@ -156,7 +157,7 @@ def root_tips(
     return node[:kept], root[:kept], phi[:kept], p1[:kept], t1[:kept], x1[:kept]
 
 
-@njit(cache=True, error_model="numpy")
+@compiled(error_model="numpy")
 def tangent_chords(
     p1: np.ndarray,
     t1: np.ndarray,
@@ -224,7 +225,7 @@ def tangent_chords(
     return rows[:kept], points[:kept], touch[:kept], short[:kept], chord, length, along
 
 
-@njit(cache=True, error_model="numpy")
+@compiled(error_model="numpy")
 def _tangent_pair(
     p1: np.ndarray,
     t1: np.ndarray,
@@ -258,7 +259,7 @@ def _tangent_pair(
     return valid
 
 
-@njit(cache=True, error_model="numpy")
+@compiled(error_model="numpy")
 def _sinc(x: float) -> float:
     """sin(x)/x as np.sinc(x / pi) computes it (pi times its argument, eps for a zero)."""
     y = np.pi * (x / np.pi)
@@ -267,7 +268,7 @@ def _sinc(x: float) -> float:
     return np.sin(y) / y
 
 
-@njit(cache=True, error_model="numpy")
+@compiled(error_model="numpy")
 def arcs(
     beta: np.ndarray, chord: np.ndarray, length: np.ndarray, along: np.ndarray, t1: np.ndarray, x1: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

@@ -13,10 +13,11 @@ root), so the same links.  numba compiles it on first use and caches it on disk
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from ..core.jit import compiled
 
 
-@njit(cache=True)
+@compiled
 def nearest_two(
     flat: np.ndarray, order: np.ndarray, lo: np.ndarray, counts: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -83,14 +84,14 @@ def nearest_two(
     return source, nearest, first, second
 
 
-@njit(cache=True)
+@compiled
 def _key(source: int, distance: float, scale: float) -> float:
     """The rank of a candidate of ``source`` at ``distance``: numpy's sort key, a NaN's after
     every other (as inf is, and the first of equal keys wins)."""
     return np.inf if distance != distance else source + distance / scale
 
 
-@njit(cache=True)
+@compiled
 def neighbour_links(
     flat: np.ndarray,
     cells: np.ndarray,
@@ -147,7 +148,7 @@ def neighbour_links(
     return pairs[:made].copy()
 
 
-@njit(cache=True)
+@compiled
 def component_labels(n_nodes: int, pairs: np.ndarray) -> np.ndarray:
     """The connected pieces of a graph, numbered 0.. by decreasing size, ties by their first
     member (:func:`families.components`).
@@ -195,7 +196,7 @@ def component_labels(n_nodes: int, pairs: np.ndarray) -> np.ndarray:
     return labels
 
 
-@njit(cache=True)
+@compiled
 def _root(parent: np.ndarray, node: int) -> int:
     """The root of ``node`` in the union-find ``parent``, halving the path on the way."""
     while parent[node] != node:
@@ -204,7 +205,7 @@ def _root(parent: np.ndarray, node: int) -> int:
     return node
 
 
-@njit(cache=True)
+@compiled
 def _candidate_distances(flat: np.ndarray, order: np.ndarray, lo: np.ndarray, counts: np.ndarray) -> np.ndarray:
     """The distances of :func:`nearest_two`'s candidates, cm ((sum(counts),) float, by source):
     the largest distance of corresponding points, each point's squares summed as np.einsum
@@ -231,7 +232,7 @@ def _candidate_distances(flat: np.ndarray, order: np.ndarray, lo: np.ndarray, co
     return dist
 
 
-@njit(cache=True)
+@compiled
 def _finite_max(values: np.ndarray) -> float:
     """The largest finite value (-inf if none)."""
     largest = -np.inf
@@ -241,7 +242,7 @@ def _finite_max(values: np.ndarray) -> float:
     return largest
 
 
-@njit(cache=True)
+@compiled
 def _by_node(cells: np.ndarray, nodes: int, columns: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The solutions ((N, 2) int cells) sorted by node, stably (a counting sort: np.argsort's
     would cost seconds to compile), where each node's start in that order, and their counts."""

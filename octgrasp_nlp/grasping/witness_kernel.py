@@ -14,10 +14,11 @@ one pass over the members' samples, with the same floats as the numpy passes it 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from ..core.jit import compiled
 
 
-@njit(cache=True)
+@compiled
 def prove_chords(
     points: np.ndarray,
     offsets: np.ndarray,
@@ -71,7 +72,7 @@ def prove_chords(
                 break
 
 
-@njit(cache=True)
+@compiled
 def unsure_chords(
     backbones: np.ndarray, floors: np.ndarray, shrunk: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

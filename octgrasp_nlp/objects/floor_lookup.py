@@ -12,10 +12,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from ..core.jit import compiled
 
 
-@njit(cache=True)
+@compiled
 def floor_lookup(
     points: np.ndarray,
     origin: np.ndarray,

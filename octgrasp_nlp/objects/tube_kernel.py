@@ -12,10 +12,11 @@ order.  numba compiles them on first use and caches them on disk.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from ..core.jit import compiled
 
 
-@njit(cache=True, error_model="numpy")
+@compiled(error_model="numpy")
 def open_plan(points: np.ndarray, lower: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """:func:`collision.open_samples` of a polyline: its chords' lengths, the chords its lower
     bounds leave unsure and the samples to measure.
@@ -62,7 +63,7 @@ def open_plan(points: np.ndarray, lower: np.ndarray, radius: float) -> tuple[np.
     return length, unsure, samples
 
 
-@njit(cache=True, error_model="numpy")
+@compiled(error_model="numpy")
 def ball_bound(da: float, db: float, length: float) -> float:
     """:func:`collision.ball_clearance` of one chord (its ends' distances and its length, cm)."""
     along = (length * length + da * da - db * db) / (2.0 * length)
@@ -78,7 +79,7 @@ def ball_bound(da: float, db: float, length: float) -> float:
     return bound
 
 
-@njit(cache=True)
+@compiled
 def _nan_max(a: float, b: float) -> float:
     """np.maximum of two numbers: a NaN wins, and of equal ones the second."""
     if a != a or b != b:
@@ -86,7 +87,7 @@ def _nan_max(a: float, b: float) -> float:
     return a if a > b else b
 
 
-@njit(cache=True)
+@compiled
 def _nan_min(a: float, b: float) -> float:
     """np.minimum of two numbers: a NaN wins, and of equal ones the second."""
     if a != a or b != b:
@@ -94,7 +95,7 @@ def _nan_min(a: float, b: float) -> float:
     return a if a < b else b
 
 
-@njit(cache=True, error_model="numpy")
+@compiled(error_model="numpy")
 def open_chords(
     length: np.ndarray,
     unsure: np.ndarray,
