@@ -21,10 +21,7 @@ from ..core.models import COSPHERICAL, GraspModel, on_circle_curvature, on_circl
 from ..core.representation import in_bounds_representation, section_slack, shapes_once_kappa_range
 from ..core.robot import Robot
 from .closedform_kernel import arcs, coefficient_roots, root_tips, tangent_chords
-from .cospherical import (
-    PlanarTips,
-    phi_onto_circle,
-)
+from .cospherical import PlanarTips, phi_onto_circle
 from .resolutions import FIRST_SOLUTION_SIZES
 
 #: Relative margin over rounding of :func:`solutions`' ``reach``: a section 2 is dropped for
@@ -65,7 +62,8 @@ def solutions(
     centre, normal, radius = circle.center, circle.normal, circle.radius
     # F's coefficients (compiled), numpy's arccos and arctan2 of them (its own rounding)
     k0, e = float(centre @ normal), radius**2 - float(centre @ centre)
-    arrays = [np.ascontiguousarray(np.broadcast_to(a, np.shape(kappa1)), dtype=float).reshape(-1) for a in
+    pins = np.broadcast_shapes(np.shape(kappa1), np.shape(s1))
+    arrays = [np.ascontiguousarray(np.broadcast_to(a, pins), dtype=float).reshape(-1) for a in
               (planar.radial, planar.axial, planar.st, planar.ct, planar.q, planar.rr)]  # fmt: skip
     a, b, ratio, exists = coefficient_roots(*arrays, centre, normal, k0, e)
     with np.errstate(invalid="ignore"):
