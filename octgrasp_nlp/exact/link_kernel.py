@@ -7,7 +7,7 @@ cost 3 ms a circle, most of it in the passes' own overhead on short arrays; one 
 loop over the candidates takes a few hundred microseconds and gives the same floats (the
 same operations in the same order: squares summed x, z, then y; their largest; its square
 root), so the same links.  numba compiles it on first use and caches it on disk
-(``cache=True``: later processes load it).
+(:mod:`..core.jit`: later processes load it).
 """
 
 from __future__ import annotations
@@ -116,8 +116,8 @@ def neighbour_links(
     link_cm : float
         Links at most this long are made.
     steep_cm, unique_ratio : float
-        Longer links at most ``steep_cm`` are made when at most ``unique_ratio`` of the
-        distance to the second nearest (inf for ``steep_cm``: never; -inf for none).
+        Longer links, up to ``steep_cm``, are made when at most ``unique_ratio`` of the
+        distance to the second nearest (``steep_cm = -inf``: no longer links).
 
     Returns
     -------

@@ -4,7 +4,7 @@ The search asks for distance floors some 2,000 times an object, for a few hundre
 thousand points each: as numpy passes (the box's distance, the cell index, the lookup) the
 passes' own overhead was most of the 0.2 ms a call.  One loop over the points gives the same
 floats (the same operations in the same order).  numba compiles it on first use and caches it
-on disk (``cache=True``).
+on disk (:mod:`..core.jit`).
 """
 
 from __future__ import annotations
