@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import math
 import time
 from pathlib import Path
 
@@ -17,6 +18,23 @@ TABLE2_MODEL1 = [(row, config) for _label, row, config in TABLE2]
 FIG14_CONFIG = FIG14[2]
 
 __all__ = ["FIG14_CONFIG", "TABLE1", "TABLE2_MODEL1", "mapped", "table1_problem"]
+
+
+def _numpy_trig_is_libm() -> bool:
+    """Whether numpy's float64 sin and cos round as the C library's do here (numba's compiled
+    loops call the C library's): on this project's x86-64 VM they do; a numpy that dispatches
+    them to SIMD code of its own can differ in the last bit, and then the compiled loops equal
+    the numpy passes to rounding, not to the bit."""
+    x = np.random.default_rng(0).uniform(-50.0, 50.0, 20_000)
+    return bool(
+        np.array_equal(np.sin(x), [math.sin(v) for v in x]) and np.array_equal(np.cos(x), [math.cos(v) for v in x])
+    )
+
+
+#: :func:`_numpy_trig_is_libm`, for the tests that compare compiled loops with numpy to the bit.
+NUMPY_TRIG_IS_LIBM = _numpy_trig_is_libm()
+#: Their skip reason elsewhere.
+NOT_LIBM_TRIG = "numpy's sin and cos round otherwise than the C library's here: equal to rounding, not to the bit"
 
 
 def table1_problem(row: int):

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import octgrasp_nlp.exact.cospherical as cospherical
-from helpers import table1_problem
+from helpers import NOT_LIBM_TRIG, NUMPY_TRIG_IS_LIBM, table1_problem
 from octgrasp_nlp import ObjectCircle, check_configuration, frames_from_config, solve
 from octgrasp_nlp.core.kinematics import circle_from_section
 from octgrasp_nlp.core.models import GraspModel, on_circle_curvature, on_circle_lengths
@@ -211,6 +211,7 @@ def _numpy_solutions(circle, kappa1, s1, reach=None):
 
 
 @pytest.mark.parametrize("seed", range(4))
+@pytest.mark.skipif(not NUMPY_TRIG_IS_LIBM, reason=NOT_LIBM_TRIG)
 def test_the_compiled_closed_form_is_the_numpy_passes_to_the_bit(seed):
     """On random circles near the arm, over a (k1, s1) grid with k1 = 0 in it, with and
     without a reach: the same solutions, in the same order, the same floats."""

@@ -16,7 +16,9 @@ def test_a_loop_numba_cannot_cache_compiles_without_a_cache_and_warns_once(monke
     # as a module in a read-only directory has for a user whose ~/.cache is read-only too.
     monkeypatch.setattr(jit, "_WARNED", [])
     namespace: dict = {}
-    exec("def twice(values):\n    total = 0.0\n    for v in values:\n        total += 2 * v\n    return total", namespace)
+    exec(
+        "def twice(values):\n    total = 0.0\n    for v in values:\n        total += 2 * v\n    return total", namespace
+    )
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         looped = jit.compiled(namespace["twice"])

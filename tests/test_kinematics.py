@@ -2,6 +2,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
+from helpers import NOT_LIBM_TRIG, NUMPY_TRIG_IS_LIBM
 from octgrasp_nlp.core.kinematics import (
     backbone_points,
     casadi_chain,
@@ -152,6 +153,7 @@ def _same_floats(a, b):
     return a.shape == b.shape and np.array_equal(a, b, equal_nan=True) and np.array_equal(np.signbit(a), np.signbit(b))
 
 
+@pytest.mark.skipif(not NUMPY_TRIG_IS_LIBM, reason=NOT_LIBM_TRIG)
 def test_frames_are_chains_floats_to_the_bit_for_any_batch():
     """frames_from_config runs chain's recursion on the stacked batch: the same products in
     the same order, so the same floats (zero signs included) as chain on the components, for a
@@ -181,6 +183,7 @@ def _components(item):
     return [item]
 
 
+@pytest.mark.skipif(not NUMPY_TRIG_IS_LIBM, reason=NOT_LIBM_TRIG)
 def test_backbone_points_are_the_einsums_floats_to_the_bit():
     """backbone_points writes out the rotation of the sections' local samples: the same
     floats, zero signs included, as the einsum it replaced (frames.points + einsum of the
