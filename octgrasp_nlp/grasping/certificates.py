@@ -156,7 +156,8 @@ class Witnesses:
         if batch.seen < len(self.points) and len(batch.owner):  # the new witnesses, against the whole batch
             points, offsets = self.points[batch.seen :], self.offsets[batch.seen :]
             # each chord's point nearest to a witness, its distance from it plus the witness's
-            # offset: below the radius by the margin, the chord's section is proved (compiled)
+            # offset: below the radius by the margin, the chord's section is proved (compiled;
+            # in place, through a view of the C-ordered proved array)
             prove_chords(points, offsets, batch.start, batch.chord, batch.inverse, batch.radius, batch.owner,
                          batch.proved.reshape(-1), CERTIFICATE_MARGIN_CM)  # fmt: skip
         batch.seen = len(self.points)
