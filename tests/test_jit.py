@@ -1,17 +1,17 @@
 """core.jit.compiled: numba's cache on disk where there is one, and without it a warning and a
 loop that still runs (a read-only install run by a user without a writable home)."""
 
+import logging
 import subprocess
 import sys
 import textwrap
-import warnings
 
 import numpy as np
 
 from octgrasp_nlp.core import jit
 
 
-def test_a_loop_numba_cannot_cache_compiles_without_a_cache_and_warns_once(monkeypatch):
+def test_a_loop_numba_cannot_cache_compiles_without_a_cache_and_warns_once(monkeypatch, caplog):
     # A function whose source numba cannot place (defined by exec: no file) has no cache locator,
     # as a module in a read-only directory has for a user whose ~/.cache is read-only too.
     monkeypatch.setattr(jit, "_WARNED", [])
@@ -19,12 +19,12 @@ def test_a_loop_numba_cannot_cache_compiles_without_a_cache_and_warns_once(monke
     exec(
         "def twice(values):\n    total = 0.0\n    for v in values:\n        total += 2 * v\n    return total", namespace
     )
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
+    with caplog.at_level(logging.WARNING, logger="octgrasp_nlp"):
         looped = jit.compiled(namespace["twice"])
         again = jit.compiled(error_model="numpy")(namespace["twice"])
     assert looped(np.arange(4.0)) == 12.0 and again(np.ones(3)) == 6.0
-    assert len(caught) == 1 and "NUMBA_CACHE_DIR" in str(caught[0].message)
+    said = [r.getMessage() for r in caplog.records if r.name == "octgrasp_nlp"]
+    assert len(said) == 1 and "NUMBA_CACHE_DIR" in said[0]
 
 
 def test_the_kernels_import_with_numbas_cache_in_a_directory_of_its_own(tmp_path):

@@ -5,16 +5,18 @@ their modules, or in ``~/.cache`` when the package's directory is read-only, or 
 ``NUMBA_CACHE_DIR`` says.  With none of those writable (a read-only install run by a user
 without a home: a service account, a read-only container) numba refuses to cache, and
 ``njit(cache=True)`` raises when the module is imported; the loops are then compiled without a
-cache, in every process again (10-30 s), and a warning says how to give numba a cache.
+cache, in every process again (10-30 s), and a warning on the ``octgrasp_nlp`` logger (one
+``warning:`` line in the command line) says how to give numba a cache.
 """
 
 from __future__ import annotations
 
-import warnings
+import logging
 from typing import Any, Callable
 
 from numba import njit
 
+_log = logging.getLogger("octgrasp_nlp")
 #: Whether the warning of a missing cache was given (once a process).
 _WARNED: list[bool] = []
 
@@ -32,11 +34,10 @@ def compiled(function: Callable | None = None, *, error_model: str = "python") -
                 raise
             if not _WARNED:
                 _WARNED.append(True)
-                warnings.warn(
+                _log.warning(
                     "numba has nowhere to cache octgrasp's compiled loops (the package's directory and "
                     "~/.cache are not writable): each process compiles them again, 10-30 s; set "
-                    "NUMBA_CACHE_DIR to a writable directory",
-                    stacklevel=3,
+                    "NUMBA_CACHE_DIR to a writable directory"
                 )
             return njit(error_model=error_model)(f)
 
