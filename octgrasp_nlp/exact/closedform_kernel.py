@@ -209,7 +209,7 @@ def tangent_chords(
             g0, g1, g2 = points[kept, j, 0] - p1[k, 0], points[kept, j, 1] - p1[k, 1], points[kept, j, 2] - p1[k, 2]
             short[kept, j] = not (np.sqrt((g0 * g0 + g1 * g1) + g2 * g2) > longest)
         if longest < np.inf and not (short[kept, 0] or short[kept, 1]):
-            continue  # NaN points kept, as numpy's test keeps them
+            continue  # no tangent point in reach: the tip dropped (a NaN point counts as in reach, as in numpy's test)
         touch[kept], rows[kept] = valid, k
         kept += 1
     chord = np.empty((kept, 2, 3))
