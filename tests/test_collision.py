@@ -16,9 +16,36 @@ from octgrasp_nlp.objects.collision import (
     _Chord,
     _quaternion_to,
     ball_clearance,
-    open_samples,
     tube_capsules,
 )
+
+
+def open_samples(length: np.ndarray, lower: np.ndarray, radius: float | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """What lower bounds on a tube's sample distances leave open: the rule of
+    :meth:`ObjectModel.bounded_touch` (compiled in ``tube_kernel.open_plan``), in numpy passes.
+
+    Parameters
+    ----------
+    length : (..., m - 1) float
+        The chords' lengths, cm.
+    lower : (..., m) float
+        Lower bounds on the samples' distances (:meth:`ObjectModel.distance_floor`), cm.
+    radius : float or (...) float
+        The tube's radius, cm (one per polyline).
+
+    Returns
+    -------
+    unsure : (..., m - 1) bool
+        The chords whose ends' bounds do not prove them clear by the Lipschitz test.
+    open : (..., m) bool
+        The samples whose bounds do not clear the radius, and the ends of the unsure chords.
+    """
+    radius = np.asarray(radius, dtype=float)[..., None]
+    unsure = (lower[..., :-1] + lower[..., 1:] - length) / 2 < radius
+    is_open = lower < radius
+    is_open[..., :-1] |= unsure
+    is_open[..., 1:] |= unsure
+    return unsure, is_open
 
 
 def _torus() -> trimesh.Trimesh:
@@ -275,7 +302,8 @@ def test_the_compiled_tube_bookkeeping_is_the_numpy_passes():
         listed = chords[order][clear[order] < radius]
         ball = ball_clearance(estimated[listed], estimated[listed + 1], length[listed])
         want = listed[ball < radius + BOUND_MARGIN_CM]
-        got = open_chords(length, unsure, samples, measured, radius, BOUND_MARGIN_CM)
+        got, ends = open_chords(length, unsure, samples, measured, radius, BOUND_MARGIN_CM)
         assert got.tolist() == want.tolist()
+        assert np.array_equal(ends, estimated, equal_nan=True)
         chords_seen += len(want)
     assert chords_seen > 50  # open chords to compare

@@ -17,15 +17,15 @@ import numpy as np
 from .jit import compiled
 
 #: np.sinc's stand-in for a zero argument
-_EPS = float(np.finfo(float).eps)
+SINC_EPS = float(np.finfo(float).eps)
 
 
 @compiled
-def _sinc(x: float) -> float:
+def sinc(x: float) -> float:
     """sin(x)/x as np.sinc(x / pi) computes it (pi times its argument, eps for a zero)."""
     y = np.pi * (x / np.pi)
     if y == 0.0:
-        y = _EPS
+        y = SINC_EPS
     return np.sin(y) / y
 
 
@@ -33,8 +33,8 @@ def _sinc(x: float) -> float:
 def _offset(kappa: float, s: float) -> tuple[float, float, float]:
     """:func:`kinematics.section_offset` of numbers: the tip in the section's frame, cm."""
     bend = kappa * s
-    half = _sinc(bend / 2.0)
-    return -(bend * s / 2.0) * half * half, 0.0 * s, s * _sinc(bend)
+    half = sinc(bend / 2.0)
+    return -(bend * s / 2.0) * half * half, 0.0 * s, s * sinc(bend)
 
 
 @compiled

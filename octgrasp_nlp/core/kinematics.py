@@ -31,10 +31,9 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from .fk_kernel import backbones, chain_frames
+from .fk_kernel import SINC_EPS, backbones, chain_frames
 
 _SINC_SERIES_BELOW = 1e-3  # |x| below which the Taylor series of sin(x)/x is used
-_EPS = float(np.finfo(float).eps)  # np.sinc's stand-in for a zero argument
 
 
 def _is_symbolic(*values: Any) -> bool:
@@ -63,7 +62,7 @@ def sinc(x: Any) -> Any:
     # np.sinc(x / pi) step for step (pi times its argument, machine epsilon for a zero, sin over
     # that): the same floats without its per-call overhead (the search's arrays are small)
     y = np.pi * (np.asarray(x) / np.pi)
-    y = np.where(y, y, _EPS)
+    y = np.where(y, y, SINC_EPS)
     return np.sin(y) / y
 
 

@@ -20,10 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..core.fk_kernel import sinc
 from ..core.jit import compiled
-
-#: np.sinc's stand-in for a zero argument
-_EPS = float(np.finfo(float).eps)
 
 
 @compiled(error_model="numpy")
@@ -260,15 +258,6 @@ def _tangent_pair(
 
 
 @compiled(error_model="numpy")
-def _sinc(x: float) -> float:
-    """sin(x)/x as np.sinc(x / pi) computes it (pi times its argument, eps for a zero)."""
-    y = np.pi * (x / np.pi)
-    if y == 0.0:
-        y = _EPS
-    return np.sin(y) / y
-
-
-@compiled(error_model="numpy")
 def arcs(
     beta: np.ndarray, chord: np.ndarray, length: np.ndarray, along: np.ndarray, t1: np.ndarray, x1: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -299,7 +288,7 @@ def arcs(
         y = (t[1] * x[2] - t[2] * x[1], t[2] * x[0] - t[0] * x[2], t[0] * x[1] - t[1] * x[0])
         for j in range(2):
             kappa2[r, j] = 2.0 * np.sin(beta[r, j]) / length[r, j]
-            s2[r, j] = length[r, j] / _sinc(beta[r, j])
+            s2[r, j] = length[r, j] / sinc(beta[r, j])
             c = chord[r, j]
             b0, b1, b2 = c[0] - along[r, j] * t[0], c[1] - along[r, j] * t[1], c[2] - along[r, j] * t[2]
             across[r, j] = -((b0 * y[0] + b2 * y[2]) + b1 * y[1])

@@ -77,7 +77,7 @@ def unsure_chords(
     backbones: np.ndarray, floors: np.ndarray, shrunk: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The chords of members' sections that their samples' floors leave unsure
-    (:func:`collision.open_samples`: ``(f_j + f_j+1 - L_j) / 2`` below the shrunk radius), in
+    (:func:`..objects.tube_kernel.open_plan`'s rule: ``(f_j + f_j+1 - L_j) / 2`` below the shrunk radius), in
     row-major order (member, section, chord).
 
     Parameters

@@ -64,7 +64,7 @@ from scipy.spatial import cKDTree
 
 from ..core.kinematics import backbone_points
 from .floor_lookup import floor_lookup
-from .tube_kernel import open_chords, open_plan
+from .tube_kernel import ball_bounds, open_chords, open_plan
 
 SAMPLES_PER_SECTION = 32
 #: Surface samples of the k-d tree behind the bounds (uniform by area,
@@ -157,14 +157,9 @@ def ball_clearance(start_distance: np.ndarray, end_distance: np.ndarray, length:
     Lipschitz bound's ``d - L / 2``: a chord of 1.7 cm at 2.5 cm grazing the object by 0.15 cm
     is proved clear.  A chord of no length is its end's distance.
     """
-    da, db, length = (np.asarray(v, dtype=float) for v in (start_distance, end_distance, length))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        along = (length * length + da * da - db * db) / (2.0 * length)
-        crossing = np.sqrt(np.maximum(da * da - along * along, 0.0))
-    bound = np.where(along < 0.0, da, np.where(along > length, db, crossing))
-    bound = np.where(length <= np.abs(da - db), np.maximum(da, db) - length, bound)
-    bound = np.where(length >= da + db, (da + db - length) / 2, bound)  # a gap: the Lipschitz bound, <= 0
-    return np.where(length < 1e-9, np.minimum(da, db), bound)
+    da, db, length = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (start_distance, end_distance, length)))
+    flat = [np.ascontiguousarray(v).reshape(-1) for v in (da, db, length)]
+    return ball_bounds(*flat).reshape(da.shape)  # compiled (tube_kernel.ball_bound), chord by chord
 
 
 #: Where along a chord :meth:`ObjectModel._chords_touch` measures it (fractions of its length):
@@ -210,33 +205,6 @@ def _fine_vertices(vertices: np.ndarray, faces: np.ndarray, edge: float) -> np.n
             out.append(middle)
             tri = np.concatenate([np.stack([a, middle, c], axis=1), np.stack([middle, b, c], axis=1)])
     return np.concatenate(out)
-
-
-def open_samples(length: np.ndarray, lower: np.ndarray, radius: float | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """What lower bounds on a tube's sample distances leave open (:meth:`ObjectModel.bounded_touch`).
-
-    Parameters
-    ----------
-    length : (..., m - 1) float
-        The chords' lengths, cm.
-    lower : (..., m) float
-        Lower bounds on the samples' distances (:meth:`ObjectModel.distance_floor`), cm.
-    radius : float or (...) float
-        The tube's radius, cm (one per polyline).
-
-    Returns
-    -------
-    unsure : (..., m - 1) bool
-        The chords whose ends' bounds do not prove them clear by the Lipschitz test.
-    open : (..., m) bool
-        The samples whose bounds do not clear the radius, and the ends of the unsure chords.
-    """
-    radius = np.asarray(radius, dtype=float)[..., None]
-    unsure = (lower[..., :-1] + lower[..., 1:] - length) / 2 < radius
-    is_open = lower < radius
-    is_open[..., :-1] |= unsure
-    is_open[..., 1:] |= unsure
-    return unsure, is_open
 
 
 class ObjectModel:
@@ -450,7 +418,7 @@ class ObjectModel:
 
         A sample whose lower bound clears ``radius`` does not touch, and a capsule whose
         ends' lower bounds clear it by the Lipschitz test of :meth:`tube_touches` is clear;
-        the rest (:func:`open_samples`) are measured in one batch (:meth:`distances`): an
+        the rest (:func:`tube_kernel.open_plan`) are measured in one batch (:meth:`distances`): an
         open sample nearer than ``radius`` touches, and otherwise the open capsules the
         measured ends leave unsure are tested by FCL, the least clear first.
 
@@ -476,12 +444,10 @@ class ObjectModel:
         measured, closest = self.distances(points[samples])
         if len(measured) and measured.min() < radius:
             return True
-        at = open_chords(length, unsure, samples, measured, radius, BOUND_MARGIN_CM)
-        if len(at):
-            ends = np.full(len(points), np.nan)
-            ends[samples] = measured  # the unsure chords' ends are open samples: measured
-            if self._open_chords_touch(points, at, ends, radius):
-                return True
+        # ends: the measured distances, NaN elsewhere (the unsure chords' ends are open samples)
+        at, ends = open_chords(length, unsure, samples, measured, radius, BOUND_MARGIN_CM)
+        if len(at) and self._open_chords_touch(points, at, ends, radius):
+            return True
         distance[samples], nearest[samples] = measured, closest
         return False
 

@@ -79,6 +79,15 @@ def ball_bound(da: float, db: float, length: float) -> float:
     return bound
 
 
+@compiled(error_model="numpy")
+def ball_bounds(da: np.ndarray, db: np.ndarray, length: np.ndarray) -> np.ndarray:
+    """:func:`ball_bound` of each chord ((k,) float each, cm): :func:`collision.ball_clearance`."""
+    out = np.empty(len(length))
+    for k in range(len(length)):
+        out[k] = ball_bound(da[k], db[k], length[k])
+    return out
+
+
 @compiled
 def _nan_max(a: float, b: float) -> float:
     """np.maximum of two numbers: a NaN wins, and of equal ones the second."""
@@ -103,7 +112,7 @@ def open_chords(
     measured: np.ndarray,
     radius: float,
     margin: float,
-) -> np.ndarray:
+) -> tuple[np.ndarray, np.ndarray]:
     """The unsure chords the measured samples leave open, the least clear first.
 
     A chord is left open when the Lipschitz bound of its ends' distances ``(d_j + d_j+1 -
@@ -124,8 +133,10 @@ def open_chords(
 
     Returns
     -------
-    (c,) int
+    chords : (c,) int
         The chords j (from point j to j + 1).
+    ends : (m,) float
+        The points' measured distances, cm (NaN where not measured).
     """
     estimated = np.empty(len(length) + 1)
     estimated[:] = np.nan
@@ -151,4 +162,4 @@ def open_chords(
         if ball_bound(estimated[j], estimated[j + 1], length[j]) < radius + margin:
             out[kept] = j
             kept += 1
-    return out[:kept]
+    return out[:kept], estimated
