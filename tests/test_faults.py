@@ -442,6 +442,120 @@ def test_a_ctrl_c_inside_ipopt_reaches_a_script(monkeypatch):
     assert solve(problem, method="exact").status == "ok"  # and the next call runs
 
 
+#: A Ctrl-C sent from a fork's hook (``after_in_parent``, as logging's lock release runs there), with
+#: bytecode after it in the hook, where the handler runs: an exception raised there cannot propagate.
+FORK_HOOK_CTRL_C = """
+import os, signal, sys, time
+from octgrasp_nlp.runtime.interrupts import Interrupted, stop_on_signals
+reached = []
+def hook():
+    os.kill(os.getpid(), signal.SIGINT)
+    reached.append(True)  # not reached when the handler raises inside the hook
+os.register_at_fork(after_in_parent=hook)
+try:
+    with stop_on_signals():
+        pid = os.fork()
+        if pid == 0:
+            os._exit(0)
+        os.waitpid(pid, 0)
+        ends = time.monotonic() + 20
+        while time.monotonic() < ends:
+            pass
+    print("not interrupted", reached)
+except Interrupted as stop:
+    print("interrupted by", signal.Signals(stop.signum).name, reached)
+"""
+
+
+def test_a_signal_handled_inside_a_fork_hook_still_stops_the_run():
+    """Python cannot raise out of a fork hook: it prints "Exception ignored in" and goes on as if no
+    signal had come (what broke a batch's Ctrl-C in CI, 2026-12-21). The run still stops, silently."""
+    done = subprocess.run(
+        [sys.executable, "-c", FORK_HOOK_CTRL_C], cwd=ROOT, env=ENV, capture_output=True, text=True,
+        timeout=HANG_GUARD_S,
+    )  # fmt: skip
+    assert (done.returncode, done.stdout, done.stderr) == (0, "interrupted by SIGINT []\n", "")
+
+
+#: The search's pool forked with a hook that notes the parent's blocked signals and, with ``kill``,
+#: sends a Ctrl-C; then the workers' own blocked signals.
+POOL_FORK = """
+import os, signal, sys
+import numpy as np, trimesh
+from octgrasp_nlp import octarm
+from octgrasp_nlp.grasping.pipeline import _Workers
+from octgrasp_nlp.grasping.search import SearchSettings
+from octgrasp_nlp.objects.loading import make_object
+from octgrasp_nlp.runtime.interrupts import Interrupted, stop_on_signals
+STOPS = {signal.SIGINT, signal.SIGTERM}
+kill, held = sys.argv[1] == "kill", []
+def hook():
+    held.append(STOPS <= signal.pthread_sigmask(signal.SIG_BLOCK, []))
+    if kill:
+        os.kill(os.getpid(), signal.SIGINT)
+    held.append("after")
+os.register_at_fork(after_in_parent=hook)
+box = make_object(trimesh.creation.box((8.0, 8.0, 8.0)), np.array([40.0, 30.0, 60.0]), name="box")
+workers = _Workers(2, octarm(), box, SearchSettings())
+try:
+    with stop_on_signals():
+        pool = workers.pool()
+        masks = [pool.submit(signal.pthread_sigmask, signal.SIG_BLOCK, []).result() for _ in range(4)]
+        print("ran", held, sorted({bool(STOPS & m) for m in masks}))
+        workers.close()
+except Interrupted as stop:
+    print("interrupted by", signal.Signals(stop.signum).name, held)
+"""
+
+
+@pytest.mark.skipif(not hasattr(signal, "pthread_sigmask"), reason="no signal masks")
+@pytest.mark.parametrize("kill", [False, True])
+def test_the_pool_forks_with_the_stop_signals_held_and_its_workers_without(kill):
+    """Each worker forks with SIGINT and SIGTERM blocked in the parent (its hooks run to the end);
+    a Ctrl-C sent meanwhile stops the run as the fork ends; the workers run with neither blocked
+    (a blocked SIGTERM would keep them alive past their parent's death)."""
+    done = subprocess.run(
+        [sys.executable, "-c", POOL_FORK, "kill" if kill else "run"], cwd=ROOT, env=ENV, capture_output=True,
+        text=True, timeout=HANG_GUARD_S,
+    )  # fmt: skip
+    both = "[True, 'after', True, 'after']"
+    expected = f"interrupted by SIGINT {both}\n" if kill else f"ran {both} [False]\n"
+    assert (done.returncode, done.stdout, done.stderr) == (0, expected, "")
+
+
+#: A pool broken by the stop (its worker killed) while one of its futures is cancelled.
+BROKEN_WITH_A_CANCELLED_FUTURE = """
+import os, signal, time
+from octgrasp_nlp.runtime.interrupts import Interrupted, stop_on_signals
+from octgrasp_nlp.runtime.pools import start_pool
+from octgrasp_nlp.runtime.processes import die_with_parent
+try:
+    with stop_on_signals():
+        pool = start_pool(1, die_with_parent, ())
+        try:
+            jobs = [pool.submit(time.sleep, 30) for _ in range(4)]  # the last two wait in the pool
+            while not jobs[0].running():
+                time.sleep(0.01)
+            print("cancelled", jobs[3].cancel())
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(30)
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+except Interrupted as stop:
+    print("interrupted by", signal.Signals(stop.signum).name)
+"""
+
+
+def test_a_pool_broken_by_the_stop_with_a_future_cancelled_prints_nothing():
+    """CPython before 3.12 (gh-107219) prints the pool manager thread's InvalidStateError here,
+    under the run's error line (seen once in 40 Ctrl-Cs of a batch); :mod:`pools` ignores it."""
+    done = subprocess.run(
+        [sys.executable, "-c", BROKEN_WITH_A_CANCELLED_FUTURE], cwd=ROOT, env=ENV, capture_output=True, text=True,
+        timeout=HANG_GUARD_S,
+    )  # fmt: skip
+    assert (done.returncode, done.stdout, done.stderr) == (0, "cancelled True\ninterrupted by SIGINT\n", "")
+
+
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 def test_workers_die_with_a_killed_parent(tmp_path):
     folder = _box_and_disc(tmp_path)

@@ -45,6 +45,7 @@ from ..objects.obstacles import ObstacleModel, obstacle_model
 from ..objects.placement import cut_size_warning, placement_warnings
 from ..objects.pose import Pose
 from ..runtime.deadline import NEVER, Deadline
+from ..runtime.pools import start_pool
 from ..runtime.processes import die_with_parent
 from ..runtime.progress import SearchProgress, Track
 from .compiled import start_numba
@@ -113,7 +114,7 @@ class _Workers:
     def pool(self) -> ProcessPoolExecutor | None:
         if self.count > 1 and self._pool is None:
             start_numba()  # here, once: the forked workers inherit it (compiled)
-            self._pool = ProcessPoolExecutor(self.count, initializer=_start_worker, initargs=self._initargs)
+            self._pool = start_pool(self.count, _start_worker, self._initargs)
         return self._pool
 
     def screen(self, pairs: list[tuple[Candidate, int]]) -> Iterator[bool]:

@@ -18,13 +18,25 @@ code stops at its next bytecode.
   process by the signal's default action.
 - Without it (a script), :func:`native_call` still catches a Ctrl-C during
   IPOPT, so that a KeyboardInterrupt reaches the caller instead of a result.
+
+A handler that raises can land where Python cannot propagate an exception:
+a fork's hooks (``os.register_at_fork``: logging's lock release, run when a
+pool forks its workers), a ``__del__``, a weakref callback.  Python then
+prints "Exception ignored in ..." with a traceback and goes on as if no
+signal had come.  So pools fork inside :func:`held_signals` (the signals wait
+at the kernel until the fork is done: :mod:`pools`), and within
+:func:`stop_on_signals` an :class:`Interrupted` lost that way is asked for
+again: sent once more to the main thread a moment later, it is raised at a
+later bytecode, and nothing is printed.
 """
 
 from __future__ import annotations
 
 import os
 import signal
+import sys
 import threading
+import time
 from contextlib import contextmanager
 from typing import Any, Iterator
 
@@ -34,6 +46,10 @@ from .processes import stop_children
 _pending: int | None = None
 #: Inside a :func:`native_call`: the handlers record and do not raise.
 _native = False
+#: The signal was sent again by :func:`_ask_again` (an Interrupted was lost): not a second one.
+_again = False
+#: The signals a run stops on.
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
 class Interrupted(KeyboardInterrupt):
@@ -58,15 +74,55 @@ def interrupted() -> int | None:
 
 def _stop(signum: int, frame: Any) -> None:
     """The command line's handler: record, stop the workers, raise."""
-    global _pending
-    if _pending is not None:  # a second signal while stopping: die of it
+    global _pending, _again
+    if _pending is not None and not _again:  # a second signal while stopping: die of it
         signal.signal(signum, signal.SIG_DFL)
         os.kill(os.getpid(), signum)
         return
-    _pending = signum
+    _pending, _again = signum, False
     stop_children(0.5)
     if not _native:
         raise Interrupted(signum)
+
+
+#: Seconds a lost signal waits before it is sent again: time for the main thread to leave the hook
+#: that lost it (a fork's hooks take microseconds); one handled inside a hook again is sent again.
+AGAIN_AFTER_S = 0.01
+
+
+def _ask_again(signum: int) -> None:
+    """Send the signal once more to the main thread, from a helper thread, after a moment: sent
+    at once, it would be handled while the main thread still waits in ``Thread.start``, in the
+    hook that lost it."""
+    global _again
+    time.sleep(AGAIN_AFTER_S)
+    _again = True
+    signal.pthread_kill(threading.main_thread().ident, signum)  # type: ignore[arg-type]
+
+
+def _lost_or_shown(unraisable: Any, show: Any) -> None:
+    """``sys.unraisablehook`` within :func:`stop_on_signals`: an :class:`Interrupted` raised where
+    it cannot propagate is asked for again; anything else is shown by ``show`` (the previous hook)."""
+    if isinstance(unraisable.exc_value, Interrupted) and _pending is not None:
+        threading.Thread(target=_ask_again, args=(_pending,), name="interrupt-again", daemon=True).start()
+        return
+    show(unraisable)
+
+
+@contextmanager
+def held_signals() -> Iterator[None]:
+    """Within the block, SIGINT and SIGTERM wait at the kernel (blocked), and are handled when it
+    ends: around a fork, whose hooks would lose an exception (see the module docstring).  The
+    children inherit the block; :func:`processes.die_with_parent` lifts it.  Main thread with
+    ``pthread_sigmask`` only (elsewhere a no-op)."""
+    if not hasattr(signal, "pthread_sigmask") or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    before = signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, before)  # a waiting signal is handled here
 
 
 def _record(signum: int, frame: Any) -> None:
@@ -80,18 +136,21 @@ def stop_on_signals() -> Iterator[None]:
     """Within the block, SIGINT and SIGTERM raise :class:`Interrupted` (also
     from inside IPOPT, see the module docstring); the previous handlers come
     back afterwards.  Main thread only (elsewhere a no-op)."""
-    global _pending
+    global _pending, _again
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    _pending = None
-    previous = {s: signal.signal(s, _stop) for s in (signal.SIGINT, signal.SIGTERM)}
+    _pending, _again = None, False
+    previous = {s: signal.signal(s, _stop) for s in STOP_SIGNALS}
+    shown = sys.unraisablehook
+    sys.unraisablehook = lambda unraisable: _lost_or_shown(unraisable, shown)
     try:
         yield
     finally:
+        sys.unraisablehook = shown
         for signum, handler in previous.items():
             signal.signal(signum, handler)
-        _pending = None  # acted upon: later calls in this process start afresh
+        _pending, _again = None, False  # acted upon: later calls in this process start afresh
 
 
 @contextmanager

@@ -1,7 +1,7 @@
 """Worker processes that never outlive the process that started them.
 
-:func:`die_with_parent` is the initializer of every process pool of the
-package (``ProcessPoolExecutor(..., initializer=die_with_parent)``): on Linux
+:func:`die_with_parent` is called by the initializer of every process pool
+of the package (:func:`pools.start_pool`): on Linux
 the kernel sends the worker SIGTERM when its parent dies, however it dies
 (``kill -9`` included: ``prctl(PR_SET_PDEATHSIG)``); elsewhere a daemon
 thread polls the parent's pid.  A worker leaves SIGINT to its parent (a
@@ -58,11 +58,15 @@ def die_with_parent() -> None:
     """Pool initializer: end this worker when its parent process ends.
 
     SIGTERM gets its default action (death) and SIGINT is ignored (the parent
-    stops its workers itself, see :func:`stop_children`); the parent-death
+    stops its workers itself, see :func:`stop_children`); both are then
+    unblocked (a pool forks with them blocked, :func:`interrupts.held_signals`:
+    a SIGTERM sent meanwhile kills the worker here).  The parent-death
     signal is SIGTERM on Linux, a watchdog thread elsewhere.
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if hasattr(signal, "pthread_sigmask"):  # forked inside interrupts.held_signals: lift the block
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, (signal.SIGINT, signal.SIGTERM))
     parent_process = multiprocessing.parent_process()
     parent = parent_process.pid if parent_process is not None and parent_process.pid else os.getppid()
     if not _kernel_kills_orphans(signal.SIGTERM):
