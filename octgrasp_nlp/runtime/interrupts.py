@@ -96,6 +96,8 @@ def _ask_again(signum: int) -> None:
     hook that lost it."""
     global _again
     time.sleep(AGAIN_AFTER_S)
+    if _pending is None:  # the run ended meanwhile (stop_on_signals left): nothing to stop
+        return
     _again = True
     signal.pthread_kill(threading.main_thread().ident, signum)  # type: ignore[arg-type]
 
