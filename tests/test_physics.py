@@ -210,6 +210,27 @@ def test_simulate_on_the_command_line_from_a_grasp_file(cylinder_grasps, tmp_pat
 
 
 @pytest.mark.parametrize(
+    "change",
+    [
+        ("at = [30.0, 37.5, 60.0]", "at = [31.0, 37.5, 60.0]"),  # moved 1 cm sideways
+        ("radius = 12.0", "radius = 11.0"),  # another cylinder
+    ],
+)
+def test_a_grasp_file_of_another_object_or_pose_is_refused(cylinder_grasps, tmp_path, capsys, change):
+    """A new user's slip (2026-12-21): a grasp JSON of one object simulated on another gave a
+    verdict. The sections' depths in the object given must be those the file records."""
+    _, result = cylinder_grasps
+    grasps = tmp_path / "grasps.json"
+    grasps.write_text(result.to_json())
+    other = tmp_path / "other.toml"
+    other.write_text(CYLINDER_TOML.replace(*change))
+    assert main(["simulate", str(other), "--grasps", str(grasps), "--mass", "0.5", "--seconds", "0.3"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and err.count("\n") == 1, err
+    assert "grasp 0 is not a grasp of other as posed here" in err and "(cylinder)" in err
+
+
+@pytest.mark.parametrize(
     "extra, message",
     [
         (["--seconds", "-1"], "seconds must be positive"),

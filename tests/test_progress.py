@@ -35,10 +35,12 @@ ENV = dict(os.environ, PYTHONPATH=str(ROOT), TQDM_MININTERVAL="0")
 GRASP = ["grasp", DISC, "--planes", "8", "--no-timing", "--json", "-"]
 
 
-def on_a_terminal(*args: str) -> tuple[int, str, str]:
-    """Exit code, stdout and what the terminal showed of stderr (a 120-column pty)."""
+def on_a_terminal(*args: str, columns: int = 120) -> tuple[int, str, str]:
+    """Exit code, stdout and what the terminal showed of stderr (a pty ``columns`` wide; 0: one
+    nobody gave a size, as ``script`` makes without a terminal around it)."""
     master, slave = pty.openpty()
-    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 120, 0, 0))
+    if columns:
+        fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 24, columns, 0, 0))
     command = [sys.executable, "-m", "octgrasp_nlp", *args]
     proc = subprocess.Popen(command, cwd=ROOT, env=ENV, stdout=subprocess.PIPE, stderr=slave)
     os.close(slave)
@@ -103,6 +105,18 @@ def test_a_grasp_on_a_terminal_shows_each_stage_its_counts_and_the_time_left(wor
     assert shown.endswith("\r") and shown.rsplit("\r", 2)[-2].strip() == ""  # the bar leaves no line behind
     _, piped, said = in_a_pipe(*GRASP, "--workers", workers)
     assert piped == out and said == ""  # the same answer, and no bar into a pipe
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="a Linux pty")
+def test_a_terminal_without_a_size_still_shows_the_bar():
+    """tqdm draws nothing on a terminal of 0 columns (a new user's trial under ``script``,
+    2026-12-21): the bar is then 80 columns wide."""
+    code, out, shown = on_a_terminal(*GRASP, "--workers", "1", columns=0)
+    assert code == 0 and json.loads(out)["stats"]["searched"] >= 2
+    drawn = frames(shown, "searching circles")
+    assert drawn and drawn[-1][0] == json.loads(out)["stats"]["searched"]
+    bars = [line for line in shown.split("\r") if line.startswith("disc: searching circles:")]
+    assert bars and all(len(line) <= 80 for line in bars), bars
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="a Linux pty")

@@ -60,9 +60,39 @@ def _file_analysis(path: str, data: dict, chosen: dict) -> Any:
     return analysis
 
 
-def _grasp_from_file(path: str, index: int, robot: Any) -> tuple[Any, Any, tuple[int, ...], str, Any]:
-    """Grasp ``index`` of a grasp JSON: its configuration, circle, on-circle sections, a label and
-    its hold analysis (:func:`_file_analysis`)."""
+#: How far (cm) the sections' depths in the object may differ from those a grasp JSON records for
+#: its grasp to count as one of this object in this pose: rounding, far below any other pose's.
+SAME_POSE_CM = 1e-6
+
+
+def _depths(values: Any) -> str:
+    return "[" + ", ".join(f"{float(v):.4g}" for v in values) + "]"
+
+
+def _check_same_object(path: str, index: int, chosen: dict, config: Any, model: Any, obj: Any, robot: Any) -> None:
+    """Refuse grasp ``index`` of the JSON at ``path`` (``chosen``, with the file's ``object``
+    name) where it was found on another object or pose: its sections' depths in ``obj`` (the
+    exact check, as the search measured them) must be the file's ``penetration_cm``."""
+    import numpy as np  # deferred: numpy (see cli)
+
+    from ..objects.collision import ObjectModel, check_contact  # deferred: fcl, libigl
+
+    try:
+        recorded = np.asarray(chosen["penetration_cm"], dtype=float).reshape(robot.n_sections)
+    except (KeyError, TypeError, ValueError) as exc:
+        raise InputError(f"--grasps {path}: grasp {index} is malformed ({exc})") from None
+    here = check_contact(ObjectModel(obj.mesh), config, robot.width, robot.delta, model.first_on_circle).penetration
+    if not np.allclose(here, recorded, rtol=0.0, atol=SAME_POSE_CM):
+        raise InputError(
+            f"--grasps {path}: grasp {index} is not a grasp of {obj.name} as posed here: its sections sink "
+            f"{_depths(recorded)} cm into the object it was found on ({chosen.get('object')}), "
+            f"{_depths(here)} cm into this one; give the mesh and the pose options it was found with"
+        )
+
+
+def _grasp_from_file(path: str, index: int, robot: Any, obj: Any) -> tuple[Any, Any, tuple[int, ...], str, Any]:
+    """Grasp ``index`` of a grasp JSON, checked to be a grasp of ``obj`` as posed: its
+    configuration, circle, on-circle sections, a label and its hold analysis (:func:`_file_analysis`)."""
     import numpy as np  # deferred: numpy (see cli)
 
     from ..core.circle import ObjectCircle  # deferred: numpy
@@ -75,6 +105,7 @@ def _grasp_from_file(path: str, index: int, robot: Any) -> tuple[Any, Any, tuple
         model = GraspModel(int(chosen["model"]), robot.n_sections)
     except (KeyError, TypeError, ValueError) as exc:
         raise InputError(f"--grasps {path}: grasp {index} is malformed ({exc})") from None
+    _check_same_object(path, index, {**chosen, "object": data.get("object")}, config, model, obj, robot)
     label = f"grasp {index} of {path} (model {model.number})"
     return config, circle, tuple(model.on_circle), label, _file_analysis(path, data, chosen)
 
@@ -100,7 +131,7 @@ def _check_from_file(args: argparse.Namespace, obj: Any, robot: Any, settings: d
     from ..objects.mass import object_mass  # deferred: trimesh
     from ..physics.check import simulate_configuration  # deferred: the physics layer
 
-    config, circle, on_circle, label, analysis = _grasp_from_file(args.grasps, args.index, robot)
+    config, circle, on_circle, label, analysis = _grasp_from_file(args.grasps, args.index, robot, obj)
     mass, _ = object_mass(obj.mesh, obj.name, settings["mass"], settings["density"], obj.mass_kg, obj.density_kg_m3)
     check = simulate_configuration(
         config, circle, on_circle, obj.mesh, robot, mass_kg=mass.mass_kg, friction=settings["friction"],

@@ -14,6 +14,7 @@ terminal and ``--quiet`` is not given).
 
 from __future__ import annotations
 
+import os
 import sys
 from typing import Any, Callable, Iterable, Iterator, TypeVar
 
@@ -24,6 +25,24 @@ T = TypeVar("T")
 #: ``track(items, stage, total, unit)``: the items, counted as a stage of a progress bar
 #: (:meth:`SearchProgress.track`); :func:`untracked` counts nothing.
 Track = Callable[[Iterable[Any], str, int, str], Iterable[Any]]
+
+
+#: The terminal size the bars assume where the terminal reports none: columns, rows.
+FALLBACK_SIZE = (80, 24)
+
+
+def bar_size() -> dict[str, Any]:
+    """tqdm's size arguments: the terminal's, followed as it is resized; or a fixed
+    :data:`FALLBACK_SIZE` where stderr's terminal reports 0 columns (a pseudo-terminal nobody
+    gave a size: ``script`` run without a terminal around it, some IDE consoles), on which tqdm
+    draws nothing at all (it takes the terminal for -1 rows high)."""
+    try:
+        columns = os.get_terminal_size(sys.stderr.fileno()).columns
+    except (OSError, ValueError, AttributeError):  # not a terminal, or stderr replaced
+        columns = 0
+    if columns > 0:
+        return {"dynamic_ncols": True}
+    return {"ncols": FALLBACK_SIZE[0], "nrows": FALLBACK_SIZE[1]}
 
 
 def untracked(items: Iterable[T], stage: str, total: int, unit: str) -> Iterable[T]:
@@ -50,7 +69,7 @@ class BatchProgress:
 
     def __init__(self, total: int, shown: bool) -> None:
         self.total, self.done, self.failed, self.running = total, 0, 0, 0
-        self.bar: Any = tqdm(total=total, desc="jobs", unit="job", dynamic_ncols=True) if shown else None
+        self.bar: Any = tqdm(total=total, desc="jobs", unit="job", **bar_size()) if shown else None
 
     def __enter__(self) -> BatchProgress:
         return self
@@ -108,7 +127,7 @@ class SearchProgress:
             return
         if self.bar is None:
             desc = f"{self.name}: {what}"
-            self.bar = tqdm(total=total, desc=desc, unit=unit, leave=False, dynamic_ncols=True, file=sys.stderr)
+            self.bar = tqdm(total=total, desc=desc, unit=unit, leave=False, file=sys.stderr, **bar_size())
             return
         self.bar.unit = unit
         self.bar.set_description_str(f"{self.name}: {what}", refresh=False)
