@@ -119,6 +119,23 @@ def test_only_side_files_is_an_error_naming_them(tmp_path, capsys):
     )
 
 
+def test_a_folder_names_the_subfolders_it_skips_and_a_double_star_takes_them(tmp_path, capsys):
+    """pybullet_data keeps torus/ beside duck.obj: a folder's batch said nothing of the subfolder,
+    and ``DIR/**/*.obj`` took only the subfolder's files (a new user's trial, 2026-12-21)."""
+    folder = tmp_path / "data"
+    (folder / "torus").mkdir(parents=True)
+    far_box(folder / "plate.obj")
+    far_box(folder / "torus" / "ring.obj", 600.0)
+    said: list[str] = []
+    assert [j.path.name for j in collect_jobs(folder, {}, on_message=said.append)] == ["plate.obj"]
+    assert said == [f"{folder}: skipped 1 folder, whose files {folder / '**' / '*'} would take: torus"]
+    said.clear()
+    jobs = collect_jobs(str(folder / "**" / "*.obj"), {}, on_message=said.append)
+    assert [j.path.relative_to(folder).as_posix() for j in jobs] == ["plate.obj", "torus/ring.obj"] and said == []
+    assert main(["batch", str(tmp_path / "nowhere"), "--out", str(tmp_path / "out.jsonl")]) == 2
+    assert capsys.readouterr().err == f"error: no such file or folder: {tmp_path / 'nowhere'}\n"
+
+
 def test_a_manifest_naming_a_side_file_still_errors_for_it(tmp_path):
     tray_folder(tmp_path)  # the files the manifest names
     manifest = tmp_path / "jobs.jsonl"

@@ -130,29 +130,46 @@ def is_object_file(path: Path) -> bool:
 
 
 def skipped_message(target: str | Path, skipped: list[Path]) -> str:
-    """The one line that names the files of a folder or glob a batch skips (the first
-    :data:`SHOWN_ERRORS`, then how many more): by name in a folder, as matched by a glob."""
-    names = [p.name if Path(target).is_dir() else str(p) for p in skipped]
-    more = f" and {len(names) - SHOWN_ERRORS} more" if len(names) > SHOWN_ERRORS else ""
-    noun = "file that is neither a mesh" if len(names) == 1 else "files that are neither meshes"
-    shown = ", ".join(names[:SHOWN_ERRORS])
-    return f"skipped {len(names)} {noun} trimesh reads nor object files ([object] TOML): {shown}{more}"
+    """The one line that names the files and folders of a folder or glob a batch skips (the
+    first :data:`SHOWN_ERRORS` of each, then how many more): by name in a folder, as matched by
+    a glob.  A folder's files are not taken (a glob with ``**`` takes them): the line says so."""
+    in_folder = Path(target).is_dir()
+    folders = [p for p in skipped if p.is_dir()]
+    parts = []
+    for kind, paths in (("file", [p for p in skipped if not p.is_dir()]), ("folder", folders)):
+        if not paths:
+            continue
+        names = [p.name if in_folder else str(p) for p in paths]
+        more = f" and {len(names) - SHOWN_ERRORS} more" if len(names) > SHOWN_ERRORS else ""
+        shown = ", ".join(names[:SHOWN_ERRORS])
+        if kind == "file":
+            noun = "file that is neither a mesh" if len(names) == 1 else "files that are neither meshes"
+            parts.append(f"skipped {len(names)} {noun} trimesh reads nor object files ([object] TOML): {shown}{more}")
+        else:
+            noun = "folder" if len(names) == 1 else "folders"
+            pattern = Path(target) / "**" / "*" if in_folder else "a pattern with **"
+            parts.append(f"skipped {len(names)} {noun}, whose files {pattern} would take: {shown}{more}")
+    return "; ".join(parts)
 
 
 def batch_files(target: str | Path, exclude: Iterable[str | Path] = ()) -> tuple[list[Path], list[Path]]:
-    """The object files (:func:`is_object_file`) of a folder (hidden files left out) or a
-    glob, sorted, without the files of ``exclude`` (compared by resolved path); and the
-    other files, skipped.  No object file at all is an InputError (naming the skipped)."""
+    """The object files (:func:`is_object_file`) of a folder (hidden ones left out, its
+    subfolders not entered) or a glob (``**``: any depth of folders, none included), sorted,
+    without the files of ``exclude`` (compared by resolved path); and the other files and the
+    folders, skipped.  No object file at all is an InputError (naming the skipped), and so is
+    a path, not a glob, that does not exist."""
     folder = Path(target)
     if folder.is_dir():
-        files = sorted(p for p in folder.iterdir() if p.is_file() and not p.name.startswith("."))
+        found = sorted(p for p in folder.iterdir() if not p.name.startswith("."))
+    elif not glob.has_magic(str(target)) and not folder.exists():
+        raise InputError(f"no such file or folder: {target}")
     else:
-        files = sorted(Path(p) for p in glob.glob(str(target)))
+        found = sorted(Path(p) for p in glob.glob(str(target), recursive=True))
     skip = {os.path.realpath(p) for p in exclude}
-    files = [p for p in files if os.path.realpath(p) not in skip]
+    files = [p for p in found if p.is_file() and os.path.realpath(p) not in skip]
     kinds = [is_object_file(p) for p in files]
     objects = [p for p, kind in zip(files, kinds) if kind]
-    skipped = [p for p, kind in zip(files, kinds) if not kind]
+    skipped = [p for p, kind in zip(files, kinds) if not kind] + [p for p in found if p.is_dir()]
     if not objects:
         raise InputError(f"no objects match {target}" + (f": {skipped_message(target, skipped)}" if skipped else ""))
     return objects, skipped
