@@ -389,3 +389,21 @@ def test_csv_cells_of_the_world_are_parsed_or_named_in_one_line():
         check_support("high")
     with pytest.raises(InputError, match=r"^clearance must be a number of cm >= 0, got -1.0$"):
         check_clearance("-1")
+
+
+def test_a_missing_mesh_says_which_option_or_key_named_it(tmp_path, capsys):
+    """A new user's trial (2026-12-21): "no such file: nosuch.stl" alone, for an --obstacle or a
+    TOML's file key, left them to guess which input named it."""
+    (tmp_path / "obj.toml").write_text('[object]\nshape = "mesh"\nfile = "nosuch.stl"\n')
+    (tmp_path / "walled.toml").write_text(
+        '[object]\nshape = "sphere"\nradius = 10.0\n\n[[obstacle]]\nfile = "nosuch.stl"\n'
+    )
+    missing = str(tmp_path / "nosuch.stl")
+    cases = [
+        ([str(DISC), "--obstacle", missing], f"--obstacle: no such file: {missing}"),
+        ([str(tmp_path / "obj.toml")], f"{tmp_path / 'obj.toml'}: [object] file: no such file: {missing}"),
+        ([str(tmp_path / "walled.toml")], f"{tmp_path / 'walled.toml'}: [[obstacle]] 1 file: no such file: {missing}"),
+    ]
+    for args, message in cases:
+        assert main(["grasp", *args, "--planes", "4"]) == 2
+        assert capsys.readouterr().err == f"error: {message}\n"

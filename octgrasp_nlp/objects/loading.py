@@ -221,6 +221,14 @@ def unreadable_mesh(path: Path, exc: Exception) -> InputError:
     return InputError(f"cannot read {path}: it is not a valid {kind} file (damaged, or another format)")
 
 
+def _mesh_named(path: str | Path, named_by: str) -> trimesh.Trimesh:
+    """:func:`load_mesh` of a mesh another input names (an option, a TOML key): its error says which."""
+    try:
+        return load_mesh(path)
+    except InputError as exc:
+        raise InputError(f"{named_by}: {exc}") from None
+
+
 def load_mesh(path: str | Path, units: str = "cm") -> trimesh.Trimesh:
     """Load a mesh file as one mesh, its coordinates read in ``units`` and returned in cm:
     a regular file of at most :data:`limits.MAX_MESH_BYTES`."""
@@ -503,7 +511,7 @@ def load_object(
 def _in_world(obj: GraspObject, own: list[tuple[str, trimesh.Trimesh]], world: World) -> GraspObject:
     """The object with its obstacles placed by its pose: the file's own (cm, object frame),
     the world's files (in the object's units and scale) and the support."""
-    files = [(Path(p).stem, in_cm(load_mesh(p), obj.units, obj.scale)) for p in world.obstacles]
+    files = [(Path(p).stem, in_cm(_mesh_named(p, "--obstacle"), obj.units, obj.scale)) for p in world.obstacles]
     obstacles = [placed(name, mesh, obj.transform) for name, mesh in own + files]
     if world.support is not None:
         obstacles.append(support_slab(obj.mesh, None if world.support is True else float(world.support)))
@@ -544,7 +552,7 @@ def obstacle_tables(data: Mapping[str, Any], path: Path, units: str, scale: floa
         if shape == "mesh":
             if not isinstance(table.get("file"), str):
                 raise InputError(f'{where} shape = "mesh" needs file = "..."')
-            mesh = in_cm(load_mesh(path.parent / table["file"]), units, scale)
+            mesh = in_cm(_mesh_named(path.parent / table["file"], f"{path}: {where} file"), units, scale)
         else:
             mesh = primitive(shape, table, units, scale)
         given = _file_vector(table, "translation")
@@ -579,7 +587,7 @@ def _file_object(path: Path, shape: str, table: Mapping[str, Any], pose: Pose) -
     if shape == "mesh":
         if not isinstance(table.get("file"), str):
             raise InputError('[object] shape = "mesh" needs file = "..."')
-        return in_cm(load_mesh(path.parent / table["file"]), unit, factor), final
+        return in_cm(_mesh_named(path.parent / table["file"], f"{path}: [object] file"), unit, factor), final
     return primitive(shape, table, unit, factor), final  # built in cm, its sizes read in the unit and scaled
 
 
