@@ -209,6 +209,21 @@ def test_simulate_on_the_command_line_from_a_grasp_file(cylinder_grasps, tmp_pat
     assert "out of range" in capsys.readouterr().err
 
 
+def test_an_object_without_a_grasp_is_an_infeasible_answer_not_an_error(tmp_path, capsys):
+    """A valid object the arm cannot grasp (out of reach) has nothing to simulate: exit 0, the
+    search's reason, and a JSON whose status says so."""
+    pytest.importorskip("elastica", reason="the physics check needs the [physics] extra")
+    path = tmp_path / "cylinder.toml"
+    path.write_text(CYLINDER_TOML.replace("at = [30.0, 37.5, 60.0]", "at = [500.0, 0.0, 0.0]"))
+    assert main(["simulate", str(path), "--planes", "4"]) == 0
+    said = capsys.readouterr()
+    assert said.out.startswith("cylinder: infeasible: no grasp to simulate: every cut's circle is out of reach")
+    assert said.out.count("\n") == 1
+    assert main(["simulate", str(path), "--planes", "4", "--json", "-"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["status"] == "infeasible" and "out of reach" in out["reason"] and "simulation" not in out
+
+
 @pytest.mark.parametrize(
     "change",
     [

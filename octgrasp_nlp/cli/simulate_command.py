@@ -142,13 +142,14 @@ def _check_from_file(args: argparse.Namespace, obj: Any, robot: Any, settings: d
 
 
 def _check_from_search(args: argparse.Namespace, obj: Any, robot: Any, settings: dict, simulation: Any) -> tuple:
-    """The check of grasp ``--index`` of a search of the object with the grasp options."""
+    """The check of grasp ``--index`` of a search of the object with the grasp options and its
+    label; None and the reason when the search finds no grasp."""
     from ..grasping.pipeline import grasp_object  # deferred: casadi, scipy, trimesh, fcl
     from ..physics.check import simulate_grasp  # deferred: the physics layer
 
     result = grasp_object(obj, robot=robot, **settings)
-    if not result.grasps:
-        raise InputError(f"{obj.name} has no grasp to simulate: {result.reason or result.status}")
+    if not result.grasps:  # an answer, not an error: there is no wrap to simulate
+        return None, f"no grasp to simulate: {result.reason or result.status}"
     if args.index >= len(result.grasps):
         raise InputError(f"grasp index {args.index} is out of range: {obj.name} has {len(result.grasps)} grasp(s)")
     check = simulate_grasp(result, args.index, squeeze_N=args.squeeze, tighten=args.tighten, settings=simulation)
@@ -176,13 +177,19 @@ def run_simulate_command(
         warn(f"warning: {note}")
     run = _check_from_file if args.grasps else _check_from_search
     check, label = run(args, obj, robot, settings, simulation)
-    out = {"object": obj.name, "grasp": label, "settings": simulation.to_dict(), **check.to_dict(not args.no_timing)}
+    if check is None:  # infeasible: the reason is the label
+        out = {"object": obj.name, "status": "infeasible", "reason": label, "settings": simulation.to_dict()}
+        if args.plot:
+            warn(f"warning: no picture written to {args.plot}: {label}")
+    else:
+        checked = check.to_dict(not args.no_timing)
+        out = {"object": obj.name, "status": "ok", "grasp": label, "settings": simulation.to_dict(), **checked}
+        if args.plot:
+            plot_hold(check, args.plot, f"{obj.name}: {label}")
     text = json.dumps(out, indent=2, allow_nan=False)
     if args.json == "-":
         say(text)
     elif args.json:
         write_atomic(args.json, (text + "\n").encode())
-    if args.plot:
-        plot_hold(check, args.plot, f"{obj.name}: {label}")
     if args.json != "-":
-        say(f"{obj.name}: {label}: {check.table()}")
+        say(f"{obj.name}: infeasible: {label}" if check is None else f"{obj.name}: {label}: {check.table()}")
