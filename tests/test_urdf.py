@@ -76,3 +76,29 @@ def test_an_uneven_visual_scale_beside_a_collision_mesh_is_not_the_one_taken(tmp
     assert main(["grasp", str(path), "--planes", "2"]) == 2
     err = capsys.readouterr().err
     assert "its collision mesh is" in err and "visual mesh" not in err
+
+
+def test_a_collision_primitive_is_said_as_the_object_table_that_grasps_it(tmp_path, capsys):
+    """pybullet_data's cube.urdf and sphere2.urdf collide as primitives beside a visual mesh (a new
+    user's trial, 2026-12-21: the advice named only the visual mesh, which was not beside the URDF)."""
+    cube = tmp_path / "cube.urdf"
+    cube.write_text(
+        '<robot name="cube"><link name="base"><visual><geometry><mesh filename="cube.obj" scale="1 1 1"/>'
+        '</geometry></visual><collision><geometry><box size="0.2 0.3 0.4"/></geometry></collision></link></robot>'
+    )
+    can = tmp_path / "can.urdf"
+    can.write_text(
+        '<robot name="can"><link name="base"><collision><geometry><cylinder radius="0.05" length="0.25"/>'
+        "</geometry></collision></link></robot>"
+    )
+    assert main(["grasp", str(cube)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"its visual mesh is {tmp_path / 'cube.obj'} (not there) at scale 1" in err
+    assert err.endswith(
+        'its collision shape is a box: an [object] table with shape = "box", extents = [20, 30, 40] (cm) grasps it\n'
+    )
+    assert main(["grasp", str(can)]) == 2
+    assert capsys.readouterr().err == (
+        f"error: {can} is a URDF, not a mesh: its collision shape is a cylinder: an [object] table with "
+        'shape = "cylinder", radius = 5, height = 25 (cm) grasps it\n'
+    )

@@ -76,18 +76,46 @@ def urdf_meshes(urdf: str | Path) -> dict[str, tuple[Path, float]]:
     return found
 
 
+def _collision_primitive(urdf: Path) -> str | None:
+    """The URDF's first collision geometry when it is a primitive (sphere, box, cylinder), said as
+    the ``[object]`` table that grasps it (sizes in cm, from the URDF's metres); else None."""
+    try:
+        geometry = ET.parse(urdf).getroot().find("./link/collision/geometry")
+        shape = next(iter(geometry)) if geometry is not None else None
+        if shape is None:
+            return None
+        if shape.tag == "sphere":
+            sizes = f"radius = {100 * float(shape.get('radius', '')):g}"
+        elif shape.tag == "box":
+            sizes = f"extents = [{', '.join(f'{100 * float(v):g}' for v in shape.get('size', '').split())}]"
+        elif shape.tag == "cylinder":
+            radius, length = 100 * float(shape.get("radius", "")), 100 * float(shape.get("length", ""))
+            sizes = f"radius = {radius:g}, height = {length:g}"
+        else:
+            return None
+    except (ET.ParseError, OSError, ValueError):
+        return None
+    return f'its collision shape is a {shape.tag}: an [object] table with shape = "{shape.tag}", {sizes} (cm) grasps it'
+
+
 def urdf_advice(urdf: Path) -> InputError:
-    """The error for a URDF given where a mesh is expected: the command that grasps its mesh."""
+    """The error for a URDF given where a mesh is expected: the command that grasps its mesh (or
+    the ``[object]`` table of its collision primitive, which a simulator holds)."""
+    primitive = _collision_primitive(urdf)
     try:
         meshes = urdf_meshes(urdf)
     except InputError as exc:
+        if primitive is not None:
+            return InputError(f"{urdf} is a URDF, not a mesh: {primitive}")
         return InputError(f"{urdf} is a URDF, not a mesh, and no mesh can be read from it: {exc}")
     kind = _taken(meshes)
     mesh, scale = meshes[kind]
     other = meshes.get("visual") if kind == "collision" else None
     # the collision mesh is the shape a simulator holds; a visual mesh that differs is named too
     also = f"; its visual mesh is {other[0]} at scale {other[1]:g}" if other and other[0] != mesh else ""
-    return InputError(
-        f"{urdf} is a URDF, not a mesh: its {kind} mesh is {mesh} at scale {scale:g} (metres){also}; grasp "
-        f"that mesh with --units m --scale {scale:g} (and --at X Y Z to place it in reach)"
+    missing = "" if mesh.is_file() else " (not there)"
+    advice = (
+        f"{urdf} is a URDF, not a mesh: its {kind} mesh is {mesh}{missing} at scale {scale:g} (metres){also}; "
+        f"grasp that mesh with --units m --scale {scale:g} (and --at X Y Z to place it in reach)"
     )
+    return InputError(advice if primitive is None else f"{advice}; {primitive}")
