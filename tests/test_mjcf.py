@@ -77,3 +77,14 @@ def test_another_xml_is_still_a_file_trimesh_cannot_read(tmp_path, capsys):
     path.write_text("<notes><note>a</note></notes>")
     err = _error(["grasp", str(path)], capsys)
     assert err.startswith(f"error: cannot read {path}") and "MuJoCo" not in err
+
+
+def test_a_msh_given_itself_names_the_mesh_beside_it(tmp_path, capsys):
+    """robosuite's milk.msh given directly (not through milk.xml): trimesh does not read MuJoCo's
+    binary meshes; the .stl beside it is named (a new user's trial, 2026-12-21)."""
+    (tmp_path / "milk.msh").write_bytes(b"\x00\x01binary")
+    assert main(["grasp", str(tmp_path / "milk.msh")]) == 2
+    assert capsys.readouterr().err == f"error: cannot read {tmp_path / 'milk.msh'}: trimesh does not read MSH files\n"
+    trimesh.creation.box((1.0, 1.0, 1.0)).export(tmp_path / "milk.stl")
+    assert main(["grasp", str(tmp_path / "milk.msh")]) == 2
+    assert capsys.readouterr().err.endswith("trimesh does not read MSH files; beside it: milk.stl\n")

@@ -30,6 +30,7 @@ of mass of a watertight mesh, else the centroid of its surface
 
 from __future__ import annotations
 
+import glob
 import importlib.util
 import math
 import sys
@@ -214,8 +215,11 @@ def unreadable_mesh(path: Path, exc: Exception) -> InputError:
         return InputError(f"cannot read {path}: it is neither a binary {kind} file nor UTF-8 text")
     if isinstance(exc, MemoryError):
         return InputError(f"cannot read {path}: it would need more memory than there is")
-    if isinstance(exc, ValueError) and str(exc) and "not supported" in str(exc):
-        return InputError(f"cannot read {path}: trimesh does not read {kind} files")
+    if isinstance(exc, (ValueError, NotImplementedError)) and str(exc) and "not supported" in str(exc):
+        # robosuite keeps each MuJoCo .msh beside the .stl it was made from: name the one to give
+        beside = sorted(p.name for p in path.parent.glob(f"{glob.escape(path.stem)}.*") if p != path and mesh_file(p))
+        also = f"; beside it: {', '.join(beside)}" if beside else ""
+        return InputError(f"cannot read {path}: trimesh does not read {kind} files{also}")
     if type(exc) in (ValueError, NotImplementedError) and str(exc):  # trimesh's own messages are words
         return InputError(f"cannot read {path} as a mesh: {str(exc).splitlines()[0]}")
     return InputError(f"cannot read {path}: it is not a valid {kind} file (damaged, or another format)")
