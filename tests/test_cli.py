@@ -75,6 +75,21 @@ def test_bad_arguments_exit_2_with_one_line(args, capsys):
     assert err.startswith("error: ") and err.count("\n") == 1, err
 
 
+@pytest.mark.parametrize(
+    "args, said",
+    [
+        (["grasp", "problems/objects/box.toml", "--plnaes", "8"], "--plnaes 8 (did you mean --planes?)"),
+        (["batch", "problems/objects", "--out", "o.jsonl", "--wokers=2"], "--wokers=2 (did you mean --workers?)"),
+        (["solve", ROW1, "--objetcive", "min-s1"], "--objetcive min-s1 (did you mean --objective?)"),
+        (["grasp", "problems/objects/box.toml", "--zzz", "8"], "--zzz 8"),  # nothing near: no guess
+    ],
+)
+def test_a_mistyped_option_is_told_the_commands_nearest(args, said, capsys):
+    """The nearest option of the command given (a TOML's or manifest's keys already got one)."""
+    assert main(args) == 2
+    assert capsys.readouterr().err == f"error: unrecognized arguments: {said}\n"
+
+
 def test_no_traceback_from_the_console_process(tmp_path):
     proc = subprocess.run(
         [sys.executable, "-m", "octgrasp_nlp", "solve", _bad(tmp_path, "model = = 1")], capture_output=True, text=True

@@ -8,6 +8,7 @@ argument error answer at once (:mod:`cli` runs the commands).
 from __future__ import annotations
 
 import argparse
+import difflib
 import math
 from typing import Any
 
@@ -29,10 +30,29 @@ SCENE_HELP = "write a 3-D scene of {what}: PATH.glb (glTF) or PATH.html (opens o
 
 
 class CommandParser(argparse.ArgumentParser):
-    """argparse that reports a usage error as one line and exit code 2."""
+    """argparse that reports a usage error as one line and exit code 2, an unknown option with
+    the command's nearest one (``--plnaes``: did you mean --planes?)."""
 
     def error(self, message: str) -> None:  # type: ignore[override]
         raise InputError(message)
+
+    def parse_args(self, args: Any = None, namespace: Any = None) -> argparse.Namespace:  # type: ignore[override]
+        parsed, extras = self.parse_known_args(args, namespace)
+        if extras:
+            self.error(f"unrecognized arguments: {' '.join(extras)}{self._nearest(parsed, extras)}")
+        return parsed
+
+    def _nearest(self, parsed: argparse.Namespace, extras: list[str]) -> str:
+        """`` (did you mean --x?)`` for the first unknown option near one of the command's."""
+        commands = next((a.choices for a in self._actions if isinstance(a, argparse._SubParsersAction)), {})
+        parser = commands.get(getattr(parsed, "command", None), self)
+        known = [o for a in parser._actions for o in a.option_strings if o.startswith("--")]
+        for extra in extras:
+            if extra.startswith("--"):
+                near = difflib.get_close_matches(extra.split("=", 1)[0], known, n=1, cutoff=0.7)
+                if near:
+                    return f" (did you mean {near[0]}?)"
+        return ""
 
 
 def number(text: str) -> float:
