@@ -20,7 +20,6 @@ from typing import Any, Mapping, Sequence
 from tqdm import tqdm
 
 from ..core.errors import InputError, UnsupportedMethod
-from ..core.jit import announce_compilation
 from ..core.limits import MAX_WORKERS
 from ..core.options import GraspOptions
 from ..runtime.atomicio import write_atomic
@@ -362,6 +361,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             if isinstance(args, int):
                 return args
             if sys.stderr.isatty() and not getattr(args, "quiet", False):  # where the progress bars are
+                from ..core.jit import announce_compilation  # deferred: numba, numpy (see above)
+
                 announce_compilation(lambda note: tqdm.write(note, file=sys.stderr))
             with said_in_one_line(args.debug):
                 COMMANDS[args.command](args)

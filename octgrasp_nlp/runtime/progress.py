@@ -134,9 +134,12 @@ class SearchProgress:
         self.bar.reset(total=total)
 
     def advance(self, done: int = 1) -> None:
-        """Count ``done`` more items of the stage as done."""
+        """Count ``done`` more items of the stage as done; a stage done is drawn done (tqdm skips
+        drawing an update that comes soon after another, or is smaller than those before it)."""
         if self.bar is not None and done:
             self.bar.update(done)
+            if self.bar.total is not None and self.bar.n >= self.bar.total:
+                self.bar.refresh()
 
     def track(self, items: Iterable[T], what: str, total: int, unit: str = "circle") -> Iterator[T]:
         """``items`` (``total`` of them) as a stage: each one counted once the consumer asks for the next."""
