@@ -19,6 +19,7 @@ is in use, and both print a traceback under the run's one ``error:`` line:
 
 from __future__ import annotations
 
+import multiprocessing
 import sys
 import threading
 from concurrent.futures import InvalidStateError, ProcessPoolExecutor
@@ -60,11 +61,14 @@ def start_pool(count: int, initializer: Callable[..., None], initargs: tuple[Any
     Returns
     -------
     concurrent.futures.ProcessPoolExecutor
-        With its workers forked (start method fork: the first job forks them
-        all, here, with SIGINT and SIGTERM held).
+        With start method fork (Linux before Python 3.14), its workers forked
+        now, all at the first job, with SIGINT and SIGTERM held; with spawn or
+        forkserver (no fork of this process) as the pool starts them.
     """
     _ignore_cancelled_future_race()
+    if multiprocessing.get_start_method() != "fork":  # spawn, forkserver: this process does not fork
+        return ProcessPoolExecutor(count, initializer=initializer, initargs=initargs)
     with held_signals():  # a signal during the fork's hooks would be lost (see the module docstring)
         pool = ProcessPoolExecutor(count, initializer=initializer, initargs=initargs)
-        pool.submit(int)  # a job that does nothing: it starts the workers
+        pool.submit(int)  # a job that does nothing: it forks the workers
     return pool
