@@ -65,3 +65,33 @@ def test_options_values_are_the_api_and_keywords_still_work():
     assert one.to_json(timing=False) == two.to_json(timing=False) and one.grasps
     with pytest.raises(InputError, match="not both"):
         grasp(disc, planes=4, options=GraspOptions(planes=4))
+
+
+def test_a_script_s_wrong_types_are_input_errors_not_attribute_errors():
+    """A new user's scripts (2026-12-21): a dict as pose or options and a path as robot raised
+    AttributeError deep inside; numbers as text passed in vectors while refused as scalars; a
+    placement given with a GraspObject was dropped without a word."""
+    import numpy as np
+    import trimesh
+
+    from octgrasp_nlp import InputError, grasp, load_object
+    from octgrasp_nlp.objects.pose import Pose
+
+    ball = trimesh.creation.icosphere(subdivisions=2, radius=0.15)
+    disc = load_object("problems/objects/disc.toml")
+    cases = [
+        (lambda: grasp(ball, pose={"units": "m"}), "pose must be a Pose (objects.Pose(units=..., at=...)), not dict"),
+        (lambda: grasp(ball, options={"planes": 8}), "options must be a GraspOptions (or give its fields as keywords)"),
+        (lambda: grasp(ball, units="m", at=(30, 37.5, 60), robot="problems/arm4.toml", planes=4), "robot must be a"),
+        (lambda: grasp(ball, units="m", at=("30", "37.5", "60")), "at (cm) must be three numbers, got ('30'"),
+        (lambda: Pose(rotation=("0", "0", "1")), "rotation vector (rad) must be three numbers"),
+        (lambda: Pose(at="306"), "at (cm) must be three numbers, got '306'"),
+        (lambda: grasp(disc, at=(30, 37.5, 60)), "at given with a GraspObject, which is posed already: give it to"),
+        (lambda: grasp(disc, units="m", scale=2.0), "units, scale given with a GraspObject"),
+    ]
+    for call, message in cases:
+        with pytest.raises(InputError) as raised:
+            call()
+        assert str(raised.value).startswith(message) or message in str(raised.value), str(raised.value)
+    # numbers, numpy's included, are still numbers
+    assert Pose(at=np.array([30.0, 37.5, 60.0])).at == Pose(at=(30, 37.5, np.float32(60.0))).at == (30.0, 37.5, 60.0)

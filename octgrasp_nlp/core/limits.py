@@ -125,9 +125,13 @@ def check_scale(value: Any, what: str = "scale") -> float:
 
 def bounded_vector(value: Any, what: str, limit: float) -> tuple[float, float, float]:
     """Three finite numbers whose Euclidean norm is at most ``limit``, else
-    an InputError naming ``what``; accepts lists, tuples and numpy arrays."""
+    an InputError naming ``what``; accepts lists, tuples and numpy arrays (not text: "30" is
+    not a number here, as it is not for the scalar settings)."""
     try:
-        items = [float(v) for v in value]
+        raw = list(value) if not isinstance(value, (str, bytes)) else None
+        if raw is None or any(isinstance(v, (str, bytes, bool)) for v in raw):
+            raise TypeError
+        items = [float(v) for v in raw]
     except (TypeError, ValueError):
         raise InputError(f"{what} must be three numbers, got {value!r}") from None
     if len(items) != 3:

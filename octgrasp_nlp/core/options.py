@@ -292,5 +292,9 @@ def grasp_options(options: GraspOptions | None, settings: Mapping[str, Any]) -> 
     """The search settings given as one value or as keywords (:func:`check_settings`), not both."""
     if options is not None and settings:
         raise InputError("give the grasp settings as options=GraspOptions(...) or as keywords, not both")
+    if options is not None and not isinstance(options, GraspOptions):
+        raise InputError(
+            f"options must be a GraspOptions (or give its fields as keywords), not {type(options).__name__}"
+        )
     check_settings(settings, ("robot", "progress", "options"))
     return GraspOptions(**settings) if options is None else options

@@ -34,6 +34,7 @@ import numpy as np
 import trimesh
 
 from ..core.circle import model_radii
+from ..core.errors import InputError
 from ..core.models import GraspModel
 from ..core.options import GraspOptions, check_settings, grasp_options
 from ..core.robot import Robot, octarm
@@ -439,6 +440,10 @@ def grasp_object(
     GraspResult
     """
     options = grasp_options(options, settings)
+    if robot is not None and not isinstance(robot, Robot):
+        raise InputError(
+            f"robot must be a Robot (octgrasp_nlp.load_robot(path) reads a robot file), not {type(robot).__name__}"
+        )
     started = time.perf_counter()
     deadline = Deadline.after(options.time_limit)
     robot, obj, mass = _weighed(obj, robot, options)  # the caller's object is left as it was
@@ -506,6 +511,14 @@ def grasp(
     # the placement keywords, besides the settings: named in the error of a bad keyword
     check_settings({k: v for k, v in settings.items() if k not in ("options", "progress")}, PLACEMENT_KEYWORDS)
     if isinstance(target, GraspObject):
+        placed = {"pose": pose, "grasp_point": grasp_point, "units": units, "at": at, "scale": scale}
+        given = [k for k, v in placed.items() if v is not None]
+        if given:  # a GraspObject is posed already: these would be ignored
+            raise InputError(
+                f"{', '.join(given)} given with a GraspObject, which is posed already: give "
+                f"{'it' if len(given) == 1 else 'them'} to load_object or make_object, or give grasp() the "
+                "path or the mesh"
+            )
         obj = target
     elif isinstance(target, (trimesh.Trimesh, str, Path)):
         place = Pose.of(pose, grasp_point=grasp_point, at=at, units=units, scale=scale)

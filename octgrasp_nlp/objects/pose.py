@@ -105,6 +105,8 @@ class Pose:
         unknown = sorted(set(keywords) - set(KEYS))
         if unknown:
             raise TypeError(f"unknown pose keywords: {', '.join(unknown)}")
+        if pose is not None and not isinstance(pose, Pose):
+            raise InputError(f"pose must be a Pose (objects.Pose(units=..., at=...)), not {type(pose).__name__}")
         given = {k: v for k, v in keywords.items() if v is not None}
         base = Pose() if pose is None else pose
         return base.over(given) if given else base
