@@ -392,7 +392,11 @@ def _ranked(
 
 def _weighed(obj: GraspObject, robot: Robot | None, options: GraspOptions) -> tuple[Robot, GraspObject, ObjectMass]:
     """The robot (the OctArm by default), the object with the placement's and the mass's
-    warnings it lacks, and its mass (:func:`mass.object_mass`: the options' over the file's)."""
+    warnings it lacks, and its mass (:func:`mass.object_mass`: the options' over the file's);
+    an InputError for a robot that is not a :class:`Robot` (a path: ``load_robot`` reads it)."""
+    if robot is not None and not isinstance(robot, Robot):
+        kind = type(robot).__name__
+        raise InputError(f"robot must be a Robot (octgrasp_nlp.load_robot(path) reads a robot file), not {kind}")
     robot = octarm() if robot is None else robot
     notes = [w for w in placement_warnings(obj, robot, options.wrap, options.wrap_rule) if w not in obj.warnings]
     mass, mass_notes = object_mass(obj.mesh, obj.name, options.mass, options.density, obj.mass_kg, obj.density_kg_m3)
@@ -440,10 +444,6 @@ def grasp_object(
     GraspResult
     """
     options = grasp_options(options, settings)
-    if robot is not None and not isinstance(robot, Robot):
-        raise InputError(
-            f"robot must be a Robot (octgrasp_nlp.load_robot(path) reads a robot file), not {type(robot).__name__}"
-        )
     started = time.perf_counter()
     deadline = Deadline.after(options.time_limit)
     robot, obj, mass = _weighed(obj, robot, options)  # the caller's object is left as it was
