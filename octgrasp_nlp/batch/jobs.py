@@ -129,26 +129,30 @@ def is_object_file(path: Path) -> bool:
         return True
 
 
+def _listed(paths: list[Path], in_folder: bool) -> tuple[int, str]:
+    """How many paths, and the first :data:`SHOWN_ERRORS` of them named (then how many more):
+    by name in a folder, as matched by a glob."""
+    names = [p.name if in_folder else str(p) for p in paths]
+    more = f" and {len(names) - SHOWN_ERRORS} more" if len(names) > SHOWN_ERRORS else ""
+    return len(names), ", ".join(names[:SHOWN_ERRORS]) + more
+
+
 def skipped_message(target: str | Path, skipped: list[Path]) -> str:
-    """The one line that names the files and folders of a folder or glob a batch skips (the
-    first :data:`SHOWN_ERRORS` of each, then how many more): by name in a folder, as matched by
-    a glob.  A folder's files are not taken (a glob with ``**`` takes them): the line says so."""
+    """The one line that names the files and folders of a folder or glob a batch skips.  A
+    folder's files are not taken (a glob with ``**`` takes them): the line says so."""
     in_folder = Path(target).is_dir()
     folders = [p for p in skipped if p.is_dir()]
+    files = [p for p in skipped if p not in folders]
     parts = []
-    for kind, paths in (("file", [p for p in skipped if not p.is_dir()]), ("folder", folders)):
-        if not paths:
-            continue
-        names = [p.name if in_folder else str(p) for p in paths]
-        more = f" and {len(names) - SHOWN_ERRORS} more" if len(names) > SHOWN_ERRORS else ""
-        shown = ", ".join(names[:SHOWN_ERRORS])
-        if kind == "file":
-            noun = "file that is neither a mesh" if len(names) == 1 else "files that are neither meshes"
-            parts.append(f"skipped {len(names)} {noun} trimesh reads nor object files ([object] TOML): {shown}{more}")
-        else:
-            noun = "folder" if len(names) == 1 else "folders"
-            pattern = Path(target) / "**" / "*" if in_folder else "a pattern with **"
-            parts.append(f"skipped {len(names)} {noun}, whose files {pattern} would take: {shown}{more}")
+    if files:
+        count, shown = _listed(files, in_folder)
+        noun = "file that is neither a mesh" if count == 1 else "files that are neither meshes"
+        parts.append(f"skipped {count} {noun} trimesh reads nor object files ([object] TOML): {shown}")
+    if folders:
+        count, shown = _listed(folders, in_folder)
+        pattern = Path(target) / "**" / "*" if in_folder else "a pattern with **"
+        noun = "folder" if count == 1 else "folders"
+        parts.append(f"skipped {count} {noun}, whose files {pattern} would take: {shown}")
     return "; ".join(parts)
 
 

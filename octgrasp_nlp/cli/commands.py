@@ -17,8 +17,6 @@ import warnings
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
-from tqdm import tqdm
-
 from ..core.errors import InputError, UnsupportedMethod
 from ..core.limits import MAX_WORKERS
 from ..core.options import GraspOptions
@@ -361,6 +359,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             if isinstance(args, int):
                 return args
             if sys.stderr.isatty() and not getattr(args, "quiet", False):  # where the progress bars are
+                from tqdm import tqdm  # deferred with it
+
                 from ..core.jit import announce_compilation  # deferred: numba, numpy (see above)
 
                 announce_compilation(lambda note: tqdm.write(note, file=sys.stderr))

@@ -69,23 +69,23 @@ def _depths(values: Any) -> str:
     return "[" + ", ".join(f"{float(v):.4g}" for v in values) + "]"
 
 
-def _check_same_object(path: str, index: int, chosen: dict, config: Any, model: Any, obj: Any, robot: Any) -> None:
-    """Refuse grasp ``index`` of the JSON at ``path`` (``chosen``, with the file's ``object``
-    name) where it was found on another object or pose: its sections' depths in ``obj`` (the
-    exact check, as the search measured them) must be the file's ``penetration_cm``."""
+def _check_same_object(path: str, index: int, data: dict, config: Any, model: Any, obj: Any, robot: Any) -> None:
+    """Refuse grasp ``index`` of the JSON at ``path`` (its top level ``data``) where it was found
+    on another object or pose: its sections' depths in ``obj`` (the exact check, as the search
+    measured them) must be the file's ``penetration_cm``."""
     import numpy as np  # deferred: numpy (see cli)
 
     from ..objects.collision import ObjectModel, check_contact  # deferred: fcl, libigl
 
     try:
-        recorded = np.asarray(chosen["penetration_cm"], dtype=float).reshape(robot.n_sections)
+        recorded = np.asarray(data["grasps"][index]["penetration_cm"], dtype=float).reshape(robot.n_sections)
     except (KeyError, TypeError, ValueError) as exc:
         raise InputError(f"--grasps {path}: grasp {index} is malformed ({exc})") from None
     here = check_contact(ObjectModel(obj.mesh), config, robot.width, robot.delta, model.first_on_circle).penetration
     if not np.allclose(here, recorded, rtol=0.0, atol=SAME_POSE_CM):
         raise InputError(
             f"--grasps {path}: grasp {index} is not a grasp of {obj.name} as posed here: its sections sink "
-            f"{_depths(recorded)} cm into the object it was found on ({chosen.get('object')}), "
+            f"{_depths(recorded)} cm into the object it was found on ({data.get('object')}), "
             f"{_depths(here)} cm into this one; give the mesh and the pose options it was found with"
         )
 
@@ -105,7 +105,7 @@ def _grasp_from_file(path: str, index: int, robot: Any, obj: Any) -> tuple[Any, 
         model = GraspModel(int(chosen["model"]), robot.n_sections)
     except (KeyError, TypeError, ValueError) as exc:
         raise InputError(f"--grasps {path}: grasp {index} is malformed ({exc})") from None
-    _check_same_object(path, index, {**chosen, "object": data.get("object")}, config, model, obj, robot)
+    _check_same_object(path, index, data, config, model, obj, robot)
     label = f"grasp {index} of {path} (model {model.number})"
     return config, circle, tuple(model.on_circle), label, _file_analysis(path, data, chosen)
 

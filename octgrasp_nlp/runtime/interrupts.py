@@ -40,7 +40,7 @@ import time
 from contextlib import contextmanager
 from typing import Any, Iterator
 
-from .processes import stop_children
+from .processes import STOP_SIGNALS, stop_children
 
 #: The signal received and not yet acted upon (None: none).
 _pending: int | None = None
@@ -48,8 +48,6 @@ _pending: int | None = None
 _native = False
 #: The signal was sent again by :func:`_ask_again` (an Interrupted was lost): not a second one.
 _again = False
-#: The signals a run stops on.
-STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
 class Interrupted(KeyboardInterrupt):

@@ -25,6 +25,8 @@ import time
 from .deadline import Deadline
 
 _PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
+#: The signals a run stops on (:mod:`interrupts`), blocked while a pool forks.
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 #: Seconds between two looks at the parent's pid where prctl is missing.
 WATCH_SECONDS = 0.5
 
@@ -66,7 +68,7 @@ def die_with_parent() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     if hasattr(signal, "pthread_sigmask"):  # forked inside interrupts.held_signals: lift the block
-        signal.pthread_sigmask(signal.SIG_UNBLOCK, (signal.SIGINT, signal.SIGTERM))
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS)
     parent_process = multiprocessing.parent_process()
     parent = parent_process.pid if parent_process is not None and parent_process.pid else os.getppid()
     if not _kernel_kills_orphans(signal.SIGTERM):
