@@ -375,3 +375,27 @@ def test_the_search_check_names_the_section_that_sinks():
     config, sphere = _config_and_sphere(press_cm=0.25)
     clear = check_contact(ObjectModel(sphere), config, 6.0, 0.5, 2, complete=False)
     assert clear.accepted and clear.sunk is None
+
+
+def test_the_cut_hull_area_is_qhull_s_and_the_closed_forms():
+    """plane_fit's compiled hull area (monotone chain): a square with interior, repeated and
+    collinear points is 4, a regular 96-gon's is its closed form, and on random clouds (rounded
+    so that points repeat and fall on lines) it is qhull's to 1e-12; no area for a line or < 3 points."""
+    from scipy.spatial import ConvexHull
+
+    from octgrasp_nlp.objects.hull_area import convex_hull_area
+    from octgrasp_nlp.objects.planes import plane_fit
+
+    square = np.array([[0, 0], [2, 0], [2, 2], [0, 2], [1, 1], [1, 0], [2, 2], [0.5, 1.5], [0, 1]], dtype=float)
+    assert convex_hull_area(square) == pytest.approx(4.0, rel=1e-15)
+    angles = np.linspace(0, 2 * np.pi, 96, endpoint=False)
+    polygon = np.c_[np.cos(angles), np.sin(angles)] * 13.0
+    assert convex_hull_area(polygon) == pytest.approx(0.5 * 96 * 13.0**2 * np.sin(2 * np.pi / 96), rel=1e-13)
+    assert plane_fit(polygon, 13.0) == pytest.approx(96 * np.sin(2 * np.pi / 96) / (2 * np.pi), rel=1e-13)
+    assert convex_hull_area(np.array([[0.0, 0.0], [1.0, 1.0], [3.0, 3.0], [2.0, 2.0]])) == 0.0
+    assert convex_hull_area(np.array([[0.0, 0.0], [1.0, 1.0]])) == 0.0
+    rng = np.random.default_rng(7)
+    for trial in range(300):
+        cloud = rng.normal(size=(int(rng.integers(3, 80)), 2)) * 10
+        cloud = np.round(cloud, 0) if trial % 2 else cloud
+        assert convex_hull_area(cloud) == pytest.approx(ConvexHull(cloud).volume, rel=1e-12, abs=1e-12)

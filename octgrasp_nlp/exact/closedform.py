@@ -63,8 +63,9 @@ def solutions(
     # F's coefficients (compiled), numpy's arccos and arctan2 of them (its own rounding)
     k0, e = float(centre @ normal), radius**2 - float(centre @ centre)
     pins = np.broadcast_shapes(np.shape(kappa1), np.shape(s1))
-    arrays = [np.ascontiguousarray(np.broadcast_to(a, pins), dtype=float).reshape(-1) for a in
-              (planar.radial, planar.axial, planar.st, planar.ct, planar.q, planar.rr)]  # fmt: skip
+    # (the tips are mostly of the pairs' shape already: broadcast only where not, 20 us a call)
+    arrays = [np.ascontiguousarray(a if np.shape(a) == pins else np.broadcast_to(a, pins), dtype=float).reshape(-1)
+              for a in (planar.radial, planar.axial, planar.st, planar.ct, planar.q, planar.rr)]  # fmt: skip
     a, b, ratio, exists = coefficient_roots(*arrays, centre, normal, k0, e)
     with np.errstate(invalid="ignore"):
         spread, turn = np.arccos(np.clip(ratio, -1.0, 1.0)), np.arctan2(b, a)

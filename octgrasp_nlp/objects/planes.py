@@ -16,7 +16,8 @@ import math
 
 import numpy as np
 import trimesh
-from scipy.spatial import ConvexHull, QhullError
+
+from .hull_area import convex_hull_area
 
 #: Normals closer than this (rad) to one already in the set are dropped.
 SAME_NORMAL_RAD = 1e-6
@@ -96,8 +97,4 @@ def plane_fit(points: np.ndarray, radius: float) -> float:
     """
     if len(points) < 3 or radius <= 0:
         return 0.0
-    try:
-        area = ConvexHull(points).volume  # a 2-D hull's "volume" is its area
-    except QhullError:  # collinear or coincident points: no area
-        return 0.0
-    return float(min(1.0, area / (math.pi * radius * radius)))
+    return float(min(1.0, convex_hull_area(points) / (math.pi * radius * radius)))
