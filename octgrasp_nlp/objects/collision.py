@@ -353,9 +353,10 @@ class ObjectModel:
 
         A chord whose :func:`ball_clearance` clears ``radius`` by :data:`BOUND_MARGIN_CM` is
         clear.  On a mesh of :data:`QUARTER_FACES` or more, the rest are measured at
-        :data:`CHORD_FRACTIONS` of their length in one batch (:meth:`distances`): a point nearer
-        than ``radius`` by the margin touches, and a chord whose four pieces' ball bounds all
-        clear it is clear.  FCL tests what is left, in the order given (the least clear first),
+        :data:`CHORD_FRACTIONS` of their length (:meth:`distances`; the midpoints in one batch,
+        then the quarter points of the chords they leave open in another): a point nearer than
+        ``radius`` by the margin touches, and a chord whose pieces' ball bounds all clear it is
+        clear.  FCL tests what is left, in the order given (the least clear first),
         the first that touches ending it.  On the pybullet soccer ball that leaves FCL 4 % of
         the 36,468 chords the Lipschitz test left open (each about 100 microseconds on its 9,048
         faces), with FCL's verdict on every one.
@@ -384,19 +385,37 @@ class ObjectModel:
     def _unsettled_quarters(
         self, at: np.ndarray, start: np.ndarray, end: np.ndarray, distance: np.ndarray, radius: float
     ) -> np.ndarray | None:
-        """The chords ``at`` (from ``start`` to ``end``) that their quarters' distances leave
-        open (:meth:`_chords_touch`), or None when a quarter point proves a touch."""
+        """The chords ``at`` (from ``start`` to ``end``) that their points at :data:`CHORD_FRACTIONS`
+        leave open (:meth:`_chords_touch`), or None when one of those points proves a touch.
+
+        The midpoints are measured first and the quarter points only of the chords whose two
+        halves' ball bounds leave them open: on the pybullet soccer ball the midpoints settle 82 %
+        of the 30,946 chords measured, so 42,000 distances where all three points took 93,000.
+        The verdict is the same as with every point measured: a chord its halves' bounds prove
+        clear has no point nearer than the radius (FCL, or its quarters, would find it clear)."""
         fractions = np.array(CHORD_FRACTIONS)[None, :, None]
-        inner = start[:, None] + fractions * (end - start)[:, None]  # (k, 3, 3)
-        near, _ = self.distances(inner)
-        near = near.reshape(len(at), -1)
-        if near.min() < radius - BOUND_MARGIN_CM:  # a point of a chord that near: its capsule touches
-            return None
-        ends = np.concatenate([start[:, None], inner, end[:, None]], axis=1)  # (k, 5, 3)
-        reach = np.concatenate([distance[at][:, None], near, distance[at + 1][:, None]], axis=1)
-        pieces = np.linalg.norm(np.diff(ends, axis=1), axis=-1)
-        bound = ball_clearance(reach[:, :-1], reach[:, 1:], pieces).min(axis=1)
-        return at[bound < radius + BOUND_MARGIN_CM]
+        chain = np.concatenate(
+            [start[:, None], start[:, None] + fractions * (end - start)[:, None], end[:, None]], axis=1
+        )
+        reach = np.full(chain.shape[:2], np.nan)  # (k, 5): the chain's points' distances, as measured
+        reach[:, 0], reach[:, -1] = distance[at], distance[at + 1]
+        rows = np.arange(len(at))  # the chords still open
+        known = [0, len(CHORD_FRACTIONS) + 1]
+        middle = len(CHORD_FRACTIONS) // 2 + 1
+        for columns in ([middle], [c for c in range(1, middle)] + [c for c in range(middle + 1, known[1])]):
+            near, _ = self.distances(chain[rows][:, columns])
+            if near.min() < radius - BOUND_MARGIN_CM:  # a point of a chord that near: its capsule touches
+                return None
+            reach[np.ix_(rows, columns)] = near.reshape(len(rows), -1)
+            known = sorted(known + columns)
+            ends, measured = chain[rows][:, known], reach[rows][:, known]
+            pieces = np.linalg.norm(np.diff(ends, axis=1), axis=-1)
+            rows = rows[
+                ball_clearance(measured[:, :-1], measured[:, 1:], pieces).min(axis=1) < radius + BOUND_MARGIN_CM
+            ]
+            if len(rows) == 0:
+                break
+        return at[rows]
 
     def _chord_touches(self, start: list[float], end: list[float], radius: float) -> bool:
         """Whether the capsule of ``radius`` cm from ``start`` to ``end`` ((3,) cm) touches
