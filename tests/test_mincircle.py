@@ -10,6 +10,7 @@ import dataclasses
 import functools
 import itertools
 import logging
+import math
 from pathlib import Path
 
 import numpy as np
@@ -418,3 +419,110 @@ def test_a_failed_certificate_falls_back_to_an_uncertified_enclosing_circle(monk
         (warning,) = [r for r in caplog.records if r.levelno == logging.WARNING]
         assert "192 points not certified" in warning.getMessage()
         assert "used as an enclosing circle" in warning.getMessage()
+
+
+# -- the compiled loops (mincircle_kernel) against the Python loops they replaced -------------
+
+
+def _python_small_circle(points):
+    """mincircle._small_circle as it was in Python (plain floats, itertools, math.hypot)."""
+    pts = [(float(x), float(y)) for x, y in points]
+    if len(pts) == 1:
+        return points[0].astype(float), 0.0, np.array([0])
+    best, best_radius, best_rows = pts[0], float("inf"), (0,)
+    for size in (2, 3):
+        for rows in itertools.combinations(range(len(pts)), size):
+            (ax, ay), (bx, by) = pts[rows[0]], pts[rows[1]]
+            if size == 2:
+                centre = ((ax + bx) / 2, (ay + by) / 2)
+            else:
+                cx, cy = pts[rows[2]]
+                bx, by, cx, cy = bx - ax, by - ay, cx - ax, cy - ay
+                det = 2.0 * (bx * cy - by * cx)
+                if det == 0.0:
+                    continue
+                b2, c2 = bx * bx + by * by, cx * cx + cy * cy
+                centre = (ax + (cy * b2 - by * c2) / det, ay + (bx * c2 - cx * b2) / det)
+            radius = max(math.hypot(x - centre[0], y - centre[1]) for x, y in pts)
+            if radius < best_radius:
+                best, best_radius, best_rows = centre, radius, rows
+    return np.array(best), best_radius, np.array(best_rows)
+
+
+def _python_support_radius(points):
+    """mincircle._support_radius as it was in Python (math.dist)."""
+    pts = [(float(x), float(y)) for x, y in points]
+    if len(pts) == 1:
+        return 0.0
+    if len(pts) == 2:
+        return math.dist(pts[0], pts[1]) / 2
+    sides = [math.dist(pts[(i + 1) % 3], pts[(i + 2) % 3]) for i in range(3)]
+    apex = sides.index(max(sides))
+    (ax, ay), (bx, by), (cx, cy) = pts[apex], pts[(apex + 1) % 3], pts[(apex + 2) % 3]
+    ux, uy, vx, vy = bx - ax, by - ay, cx - ax, cy - ay
+    half = sides[apex] / 2
+    if ux * vx + uy * vy <= 0:
+        return half
+    return max(half, sides[0] * sides[1] * sides[2] / (2 * abs(ux * vy - uy * vx)))
+
+
+def _python_welzl(points, floor):
+    """mincircle._welzl_pivoting as it was: numpy rounds, the Python small circles."""
+    support, centre, radius = points[:1], points[0], 0.0
+    for _ in range(4 * len(points) + 16):
+        dist = np.hypot(points[:, 0] - centre[0], points[:, 1] - centre[1])
+        far = int(np.argmax(dist))
+        if dist[far] <= radius * (1 + mincircle._PIVOT_RTOL) + floor:
+            break
+        candidates = np.vstack([points[far : far + 1], support])
+        centre, radius, rows = _python_small_circle(candidates)
+        support = candidates[rows]
+    return centre, radius, support
+
+
+def _point_sets():
+    """Clouds the circles meet: random ones (rounded, so that points repeat and line up), near
+    co-circular ones, the regression files and real cuts of a tilted torus and a box."""
+    rng = np.random.default_rng(11)
+    for trial in range(400):
+        cloud = rng.normal(size=(int(rng.integers(1, 60)), 2)) * rng.choice([1e-3, 1.0, 30.0])
+        yield np.round(cloud, 1) if trial % 3 == 0 else cloud
+    for count in (3, 4, 17, 96, 192):
+        angle = rng.uniform(0, 2 * np.pi, count)
+        yield 13.0 * np.c_[np.cos(angle), np.sin(angle)] * (1 + rng.normal(scale=1e-12, size=(count, 1)))
+    yield np.loadtxt(COUNTEREXAMPLE, delimiter=",", skiprows=1)
+    yield np.loadtxt(COCIRCULAR, delimiter=",")
+    for mesh in (trimesh.creation.torus(14.0, 4.0, 64, 16), trimesh.creation.box(extents=(20.0, 8.0, 30.0))):
+        cuts = PlaneCuts(mesh, np.array([0.3, -0.2, 0.1]))
+        for normal, rel in zip(hemisphere_normals(24), cuts(hemisphere_normals(24))):
+            if len(rel):
+                u = np.cross(normal, [1.0, 0.0, 0.0] if abs(normal[0]) < 0.9 else [0.0, 1.0, 0.0])
+                u /= np.linalg.norm(u)
+                yield np.stack([rel @ u, rel @ np.cross(normal, u)], axis=-1)
+
+
+def test_the_compiled_circle_loops_give_the_python_loops_circles_to_the_bit():
+    # the same centre, radius and support as the Python loops on every set (so the same cuts'
+    # circles, grasps and JSON): CPython's math.hypot reimplemented (it is not the C library's)
+    from octgrasp_nlp.objects.mincircle_kernel import python_hypot
+
+    pairs = np.random.default_rng(5).normal(size=(20_000, 2)) * 25
+    assert all(python_hypot(a, b) == math.hypot(a, b) for a, b in pairs.tolist())
+    assert math.isnan(python_hypot(float("nan"), 1.0)) and python_hypot(float("inf"), float("nan")) == float("inf")
+    assert python_hypot(5e-324, -1e-310) == math.hypot(5e-324, -1e-310) and python_hypot(0.0, -0.0) == 0.0
+    sets = 0
+    for points in _point_sets():
+        unique = mincircle._unique_rows(points)
+        floor = mincircle._floor(unique)
+        new, old = mincircle._welzl_pivoting(unique, floor), _python_welzl(unique, floor)
+        assert new[0].tobytes() == np.asarray(old[0], dtype=float).tobytes() and new[1] == old[1]
+        assert new[2].tobytes() == np.asarray(old[2], dtype=float).tobytes()
+        for size in range(1, min(4, len(unique)) + 1):
+            few = unique[:size]
+            centre, radius, rows = mincircle._small_circle(few)
+            ref = _python_small_circle(few)
+            assert (centre.tobytes(), radius, rows.tolist()) == (ref[0].tobytes(), ref[1], ref[2].tolist())
+            if size <= 3:
+                assert mincircle._support_radius(few) == _python_support_radius(few)
+        sets += 1
+    assert sets > 430

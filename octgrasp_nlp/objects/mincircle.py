@@ -31,7 +31,6 @@ a warning on the ``octgrasp_nlp`` logger.  It still contains every point.
 
 from __future__ import annotations
 
-import itertools
 import logging
 import math
 from dataclasses import dataclass
@@ -39,6 +38,8 @@ from typing import Literal
 
 import numpy as np
 import shapely
+
+from .mincircle_kernel import small_circle, support_radius, welzl_pivoting
 
 _log = logging.getLogger("octgrasp_nlp")
 
@@ -382,21 +383,7 @@ def _support_radius(points: np.ndarray) -> float:
     float
         cm, a lower bound for the radius of any circle containing the points (to rounding).
     """
-    pts = [(float(x), float(y)) for x, y in points]
-    if len(pts) == 1:
-        return 0.0
-    if len(pts) == 2:
-        return math.dist(pts[0], pts[1]) / 2
-    # sides[i] is the side opposite vertex i
-    sides = [math.dist(pts[(i + 1) % 3], pts[(i + 2) % 3]) for i in range(3)]
-    apex = sides.index(max(sides))  # the vertex opposite the longest side has the largest angle
-    (ax, ay), (bx, by), (cx, cy) = pts[apex], pts[(apex + 1) % 3], pts[(apex + 2) % 3]
-    ux, uy, vx, vy = bx - ax, by - ay, cx - ax, cy - ay
-    half = sides[apex] / 2
-    if ux * vx + uy * vy <= 0:
-        return half  # right or obtuse: the longest side is a diameter
-    cross = abs(ux * vy - uy * vx)
-    return max(half, sides[0] * sides[1] * sides[2] / (2 * cross))
+    return float(support_radius(np.ascontiguousarray(points, dtype=float)))  # compiled: the same floats
 
 
 def _small_circle(points: np.ndarray) -> tuple[np.ndarray, float, np.ndarray]:
@@ -423,31 +410,9 @@ def _small_circle(points: np.ndarray) -> tuple[np.ndarray, float, np.ndarray]:
     support : (m,) int
         Rows of ``points`` the circle is built on, m in 1..3.
     """
-    # Plain floats: a few dozen operations, where numpy's per-call cost would dominate.
-    pts = [(float(x), float(y)) for x, y in points]
-    if len(pts) == 1:
-        return points[0].astype(float), 0.0, np.array([0])
-    best: tuple[float, float] = pts[0]
-    best_radius = math.inf
-    best_rows: tuple[int, ...] = (0,)
-    for size in (2, 3):
-        for rows in itertools.combinations(range(len(pts)), size):
-            (ax, ay), (bx, by) = pts[rows[0]], pts[rows[1]]
-            if size == 2:
-                centre = ((ax + bx) / 2, (ay + by) / 2)
-            else:
-                cx, cy = pts[rows[2]]
-                # Relative to the first point, to keep the digits of nearby points.
-                bx, by, cx, cy = bx - ax, by - ay, cx - ax, cy - ay
-                det = 2.0 * (bx * cy - by * cx)
-                if det == 0.0:
-                    continue  # collinear: a pair does it
-                b2, c2 = bx * bx + by * by, cx * cx + cy * cy
-                centre = (ax + (cy * b2 - by * c2) / det, ay + (bx * c2 - cx * b2) / det)
-            radius = max(math.hypot(x - centre[0], y - centre[1]) for x, y in pts)
-            if radius < best_radius:
-                best, best_radius, best_rows = centre, radius, rows
-    return np.array(best), best_radius, np.array(best_rows)
+    # compiled (a dozen candidate circles of plain floats: the Python loop's cost was its own)
+    x, y, radius, rows = small_circle(np.ascontiguousarray(points, dtype=float))
+    return np.array([x, y]), float(radius), rows
 
 
 def _welzl_pivoting(points: np.ndarray, floor: float) -> tuple[np.ndarray, float, np.ndarray]:
@@ -482,14 +447,7 @@ def _welzl_pivoting(points: np.ndarray, floor: float) -> tuple[np.ndarray, float
     support : (k, 2) float
         cm, the 1 to 3 points the circle is built on.
     """
-    support = points[:1]
-    centre, radius = points[0], 0.0
-    for _ in range(4 * len(points) + 16):
-        dist = _distances(points, centre)
-        far = int(np.argmax(dist))
-        if dist[far] <= radius * (1 + _PIVOT_RTOL) + floor:
-            break
-        candidates = np.vstack([points[far : far + 1], support])
-        centre, radius, rows = _small_circle(candidates)
-        support = candidates[rows]
-    return centre, radius, support
+    # compiled: the rounds' distances are the C library's hypot, as np.hypot's, and their circles
+    # _small_circle's, so the same circle as the numpy rounds to the bit
+    x, y, radius, support = welzl_pivoting(np.ascontiguousarray(points, dtype=float), float(floor), _PIVOT_RTOL)
+    return np.array([x, y]), float(radius), support
