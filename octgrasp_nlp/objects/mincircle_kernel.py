@@ -6,8 +6,8 @@ in Python the rounds' few-point circles, a dozen candidate circles of plain floa
 most of the circle's cost.  These loops do the same arithmetic in the same order, so the same
 circles to the bit: a distance from a centre to every point is the C library's ``hypot``, as
 numpy's is (and numba's), and a distance among the few points of a circle is CPython's
-``math.hypot`` (:func:`python_hypot`: CPython 3.10-3.11's algorithm, which differs from the C
-library's in the last bit for about one pair in 170).  numba compiles them on first use and
+``math.hypot`` (:func:`python_hypot`: CPython's algorithm, which differs from the C library's in
+the last bit for about one pair in 170).  numba compiles them on first use and
 caches them on disk (:mod:`..core.jit`).
 """
 
@@ -21,13 +21,30 @@ from ..core.jit import compiled
 
 #: Veltkamp's constant, 2 ** 27 + 1: it splits a float into two halves of 26 bits.
 _SPLIT = 134217729.0
+#: The smallest normal float (DBL_MIN).
+_SMALLEST_NORMAL = 2.2250738585072014e-308
+
+
+@compiled
+def _two_product(x: float, y: float) -> tuple[float, float]:
+    """``x * y`` rounded and its rounding error, exactly (Dekker's product by Veltkamp's split:
+    the ``fma(x, y, -x * y)`` CPython's ``dl_mul`` takes)."""
+    z = x * y
+    t = x * _SPLIT
+    xh = t - (t - x)
+    xl = x - xh
+    t = y * _SPLIT
+    yh = t - (t - y)
+    yl = y - yh
+    return z, ((xh * yh - z) + xh * yl + xl * yh) + xl * yl
 
 
 @compiled
 def python_hypot(a: float, b: float) -> float:
-    """``math.hypot(a, b)`` as CPython 3.10 and 3.11 compute it (``vector_norm`` in
-    Modules/mathmodule.c: the squares split exactly, summed with compensation, and the square
-    root corrected once), to the bit: tested against ``math.hypot`` on millions of pairs."""
+    """``math.hypot(a, b)`` as CPython computes it (``vector_norm`` in Modules/mathmodule.c: the
+    squares exact as two floats, summed with compensation, the square root corrected once), not
+    the C library's ``hypot``: the same bits as ``math.hypot`` on CPython 3.11, 3.12 and 3.13 for
+    every one of 300,000 pairs each (3.10-3.11's own form of the sum, tried too, agrees)."""
     x0, x1 = abs(a), abs(b)
     if math.isinf(x0) or math.isinf(x1):
         return math.inf
@@ -37,46 +54,24 @@ def python_hypot(a: float, b: float) -> float:
     if big == 0.0:
         return big
     exponent = math.frexp(big)[1]
-    csum, frac1, frac2, frac3 = 1.0, 0.0, 0.0, 0.0
-    if exponent < -1023:  # subnormal: divided by the largest instead of a power of two
-        for x in (x0 / big, x1 / big):
-            y = x * x
-            old = csum
-            csum += y
-            frac1 += (old - csum) + y
-        return big * math.sqrt(csum - 1.0 + frac1)
+    if exponent < -1023:  # subnormal: made normal first, as CPython does
+        return _SMALLEST_NORMAL * python_hypot(x0 / _SMALLEST_NORMAL, x1 / _SMALLEST_NORMAL)
     scale = math.ldexp(1.0, -exponent)
+    csum, frac1, frac2 = 1.0, 0.0, 0.0
     for x in (x0 * scale, x1 * scale):
-        t = x * _SPLIT
-        hi = t - (t - x)
-        lo = x - hi
-        y = hi * hi
-        old = csum
-        csum += y
-        frac1 += (old - csum) + y
-        y = 2.0 * hi * lo
-        old = csum
-        csum += y
-        frac2 += (old - csum) + y
-        frac3 += lo * lo
-    h = math.sqrt(csum - 1.0 + (frac1 + frac2 + frac3))
-    t = h * _SPLIT
-    hi = t - (t - h)
-    lo = h - hi
-    y = -hi * hi
-    old = csum
-    csum += y
-    frac1 += (old - csum) + y
-    y = -2.0 * hi * lo
-    old = csum
-    csum += y
-    frac2 += (old - csum) + y
-    y = -lo * lo
-    old = csum
-    csum += y
-    frac3 += (old - csum) + y
-    y = csum - 1.0 + (frac1 + frac2 + frac3)
-    return (h + y / (2.0 * h)) / scale
+        high, low = _two_product(x, x)
+        total = csum + high
+        frac2 += (csum - total) + high
+        csum = total
+        frac1 += low
+    h = math.sqrt(csum - 1.0 + (frac1 + frac2))
+    high, low = _two_product(-h, h)
+    total = csum + high
+    frac2 += (csum - total) + high
+    csum = total
+    frac1 += low
+    h += (csum - 1.0 + (frac1 + frac2)) / (2.0 * h)
+    return h / scale
 
 
 #: The rows of every pair, then every triple, of four points, in ``itertools.combinations``'
