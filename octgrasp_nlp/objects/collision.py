@@ -400,9 +400,9 @@ class ObjectModel:
         reach = np.full(chain.shape[:2], np.nan)  # (k, 5): the chain's points' distances, as measured
         reach[:, 0], reach[:, -1] = distance[at], distance[at + 1]
         rows = np.arange(len(at))  # the chords still open
-        known = [0, len(CHORD_FRACTIONS) + 1]
+        known = [0, len(CHORD_FRACTIONS) + 1]  # the chain's columns measured: its ends
         middle = len(CHORD_FRACTIONS) // 2 + 1
-        for columns in ([middle], [c for c in range(1, middle)] + [c for c in range(middle + 1, known[1])]):
+        for columns in ([middle], [c for c in range(1, known[1]) if c != middle]):
             near, _ = self.distances(chain[rows][:, columns])
             if near.min() < radius - BOUND_MARGIN_CM:  # a point of a chord that near: its capsule touches
                 return None

@@ -28,28 +28,32 @@ def convex_hull_area(points: np.ndarray) -> float:
 def _sorted_hull_area(points: np.ndarray) -> float:
     """:func:`convex_hull_area` of points sorted by x, then y ((N, 2), N >= 3).
 
-    The lower chain left to right, then the upper right to left, each dropping its last
-    vertex while it does not turn left (collinear and repeated points drop out); the chains
-    close at the first point, and the shoelace sum of the closed loop is twice the area."""
+    The lower chain left to right, then the upper right to left (:func:`_pushed`: collinear and
+    repeated points drop out); the chains close at the first point, and the shoelace sum of
+    the closed loop is twice the area."""
     count = len(points)
     hull = np.empty((2 * count, 2))
     size = 0
-    for sweep in range(2):
-        floor = size + 1 if sweep else 2  # the upper chain keeps the lower one's vertices
-        for step in range(count):
-            i = step if sweep == 0 else count - 2 - step
-            if i < 0:
-                break
-            x, y = points[i, 0], points[i, 1]
-            while size >= floor:
-                ax, ay = hull[size - 2, 0], hull[size - 2, 1]
-                bx, by = hull[size - 1, 0], hull[size - 1, 1]
-                if (bx - ax) * (y - ay) - (by - ay) * (x - ax) > 0:
-                    break
-                size -= 1
-            hull[size, 0], hull[size, 1] = x, y
-            size += 1
+    for i in range(count):
+        size = _pushed(hull, size, 2, points[i, 0], points[i, 1])
+    lower = size + 1  # the upper chain keeps the lower one's vertices
+    for i in range(count - 2, -1, -1):
+        size = _pushed(hull, size, lower, points[i, 0], points[i, 1])
     twice = 0.0
     for k in range(size - 1):  # the last vertex is the first again
         twice += hull[k, 0] * hull[k + 1, 1] - hull[k + 1, 0] * hull[k, 1]
     return max(0.5 * twice, 0.0)
+
+
+@compiled
+def _pushed(hull: np.ndarray, size: int, floor: int, x: float, y: float) -> int:
+    """The chain ``hull[:size]`` with the point (x, y) appended, after dropping its last vertex
+    while it does not turn left (but the first ``floor - 1``): the chain's new length."""
+    while size >= floor:
+        ax, ay = hull[size - 2, 0], hull[size - 2, 1]
+        bx, by = hull[size - 1, 0], hull[size - 1, 1]
+        if (bx - ax) * (y - ay) - (by - ay) * (x - ax) > 0:
+            break
+        size -= 1
+    hull[size, 0], hull[size, 1] = x, y
+    return size + 1
