@@ -76,6 +76,7 @@ from .certificates import Witnesses
 from .grasps import Grasp
 from .holding import hold_bound
 from .quality import quality_parts
+from .screen_kernel import member_figures, reopened_margins
 from .wrenches import characteristic_length
 
 #: Bound samples per section for the k-d screen of many members (a subset of
@@ -303,24 +304,21 @@ def _screen(target: SearchTarget, configs: np.ndarray) -> _Screen:
     that far from the object; the figures are those of every sample's query)."""
     robot = target.robot
     radius = robot.width / 2
+    limit = radius + robot.delta  # a sample farther than this (its floor) neither sinks nor touches
     frames = frames_from_config(configs)
     points = backbone_points(configs, SCREEN_SAMPLES, frames)  # (K, n, m, 3)
-    shrunk = shrunk_radii(configs, robot.width, robot.delta)[..., None]  # the exact check's tube radii, (K, n, 1)
+    shrunk = shrunk_radii(configs, robot.width, robot.delta)  # the exact check's tube radii, (K, n)
     floor = target.object_model.distance_floor(points)  # (K, n, m): lower bounds on the distances
-    near = floor <= radius + robot.delta
-    bound = np.full(floor.shape, np.inf)  # upper bounds on the distances (inf: far, not queried)
-    bound[near] = target.object_model.distance_bounds(points[near])
-    margin = np.min(bound - shrunk, axis=(1, 2))
-    far_least = np.min(np.where(near, np.inf, floor - shrunk), axis=(1, 2))
+    flat = points.reshape(-1, 3)
+    near = floor.reshape(-1) <= limit
+    near_bounds = target.object_model.distance_bounds(flat[near])  # upper bounds on the near ones' distances
+    margin, far_least, sinks, contact = member_figures(floor, shrunk, near_bounds, limit, radius, robot.delta)
     open_margin = np.flatnonzero(far_least < margin)  # a far sample's bound may be the least
     if len(open_margin):
-        far = ~near[open_margin]
-        rest = bound[open_margin]
-        rest[far] = target.object_model.distance_bounds(points[open_margin][far])
-        margin[open_margin] = np.min(rest - shrunk[open_margin], axis=(1, 2))
-    sinks = np.any(bound < shrunk, axis=2)
+        far = ~near.reshape(floor.shape)[open_margin]
+        far_bounds = target.object_model.distance_bounds(points[open_margin][far])
+        margin[open_margin] = reopened_margins(floor, shrunk, near_bounds, far_bounds, open_margin, limit)
     keep = ~np.any(sinks, axis=1)
-    contact = np.sum(np.abs(bound - radius) <= robot.delta, axis=(1, 2))
     index = np.arange(len(configs))
     safest = np.lexsort((index, -margin))
     tightest = np.lexsort((index, -margin, -contact))
