@@ -225,6 +225,7 @@ class ObjectModel:
         self.object = fcl.CollisionObject(bvh, fcl.Transform())
         self._request = fcl.DistanceRequest(enable_nearest_points=True)
         self._chord = _Chord()
+        self._segment = _Chord()
         self._collide_request = fcl.CollisionRequest()
 
     @cached_property
@@ -540,15 +541,19 @@ class ObjectModel:
         """The point of the segment from ``start`` to ``end`` ((3,) cm) nearest to the surface, (3,)
         cm, from FCL's distance of a capsule of radius ~0 around it; None when the segment reaches
         the surface (FCL gives no nearest points then) or has no length."""
-        chord = np.asarray(end, dtype=float) - np.asarray(start, dtype=float)
-        length = float(np.linalg.norm(chord))
+        start, end = np.asarray(start, dtype=float), np.asarray(end, dtype=float)
+        chord = end - start
+        length = math.sqrt(float(chord.dot(chord)))  # np.linalg.norm's root of the dot, to the bit
         if length < 1e-9:
             return None
-        rotation = _quaternion_to(*(chord / length).tolist())
-        middle = 0.5 * (np.asarray(start, dtype=float) + np.asarray(end, dtype=float))
-        capsule = fcl.CollisionObject(fcl.Capsule(1e-9, length), fcl.Transform(np.array(rotation), middle))
+        segment = self._segment  # one capsule placed per query, as _Chord places the tube's
+        segment.capsule.radius, segment.capsule.lz = 1e-9, length
+        segment.capsule.computeLocalAABB()
+        segment.transform.setQuatRotation(_quaternion_to(*(chord / length).tolist()))
+        segment.transform.setTranslation(0.5 * (start + end))
+        segment.object.setTransform(segment.transform)
         result = fcl.DistanceResult()
-        if fcl.distance(self.object, capsule, self._request, result) <= 0:
+        if fcl.distance(self.object, segment.object, self._request, result) <= 0:
             return None
         return np.array(result.nearest_points[1], dtype=float)
 
