@@ -2,8 +2,9 @@
 
 The search's hot loops are compiled by numba (:mod:`..exact.link_kernel`,
 :mod:`..exact.closedform_kernel`, :mod:`..core.fk_kernel`, :mod:`..objects.floor_lookup`,
-:mod:`..objects.tube_kernel`, :mod:`.witness_kernel`) and cached on disk.  A process pays for
-them on first use: numba's own start, 0.3-0.5 s (its typing and lowering registries, read on
+:mod:`..objects.tube_kernel`, :mod:`..objects.hull_area`, :mod:`..objects.mincircle_kernel`,
+:mod:`.witness_kernel`, :mod:`.screen_kernel`) and cached on disk.  A process pays for them
+on first use: numba's own start, 0.3-0.5 s (its typing and lowering registries, read on
 the first call of any compiled function), then about 10 ms a loop read from the cache (some
 20 s of compilation the very first time, once per installation).  A pool's workers are forked
 from the process that creates it (Linux), so starting numba there first makes the workers
