@@ -343,7 +343,10 @@ def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     a, b = np.asarray(a), np.asarray(b)
     a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
     b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack(np.broadcast_arrays(a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0), axis=-1)
+    first = np.asarray(a1 * b2 - a2 * b1)  # the three components share the broadcast shape
+    out = np.empty(first.shape + (3,), dtype=first.dtype)  # filled, not stacked: a third of the calls
+    out[..., 0], out[..., 1], out[..., 2] = first, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+    return out
 
 
 def wrap_to_pi(angle: Any) -> Any:
