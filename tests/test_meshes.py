@@ -4,6 +4,7 @@ pictures, 3-D scenes, and the command line's small courtesies."""
 from __future__ import annotations
 
 import json
+import warnings
 import subprocess
 import sys
 from decimal import Decimal
@@ -365,3 +366,67 @@ def test_the_picture_without_a_grasp_shows_the_arms_size():
     assert [ax.get_title() for ax in views] == ["from above (+z)", "from the front (-y)"]
     assert views[1].get_ylim()[1] >= 139.5 and views[1].get_ylim()[0] <= -0.15  # z, from the front
     assert "the arm held straight up (139.5 cm)" in {t.get_text() for t in fig.legends[0].get_texts()}
+
+
+def _obj_split_at_every_uv(mesh: trimesh.Trimesh) -> str:
+    """OBJ text of a mesh whose every face corner has its own texture coordinate, as a
+    textured export has along its seams: trimesh reads a vertex per (position, uv) pair."""
+    lines = [f"v {x!r} {y!r} {z!r}" for x, y, z in mesh.vertices.tolist()]
+    lines += [f"vt {(k % 7) / 7!r} {(k % 5) / 5!r}" for k in range(3 * len(mesh.faces))]
+    lines += [
+        "f " + " ".join(f"{v + 1}/{3 * f + c + 1}" for c, v in enumerate(face))
+        for f, face in enumerate(mesh.faces.tolist())
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def test_a_mesh_split_at_its_texture_seams_is_closed_and_weighed_by_its_own_volume(tmp_path):
+    """A closed L-shaped block (not convex: its hull is 7/6 of it) written with a texture
+    coordinate per face corner loads open from trimesh; merged by position it is the closed
+    block again: its centre of mass (not its surface centroid), the mass of its own volume
+    (the closed form, not the hull's) and no warning that it is open."""
+    corners = np.array([[0, 0], [20, 0], [20, 10], [10, 10], [10, 20], [0, 20]], dtype=float)
+    block = trimesh.creation.extrude_triangulation(
+        corners, np.array([[0, 1, 3], [1, 2, 3], [0, 3, 5], [3, 4, 5]]), 10.0
+    )
+    assert block.is_watertight and abs(block.volume - 3000.0) < 1e-6
+    path = tmp_path / "block.obj"
+    path.write_text(_obj_split_at_every_uv(block))
+    raw = trimesh.load(str(path))
+    assert not raw.is_watertight and len(raw.vertices) > len(block.vertices)  # as trimesh reads it: split
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no "not watertight" warning
+        obj = load_object(path, at=np.array([40.0, 40.0, 60.0]))
+    assert obj.mesh.is_watertight and len(obj.mesh.vertices) == len(block.vertices)
+    assert obj.point_source == "centre of mass"
+    # the L of three 10 cm cubes, centred at (5, 5), (15, 5) and (5, 15): its centre of mass is at `at`
+    assert np.allclose(obj.point, [40.0, 40.0, 60.0]) and np.allclose(obj.mesh.center_mass, obj.point, atol=1e-9)
+    assert np.allclose(obj.mesh.center_mass - obj.mesh.bounds[0], [25 / 3, 25 / 3, 5.0])
+    result = grasp_object(obj, planes=8, top=1, workers=1)
+    assert result.mass.source == "density x mesh volume"
+    assert abs(result.mass.mass_kg - 1000.0 * 3000.0e-6) < 1e-9  # 3,000 cm^3 of water: 3 kg
+
+
+def test_a_mesh_open_whatever_its_seams_stays_as_it_is():
+    """An open box (no lid) has nothing to close: it is kept with its own vertices, and is
+    still said to be open."""
+    box = trimesh.creation.box((10.0, 10.0, 10.0))
+    top = np.flatnonzero(box.face_normals[:, 2] > 0.5)
+    open_box = trimesh.Trimesh(box.vertices, np.delete(box.faces, top, axis=0), process=False)
+    with pytest.warns(UserWarning, match="not watertight"):
+        obj = make_object(open_box, at=np.array([40.0, 40.0, 60.0]))
+    assert not obj.mesh.is_watertight and obj.point_source == "centroid"
+    assert len(obj.mesh.vertices) == 8 and len(obj.mesh.faces) == 10
+
+
+@pytest.mark.parametrize("relative", ["duck.obj", "soccerball.obj", "torus/torus_textured.obj"])
+def test_pybullet_data_s_textured_meshes_load_closed(relative):
+    """pybullet_data's textured OBJs as shipped (metres, split along their UV seams as trimesh reads
+    them) are closed once loaded: weighed by their own volume, planes through their centre of mass."""
+    pybullet_data = pytest.importorskip("pybullet_data")
+    path = Path(pybullet_data.getDataPath()) / relative
+    assert not trimesh.load(str(path)).is_watertight
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        obj = load_object(path, units="m", scale=0.3, at=np.array([30.0, 37.5, 60.0]))
+    assert obj.mesh.is_watertight and obj.mesh.is_volume and obj.point_source == "centre of mass"

@@ -196,7 +196,23 @@ def _as_mesh(loaded: Any, source: str) -> trimesh.Trimesh:
         raise InputError(f"{source} has non-finite vertices")
     if np.max(np.abs(loaded.vertices)) > MAX_COORDINATE_CM:
         raise InputError(f"{source} has vertices beyond {MAX_COORDINATE_CM:g} cm of its origin")
-    return loaded
+    return closed_at_seams(loaded)
+
+
+def closed_at_seams(mesh: trimesh.Trimesh) -> trimesh.Trimesh:
+    """The mesh with its coincident vertices merged, when that closes it; else the mesh.
+
+    trimesh reads an OBJ's vertex once per texture coordinate (and normal) it carries, so a
+    textured mesh as packages ship it (pybullet_data's duck, soccer ball, torus) comes split
+    along its UV seams: open, though its surface is closed.  Merged by position alone, the
+    seams close, and the object gets its centre of mass and its volume's mass instead of its
+    surface centroid and its convex hull's (the duck's hull is 27 % heavier).  A mesh open
+    anyway (a tray, a cup without a bottom) is returned as it is."""
+    if mesh.is_watertight:
+        return mesh
+    merged = trimesh.Trimesh(vertices=mesh.vertices, faces=mesh.faces, process=False)
+    merged.merge_vertices()  # positions only: the copy has no texture or normals to keep apart
+    return merged if merged.is_watertight else mesh
 
 
 #: Formats trimesh reads only with an optional package: the suffix, the module, the package to install.
