@@ -4,9 +4,9 @@ pictures, 3-D scenes, and the command line's small courtesies."""
 from __future__ import annotations
 
 import json
-import warnings
 import subprocess
 import sys
+import warnings
 from decimal import Decimal
 from pathlib import Path
 
@@ -430,3 +430,15 @@ def test_pybullet_data_s_textured_meshes_load_closed(relative):
         warnings.simplefilter("error")
         obj = load_object(path, units="m", scale=0.3, at=np.array([30.0, 37.5, 60.0]))
     assert obj.mesh.is_watertight and obj.mesh.is_volume and obj.point_source == "centre of mass"
+
+
+def test_the_guide_quotes_the_unknown_key_message_the_loader_gives(tmp_path):
+    """docs/objects.md quotes the message of a mistyped key in a cylinder's file: it is the
+    loader's, word for word (it had drifted: the mass keys were missing)."""
+    guide = " ".join((ROOT / "docs" / "objects.md").read_text().split())
+    quoted = guide.split('(`unknown key translate in [object] (shape = "cylinder")', 1)[1].split("`)", 1)[0]
+    path = tmp_path / "can.toml"
+    path.write_text('[object]\nshape = "cylinder"\nradius = 5.0\nheight = 10.0\ntranslate = [1.0, 2.0, 3.0]\n')
+    with pytest.raises(InputError) as caught:
+        load_object(path)
+    assert str(caught.value) == 'unknown key translate in [object] (shape = "cylinder")' + quoted

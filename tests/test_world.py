@@ -18,6 +18,7 @@ import trimesh
 from octgrasp_nlp.cli.commands import main
 from octgrasp_nlp.core.errors import InputError
 from octgrasp_nlp.core.kinematics import backbone_points
+from octgrasp_nlp.core.robot import octarm
 from octgrasp_nlp.grasping.pipeline import grasp_object
 from octgrasp_nlp.motion.approach import plan_approach
 from octgrasp_nlp.objects.loading import load_object
@@ -407,3 +408,28 @@ def test_a_missing_mesh_says_which_option_or_key_named_it(tmp_path, capsys):
     for args, message in cases:
         assert main(["grasp", *args, "--planes", "4"]) == 2
         assert capsys.readouterr().err == f"error: {message}\n"
+
+
+def test_a_support_spanning_the_base_exactly_w_over_2_below_it_is_said_to_hold_the_base(tmp_path):
+    """A slab under the base whose top is exactly w/2 below it: the base section's first capsule
+    touches it, so every configuration is blocked; the warning and the answer say so (they said
+    nothing, and the search reported every member crossing it).  A tenth of a cm lower, the post
+    standing on it is grasped and no member is blocked."""
+    post = tmp_path / "post.toml"
+    post.write_text(
+        '[object]\nshape = "cylinder"\nradius = 12.0\nheight = 66.0\n'
+        "translation = [20.0, 25.0, 30.0]\ngrasp_point = [20.0, 25.0, 50.0]\n"
+    )
+    from octgrasp_nlp.objects.worldcheck import support_warnings
+
+    half = octarm().width / 2
+    touching = load_object(post, world=World(support=-half))
+    said = support_warnings(touching, octarm())
+    assert any(f"is {half:.2f} cm from the arm's base at the origin, not more than w/2" in w for w in said), said
+    result = grasp_object(touching, planes=8, top=1, mass=0.5, workers=1)
+    assert result.status == "infeasible" and result.reason.startswith("the arm's base lies in the support")
+    below = load_object(post, world=World(support=-half - 0.1))
+    assert support_warnings(below, octarm()) == []
+    clear = grasp_object(below, planes=8, top=1, mass=0.5, workers=1)
+    assert clear.status == "ok" and sum(clear.stats.get("blocked_members", {}).values()) == 0
+    assert min(g.obstacle_clearance for g in clear.grasps) >= 0.1 - 1e-9

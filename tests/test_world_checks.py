@@ -50,11 +50,11 @@ def test_the_support_near_the_base_says_how_near_and_agrees_with_the_search(tmp_
         said = [w for w in support_warnings(obj, octarm()) if "arm's base" in w]
         # the search's own test (FCL distance of the origin to the slab) decides the same way
         blocked = ObstacleModel(obj.obstacles, clearance).base_blocker(octarm().width) is not None
-        assert blocked == (gap < 3.0 + clearance) == bool(said), (support, clearance, gap, said)
+        assert blocked == (gap <= 3.0 + clearance) == bool(said), (support, clearance, gap, said)
         if said:
             number = float(re.search(r"is (\d+\.\d+) cm from the arm's base at the origin", said[0]).group(1))
             assert number == pytest.approx(gap, abs=0.005)
-            assert f"less than {'w/2 + clearance' if clearance else 'w/2'} = {3.0 + clearance:g} cm" in said[0]
+            assert f"not more than {'w/2 + clearance' if clearance else 'w/2'} = {3.0 + clearance:g} cm" in said[0]
     assert gap == pytest.approx(np.hypot(0.5, 10.0))  # the last: the top at -10 cm, 10 cm below the base
 
 

@@ -119,25 +119,27 @@ class ObstacleModel:
         return best
 
     def blocked_points(self, points: np.ndarray, radius: float) -> np.ndarray:
-        """Which obstacle blocks each point ((M, 3), cm): inside it or nearer its surface than
-        ``radius`` cm; -1 where none does (the first obstacle in order where several do)."""
+        """Which obstacle blocks each point ((M, 3), cm): inside it or no farther from its surface
+        than ``radius`` cm (a ball that touches it blocks, as a capsule that touches it does in
+        :meth:`blocker`); -1 where none does (the first obstacle in order where several do)."""
         points = np.asarray(points, dtype=float).reshape(-1, 3)
         which = np.full(len(points), -1)
         request = fcl.DistanceRequest()
         for k, (obstacle, item) in enumerate(zip(self._objects, self.obstacles)):
-            near = np.nonzero((which < 0) & (box_distance(points, self.bounds[k]) < radius))[0]
+            near = np.nonzero((which < 0) & (box_distance(points, self.bounds[k]) <= radius))[0]
             if len(near) == 0:
                 continue
             inside = item.mesh.contains(points[near]) if item.mesh.is_watertight else np.zeros(len(near), bool)
             for j, enclosed in zip(near, inside):
                 self._probe.setTranslation(points[j])
-                if enclosed or fcl.distance(obstacle, self._probe, request, fcl.DistanceResult()) < radius:
+                if enclosed or fcl.distance(obstacle, self._probe, request, fcl.DistanceResult()) <= radius:
                     which[j] = k
         return which
 
     def base_blocker(self, width: float) -> int | None:
-        """The obstacle that holds the arm's base (the origin inside it, or nearer than the
-        tube's radius), else None: then every configuration is blocked."""
+        """The obstacle that holds the arm's base (the origin inside it, or no farther from it than
+        the tube's radius: the base section's first capsule touches it), else None: then every
+        configuration is blocked."""
         which = int(self.blocked_points(np.zeros((1, 3)), self.radius(width))[0])
         return None if which < 0 else which
 

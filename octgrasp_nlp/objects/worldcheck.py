@@ -52,13 +52,10 @@ def _base_and_pose(lo: np.ndarray, hi: np.ndarray, where: str, robot: Robot, cle
     """The support's warning on the arm: it holds the base, or cuts the straight pose; None if neither."""
     radius = robot.width / 2 + clearance
     gap = float(box_distance(np.zeros(3), np.stack([lo, hi])))  # the origin to the slab, 0 inside
-    if gap < radius:
+    if gap <= radius:  # at exactly the radius the base section's first capsule touches it: blocked too
         kept = f"w/2 + clearance = {radius:g} cm" if clearance else f"w/2 = {radius:g} cm"
-        said = (
-            "holds the arm's base: the origin is inside it"
-            if gap == 0
-            else (f"is {gap:.2f} cm from the arm's base at the origin, less than {kept}: the base section starts in it")
-        )
+        near = f"is {gap:.2f} cm from the arm's base at the origin, not more than {kept}"
+        said = "holds the arm's base: the origin is inside it" if gap == 0 else f"{near}: the base section starts in it"
         return f"the support ({where}) {said}, so every configuration crosses it"
     side = float(np.linalg.norm(np.maximum(lo[:2], 0.0) + np.maximum(-hi[:2], 0.0)))  # base axis to the slab
     if side < robot.width / 2 and lo[2] - robot.width / 2 < robot.reach and hi[2] + robot.width / 2 > 0.0:
