@@ -33,6 +33,7 @@ from octgrasp_nlp.core.models import GraspModel, check_configuration
 from octgrasp_nlp.core.robot import robot_from_dict
 from octgrasp_nlp.grasping.pipeline import grasp_object
 from octgrasp_nlp.objects.loading import load_object, make_object
+from octgrasp_nlp.objects.mass import mesh_volume_cm3
 
 ODD_FLOATS = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True),
@@ -349,7 +350,9 @@ def meshes(draw):
 @given(meshes(), st.lists(st.floats(-60, 60), min_size=3, max_size=3))
 def test_odd_meshes_grasp_exactly_when_they_have_faces(mesh_data, offset):
     """A mesh given by a script (finite vertices within 30 cm): an InputError exactly when it
-    has no face, else an answer, whatever its faces (repeated, degenerate, open)."""
+    has no face, else an answer, whatever its faces (repeated, degenerate, open), given its mass;
+    by default (its mass from its volume) an InputError asking for the mass exactly when it
+    encloses no volume."""
     vertices, faces = mesh_data
     mesh = trimesh.Trimesh(vertices=vertices, faces=faces, process=False)
     place = np.array(offset) + [40.0, 0.0, 50.0]
@@ -359,8 +362,14 @@ def test_odd_meshes_grasp_exactly_when_they_have_faces(mesh_data, offset):
             with pytest.raises(InputError, match="has no faces"):
                 make_object(mesh, place)
             return
-        result = grasp_object(make_object(mesh, place), planes=4, top=1, time_limit=2.0)
-    assert result.status in ("ok", "infeasible", "partial")
+        obj = make_object(mesh, place)
+        result = grasp_object(obj, planes=4, top=1, time_limit=2.0, mass=0.2)
+        assert result.status in ("ok", "infeasible", "partial")
+        if mesh_volume_cm3(obj.mesh)[0] > 0:
+            assert grasp_object(obj, planes=4, top=1, time_limit=2.0).status in ("ok", "infeasible", "partial")
+        else:
+            with pytest.raises(InputError, match=r"encloses no volume .*give --mass KG"):
+                grasp_object(obj, planes=4, top=1, time_limit=2.0)
 
 
 @given(st.binary(max_size=300), st.sampled_from([".stl", ".obj", ".ply", ".glb", ".off"]))
@@ -412,10 +421,10 @@ def test_regression_cut_of_a_degenerate_mesh_has_a_finite_circle():
 def test_regression_flat_meshes_are_searched_without_error(vertices):
     """Found by the fuzz campaign (2,000 examples): a mesh of zero area made
     the k-d samples' probabilities NaN, one of zero extent the torque scale
-    undefined; both are answers now."""
+    undefined; both are answers now, given a mass (they enclose no volume to weigh)."""
     mesh = trimesh.Trimesh(vertices=vertices, faces=[[0, 1, 2]], process=False)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         obj = make_object(mesh, np.array([40.0, 0.0, 50.0]))
-    result = grasp_object(obj, planes=4, top=1, time_limit=2.0)
+    result = grasp_object(obj, planes=4, top=1, time_limit=2.0, mass=0.2)
     assert result.status in ("ok", "infeasible", "partial")

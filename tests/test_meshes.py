@@ -442,3 +442,22 @@ def test_the_guide_quotes_the_unknown_key_message_the_loader_gives(tmp_path):
     with pytest.raises(InputError) as caught:
         load_object(path)
     assert str(caught.value) == 'unknown key translate in [object] (shape = "cylinder")' + quoted
+
+
+def test_a_flat_mesh_needs_a_mass_and_says_so_in_one_line(tmp_path, capsys):
+    """A flat sheet (pybullet_data's plane.obj, a 24 cm square here) encloses no volume: no
+    density gives it a mass, so the default mass is refused in one line, exit 2 (it was read as
+    weightless and answered ok); with --mass 0 it is weightless on purpose, and searched."""
+    sheet = trimesh.Trimesh([[0, 0, 0], [24, 0, 0], [24, 24, 0], [0, 24, 0]], [[0, 1, 2], [0, 2, 3]], process=False)
+    path = tmp_path / "sheet.stl"
+    sheet.export(path)
+    args = ["grasp", str(path), "--at", "30", "37.5", "60", "--planes", "4", "--top", "1", "--no-timing"]
+    assert main(args) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert err[-1] == (
+        "error: sheet encloses no volume (its convex hull is flat): a density cannot give its mass; "
+        "give --mass KG (0 for a weightless object)"
+    )
+    assert not any("RuntimeWarning" in line for line in err)  # trimesh's 0 / 0 of the flat hull kept quiet
+    assert main([*args, "--mass", "0"]) == 0
+    assert "object weightless" in capsys.readouterr().out

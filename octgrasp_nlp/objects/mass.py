@@ -85,7 +85,8 @@ def mesh_volume_cm3(mesh: trimesh.Trimesh) -> tuple[float, bool]:
     if mesh.is_watertight and mesh.is_volume:
         return float(abs(mesh.volume)), True
     try:
-        return float(mesh.convex_hull.volume), False
+        with np.errstate(invalid="ignore", divide="ignore"):  # a flat hull's centre of mass is 0 / 0 in trimesh
+            return float(mesh.convex_hull.volume), False
     except Exception:  # qhull cannot hull a flat or degenerate surface: it encloses nothing
         return 0.0, False
 
@@ -126,6 +127,11 @@ def object_mass(
     chosen = density if density is not None else file_density
     rho = DEFAULT_DENSITY_KG_M3 if chosen is None else check_density(chosen)
     volume, own = mesh_volume_cm3(mesh)
+    if not volume > 0:  # a flat sheet or a line: no density gives it a mass, and weightless is a claim
+        raise InputError(
+            f"{name} encloses no volume (its convex hull is flat): a density cannot give its mass; "
+            "give --mass KG (0 for a weightless object)"
+        )
     kg = rho * volume * M3_PER_CM3
     source = "density x mesh volume" if own else "density x convex hull volume"
     notes = [] if own else [
