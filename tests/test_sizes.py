@@ -23,13 +23,21 @@ def test_a_watertight_metre_cube_is_said_too_large_from_its_cuts(tmp_path, capsy
     cuts = result.report.planes - result.report.empty
     smallest = result.report.radius_range[0]
     assert smallest >= 50 * math.sqrt(2) - 1e-9  # the square cut, the smallest through the centre of a cube
-    assert result.status == "infeasible" and result.object.warnings == [
+    (said,) = result.object.warnings
+    assert result.status == "infeasible" and said.startswith(
         f"object is too large for this arm: each of its {cuts} cuts through its grasp point has a bounding circle "
         f"of radius {smallest:.3g} cm or more ({smallest + 2.5:.3g} cm grown by w/2 - delta), above the largest "
         "object circle it wraps, 63.43 cm (Model 3, wrap a = 0.7); the mesh measures 1 x 1 x 1 (x, y, z, read as "
-        "m), and in no other unit (mm, cm, m) would it fit"
-    ]
+        "m), and in no other unit (mm, cm, m) would it fit; --scale "
+    )
     assert f"{smallest:.3g}" == "70.7"
+    # the scale it names, 3 digits rounded down, fits the smallest cut grown into the largest circle
+    scale = float(said.split("--scale ")[1].split(" ")[0])
+    assert said.endswith(f"--scale {scale:g} or less would let its cuts fit in that circle")
+    largest = 63.43  # Model 3's largest circle, as the warning rounds it
+    assert scale * smallest + 2.5 <= largest + 0.005 and (scale + 0.001) * smallest + 2.5 > largest - 0.005
+    scaled = grasp(cube, units="m", scale=scale, at=OCTARM_AT, planes=8)
+    assert not any("too large" in w for w in scaled.object.warnings)
     stl = tmp_path / "cube.stl"
     cube.export(stl)
     args = ["grasp", str(stl), "--units", "m", "--at", *map(str, OCTARM_AT), "--planes", "8", "--json", "-"]
@@ -75,3 +83,21 @@ def test_a_posed_mesh_is_told_its_own_size_along_its_own_axes(tmp_path):
             assert obj.mesh.extents[1] > 0.044 * 90 * 1.05  # posed: its y extent grew
         (note,) = [w for w in placement_warnings(obj) if "too small" in w]
         assert "the mesh measures 0.044 x 0.044 x 0.16 (x, y, z, read as m, before the scale 0.9)" in note
+
+
+def test_a_mesh_too_small_in_every_unit_is_told_the_scale_that_lets_it_fit():
+    """A ball 4 cm wide in a file in metres (0.04 units) is smaller still in cm or mm, so no unit
+    fits it; the warning names the scale (3 digits, rounded up) at which its farthest point,
+    grown by w/2 - delta, reaches the smallest circle the arm wraps; scaled so, it is no longer
+    too small."""
+    ball = trimesh.creation.icosphere(subdivisions=3, radius=0.02)
+    placed = make_object(ball, at=np.array(OCTARM_AT), units="m")
+    (said,) = [w for w in placement_warnings(placed) if "too small" in w]
+    assert "and in no other unit (mm, cm, m) would it fit; --scale " in said
+    scale = float(said.split("--scale ")[1].split(" ")[0])
+    assert said.endswith(f"--scale {scale:g} or more would let its cuts reach that circle")
+    far = 100.0 * float(np.max(np.linalg.norm(ball.vertices, axis=1)))  # cm: its centre of mass is its centre
+    smallest = 12.38  # Model 1's smallest circle, as the warning rounds it
+    assert scale * far + 2.5 >= smallest - 0.005 and (scale - 0.01) * far + 2.5 < smallest + 0.005
+    grown = make_object(ball, at=np.array(OCTARM_AT), units="m", scale=scale)
+    assert not any("too small" in w for w in placement_warnings(grown))

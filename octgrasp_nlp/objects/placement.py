@@ -26,10 +26,13 @@ size whose grasp point is put there have grasps with the default options.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import trimesh
 
 from ..core.circle import model_radii
+from ..core.limits import MAX_SCALE, MIN_SCALE
 from ..core.options import GraspOptions
 from ..core.robot import Robot, octarm
 from .loading import UNIT_NAMES, UNITS, GraspObject
@@ -92,7 +95,26 @@ def _unit_hint(obj: GraspObject, far: float, inner: float, grow: float, radii: t
         factor = 10.0 ** (UNITS[unit] - UNITS[obj.units])
         if unit != obj.units and far * factor + grow >= radii[0] and inner * factor + grow <= radii[1]:
             return f"{said}: if it is in {UNIT_NAMES[unit]}, pass --units {unit}"
-    return f"{said}, and in no other unit ({', '.join(UNITS)}) would it fit"
+    return f"{said}, and in no other unit ({', '.join(UNITS)}) would it fit{_scale_hint(obj, far, inner, grow, radii)}"
+
+
+def _scale_hint(obj: GraspObject, far: float, inner: float, grow: float, radii: tuple[float, float]) -> str:
+    """ "; --scale 2.47 or more would let its cuts reach that circle": the scale (the present one
+    times the factor, 3 digits, rounded away from the limit) at which the size ``far`` (cm) grown by
+    ``grow`` reaches the smallest circle ``radii[0]``, or ``inner`` fits in the largest ``radii[1]``;
+    "" when it is neither too small nor too large, or the scale would leave the allowed range."""
+    if far + grow < radii[0] and far > 0:
+        bound, more = obj.scale * (radii[0] - grow) / far, True
+    elif inner + grow > radii[1] and inner > 0 and radii[1] > grow:
+        bound, more = obj.scale * (radii[1] - grow) / inner, False
+    else:
+        return ""
+    digits = 2 - math.floor(math.log10(bound))  # 3 significant digits
+    scale = (math.ceil if more else math.floor)(bound * 10.0**digits) / 10.0**digits
+    if not MIN_SCALE <= scale <= MAX_SCALE:
+        return ""
+    reach = "or more would let its cuts reach" if more else "or less would let its cuts fit in"
+    return f"; --scale {scale:g} {reach} that circle"
 
 
 def size_warning(
