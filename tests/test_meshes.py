@@ -349,6 +349,21 @@ def test_solve_given_a_mesh_or_an_object_file_points_to_grasp(command, capsys):
         assert err == f"error: {target} {kind}, not a problem file: use octgrasp grasp {target}\n"
 
 
+def test_solve_given_a_urdf_or_an_mjcf_model_points_to_grasp(tmp_path, capsys):
+    """A robotics package's object description given to solve is named for what it is (it was
+    "not valid TOML"), and grasp is the command that says which mesh it holds."""
+    urdf = tmp_path / "duck.urdf"
+    urdf.write_text('<robot name="duck"><link name="base"/></robot>\n')
+    mjcf = tmp_path / "milk.xml"
+    mjcf.write_text('<mujoco model="milk"><asset><mesh file="milk.stl"/></asset></mujoco>\n')
+    for path, what in ((urdf, "a URDF"), (mjcf, "a MuJoCo model (MJCF)")):
+        assert main(["solve", str(path)]) == 2
+        assert capsys.readouterr().err == (
+            f"error: {path} is {what}, not a problem file: octgrasp grasp {path} names the mesh it holds and the "
+            "options that grasp it\n"
+        )
+
+
 def test_batch_takes_units_and_at(tmp_path, capsys):
     files = _disc_files(tmp_path)
     out = tmp_path / "out.jsonl"

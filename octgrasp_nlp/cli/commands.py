@@ -103,6 +103,12 @@ def _load_problem(args: argparse.Namespace) -> Any:
         from ..objects.loading import object_kind  # deferred: trimesh, only for this hint
 
         kind = object_kind(args.problem)
+        if kind in ("urdf", "mjcf"):
+            what = "a URDF" if kind == "urdf" else "a MuJoCo model (MJCF)"
+            raise InputError(
+                f"{args.problem} is {what}, not a problem file: octgrasp grasp {args.problem} names the mesh "
+                "it holds and the options that grasp it"
+            ) from None
         if kind is not None:
             what = "a mesh" if kind == "mesh" else "an object file ([object] table)"
             raise InputError(

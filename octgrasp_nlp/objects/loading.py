@@ -640,10 +640,15 @@ def mesh_file(path: str | Path) -> bool:
 
 def object_kind(path: str | Path) -> str | None:
     """``"mesh"`` for a file trimesh reads as a mesh (:func:`mesh_file`), ``"object"`` for a TOML
-    file with an ``[object]`` table, None otherwise (for the CLI's hint that such files go to
-    ``grasp``)."""
+    file with an ``[object]`` table, ``"urdf"`` and ``"mjcf"`` for a robotics package's object
+    description (``grasp`` names the mesh it holds), None otherwise (for the CLI's hint that such
+    files go to ``grasp``)."""
     path = Path(path)
     suffix = path.suffix.lower().lstrip(".")
+    if suffix == "urdf":
+        return "urdf"
+    if suffix == "xml":
+        return "mjcf" if path.is_file() and mjcf_root(path) is not None else None
     if suffix != "toml":
         return "mesh" if mesh_file(path) else None
     try:
