@@ -433,3 +433,26 @@ def test_a_support_spanning_the_base_exactly_w_over_2_below_it_is_said_to_hold_t
     clear = grasp_object(below, planes=8, top=1, mass=0.5, workers=1)
     assert clear.status == "ok" and sum(clear.stats.get("blocked_members", {}).values()) == 0
     assert min(g.obstacle_clearance for g in clear.grasps) >= 0.1 - 1e-9
+
+
+def test_a_scene_of_several_meshes_given_without_a_target_is_said_merged(tmp_path):
+    """A GLB holding a duck and a table, given without --target, is grasped as one object: a
+    warning names its meshes and the option that grasps one (it was merged without a word); with
+    --target the one is grasped, the other an obstacle, and nothing is said of a merge."""
+    scene = trimesh.Scene()
+    scene.add_geometry(trimesh.creation.box((10.0, 10.0, 10.0)), node_name="duck", geom_name="duck")
+    table = trimesh.creation.box((100.0, 100.0, 5.0))
+    table.apply_translation([0.0, 0.0, -10.0])
+    scene.add_geometry(table, node_name="table", geom_name="table")
+    path = tmp_path / "scene.glb"
+    scene.export(path)
+    with pytest.warns(UserWarning, match="holds 2 meshes"):
+        merged = load_object(path, at=(30.0, 37.5, 60.0))
+    note = "scene.glb holds 2 meshes (duck, table), grasped as one object: --target NAME grasps one of them"
+    assert any(w.startswith(note) for w in merged.warnings)
+    assert len(merged.mesh.faces) == 24
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        one = load_object(path, at=(30.0, 37.5, 60.0), world=World(target="duck"))
+    assert not any("grasped as one object" in w for w in one.warnings)
+    assert len(one.mesh.faces) == 12 and [o.name for o in one.obstacles] == ["table"]

@@ -177,12 +177,20 @@ def _positive(table: Mapping[str, Any], key: str, what: str, units: str = "cm", 
     return float(_size_cm(float(value), units, scale, f"{what}.{key}"))
 
 
-def _as_mesh(loaded: Any, source: str) -> trimesh.Trimesh:
-    """One Trimesh from whatever trimesh loaded; bad kinds are input errors."""
+def _as_mesh(loaded: Any, source: str, notes: list[str] | None = None) -> trimesh.Trimesh:
+    """One Trimesh from whatever trimesh loaded; bad kinds are input errors.  A scene of several
+    meshes is merged into one, and ``notes`` (when given) gets a line naming them."""
     if isinstance(loaded, trimesh.Scene):
         meshes = [g for g in loaded.dump() if isinstance(g, trimesh.Trimesh)] if loaded.geometry else []
         if not meshes:
             raise InputError(f"{source} holds no triangle mesh")
+        if len(meshes) > 1 and notes is not None:
+            names = sorted(str(node) for node in loaded.graph.nodes_geometry)
+            shown = ", ".join(names[:4]) + (f" and {len(names) - 4} more" if len(names) > 4 else "")
+            notes.append(
+                f"{Path(source).name} holds {len(meshes)} meshes ({shown}), grasped as one object: "
+                "--target NAME grasps one of them, the others as obstacles"
+            )
         loaded = trimesh.util.concatenate(meshes)
     if isinstance(loaded, trimesh.PointCloud):
         raise InputError(f"{source} is a point cloud, not a mesh")
@@ -249,9 +257,10 @@ def _mesh_named(path: str | Path, named_by: str) -> trimesh.Trimesh:
         raise InputError(f"{named_by}: {exc}") from None
 
 
-def load_mesh(path: str | Path, units: str = "cm") -> trimesh.Trimesh:
+def load_mesh(path: str | Path, units: str = "cm", notes: list[str] | None = None) -> trimesh.Trimesh:
     """Load a mesh file as one mesh, its coordinates read in ``units`` and returned in cm:
-    a regular file of at most :data:`limits.MAX_MESH_BYTES`."""
+    a regular file of at most :data:`limits.MAX_MESH_BYTES`; ``notes`` (when given) gets a line
+    when the file was a scene of several meshes, merged."""
     path = Path(path)
     check_units(units)
     if regular_file_size(path, MAX_MESH_BYTES, "mesh file") == 0:
@@ -264,7 +273,7 @@ def load_mesh(path: str | Path, units: str = "cm") -> trimesh.Trimesh:
         loaded = trimesh.load(str(path))
     except Exception as exc:  # trimesh raises many kinds for unreadable files
         raise unreadable_mesh(path, exc) from None
-    return in_cm(_as_mesh(loaded, str(path)), units)
+    return in_cm(_as_mesh(loaded, str(path), notes), units)
 
 
 def in_cm(mesh: trimesh.Trimesh, units: str, scale: float = 1.0) -> trimesh.Trimesh:
@@ -502,10 +511,11 @@ def load_object(
     pose = Pose.of(pose, units=units, scale=scale)  # checked before the mesh is read
     world = World() if world is None else world
     mass_table = None  # a TOML [object] table may give the mass or the density
+    merged: list[str] = []  # a scene's meshes merged into one: said
     if path.suffix.lower() != ".toml":
         final, own = Pose.of(pose, units=pose.units or "cm"), []
         if world.target is None:
-            mesh = in_cm(load_mesh(path), final.units or "cm", final.factor)
+            mesh = in_cm(load_mesh(path, notes=merged), final.units or "cm", final.factor)
         else:
             target, rest = load_scene(path, world.target)
             mesh = in_cm(target, final.units or "cm", final.factor)
@@ -521,6 +531,9 @@ def load_object(
         mass_table = table
     obj = posed_object(mesh, final, name)
     obj.units, obj.scale = final.units or "cm", final.factor
+    for note in merged:
+        obj.warnings.append(note)
+        warnings.warn(note, stacklevel=_caller_outside())
     if mass_table is not None:
         obj.mass_kg, obj.density_kg_m3 = (_file_mass(mass_table, key) for key in MASS_KEYS)
     if own or world != World():
