@@ -102,3 +102,29 @@ def test_a_collision_primitive_is_said_as_the_object_table_that_grasps_it(tmp_pa
         f"error: {can} is a URDF, not a mesh: its collision shape is a cylinder: an [object] table with "
         'shape = "cylinder", radius = 5, height = 25 (cm) grasps it\n'
     )
+
+
+def test_the_urdf_s_inertial_mass_is_carried_into_the_advice(tmp_path, capsys):
+    """pybullet_data's duck URDF weighs its duck 0.1 kg: the command it advises gives that mass
+    (it was left to the default density, 1000 kg/m^3, about 100 times heavier); a mass of 0, a
+    fixed body to pybullet, is not carried; a primitive's [object] table gets it as `mass`."""
+    inertial = '<inertial><mass value="{}"/></inertial>'
+    path = _write(tmp_path)
+    text = path.read_text()
+    path.write_text(text.replace('<link name="base">', '<link name="base">' + inertial.format("0.1")))
+    assert main(["grasp", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "grasp that mesh with --units m --scale 0.05 --mass 0.1 (--mass: the URDF's inertial mass, kg; and" in err
+    path.write_text(text.replace('<link name="base">', '<link name="base">' + inertial.format("0")))
+    assert main(["grasp", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "--mass" not in err and "grasp that mesh with --units m --scale 0.05 (and --at X Y Z" in err
+    can = tmp_path / "can.urdf"
+    can.write_text(
+        f'<robot name="can"><link name="base">{inertial.format("0.35")}<collision><geometry>'
+        '<cylinder radius="0.05" length="0.25"/></geometry></collision></link></robot>'
+    )
+    assert main(["grasp", str(can)]) == 2
+    assert capsys.readouterr().err.endswith(
+        'shape = "cylinder", radius = 5, height = 25 (cm), mass = 0.35 (kg) grasps it\n'
+    )

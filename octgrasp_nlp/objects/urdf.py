@@ -6,6 +6,7 @@ answer to a URDF path can say what to run instead.
 
 from __future__ import annotations
 
+import math
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -76,11 +77,31 @@ def urdf_meshes(urdf: str | Path) -> dict[str, tuple[Path, float]]:
     return found
 
 
-def _collision_primitive(urdf: Path) -> str | None:
-    """The URDF's first collision geometry when it is a primitive (sphere, box, cylinder), said as
-    the ``[object]`` table that grasps it (sizes in cm, from the URDF's metres); else None."""
+def _root(urdf: Path) -> ET.Element | None:
+    """The URDF's root element, None when it is not XML (:func:`urdf_meshes` says why)."""
     try:
-        geometry = ET.parse(urdf).getroot().find("./link/collision/geometry")
+        return ET.parse(urdf).getroot()
+    except (ET.ParseError, OSError):
+        return None
+
+
+def inertial_mass(root: ET.Element | None) -> float | None:
+    """The URDF's first link's inertial mass, kg, when it is a positive number (pybullet reads a
+    mass of 0 as a fixed body, not a weightless one); else None."""
+    mass = root.find("./link/inertial/mass") if root is not None else None
+    try:
+        value = float(mass.get("value", "")) if mass is not None else math.nan
+    except ValueError:
+        return None
+    return value if math.isfinite(value) and value > 0 else None
+
+
+def _collision_primitive(root: ET.Element | None, mass: str = "") -> str | None:
+    """The URDF's first collision geometry when it is a primitive (sphere, box, cylinder), said as
+    the ``[object]`` table that grasps it (sizes in cm, from the URDF's metres; ``mass``: its
+    ``mass = ...`` entry, or ""); else None."""
+    try:
+        geometry = root.find("./link/collision/geometry") if root is not None else None
         shape = next(iter(geometry)) if geometry is not None else None
         if shape is None:
             return None
@@ -93,15 +114,18 @@ def _collision_primitive(urdf: Path) -> str | None:
             sizes = f"radius = {radius:g}, height = {length:g}"
         else:
             return None
-    except (ET.ParseError, OSError, ValueError):
+    except ValueError:
         return None
-    return f'its collision shape is a {shape.tag}: an [object] table with shape = "{shape.tag}", {sizes} (cm) grasps it'
+    table = f'shape = "{shape.tag}", {sizes} (cm){mass}'
+    return f"its collision shape is a {shape.tag}: an [object] table with {table} grasps it"
 
 
 def urdf_advice(urdf: Path) -> InputError:
     """The error for a URDF given where a mesh is expected: the command that grasps its mesh (or
     the ``[object]`` table of its collision primitive, which a simulator holds)."""
-    primitive = _collision_primitive(urdf)
+    root = _root(urdf)
+    kg = inertial_mass(root)
+    primitive = _collision_primitive(root, "" if kg is None else f", mass = {kg:g} (kg)")
     try:
         meshes = urdf_meshes(urdf)
     except InputError as exc:
@@ -114,8 +138,9 @@ def urdf_advice(urdf: Path) -> InputError:
     # the collision mesh is the shape a simulator holds; a visual mesh that differs is named too
     also = f"; its visual mesh is {other[0]} at scale {other[1]:g}" if other and other[0] != mesh else ""
     missing = "" if mesh.is_file() else " (not there)"
+    weight, why = ("", "") if kg is None else (f" --mass {kg:g}", "--mass: the URDF's inertial mass, kg; ")
     advice = (
         f"{urdf} is a URDF, not a mesh: its {kind} mesh is {mesh}{missing} at scale {scale:g} (metres){also}; "
-        f"grasp that mesh with --units m --scale {scale:g} (and --at X Y Z to place it in reach)"
+        f"grasp that mesh with --units m --scale {scale:g}{weight} ({why}and --at X Y Z to place it in reach)"
     )
     return InputError(advice if primitive is None else f"{advice}; {primitive}")
