@@ -471,6 +471,8 @@ def grasp_object(
             workers.close()
     partial = stopped or cut_short or len(searches) < len(queue)
     status, reason = ("partial", None) if partial else _verdict(best, len(found), mass, options.safety)
+    if partial:
+        reason = _partial_reason(options, report, total, len(pairs), len(searches), len(queue), deadline.expired())
     if not partial and not found:
         reason = _reason(robot, report, options, candidates, len(pairs), searches, (world, walled))
     uncertified, notes = _uncertified(report, pairs, refined)
@@ -478,6 +480,19 @@ def grasp_object(
     obj = replace(obj, warnings=obj.warnings + notes)
     return GraspResult(status, obj, robot, grasps, report, stats, time.perf_counter() - started, reason, mass=mass,
         safety=options.safety, friction=options.friction, gravity=options.gravity)  # fmt: skip
+
+
+def _partial_reason(
+    options: GraspOptions, report: CutReport, pairs: int, passed: int, searched: int, queued: int, timed_out: bool
+) -> str:
+    """Why a search is partial, and how far it went: the time limit (the planes cut, the pairs
+    that passed the screen of those made, the circles searched) or ``max_solves``."""
+    if timed_out:
+        return (
+            f"the time limit of {options.time_limit:g} s ran out: {report.planes} plane(s) cut into {pairs} "
+            f"(circle, model) pair(s), {passed} through the screen, {searched} searched"
+        )
+    return f"max_solves = {options.max_solves}: {searched} of the {queued} screened pair(s) searched"
 
 
 #: :func:`grasp`'s own keywords (the object's placement, the arm, how it runs), besides the settings.
