@@ -88,3 +88,18 @@ def test_a_msh_given_itself_names_the_mesh_beside_it(tmp_path, capsys):
     trimesh.creation.box((1.0, 1.0, 1.0)).export(tmp_path / "milk.stl")
     assert main(["grasp", str(tmp_path / "milk.msh")]) == 2
     assert capsys.readouterr().err.endswith("trimesh does not read MSH files; beside it: milk.stl\n")
+
+
+def test_the_geom_s_density_or_mass_is_carried_into_the_options(tmp_path, capsys):
+    """robosuite's milk geom says density="100" (and some objects a mass): the options given carry
+    it (they were left to 1000 kg/m^3, ten times the milk's); a geom with neither gets neither."""
+    path = _model(tmp_path)
+    mesh = (tmp_path / "meshes" / "milk.stl").resolve()
+    for attribute, option in (('density="100"', "--density 100"), ('mass="0.25"', "--mass 0.25")):
+        path.write_text(path.read_text().replace('type="mesh"', f'type="mesh" {attribute}', 1))
+        kind, unit = option.split()[0], "kg/m^3" if "density" in option else "kg"
+        assert _error(["grasp", str(path)], capsys).endswith(
+            f"grasp {mesh} with --units m --scale 0.9 {option} ({kind}: the model's, {unit}; and --at X Y Z to "
+            "place it in reach)"
+        )
+        path = _model(tmp_path)

@@ -6,6 +6,7 @@ XML path can say what to run instead (as :mod:`urdf` does for a URDF).
 
 from __future__ import annotations
 
+import math
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -54,4 +55,22 @@ def mjcf_advice(path: Path, root: ET.Element) -> InputError:
             )
         said += f", a format trimesh does not read; {beside[0].name} lies beside it"
         target = beside[0]
-    return InputError(f"{said}; grasp {target} with --units m --scale {scale:g} (and --at X Y Z to place it in reach)")
+    weight, why = _weight_options(root, mesh.get("name"))
+    return InputError(
+        f"{said}; grasp {target} with --units m --scale {scale:g}{weight} ({why}and --at X Y Z to place it in reach)"
+    )
+
+
+def _weight_options(root: ET.Element, mesh_name: str | None) -> tuple[str, str]:
+    """The ``--mass`` or ``--density`` the model gives the geom of that mesh (robosuite's milk:
+    ``density="100"``), and the words that say so; ("", "") when it gives none (MuJoCo's default,
+    1000 kg/m^3, is octgrasp's too) or gives something other than a positive number."""
+    geom = next((g for g in root.iter("geom") if mesh_name is not None and g.get("mesh") == mesh_name), None)
+    for key, unit in (("mass", "kg"), ("density", "kg/m^3")):
+        try:
+            value = float(geom.get(key, "nan")) if geom is not None else math.nan
+        except ValueError:
+            continue
+        if math.isfinite(value) and value > 0:
+            return f" --{key} {value:g}", f"--{key}: the model's, {unit}; "
+    return "", ""
