@@ -513,13 +513,8 @@ def load_object(
     mass_table = None  # a TOML [object] table may give the mass or the density
     merged: list[str] = []  # a scene's meshes merged into one: said
     if path.suffix.lower() != ".toml":
-        final, own = Pose.of(pose, units=pose.units or "cm"), []
-        if world.target is None:
-            mesh = in_cm(load_mesh(path, notes=merged), final.units or "cm", final.factor)
-        else:
-            target, rest = load_scene(path, world.target)
-            mesh = in_cm(target, final.units or "cm", final.factor)
-            own = [(name, in_cm(m, final.units or "cm", final.factor)) for name, m in rest]
+        final = Pose.of(pose, units=pose.units or "cm")
+        mesh, own = _mesh_file_parts(path, final, world.target, merged)
         name = path.stem if world.target is None else world.target
     else:
         if world.target is not None:
@@ -539,6 +534,19 @@ def load_object(
     if own or world != World():
         obj = _in_world(obj, own, world)
     return obj
+
+
+def _mesh_file_parts(
+    path: Path, pose: Pose, target: str | None, notes: list[str]
+) -> tuple[trimesh.Trimesh, list[tuple[str, trimesh.Trimesh]]]:
+    """A mesh file's object (cm, the pose's units and scale) and its scene's other meshes (name,
+    mesh) when ``target`` names one; without a target a scene's meshes are one object, and
+    ``notes`` gets the line that says so."""
+    unit = pose.units or "cm"
+    if target is None:
+        return in_cm(load_mesh(path, notes=notes), unit, pose.factor), []
+    chosen, rest = load_scene(path, target)
+    return in_cm(chosen, unit, pose.factor), [(name, in_cm(m, unit, pose.factor)) for name, m in rest]
 
 
 def _in_world(obj: GraspObject, own: list[tuple[str, trimesh.Trimesh]], world: World) -> GraspObject:
