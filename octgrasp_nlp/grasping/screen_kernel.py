@@ -2,11 +2,12 @@
 k-d bounds and distance floors.
 
 The screen meets some 4,000 families on the 13 benchmark objects, each with a few hundred
-members of 3 x 9 samples.  As numpy passes (a dozen reductions, masks and fills of
-(K, n, m) arrays a family) their overhead was about a second of the 24 s; one loop over the
-samples gives the same figures: the margins are minima (a selection, exact in any order; a
-NaN taken as numpy's ``min`` takes it), the sinks and contacts comparisons of the same
-differences.  numba compiles them on first use and caches them on disk.
+members of 3 x 9 samples.  They were a dozen numpy passes a family (reductions, masks and fills
+of (K, n, m) arrays); one loop over the samples gives the same figures, for 1-1.5 % fewer
+instructions a search (the disc 11.20 -> 11.11e9, the torus 16.64 -> 16.42e9): the margins are
+minima (a selection, exact in any order; a NaN taken as numpy's ``min`` takes it), the sinks and
+contacts comparisons of the same differences.  numba compiles them on first use and caches them
+on disk.
 """
 
 from __future__ import annotations
