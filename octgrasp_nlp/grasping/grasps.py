@@ -369,8 +369,9 @@ class GraspResult:
         """The result as a table: a head line (the reason when infeasible), the object's
         weight and the arm's limits' source, then one row per grasp."""
         r = self.report
+        planes = f"{r.planes} plane" if r.planes == 1 else f"{r.planes} planes"
         head = (
-            f"{self.object.name}: {self.status}, {len(self.grasps)} grasp(s); {r.planes} planes, "
+            f"{self.object.name}: {self.status}, {len(self.grasps)} grasp(s); {planes}, "
             f"suitable per model {dict(sorted(r.suitable.items()))}; "
             f"{self.stats.get('searched', 0)} of {self.stats.get('screened', 0)} screened circles searched, "
             f"{self.stats.get('free_members', 0)} penetration-free members; {self.seconds:.2f} s"
