@@ -109,3 +109,17 @@ def test_obstacles_that_overlap_the_object_are_named_with_their_depth(tmp_path):
     assert [w.split(":")[0] for w in said] == ["the obstacle inside lies inside the convex hull of open"]
     # the support is not an obstacle here: its own warnings say where it is
     assert obstacle_warnings(_load(block, support=70.0)) == []
+
+
+def test_a_support_at_the_object_s_bottom_as_written_is_under_it_whatever_the_rounding(tmp_path):
+    """A cylinder 68 cm tall placed at z = 30.9 has its bottom at 30.9 - 34 = -3.1000000000000014
+    cm in floats: a support with its top at -3.1, where the docs put the table, is under it and
+    nothing is said of it cutting through (a new user's trial: "0.00 cm above its lowest point").
+    A millimetre higher it cuts through, and is said to."""
+    post = tmp_path / "post.toml"
+    post.write_text('[object]\nshape = "cylinder"\nradius = 12.0\nheight = 68.0\ntranslation = [20.0, 25.0, 30.9]\n')
+    low = float(_load(post, at=None, support=-3.1).mesh.bounds[0][2])
+    assert low != -3.1 and abs(low + 3.1) < 1e-12  # the rounding the check must forgive
+    assert [w for w in support_warnings(_load(post, at=None, support=-3.1), octarm()) if "cuts through" in w] == []
+    (cut,) = [w for w in support_warnings(_load(post, at=None, support=-3.0), octarm()) if "cuts through" in w]
+    assert "its top (z = -3.00 cm) is 0.10 cm above the object's lowest point (z = -3.10 cm)" in cut

@@ -39,6 +39,9 @@ from .world import SUPPORT_NAME, SUPPORT_THICKNESS_CM, Obstacle
 #: (a warning says so).  A fixed length, not the arm's delta or the clearance: whether the object
 #: rests on the table does not depend on the arm; 1 cm forgives a slab placed from rounded numbers.
 REST_TOLERANCE_CM = 1.0
+#: cm: how far above the object's lowest point a support's top may lie and still count as under it,
+#: for the rounding of a pose's sums (a bottom at 30.9 - 34 cm is 1.4e-15 cm above -3.1 cm).
+ROUNDING_CM = 1e-9
 #: Most obstacle vertices whose depth in the object is measured (evenly picked beyond it): the
 #: depth is then a lower bound, said as "at least".
 DEPTH_VERTICES = 2000
@@ -72,7 +75,7 @@ def _rest(top: float, obj: GraspObject, where: str) -> str | None:
     low, high = (float(v) for v in obj.mesh.bounds[:, 2])
     if top - SUPPORT_THICKNESS_CM >= high:
         return f"the support ({where}) lies above {obj.name} (its highest point at z = {high:.2f} cm): it holds nothing"
-    if top > low:
+    if top > low + ROUNDING_CM:  # a top at the lowest point as written (30.9 - 34 = -3.1000000000000014) rests
         return (
             f"the support ({where}) cuts through {obj.name}: its top (z = {top:.2f} cm) is {top - low:.2f} cm above "
             f"the object's lowest point (z = {low:.2f} cm); --support without a height puts it under the object"
