@@ -101,3 +101,14 @@ def test_a_mesh_too_small_in_every_unit_is_told_the_scale_that_lets_it_fit():
     assert scale * far + 2.5 >= smallest - 0.005 and (scale - 0.01) * far + 2.5 < smallest + 0.005
     grown = make_object(ball, at=np.array(OCTARM_AT), units="m", scale=scale)
     assert not any("too small" in w for w in placement_warnings(grown))
+
+
+def test_a_unit_is_suggested_only_where_the_object_would_fit_in_it():
+    """A 10 cm cube read as cm is too small; read as metres it would be too large (every cut then
+    holds a 5 m disc), so no unit is suggested but a scale (it suggested --units m: a new user's
+    trial followed it into "too large")."""
+    cube = trimesh.creation.box((10.0, 10.0, 10.0))
+    (said,) = [w for w in placement_warnings(make_object(cube, at=np.array(OCTARM_AT))) if "too small" in w]
+    assert "--units" not in said and "in no other unit (mm, cm, m) would it fit; --scale " in said
+    as_metres = grasp(cube, units="m", at=OCTARM_AT, planes=8)
+    assert any("too large" in w for w in as_metres.object.warnings)

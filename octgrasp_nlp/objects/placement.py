@@ -131,6 +131,9 @@ def size_warning(
     # a disc of radius inner fits within every extent: skip the proximity query when it cannot matter
     inner = _inner_radius(obj) if float(np.min(obj.mesh.extents)) / 2 + grow > r_max else 0.0
     if far + grow < r_min:
+        # another unit is larger: every cut would then hold the point's disc scaled up, so the
+        # hint needs it even where it cannot matter here (a 10 cm cube read as metres is too large)
+        inner = _inner_radius(obj)
         said = (
             f"{obj.name} is too small for this arm: every cut through its grasp point fits in a circle of "
             f"radius {_fmt(far)} cm ({_fmt(far + grow)} cm grown by w/2 - delta), below the smallest object "
