@@ -74,7 +74,8 @@ def test_a_cut_short_search_is_partial_with_counts():
     assert cut.reason == f"max_solves = 2: 2 of the {full.stats['screened']} screened pair(s) searched"
     timed = grasp_object(disc, planes=12, time_limit=1e-3)
     assert timed.status == "partial" and timed.reason == (
-        f"the time limit of 0.001 s ran out: {timed.report.planes} plane(s) cut into {timed.stats['pairs']} "
+        f"the time limit of 0.001 s ran out: {timed.report.planes} of {full.report.planes} plane(s) cut into "
+        f"{timed.stats['pairs']} "
         f"(circle, model) pair(s), {timed.stats['screened']} through the screen, {timed.stats['searched']} searched"
     )
     assert timed.report.planes < full.report.planes  # it ran out while cutting

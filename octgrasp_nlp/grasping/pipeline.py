@@ -44,6 +44,7 @@ from ..objects.loading import GraspObject, load_object, make_object
 from ..objects.mass import ObjectMass, object_mass
 from ..objects.obstacles import ObstacleModel, obstacle_model
 from ..objects.placement import cut_size_warning, placement_warnings
+from ..objects.planes import plane_normals
 from ..objects.pose import Pose
 from ..runtime.deadline import NEVER, Deadline
 from ..runtime.pools import start_pool
@@ -472,7 +473,9 @@ def grasp_object(
     partial = stopped or cut_short or len(searches) < len(queue)
     status, reason = ("partial", None) if partial else _verdict(best, len(found), mass, options.safety)
     if partial:
-        reason = _partial_reason(options, report, total, len(pairs), len(searches), len(queue), deadline.expired())
+        planned = len(plane_normals(obj.mesh, obj.point, obj.rotation, options.planes))  # the cut may have stopped
+        counts = (planned, total, len(pairs), len(searches), len(queue))
+        reason = _partial_reason(options, report, *counts, deadline.expired())
     if not partial and not found:
         reason = _reason(robot, report, options, candidates, len(pairs), searches, (world, walled))
     uncertified, notes = _uncertified(report, pairs, refined)
@@ -483,14 +486,16 @@ def grasp_object(
 
 
 def _partial_reason(
-    options: GraspOptions, report: CutReport, pairs: int, passed: int, searched: int, queued: int, timed_out: bool
-) -> str:
-    """Why a search is partial, and how far it went: the time limit (the planes cut, the pairs
-    that passed the screen of those made, the circles searched) or ``max_solves``."""
+    options: GraspOptions, report: CutReport, planned: int, pairs: int, passed: int, searched: int, queued: int,
+    timed_out: bool,
+) -> str:  # fmt: skip
+    """Why a search is partial, and how far it went: the time limit (the planes cut of those
+    ``planned``, the pairs they made, those through the screen, the circles searched) or
+    ``max_solves``."""
     if timed_out:
         return (
-            f"the time limit of {options.time_limit:g} s ran out: {report.planes} plane(s) cut into {pairs} "
-            f"(circle, model) pair(s), {passed} through the screen, {searched} searched"
+            f"the time limit of {options.time_limit:g} s ran out: {report.planes} of {planned} plane(s) cut into "
+            f"{pairs} (circle, model) pair(s), {passed} through the screen, {searched} searched"
         )
     return f"max_solves = {options.max_solves}: {searched} of the {queued} screened pair(s) searched"
 
