@@ -128,12 +128,11 @@ def size_warning(
     grow = robot.width / 2 - robot.delta
     r_min, low_model, r_max, high_model = limits
     far = float(np.max(np.linalg.norm(obj.mesh.vertices - obj.point, axis=1)))
-    # a disc of radius inner fits within every extent: skip the proximity query when it cannot matter
-    inner = _inner_radius(obj) if float(np.min(obj.mesh.extents)) / 2 + grow > r_max else 0.0
-    if far + grow < r_min:
-        # another unit is larger: every cut would then hold the point's disc scaled up, so the
-        # hint needs it even where it cannot matter here (a 10 cm cube read as metres is too large)
-        inner = _inner_radius(obj)
+    too_small = far + grow < r_min
+    # a disc of radius inner fits within every extent: measured where it can matter, here (too
+    # large) or in a larger unit the hint may name (a 10 cm cube read as metres is too large)
+    inner = _inner_radius(obj) if too_small or float(np.min(obj.mesh.extents)) / 2 + grow > r_max else 0.0
+    if too_small:
         said = (
             f"{obj.name} is too small for this arm: every cut through its grasp point fits in a circle of "
             f"radius {_fmt(far)} cm ({_fmt(far + grow)} cm grown by w/2 - delta), below the smallest object "
