@@ -471,11 +471,9 @@ def grasp_object(
         if workers is not None:
             workers.close()
     partial = stopped or cut_short or len(searches) < len(queue)
-    status, reason = ("partial", None) if partial else _verdict(best, len(found), mass, options.safety)
-    if partial:
-        planned = len(plane_normals(obj.mesh, obj.point, obj.rotation, options.planes))  # the cut may have stopped
-        counts = (planned, total, len(pairs), len(searches), len(queue))
-        reason = _partial_reason(options, report, *counts, deadline.expired())
+    counts = (total, len(pairs), len(searches), len(queue))  # how far a partial search went
+    why = _partial_reason(options, obj, report, counts, deadline.expired()) if partial else None
+    status, reason = ("partial", why) if partial else _verdict(best, len(found), mass, options.safety)
     if not partial and not found:
         reason = _reason(robot, report, options, candidates, len(pairs), searches, (world, walled))
     uncertified, notes = _uncertified(report, pairs, refined)
@@ -486,13 +484,14 @@ def grasp_object(
 
 
 def _partial_reason(
-    options: GraspOptions, report: CutReport, planned: int, pairs: int, passed: int, searched: int, queued: int,
-    timed_out: bool,
-) -> str:  # fmt: skip
+    options: GraspOptions, obj: GraspObject, report: CutReport, counts: tuple[int, int, int, int], timed_out: bool
+) -> str:
     """Why a search is partial, and how far it went: the time limit (the planes cut of those
-    ``planned``, the pairs they made, those through the screen, the circles searched) or
-    ``max_solves``."""
+    planned, the (circle, model) pairs they made, those through the screen, those searched:
+    ``counts`` has the last three and the pairs queued) or ``max_solves``."""
+    pairs, passed, searched, queued = counts
     if timed_out:
+        planned = len(plane_normals(obj.mesh, obj.point, obj.rotation, options.planes))  # the cut may have stopped
         return (
             f"the time limit of {options.time_limit:g} s ran out: {report.planes} of {planned} plane(s) cut into "
             f"{pairs} (circle, model) pair(s), {passed} through the screen, {searched} searched"
