@@ -48,10 +48,19 @@ def urdf_meshes(urdf: str | Path) -> dict[str, tuple[Path, float]]:
     :func:`urdf_mesh` takes: an InputError when that one is missing or scaled unevenly; a visual
     mesh scaled unevenly beside a collision mesh is left out, as it is not the one taken)."""
     urdf = Path(urdf)
+    return _meshes_in(_parsed(urdf), urdf)
+
+
+def _parsed(urdf: Path) -> ET.Element:
+    """The URDF's root element; an InputError when it is not XML."""
     try:
-        root = ET.parse(urdf).getroot()
+        return ET.parse(urdf).getroot()
     except (ET.ParseError, OSError) as exc:
         raise InputError(f"cannot read {urdf} as a URDF: {exc}") from None
+
+
+def _meshes_in(root: ET.Element, urdf: Path) -> dict[str, tuple[Path, float]]:
+    """:func:`urdf_meshes` of the parsed URDF ``root`` (its file ``urdf``, for the paths and the errors)."""
     found: dict[str, tuple[Path, float]] = {}
     errors: dict[str, InputError] = {}
     for kind in ("collision", "visual"):
@@ -77,18 +86,10 @@ def urdf_meshes(urdf: str | Path) -> dict[str, tuple[Path, float]]:
     return found
 
 
-def _root(urdf: Path) -> ET.Element | None:
-    """The URDF's root element, None when it is not XML (:func:`urdf_meshes` says why)."""
-    try:
-        return ET.parse(urdf).getroot()
-    except (ET.ParseError, OSError):
-        return None
-
-
-def inertial_mass(root: ET.Element | None) -> float | None:
+def inertial_mass(root: ET.Element) -> float | None:
     """The URDF's first link's inertial mass, kg, when it is a positive number (pybullet reads a
     mass of 0 as a fixed body, not a weightless one); else None."""
-    mass = root.find("./link/inertial/mass") if root is not None else None
+    mass = root.find("./link/inertial/mass")
     try:
         value = float(mass.get("value", "")) if mass is not None else math.nan
     except ValueError:
@@ -96,12 +97,12 @@ def inertial_mass(root: ET.Element | None) -> float | None:
     return value if math.isfinite(value) and value > 0 else None
 
 
-def _collision_primitive(root: ET.Element | None, mass: str = "") -> str | None:
+def _collision_primitive(root: ET.Element, mass: str = "") -> str | None:
     """The URDF's first collision geometry when it is a primitive (sphere, box, cylinder), said as
     the ``[object]`` table that grasps it (sizes in cm, from the URDF's metres; ``mass``: its
     ``mass = ...`` entry, or ""); else None."""
     try:
-        geometry = root.find("./link/collision/geometry") if root is not None else None
+        geometry = root.find("./link/collision/geometry")
         shape = next(iter(geometry)) if geometry is not None else None
         if shape is None:
             return None
@@ -123,11 +124,14 @@ def _collision_primitive(root: ET.Element | None, mass: str = "") -> str | None:
 def urdf_advice(urdf: Path) -> InputError:
     """The error for a URDF given where a mesh is expected: the command that grasps its mesh (or
     the ``[object]`` table of its collision primitive, which a simulator holds)."""
-    root = _root(urdf)
+    try:
+        root = _parsed(urdf)  # once: the primitive, the mass and the meshes are read from it
+    except InputError as exc:
+        return InputError(f"{urdf} is a URDF, not a mesh, and no mesh can be read from it: {exc}")
     kg = inertial_mass(root)
     primitive = _collision_primitive(root, "" if kg is None else f", mass = {kg:g} (kg)")
     try:
-        meshes = urdf_meshes(urdf)
+        meshes = _meshes_in(root, urdf)
     except InputError as exc:
         if primitive is not None:
             return InputError(f"{urdf} is a URDF, not a mesh: {primitive}")
