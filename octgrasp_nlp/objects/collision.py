@@ -133,13 +133,18 @@ class _Chord:
         length = math.sqrt(x * x + y * y + z * z)
         if length < 1e-9:
             return False
+        middle = (0.5 * (start[0] + end[0]), 0.5 * (start[1] + end[1]), 0.5 * (start[2] + end[2]))
+        self.set((x / length, y / length, z / length), length, middle, radius)
+        return True
+
+    def set(self, direction: tuple[float, float, float], length: float, middle: object, radius: float) -> None:
+        """Put the capsule of ``radius`` and ``length`` (cm) along the unit ``direction`` about
+        ``middle`` ((3,) cm), its length as the caller measured it."""
         self.capsule.radius, self.capsule.lz = radius, length
         self.capsule.computeLocalAABB()
-        self.transform.setQuatRotation(_quaternion_to(x / length, y / length, z / length))
-        middle = (0.5 * (start[0] + end[0]), 0.5 * (start[1] + end[1]), 0.5 * (start[2] + end[2]))
+        self.transform.setQuatRotation(_quaternion_to(*direction))
         self.transform.setTranslation(np.array(middle))
         self.object.setTransform(self.transform)
-        return True
 
 
 def ball_clearance(start_distance: np.ndarray, end_distance: np.ndarray, length: np.ndarray) -> np.ndarray:
@@ -546,14 +551,10 @@ class ObjectModel:
         length = math.sqrt(float(chord.dot(chord)))  # np.linalg.norm's root of the dot, to the bit
         if length < 1e-9:
             return None
-        segment = self._segment  # one capsule placed per query, as _Chord places the tube's
-        segment.capsule.radius, segment.capsule.lz = 1e-9, length
-        segment.capsule.computeLocalAABB()
-        segment.transform.setQuatRotation(_quaternion_to(*(chord / length).tolist()))
-        segment.transform.setTranslation(0.5 * (start + end))
-        segment.object.setTransform(segment.transform)
+        # one capsule placed per query, as the tube's chords are (its length np.linalg.norm's, not place()'s sum)
+        self._segment.set(tuple((chord / length).tolist()), length, 0.5 * (start + end), 1e-9)
         result = fcl.DistanceResult()
-        if fcl.distance(self.object, segment.object, self._request, result) <= 0:
+        if fcl.distance(self.object, self._segment.object, self._request, result) <= 0:
             return None
         return np.array(result.nearest_points[1], dtype=float)
 
