@@ -391,9 +391,10 @@ def _caller_outside() -> int:
     return level
 
 
-def posed_object(mesh: trimesh.Trimesh, pose: Pose, name: str = "object") -> GraspObject:
+def posed_object(mesh: trimesh.Trimesh, pose: Pose, name: str = "object", said: tuple[str, ...] = ()) -> GraspObject:
     """A mesh already in cm (the pose's units and scale applied) moved by the pose's rotation
-    and translation or ``at``, with its cutting point (:func:`make_object`)."""
+    and translation or ``at``, with its cutting point (:func:`make_object`); its warnings (each
+    also given to :func:`warnings.warn`) are whether it is open, then ``said`` of its loading."""
     translation = pose.vector("translation")
     rotation = pose.vector("rotation")
     placed, rot = place(
@@ -402,10 +403,11 @@ def posed_object(mesh: trimesh.Trimesh, pose: Pose, name: str = "object") -> Gra
     transform = np.eye(4)
     transform[:3, :3] = rot
     transform[:3, 3] = 0.0 if translation is None else translation
-    notes = []
-    if not placed.is_watertight:
-        notes.append(f"{name} is not watertight: using the centroid of its surface, not a centre of mass")
-        warnings.warn(notes[-1], stacklevel=_caller_outside())
+    notes = list(said)
+    if not placed.is_watertight:  # said first
+        notes.insert(0, f"{name} is not watertight: using the centroid of its surface, not a centre of mass")
+    for note in notes:
+        warnings.warn(note, stacklevel=_caller_outside())
     point, source = _cutting_point(placed, pose.vector("grasp_point"))
     if pose.at is not None:
         target = vector3(list(pose.at), "at")
@@ -524,11 +526,8 @@ def load_object(
         mesh, final = _file_object(path, shape, table, pose)
         own, name = obstacle_tables(data, path, final.units or "cm", final.factor), path.stem
         mass_table = table
-    obj = posed_object(mesh, final, name)
+    obj = posed_object(mesh, final, name, tuple(merged))
     obj.units, obj.scale = final.units or "cm", final.factor
-    for note in merged:
-        obj.warnings.append(note)
-        warnings.warn(note, stacklevel=_caller_outside())
     if mass_table is not None:
         obj.mass_kg, obj.density_kg_m3 = (_file_mass(mass_table, key) for key in MASS_KEYS)
     if own or world != World():
