@@ -431,3 +431,24 @@ def test_shared_frames_give_the_check_and_the_hold_of_fresh_frames_to_the_bit():
         assert shared.bound_N == fresh.bound_N
         assert shared.samples.points.tobytes() == fresh.samples.points.tobytes()
         assert shared.samples.normals.tobytes() == fresh.samples.normals.tobytes()
+
+
+def test_without_friction_a_contact_only_pushes():
+    """mu = 0: the cones leave only normal forces, N >= 0.  Two contacts on either side of the
+    centre hold a load along their normals with sum N = W (one pushes), and nothing holds a load
+    across them; the search answers (it said "unbounded" and failed on writing the grasp)."""
+    from octgrasp_nlp.grasping.contactset import ContactSamples
+
+    points = np.array([[10.0, 0.0, 0.0], [-10.0, 0.0, 0.0]])
+    normals = np.array([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]])
+    samples = ContactSamples(np.array([0.0, 1.0]), points, normals, np.array([[0.0, 1.0, 0.0]] * 2))
+    along = least_squeeze(samples, np.zeros(3), 0.0, np.array([1.0, 0.0, 0.0]))
+    assert along.per_newton == pytest.approx(1.0, rel=1e-6)
+    assert along.forces[0] == pytest.approx([-1.0, 0.0, 0.0], abs=1e-6) and np.allclose(along.forces[1], 0, atol=1e-6)
+    assert least_squeeze(samples, np.zeros(3), 0.0, DOWN).per_newton is None
+    mesh = trimesh.creation.cylinder(radius=12.0, height=40.0, sections=64)
+    result = _quiet_grasp(mesh, at=(30.0, 37.5, 60.0), planes=8, mass=0.5, friction=0.0, gravity=(1.0, 0.0, 0.0))
+    document = json.loads(result.to_json())
+    assert document["grasps"]
+    for g in document["grasps"]:  # pure normal forces: |sum f| = W <= sum |f| = sum N
+        assert g["quality"]["required_squeeze_N"] >= document["weight_N"] * (1 - 1e-6)

@@ -111,7 +111,15 @@ class _Workers:
     ) -> None:
         self.count, self._initargs, self._deadline = count, (robot, obj, settings), deadline
         self._pool: ProcessPoolExecutor | None = None
+        self._target: SearchTarget | None = None
         self.hold_cpu_ms = 0.0  # CPU time of the ranking's evaluations of holds (:meth:`evaluate`), ms
+
+    def target(self) -> SearchTarget:
+        """The search's target in this process (:func:`_target`), built once: the serial search
+        and the ranking's refinements share its object model (its BVH and trees)."""
+        if self._target is None:
+            self._target = _target(*self._initargs[:2])
+        return self._target
 
     def pool(self) -> ProcessPoolExecutor | None:
         if self.count > 1 and self._pool is None:
@@ -185,8 +193,6 @@ class _Workers:
 
 
 def _search_all(
-    obj: GraspObject,
-    robot: Robot,
     jobs: list[tuple[int, Candidate, int]],
     settings: SearchSettings,
     workers: _Workers,
@@ -199,7 +205,7 @@ def _search_all(
     done: dict[int, CircleSearch] = {}
     pool = workers.pool() if len(jobs) > 1 else None
     if pool is None:
-        target = _target(robot, obj)
+        target = workers.target()
         for index, candidate, model_number in bar.track(jobs, "searching circles", len(jobs)):
             if deadline.expired():
                 return [done[i] for i in sorted(done)], True
@@ -385,7 +391,7 @@ def _ranked(
     best = grasps[:1] or top_grasps(found, 1, workers.hulls, workers.evaluate)
     started = time.process_time()
     if grasps:
-        model = ObjectModel(obj.mesh)  # measures the refinements' new samples
+        model = workers.target().object_model  # measures the refinements' new samples
         for g in grasps:
             g.hold = g.hold.refined(model).completed() if g.hold is not None else None
     return grasps, best, workers.hold_cpu_ms + (time.process_time() - started) * 1e3
@@ -463,7 +469,7 @@ def grasp_object(
         queue = [] if stopped else _job_order(searchable, robot)  # stopped: nothing more is searched
         limit = len(queue) if options.max_solves is None else options.max_solves
         jobs = [(i, c, m) for i, (c, m) in enumerate(queue[:limit])]
-        searches, cut_short = _search_all(obj, robot, jobs, search, workers, deadline, bar) if jobs else ([], stopped)
+        searches, cut_short = _search_all(jobs, search, workers, deadline, bar) if jobs else ([], stopped)
         found = [g for s in searches for g in s.grasps]
         grasps, best, hold_ms = _ranked(found, options.top, obj, workers)
     finally:

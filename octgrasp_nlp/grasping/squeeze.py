@@ -58,6 +58,8 @@ def balance(
         rows, cols = np.concatenate([rows, np.arange(3)]), np.concatenate([cols, np.full(3, weight_at)])
         program.equal(rows, cols, np.concatenate([dense.ravel(), gravity]), np.zeros(6))
     program.cones(np.arange(3 * k), np.arange(3 * k), np.tile([mu, 1.0, 1.0], k), np.zeros(3 * k), 3)
+    if mu == 0:  # the cones (mu N, a, b) then only zero a and b: N >= 0 (a contact pushes) said outright
+        program.at_most(np.arange(k), np.arange(0, 3 * k, 3), -np.ones(k), np.zeros(k))
 
 
 @dataclass(frozen=True)
