@@ -209,6 +209,29 @@ def test_simulate_on_the_command_line_from_a_grasp_file(cylinder_grasps, tmp_pat
     assert "out of range" in capsys.readouterr().err
 
 
+def test_a_grasp_files_hold_analysis_is_judged_at_the_weight_simulated(tmp_path, capsys):
+    """A new user's find (2026-12-22): ``--grasps`` of a 0.5 kg search simulated at 5 kg printed the
+    file's safety factor and verdict (3.48, holds) for the 49 N weight.  Now they are those of the
+    search's own hold analysis at that weight: the squeeze scales with it, the payload does not."""
+    pytest.importorskip("elastica", reason="the physics check needs the [physics] extra")
+    path = tmp_path / "cylinder.toml"
+    path.write_text(CYLINDER_TOML)
+    result = grasp(path, planes=8, top=1, mass=0.5)
+    grasps = tmp_path / "grasps.json"
+    grasps.write_text(result.to_json())
+    args = ["simulate", str(path), "--grasps", str(grasps), "--mass", "5", "--seconds", "0.3", "--time-step", "2e-4",
+            "--json", "-", "--no-timing"]  # fmt: skip
+    assert main(args) == 0
+    said = json.loads(capsys.readouterr().out)["hold_analysis"]
+    weight = 5 * GRAVITY_M_S2
+    expected = result.grasps[0].hold.to_dict(weight, result.safety)
+    assert said["weight_N"] == pytest.approx(weight)
+    assert said["payload_N"] == pytest.approx(expected["payload_N"])
+    assert said["required_squeeze_N"] == pytest.approx(expected["required_squeeze_N"])
+    assert said["safety_factor"] == pytest.approx(expected["safety_factor"])
+    assert said["holds"] is expected["holds"] is False  # 0.5 kg held with safety 2 is not 5 kg
+
+
 def test_an_object_without_a_grasp_is_an_infeasible_answer_not_an_error(tmp_path, capsys):
     """A valid object the arm cannot grasp (out of reach) has nothing to simulate: exit 0, the
     search's reason, and a JSON whose status says so."""

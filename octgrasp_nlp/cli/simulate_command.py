@@ -39,7 +39,9 @@ def _read_grasps(path: str, index: int, robot: Any) -> tuple[dict, dict]:
 
 def _file_analysis(path: str, data: dict, chosen: dict) -> Any:
     """The hold analysis of a grasp JSON for another weight: its least squeeze scaled by the weight
-    (the program is linear in it); None where the file's object is weightless (nothing to scale)."""
+    (the program is linear in it), its payload (which does not depend on the weight), and the
+    safety factor and verdict those give at the weight simulated, with the file's safety factor to
+    reach; None where the file's object is weightless (nothing to scale)."""
     import math  # deferred with the rest (see cli)
 
     from ..physics.prediction import Prediction  # deferred: numpy
@@ -48,14 +50,24 @@ def _file_analysis(path: str, data: dict, chosen: dict) -> Any:
     weight = data.get("weight_N") or 0.0
     if not weight or "required_squeeze_N" not in quality:
         return None
-    required = quality["required_squeeze_N"]
+    required, payload = quality["required_squeeze_N"], quality.get("payload_N")
     per_newton = math.inf if required is None else required / weight
-    figures = {k: quality.get(k) for k in ("required_squeeze_N", "payload_N", "safety_factor", "holds")}
+    safety = float(data.get("safety", 2.0))
     source = f"hold analysis of {path} (its mu and gravity), for this weight"
 
     def analysis(weight_N: float) -> tuple[Any, dict]:
         least = math.inf if math.isinf(per_newton) else per_newton * weight_N
-        return Prediction(least, source), {**figures, "weight_N": weight}
+        factor = math.inf if payload is None else payload / weight_N if weight_N > 0 else None
+        # as holding.Hold.holds: weightless is held; else some squeeze holds it and the payload suffices
+        holds = factor is None or (required is not None and factor >= safety)
+        figures = {
+            "required_squeeze_N": None if required is None else per_newton * weight_N,
+            "payload_N": payload,
+            "safety_factor": None if factor is None or math.isinf(factor) else factor,
+            "holds": holds,
+            "weight_N": weight_N,
+        }
+        return Prediction(least, source), figures
 
     return analysis
 
