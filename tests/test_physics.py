@@ -273,6 +273,8 @@ def test_a_grasp_file_of_another_object_or_pose_is_refused(cylinder_grasps, tmp_
     [
         (["--seconds", "-1"], "seconds must be positive"),
         (["--time-step", "0"], "time_step_s must be positive"),
+        (["--time-step", "0.5"], r"time_step_s must be at most 0.001 s, got 0.5"),  # it simulated "20 s"
+        (["--time-step", "0.001", "--seconds", "0.05"], "fewer than 100 steps in the hold of 0.05 s"),
         (["--stiffness", "inf"], "not a finite number"),
         (["--stiffness", "-20"], "bending_stiffness_Nm2 must be positive"),
         (["--tighten", "-0.1"], r"tighten must be a fraction in \[0, 10\]"),

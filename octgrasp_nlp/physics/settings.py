@@ -36,6 +36,14 @@ __all__ = ["GRAVITY_M_S2", "SimulationSettings", "creep_speed_m_s", "friction_da
            "object_inertia_kg", "rod_density_kg_m3"]  # fmt: skip
 
 
+#: The longest time step, s: the arm's density is scaled with its square (:func:`rod_density_kg_m3`),
+#: 2.6e6 kg/m^3 at 1e-3 s, elements of some 100 kg beside a held object of a kilogram or so.
+MAX_TIME_STEP_S = 1e-3
+DEFAULT_TIME_STEP_S = 1e-4
+#: The fewest steps in the hold (``seconds``) and in the settling (``settle_s``).
+MIN_STEPS = 100
+
+
 @dataclass(frozen=True)
 class SimulationSettings:
     """The model's and the run's parameters.
@@ -82,7 +90,7 @@ class SimulationSettings:
     element_cm: float = 2.0
     bending_stiffness_Nm2: float = 20.0
     rod_density_kg_m3: float | None = None
-    time_step_s: float = 1e-4
+    time_step_s: float = DEFAULT_TIME_STEP_S
     contact_stiffness_N_m: float = 2e5
     contact_damping_Ns_m: float = 10.0
     rod_damping_per_s: float = 20.0
@@ -106,6 +114,19 @@ class SimulationSettings:
             object.__setattr__(self, item.name, float(value))
         if self.load_ramp_s is not None and self.load_ramp_s > self.seconds:
             raise InputError(f"load_ramp_s ({self.load_ramp_s}) must not exceed seconds ({self.seconds})")
+        if self.time_step_s > MAX_TIME_STEP_S:
+            raise InputError(
+                f"simulation setting time_step_s must be at most {MAX_TIME_STEP_S:g} s, got {self.time_step_s:g}: "
+                "the arm's mass is scaled with the step's square to keep it stable, and beyond that its "
+                f"inertia, not the contact, would decide (the default is {DEFAULT_TIME_STEP_S:g} s)"
+            )
+        phase = min(self.seconds, self.settle_s)
+        if self.time_step_s * MIN_STEPS > phase:
+            raise InputError(
+                f"simulation setting time_step_s ({self.time_step_s:g} s) leaves fewer than {MIN_STEPS} steps in "
+                f"the {'hold' if phase == self.seconds else 'settling'} of {phase:g} s: a shorter step or a longer "
+                "simulation"
+            )
 
     @property
     def ramp_s(self) -> float:
