@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 import pytest
+import trimesh
 
 from octgrasp_nlp.cli.commands import main
 
@@ -121,3 +122,18 @@ def test_table_output(capsys):
     assert main(["solve", ROW1]) == 0
     out = capsys.readouterr().out
     assert "table1-row1" in out and "residual_cm" in out
+
+
+@pytest.mark.parametrize("command", ["grasp", "simulate"])
+def test_an_output_that_names_the_input_is_refused_before_it_is_overwritten(tmp_path, capsys, command):
+    """A new user's ``--json can.stl`` (2026-12-22) replaced the mesh with the answer, exit 0."""
+    mesh = tmp_path / "can.stl"
+    trimesh.creation.cylinder(radius=0.12, height=0.3, sections=32).export(mesh)
+    before = mesh.read_bytes()
+    args = [command, str(mesh), "--units", "m", "--at", "30", "37.5", "60", "--planes", "2", "--mass", "0.5"]
+    assert main([*args, "--json", str(mesh)]) == 2
+    err = capsys.readouterr().err
+    assert err == f"error: --json {mesh} is the mesh (or object file) this command reads: give another path\n"
+    assert mesh.read_bytes() == before
+    assert main([*args, "--plot", str(mesh).replace("can.stl", "./can.stl")]) == 2  # the same file by another name
+    assert "is the mesh (or object file) this command reads" in capsys.readouterr().err

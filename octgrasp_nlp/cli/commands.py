@@ -73,12 +73,36 @@ def _emit(result: Any, args: argparse.Namespace) -> None:
 # and trimesh cost about a second to import, which --help never needs.
 
 
+#: The arguments that name files a command reads (one path, or a list of them).
+INPUT_ARGUMENTS = ("mesh", "problem", "robot", "grasps", "obstacle")
+
+
+def _check_not_an_input(args: argparse.Namespace) -> None:
+    """An InputError when ``--json``, ``--plot`` or ``--scene`` names a file the command reads (a new
+    user's ``--json can.stl`` replaced the mesh with the answer)."""
+    inputs = []
+    for name in INPUT_ARGUMENTS:
+        given = getattr(args, name, None)
+        for path in given if isinstance(given, list) else [given]:
+            if isinstance(path, (str, Path)) and os.path.isfile(path):
+                inputs.append((name, path))
+    for option in ("json", "plot", "scene"):
+        out = getattr(args, option, None)
+        if not isinstance(out, str) or out == "-" or not os.path.isfile(out):
+            continue
+        for name, path in inputs:
+            if os.path.samefile(out, path):
+                what = f"the {name} file" if name != "mesh" else "the mesh (or object file)"
+                raise InputError(f"--{option} {out} is {what} this command reads: give another path")
+
+
 def _check_output_paths(args: argparse.Namespace) -> None:
     """The ``--json``, ``--plot`` and ``--scene`` paths, refused before any solving when they cannot
     be written: a missing folder or a directory (as ``batch --out``), a picture or scene suffix
     of no format written."""
     from ..batch.batchfile import check_output  # deferred: the batch layer, only when writing (see above)
 
+    _check_not_an_input(args)
     if args.json and args.json != "-":
         check_output(args.json)
     if getattr(args, "plot", None):
@@ -292,6 +316,7 @@ def _run_reach(args: argparse.Namespace) -> None:
 
 
 def _run_simulate(args: argparse.Namespace) -> None:
+    _check_output_paths(args)  # before the search and the simulation, as grasp's
     run_simulate_command(args, _grasp_settings(args), _pose(args), _say, _warn)
 
 
