@@ -137,3 +137,19 @@ def test_an_output_that_names_the_input_is_refused_before_it_is_overwritten(tmp_
     assert mesh.read_bytes() == before
     assert main([*args, "--plot", str(mesh).replace("can.stl", "./can.stl")]) == 2  # the same file by another name
     assert "is the mesh (or object file) this command reads" in capsys.readouterr().err
+
+
+def test_a_reach_map_too_large_is_refused_before_its_grid_is_made(capsys):
+    """``--box`` of 1000 cm sides at 1 cm (a new user's, 2026-12-22) allocated 7.5 GiB and was killed:
+    the grid's size is now checked from the box and the step, before any array is made."""
+    import tracemalloc
+
+    box = ["-500", "500", "-500", "500", "-500", "500"]
+    tracemalloc.start()
+    code = main(["reach", "problems/objects/disc.toml", "--box", *box, "--step", "1", "--out", "never.jsonl"])
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert code == 2 and peak < 50e6
+    err = capsys.readouterr().err
+    assert err.startswith("error: the box holds 1001 x 1001 x 1001 = 1003003001 grid points") and err.count("\n") == 1
+    assert not Path("never.jsonl").exists()

@@ -81,15 +81,19 @@ def grid_points(box: Any, step: float) -> np.ndarray:
         raise InputError(f"the box must be six finite numbers XMIN XMAX YMIN YMAX ZMIN ZMAX, got {box!r}")
     if isinstance(step, bool) or not isinstance(step, (int, float)) or not (math.isfinite(step) and step > 0):
         raise InputError(f"the step must be a positive number of cm, got {step!r}")
-    axes = []
+    counts = []
     for name, low, high in zip("xyz", values[0::2], values[1::2]):
         if high < low:
             raise InputError(f"the box's {name} range is empty: {low:g} > {high:g}")
         bounded_vector([low, high, 0.0], f"the box's {name} range (cm)", MAX_COORDINATE_CM)
-        count = int(math.floor((high - low) / step + 1e-9)) + 1
-        if count > MAX_REACH_JOBS:
-            raise InputError(f"the box's {name} range holds {count} steps of {step:g} cm (at most {MAX_REACH_JOBS})")
-        axes.append(low + step * np.arange(count))
+        counts.append(int(math.floor((high - low) / step + 1e-9)) + 1)
+    total = math.prod(counts)  # checked before the grid is made (a 1000 cm box at 1 cm was 7.5 GiB)
+    if total > MAX_REACH_JOBS:
+        raise InputError(
+            f"the box holds {' x '.join(map(str, counts))} = {total} grid points at a step of {step:g} cm (at most "
+            f"{MAX_REACH_JOBS} searches in a map): a larger --step or a smaller --box"
+        )
+    axes = [low + step * np.arange(count) for low, count in zip(values[0::2], counts)]
     return np.array(np.meshgrid(*axes, indexing="ij")).reshape(3, -1).T
 
 
