@@ -388,6 +388,11 @@ def test_the_command_line_refuses_mass_with_density_and_a_zero_safety(capsys):
     assert "safety factor must be > 0" in capsys.readouterr().err
     assert main(["grasp", "problems/objects/mug.toml", "--mass", "-1"]) == 2
     assert "mass must be in [0, 1e+09]" in capsys.readouterr().err
+    # the ranges of those that refuse 0 leave it out (they said [0, ...] of -1 and then refused 0)
+    assert main(["grasp", "problems/objects/mug.toml", "--safety", "-1"]) == 2
+    assert "safety factor must be in (0, 1e+06], got -1.0" in capsys.readouterr().err
+    assert main(["grasp", "problems/objects/mug.toml", "--density", "-5"]) == 2
+    assert "density must be in (0, 1e+09], got -5.0" in capsys.readouterr().err
 
 
 def test_the_programs_matrices_are_scipys():

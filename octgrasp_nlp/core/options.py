@@ -43,19 +43,20 @@ MAX_MASS = 1e9
 MAX_SAFETY = 1e6
 
 
-def check_amount(value: object, what: str, high: float) -> float:
-    """A finite number in [0, ``high``] (not a bool) as a float, else an InputError."""
+def check_amount(value: object, what: str, high: float, zero: bool = True) -> float:
+    """A finite number in [0, ``high``] (not a bool) as a float, else an InputError; with ``zero``
+    False the range said is (0, ``high``] (the caller refuses 0 with its own reason)."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise InputError(f"{what} must be a number, got {value!r}")
     if not (math.isfinite(value) and 0 <= value <= high):
-        raise InputError(f"{what} must be in [0, {high:g}], got {value!r}")
+        raise InputError(f"{what} must be in {'[' if zero else '('}0, {high:g}], got {value!r}")
     return float(value)
 
 
 def check_density(value: object, what: str = "density") -> float:
     """A density (kg/m^3) in (0, :data:`MAX_MASS`], else an InputError: a density of 0 would
     be a weightless object in disguise; a mass of 0 says that."""
-    density = check_amount(value, what, MAX_MASS)
+    density = check_amount(value, what, MAX_MASS, zero=False)
     if density == 0:
         raise InputError(f"{what} must be > 0 kg/m^3 (for a weightless object give mass 0), got {value!r}")
     return density
@@ -243,7 +244,7 @@ class GraspOptions:
             object.__setattr__(self, "density", check_density(self.density))
         if self.mass is not None and self.density is not None:
             raise InputError("give the object's mass or its density, not both")
-        object.__setattr__(self, "safety", check_amount(self.safety, "safety factor", MAX_SAFETY))
+        object.__setattr__(self, "safety", check_amount(self.safety, "safety factor", MAX_SAFETY, zero=False))
         if self.safety == 0:
             raise InputError("safety factor must be > 0 (1: the payload equals the weight)")
         if self.objective == "min-s1" and self.method != "nlp":
