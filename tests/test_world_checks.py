@@ -91,6 +91,10 @@ def test_obstacles_that_overlap_the_object_are_named_with_their_depth(tmp_path):
             "crosses the surface of block (the obstacle's vertices reach 2.00 cm",
         ),
         "around": ((0.0, 0.0, 0.0), (20.0, 20.0, 40.0), "encloses block:"),
+        # a new user's (2026-12-22): a face 4.5 cm inside a can, every vertex of the obstacle outside it,
+        # was said to reach "0.00 cm into it"; the block's corners at x = 5 lie 2 cm inside this one
+        "slab": ((5.0, 0.0, 0.0), (4.0, 20.0, 40.0), "the object's vertices reach 2.00 cm into the obstacle"),
+        "plate": ((0.0, 0.0, 0.0), (20.0, 20.0, 1.0), "no vertex of either lies 0.01 cm or more inside"),
         "apart": ((9.0, 0.0, 0.0), (4.0, 4.0, 4.0), None),  # x 7 to 11, the block ends at 5
         "touching": ((5.0 + 2.0 + 0.01, 0.0, 0.0), (4.0, 4.0, 4.0), None),
     }

@@ -42,6 +42,8 @@ REST_TOLERANCE_CM = 1.0
 #: cm: how far above the object's lowest point a support's top may lie and still count as under it,
 #: for the rounding of a pose's sums (a bottom at 30.9 - 34 cm is 1.4e-15 cm above -3.1 cm).
 ROUNDING_CM = 1e-9
+#: Depths below this (cm) are said as none: they print as 0.00.
+SAID_DEPTH_CM = 0.005
 #: Most obstacle vertices whose depth in the object is measured (evenly picked beyond it): the
 #: depth is then a lower bound, said as "at least".
 DEPTH_VERTICES = 2000
@@ -128,6 +130,17 @@ def overlap(mesh: trimesh.Trimesh, obstacle: Obstacle, model: fcl.CollisionObjec
     if around:
         return said, ""
     depth, every = _depth(mesh, other)
+    if crossing and depth < SAID_DEPTH_CM and every:  # no vertex of it inside: a face may still cut deep
+        into, all_measured = _depth(other, mesh) if other.is_watertight else (0.0, True)
+        if into >= SAID_DEPTH_CM:
+            return said, (
+                f" (no vertex of the obstacle lies inside it; the object's vertices reach "
+                f"{'' if all_measured else 'at least '}{into:.2f} cm into the obstacle)"
+            )
+        return said, (
+            f" (their surfaces cross, but no vertex of either lies {SAID_DEPTH_CM * 2:g} cm or more inside the other: "
+            "their faces may cut deeper, or only touch)"
+        )
     return said, f" (the obstacle's vertices reach {'' if every else 'at least '}{depth:.2f} cm into it)"
 
 
