@@ -456,3 +456,42 @@ def test_a_scene_of_several_meshes_given_without_a_target_is_said_merged(tmp_pat
         one = load_object(path, at=(30.0, 37.5, 60.0), world=World(target="duck"))
     assert not any("grasped as one object" in w for w in one.warnings)
     assert len(one.mesh.faces) == 12 and [o.name for o in one.obstacles] == ["table"]
+
+
+def _obj_of(parts: dict[str, trimesh.Trimesh]) -> str:
+    """An OBJ of named objects (``o NAME``), vertices numbered across the file."""
+    lines, offset = [], 1
+    for name, mesh in parts.items():
+        lines.append(f"o {name}")
+        lines += [f"v {x:.6f} {y:.6f} {z:.6f}" for x, y, z in mesh.vertices]
+        lines += [f"f {a + offset} {b + offset} {c + offset}" for a, b, c in mesh.faces]
+        offset += len(mesh.vertices)
+    return "\n".join(lines) + "\n"
+
+
+def test_an_obj_of_objects_apart_is_said_merged_and_one_of_pieces_is_not(tmp_path):
+    """An OBJ holding a can and a wall (``o can``, ``o wall``: a new user's, 2026-12-22) loaded as one
+    mesh without a word, where the same scene as a GLB is said merged.  An OBJ of touching pieces
+    (a convex decomposition, as pybullet_data's VHACD teddy) is one body and nothing is said."""
+    can = trimesh.creation.cylinder(radius=12.0, height=30.0, sections=24)
+    wall = trimesh.creation.box((2.0, 40.0, 40.0))
+    wall.apply_translation([30.0, 0.0, 0.0])
+    apart = tmp_path / "two.obj"
+    apart.write_text(_obj_of({"can": can, "wall": wall}))
+    with pytest.warns(UserWarning, match="holds 2 meshes"):
+        merged = load_object(apart, at=(30.0, 37.5, 60.0))
+    note = "two.obj holds 2 meshes (can, wall), grasped as one object: --target NAME grasps one of them"
+    assert any(w.startswith(note) for w in merged.warnings)
+    assert len(merged.mesh.faces) == len(can.faces) + len(wall.faces)  # the mesh trimesh loads, as before
+    one = load_object(apart, at=(30.0, 37.5, 60.0), world=World(target="can"))
+    assert [o.name for o in one.obstacles] == ["wall"] and len(one.mesh.faces) == len(can.faces)
+    low, high = trimesh.creation.box((10.0, 10.0, 5.0)), trimesh.creation.box((10.0, 10.0, 5.0))
+    low.apply_translation([0.0, 0.0, -2.5])
+    high.apply_translation([0.0, 0.0, 2.5])
+    pieces = tmp_path / "pieces.obj"
+    pieces.write_text(_obj_of({"convex_0": low, "convex_1": high}))
+    with warnings.catch_warnings(record=True) as caught:  # their shared face leaves it open: that is said
+        warnings.simplefilter("always")
+        body = load_object(pieces, at=(30.0, 37.5, 60.0))
+    assert not any("grasped as one object" in str(w.message) for w in caught)
+    assert not any("grasped as one object" in w for w in body.warnings)

@@ -273,7 +273,43 @@ def load_mesh(path: str | Path, units: str = "cm", notes: list[str] | None = Non
         loaded = trimesh.load(str(path))
     except Exception as exc:  # trimesh raises many kinds for unreadable files
         raise unreadable_mesh(path, exc) from None
+    if notes is not None and path.suffix.lower() == ".obj" and isinstance(loaded, trimesh.Trimesh):
+        _note_obj_objects(path, notes)
     return in_cm(_as_mesh(loaded, str(path), notes), units)
+
+
+def _note_obj_objects(path: Path, notes: list[str]) -> None:
+    """The merge note of a scene (:func:`_as_mesh`) for an OBJ of several ``o`` objects, which trimesh
+    loads as one mesh without a word (a scene file of the same meshes is said to be merged); the
+    mesh grasped stays the one trimesh loaded."""
+    with open(path, "rb") as handle:  # most OBJs name one object or none: read the scene only for two
+        named = {line.split(maxsplit=1)[1].strip() for line in handle if line.startswith(b"o ") and len(line) > 2}
+    if len(named) < 2:
+        return
+    try:
+        scene = trimesh.load(str(path), force="scene", split_objects=True, group_material=False)
+    except Exception:  # noqa: BLE001 - the note is a courtesy: the mesh itself loaded
+        return
+    if isinstance(scene, trimesh.Scene) and len(scene.geometry) > 1 and not _one_body(scene.dump()):
+        _as_mesh(scene, str(path), notes)
+
+
+def _one_body(parts: list) -> bool:
+    """Whether the parts' bounding boxes meet in one cluster: the pieces of one body (a convex
+    decomposition, as pybullet_data's VHACD hulls), not objects apart (a can beside a wall)."""
+    boxes = [np.asarray(p.bounds, dtype=float) for p in parts if isinstance(p, trimesh.Trimesh) and len(p.faces)]
+    if len(boxes) < 2:
+        return True
+    span = float(np.max([b[1] for b in boxes]) - np.min([b[0] for b in boxes]))
+    slack = 1e-3 * span  # boxes this close count as meeting (pieces share faces)
+    reached, frontier = {0}, [0]
+    while frontier:
+        a = boxes[frontier.pop()]
+        for j, b in enumerate(boxes):
+            if j not in reached and np.all(a[0] <= b[1] + slack) and np.all(b[0] <= a[1] + slack):
+                reached.add(j)
+                frontier.append(j)
+    return len(reached) == len(boxes)
 
 
 def in_cm(mesh: trimesh.Trimesh, units: str, scale: float = 1.0) -> trimesh.Trimesh:
