@@ -49,3 +49,21 @@ def test_size_conditions_of_table1():
     assert 2 in suitable_models(30.83, arm, wrap=1.0)
     with pytest.raises(InputError):
         suitable_models(22.5, arm, wrap=2.5)
+
+
+def test_a_robot_files_errors_name_the_file_and_the_key_meant(tmp_path, capsys):
+    """A new user's (2026-12-22): an object file given as --robot was "[robot] has unknown keys:
+    object", and a section's misspelt limit was named without the file or the key it meant."""
+    from octgrasp_nlp.cli import main
+
+    typo = tmp_path / "arm.toml"
+    typo.write_text("[robot]\n[[robot.sections]]\nkappa = [-0.1, 0.1]\nlength = [10, 50]\nmax_bend_Nm = 3\n")
+    assert main(["solve", "problems/table1-row1.toml", "--robot", str(typo)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"error: {typo}: robot section 1 has unknown keys: max_bend_Nm (known: kappa")
+    assert err.endswith("; did you mean max_bending_Nm?\n")
+    assert main(["solve", "problems/table1-row1.toml", "--robot", "problems/objects/disc.toml"]) == 2
+    assert capsys.readouterr().err == (
+        "error: problems/objects/disc.toml is an object file ([object]), not an arm description: give it as the "
+        "object, and --robot a file with a [robot] table\n"
+    )

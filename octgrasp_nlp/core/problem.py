@@ -164,7 +164,15 @@ def load_robot(path: str | Path) -> Robot:
     """Read an arm description: a file with a ``[robot]`` table (or the
     table's keys at top level)."""
     data = read_toml(path)
-    return robot_from_dict(data["robot"] if "robot" in data else data)
+    if "robot" not in data and "object" in data:
+        raise InputError(
+            f"{path} is an object file ([object]), not an arm description: give it as the object, and --robot "
+            "a file with a [robot] table"
+        )
+    try:
+        return robot_from_dict(data["robot"] if "robot" in data else data)
+    except InputError as exc:  # which file: the message alone does not say
+        raise InputError(f"{path}: {exc}") from None
 
 
 def load_problem(path: str | Path, robot: Robot | str | Path | None = None) -> Problem:

@@ -22,10 +22,11 @@ them from a McKibben actuator model.
 
 from __future__ import annotations
 
+import difflib
 import math
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Any, Mapping
+from typing import Any, Iterable, Mapping
 
 import numpy as np
 
@@ -236,6 +237,16 @@ def _number(value: Any, what: str) -> float:
     return float(value)
 
 
+def _meant(unknown: set, known: Iterable[str]) -> str:
+    """``; did you mean K?`` for each unknown key near a known one (``max_bend_Nm``: ``max_bending_Nm``)."""
+    hints = []
+    for key in sorted(unknown):
+        close = difflib.get_close_matches(str(key), list(known), n=1, cutoff=0.6)
+        if close:
+            hints.append(f"did you mean {close[0]}?" if len(unknown) == 1 else f"{key}: did you mean {close[0]}?")
+    return "".join("; " + h for h in hints)
+
+
 def robot_from_dict(table: Mapping[str, Any]) -> Robot:
     """Build a robot from the ``[robot]`` table of a TOML file.
 
@@ -248,7 +259,7 @@ def robot_from_dict(table: Mapping[str, Any]) -> Robot:
     known = {"preset", "sections", "width", "delta", "name"}
     unknown = set(table) - known
     if unknown:
-        raise InputError(f"[robot] has unknown keys: {', '.join(sorted(unknown))}")
+        raise InputError(f"[robot] has unknown keys: {', '.join(sorted(unknown))}{_meant(unknown, known)}")
     width = _number(table.get("width", 6.0), "robot.width")
     delta = _number(table.get("delta", 0.5), "robot.delta")
     if "preset" in table:
@@ -271,6 +282,7 @@ def robot_from_dict(table: Mapping[str, Any]) -> Robot:
             raise InputError(
                 f"robot section {i} has unknown keys: {', '.join(sorted(extra))} "
                 f"(known: kappa, length, phi, {', '.join(STATICS_FIELDS)})"
+                f"{_meant(extra, ('kappa', 'length', 'phi', *STATICS_FIELDS))}"
             )
         for key in ("kappa", "length"):
             if key not in raw:
