@@ -128,3 +128,21 @@ def test_the_urdf_s_inertial_mass_is_carried_into_the_advice(tmp_path, capsys):
     assert capsys.readouterr().err.endswith(
         'shape = "cylinder", radius = 5, height = 25 (cm), mass = 0.35 (kg) grasps it\n'
     )
+
+
+def test_a_robots_mesh_gets_its_own_links_mass(tmp_path, capsys):
+    """pybullet_data's r2d2 (a new user's, 2026-12-22): the advice paired its first mesh, a gripper
+    finger's, with the base link's 10 kg; it is now the finger link's 0.05 kg, and the link named."""
+    trimesh.creation.box(extents=(4.0, 5.0, 6.0)).export(tmp_path / "finger.stl")
+    path = tmp_path / "robot.urdf"
+    path.write_text(
+        '<robot name="r"><link name="base"><inertial><mass value="10"/></inertial><collision><geometry>'
+        '<cylinder radius="0.2" length="0.6"/></geometry></collision></link>'
+        '<link name="finger"><inertial><mass value="0.05"/></inertial><collision><geometry>'
+        '<mesh filename="finger.stl"/></geometry></collision></link></robot>'
+    )
+    assert main(["grasp", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "its collision mesh (of link finger, the first of its 2 links with one) is " in err
+    assert "--units m --scale 1 --mass 0.05 (--mass: the URDF's inertial mass, kg;" in err
+    assert err.endswith('shape = "cylinder", radius = 20, height = 60 (cm), mass = 10 (kg) grasps it\n')

@@ -86,10 +86,15 @@ def _meshes_in(root: ET.Element, urdf: Path) -> dict[str, tuple[Path, float]]:
     return found
 
 
-def inertial_mass(root: ET.Element) -> float | None:
-    """The URDF's first link's inertial mass, kg, when it is a positive number (pybullet reads a
-    mass of 0 as a fixed body, not a weightless one); else None."""
-    mass = root.find("./link/inertial/mass")
+def _mesh_link(root: ET.Element, kind: str) -> ET.Element | None:
+    """The first link with a ``kind`` (collision or visual) mesh: the one :func:`_meshes_in` takes."""
+    return next((link for link in root.findall("./link") if link.find(f"{kind}/geometry/mesh") is not None), None)
+
+
+def inertial_mass(root: ET.Element, link: ET.Element | None = None) -> float | None:
+    """The inertial mass of ``link`` (default the URDF's first link), kg, when it is a positive
+    number (pybullet reads a mass of 0 as a fixed body, not a weightless one); else None."""
+    mass = root.find("./link/inertial/mass") if link is None else link.find("inertial/mass")
     try:
         value = float(mass.get("value", "")) if mass is not None else math.nan
     except ValueError:
@@ -138,13 +143,17 @@ def urdf_advice(urdf: Path) -> InputError:
         return InputError(f"{urdf} is a URDF, not a mesh, and no mesh can be read from it: {exc}")
     kind = _taken(meshes)
     mesh, scale = meshes[kind]
+    links, owner, where = root.findall("./link"), _mesh_link(root, kind), ""
+    if len(links) > 1 and owner is not None:  # a robot's links: the mass is the mesh's own link's
+        kg = inertial_mass(root, owner)
+        where = f" (of link {owner.get('name', '?')}, the first of its {len(links)} links with one)"
     other = meshes.get("visual") if kind == "collision" else None
     # the collision mesh is the shape a simulator holds; a visual mesh that differs is named too
     also = f"; its visual mesh is {other[0]} at scale {other[1]:g}" if other and other[0] != mesh else ""
     missing = "" if mesh.is_file() else " (not there)"
     weight, why = ("", "") if kg is None else (f" --mass {kg:g}", "--mass: the URDF's inertial mass, kg; ")
     advice = (
-        f"{urdf} is a URDF, not a mesh: its {kind} mesh is {mesh}{missing} at scale {scale:g} (metres){also}; "
+        f"{urdf} is a URDF, not a mesh: its {kind} mesh{where} is {mesh}{missing} at scale {scale:g} (metres){also}; "
         f"grasp that mesh with --units m --scale {scale:g}{weight} ({why}and --at X Y Z to place it in reach)"
     )
     return InputError(advice if primitive is None else f"{advice}; {primitive}")
