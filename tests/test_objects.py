@@ -176,7 +176,14 @@ def test_grasp_point_outside_the_mesh_is_an_error(tmp_path, capsys):
     stl = tmp_path / "box.stl"
     trimesh.creation.box(extents=[10, 10, 10]).export(stl)
     assert main(["grasp", str(stl), "--grasp-point", "50", "0", "0"]) == 2
-    assert "outside the object's bounds" in capsys.readouterr().err
+    assert "outside the object's bounds [-5.0, -5.0, -5.0] .. [5.0, 5.0, 5.0] (cm, in the base frame)" in (
+        capsys.readouterr().err
+    )
+    # with --at the point is the object's own (a new user gave the base-frame point where at puts it)
+    assert main(["grasp", str(stl), "--grasp-point", "30", "37.5", "60", "--at", "30", "37.5", "60"]) == 2
+    assert capsys.readouterr().err.endswith(
+        "(cm, in the object's own frame, rotated but not yet moved: at = [30.0, 37.5, 60.0] puts that point there)\n"
+    )
 
 
 def test_non_watertight_mesh_works_with_a_warning():

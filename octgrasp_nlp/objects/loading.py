@@ -360,15 +360,21 @@ def place(
     return moved, rotation
 
 
-def _cutting_point(placed: trimesh.Trimesh, grasp_point: np.ndarray | None) -> tuple[np.ndarray, str]:
+def _cutting_point(placed: trimesh.Trimesh, grasp_point: np.ndarray | None, at: Any = None) -> tuple[np.ndarray, str]:
     """The planes' point: the grasp point (checked against the bounds), else the centre of mass
-    of a closed mesh, else its surface centroid; and which it is."""
+    of a closed mesh, else its surface centroid; and which it is.  ``at``: where the grasp point
+    will be put (the error then says in which frame it is given)."""
     if grasp_point is not None:
         lo, hi = placed.bounds
         if np.any(grasp_point < lo - 1e-9) or np.any(grasp_point > hi + 1e-9):
+            frame = (
+                f"the object's own frame, rotated but not yet moved: at = {list(at)} puts that point there"
+                if at is not None
+                else "the base frame"
+            )
             raise InputError(
                 f"grasp point {grasp_point.tolist()} lies outside the object's bounds "
-                f"{lo.round(3).tolist()} .. {hi.round(3).tolist()}"
+                f"{lo.round(3).tolist()} .. {hi.round(3).tolist()} (cm, in {frame})"
             )
         return np.asarray(grasp_point, float), "grasp point"
     if placed.is_watertight and placed.is_volume:
@@ -444,7 +450,7 @@ def posed_object(mesh: trimesh.Trimesh, pose: Pose, name: str = "object", said: 
         notes.insert(0, f"{name} is not watertight: using the centroid of its surface, not a centre of mass")
     for note in notes:
         warnings.warn(note, stacklevel=_caller_outside())
-    point, source = _cutting_point(placed, pose.vector("grasp_point"))
+    point, source = _cutting_point(placed, pose.vector("grasp_point"), pose.at)
     if pose.at is not None:
         target = vector3(list(pose.at), "at")
         placed.apply_translation(target - point)
