@@ -6,6 +6,7 @@ import json
 import math
 
 import numpy as np
+import pytest
 import trimesh
 
 from octgrasp_nlp import grasp
@@ -112,3 +113,21 @@ def test_a_unit_is_suggested_only_where_the_object_would_fit_in_it():
     assert "--units" not in said and "in no other unit (mm, cm, m) would it fit; --scale " in said
     as_metres = grasp(cube, units="m", at=OCTARM_AT, planes=8)
     assert any("too large" in w for w in as_metres.object.warnings)
+
+
+def test_before_the_cuts_the_scale_a_too_large_object_needs_and_the_one_every_cut_fits_at():
+    """A 3 m cube (a new user's, 2026-12-22): the disc every cut holds (150 cm) fits at 0.406, which the
+    warning said "would let its cuts fit"; at that scale its cuts, 212 cm or more, were still too large.
+    The disc's scale is now said as needed, beside the one at which every cut fits (its farthest
+    vertex: no cut's circle is larger), and that one removes the warning."""
+    cube = trimesh.creation.box(extents=(3.0, 3.0, 3.0))
+    (said,) = [w for w in placement_warnings(make_object(cube, at=np.array(OCTARM_AT), units="m")) if "too large" in w]
+    largest, grow = 63.43, 2.5
+    needed = float(said.split("--scale ")[1].split(" ")[0])
+    every = float(said.split("and at ")[1].split(" ")[0])
+    assert needed == pytest.approx((largest - grow) / 150.0, abs=1e-3) and needed * 150.0 + grow >= largest - 0.005
+    assert every == pytest.approx((largest - grow) / (150.0 * math.sqrt(3)), abs=1e-3)
+    assert said.endswith(f"--scale {needed:g} or less is needed for a cut to fit in that circle, and at {every:g} "
+                         "or less every cut fits")  # fmt: skip
+    fits = grasp(cube, units="m", scale=every, at=OCTARM_AT, planes=8)
+    assert not any("too large" in w for w in fits.object.warnings)

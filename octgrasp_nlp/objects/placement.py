@@ -82,9 +82,12 @@ def _limits(robot: Robot, wrap: float, rule: str) -> tuple[float, int, float, in
     return ranges[low_model][0], low_model, ranges[high_model][1], high_model
 
 
-def _unit_hint(obj: GraspObject, far: float, inner: float, grow: float, radii: tuple[float, float]) -> str:
+def _unit_hint(
+    obj: GraspObject, far: float, inner: float, grow: float, radii: tuple[float, float], exact: bool = True
+) -> str:
     """ "if it is in metres, pass --units m" for the nearest other unit that brings some cut into
-    ``radii`` (cm) and not every cut above it; "" when none does."""
+    ``radii`` (cm) and not every cut above it; else the scale (:func:`_scale_hint`, ``exact`` as
+    there); "" when none does."""
     # the file's own numbers: along its own axes (the placed mesh turned back by the pose's
     # rotation), in its units, before the scale
     own = np.ptp(np.asarray(obj.mesh.vertices) @ obj.rotation, axis=0)
@@ -95,26 +98,42 @@ def _unit_hint(obj: GraspObject, far: float, inner: float, grow: float, radii: t
         factor = 10.0 ** (UNITS[unit] - UNITS[obj.units])
         if unit != obj.units and far * factor + grow >= radii[0] and inner * factor + grow <= radii[1]:
             return f"{said}: if it is in {UNIT_NAMES[unit]}, pass --units {unit}"
-    return f"{said}, and in no other unit ({', '.join(UNITS)}) would it fit{_scale_hint(obj, far, inner, grow, radii)}"
+    hint = _scale_hint(obj, far, inner, grow, radii, exact)
+    return f"{said}, and in no other unit ({', '.join(UNITS)}) would it fit{hint}"
 
 
-def _scale_hint(obj: GraspObject, far: float, inner: float, grow: float, radii: tuple[float, float]) -> str:
+def _scale_hint(
+    obj: GraspObject, far: float, inner: float, grow: float, radii: tuple[float, float], exact: bool = True
+) -> str:
     """ "; --scale 2.47 or more would let its cuts reach that circle": the scale (the present one
     times the factor, 3 digits, rounded away from the limit) at which the size ``far`` (cm) grown by
     ``grow`` reaches the smallest circle ``radii[0]``, or ``inner`` fits in the largest ``radii[1]``;
-    "" when it is neither too small nor too large, or the scale would leave the allowed range."""
+    "" when it is neither too small nor too large, or the scale would leave the allowed range.
+    ``exact`` False: ``inner`` is only a lower bound on the cuts' circles (the disc every cut holds,
+    before the cuts): the scale it gives is needed, not enough, and the one at which ``far``, an upper
+    bound on every cut's circle, fits is said too (a 3 m cube's disc fits at 0.406, its cuts at 0.287)."""
     if far + grow < radii[0] and far > 0:
         bound, more = obj.scale * (radii[0] - grow) / far, True
     elif inner + grow > radii[1] and inner > 0 and radii[1] > grow:
         bound, more = obj.scale * (radii[1] - grow) / inner, False
     else:
         return ""
-    digits = 2 - math.floor(math.log10(bound))  # 3 significant digits
-    scale = (math.ceil if more else math.floor)(bound * 10.0**digits) / 10.0**digits
+    scale = _rounded(bound, up=more or not exact)
     if not MIN_SCALE <= scale <= MAX_SCALE:
         return ""
-    reach = "or more would let its cuts reach" if more else "or less would let its cuts fit in"
-    return f"; --scale {scale:g} {reach} that circle"
+    if more:
+        return f"; --scale {scale:g} or more would let its cuts reach that circle"
+    if exact:
+        return f"; --scale {scale:g} or less would let its cuts fit in that circle"
+    every = _rounded(obj.scale * (radii[1] - grow) / far, up=False)
+    enough = f", and at {every:g} or less every cut fits" if MIN_SCALE <= every <= MAX_SCALE else ""
+    return f"; --scale {scale:g} or less is needed for a cut to fit in that circle{enough}"
+
+
+def _rounded(value: float, up: bool) -> float:
+    """``value`` to 3 significant digits, rounded up or down."""
+    digits = 2 - math.floor(math.log10(value))
+    return (math.ceil if up else math.floor)(value * 10.0**digits) / 10.0**digits
 
 
 def size_warning(
@@ -146,7 +165,8 @@ def size_warning(
         )
     else:
         return None
-    return f"{said}; {_unit_hint(obj, far, inner, grow, (r_min, r_max))}"
+    # before the cuts the disc is a lower bound on their circles (exact only when too small: far is exact)
+    return f"{said}; {_unit_hint(obj, far, inner, grow, (r_min, r_max), exact=too_small)}"
 
 
 def base_warning(obj: GraspObject, robot: Robot) -> str | None:
