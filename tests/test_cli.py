@@ -153,3 +153,21 @@ def test_a_reach_map_too_large_is_refused_before_its_grid_is_made(capsys):
     err = capsys.readouterr().err
     assert err.startswith("error: the box holds 1001 x 1001 x 1001 = 1003003001 grid points") and err.count("\n") == 1
     assert not Path("never.jsonl").exists()
+
+
+def test_reach_force_does_not_add_a_maps_records_to_a_grasp_batch(tmp_path, capsys):
+    """docs/batches.md: a map and a grasp batch never resume into each other.  The refusal suggested
+    --force, and ``reach --force`` appended the map's records to the batch's file (a new user's,
+    2026-12-22); now it is refused with or without it, the file left as it was."""
+    out = tmp_path / "batch.jsonl"
+    header = {"format": "octgrasp-batch", "version": 1, "options": {"planes": 64, "top": 5}}
+    out.write_text(json.dumps(header) + "\n")
+    before = out.read_bytes()
+    args = ["reach", "problems/objects/disc.toml", "--box", "30", "30", "37.5", "37.5", "60", "60", "--step", "10",
+            "--planes", "2", "--out", str(out)]  # fmt: skip
+    for extra in ([], ["--force"]):
+        assert main([*args, *extra]) == 2
+        err = capsys.readouterr().err
+        said = "holds grasp-batch records, not reach-map ones (--force does not mix them): another --out"
+        assert err == f"error: {out} {said}\n"
+        assert out.read_bytes() == before

@@ -445,7 +445,8 @@ def test_reach_maps_a_small_box_and_draws_it(tmp_path, client):
     assert 0 < graspable.sum() < 18 and decided.all()
     assert all(r["epsilon"] is None for r in records[1:] if r["grasps"] == 0)
     assert png.read_bytes().startswith(b"\x89PNG")
-    with pytest.raises(InputError, match="other options"):  # a grasp batch never resumes into a map
+    # a grasp batch never resumes into a map
+    with pytest.raises(InputError, match="holds reach-map records, not grasp-batch ones"):
         grasp_batch(DISC, out, planes=4)
 
 

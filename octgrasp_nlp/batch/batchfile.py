@@ -194,7 +194,13 @@ def append_line(fd: int, out: Path, entry: dict[str, Any]) -> None:
 
 
 def start_output(fd: int, out: Path, existing: Existing, options: dict[str, Any], force: bool) -> None:
-    """Check the options against the output's, cut a torn line, write a header when needed."""
+    """Check the options against the output's, cut a torn line, write a header when needed.  Records
+    of another kind (a reach map's, ``"records": "reach"``, and a grasp batch's) are refused even
+    with ``force``, which adds records of other options of the same kind."""
+    if existing.options is not None and existing.options.get("records") != options.get("records"):
+        kinds = {None: "grasp-batch", "reach": "reach-map"}
+        said, wanted = (kinds.get(o.get("records"), str(o.get("records"))) for o in (existing.options, options))
+        raise InputError(f"{out} holds {said} records, not {wanted} ones (--force does not mix them): another --out")
     if existing.options is not None and existing.options != options and not force:
         raise InputError(
             f"{out} was made with other options ({changes(existing.options, options)}): "
