@@ -243,6 +243,7 @@ def test_track_lines_answers_every_line_and_reports_bad_ones():
     assert "radius" in out[2]["error"] and "colour" in out[3]["error"] and "9 numbers" in out[4]["error"]
     assert out[5]["warm"] and out[5]["distance"] < 0.1 and "seconds" not in out[5]
     assert out[6]["config"] is None and "jumped" in out[6]["reason"]
+    assert out[6]["reason"].endswith("; the full search found no configuration on this circle")  # why none
 
 
 def test_track_lines_bound_circles_as_problem_files_do():

@@ -30,7 +30,8 @@ class PlanAnswer:
         (the answer's family ended; the grid's minima polished beside the
         other tracks) or ``"full"`` (the full ``near`` search).
     reason : str
-        Why it was not warm ("" when warm).
+        Why it was not warm ("" when warm); when infeasible, then why no grasp was found
+        ("the circle jumped 355.00 cm; the full search found no configuration on this circle").
     family : int or None
         Its family on the map of the last full search.
     reference : (n, 3) float or None

@@ -112,6 +112,11 @@ def circle_step_cm(a: ObjectCircle, b: ObjectCircle) -> float:
     return float(np.linalg.norm(a.center - b.center) + max(a.radius, b.radius) * turn + abs(a.radius - b.radius))
 
 
+#: Why an update is infeasible, after why it was not warm (:attr:`PlanAnswer.reason`).
+NO_CONFIGURATION = "no configuration of the arm lies on this circle (the solver's starts found none)"
+NO_GRASP = "the full search found no configuration on this circle"
+
+
 @dataclass
 class Planner:
     """The nearest grasp, re-planned as the object circle moves.
@@ -389,8 +394,8 @@ class Planner:
 
     def _cold(self, problem: Problem, ref: np.ndarray | None, reason: str) -> PlanAnswer:
         self.tracks = []
-        if ref is None:
-            return PlanAnswer("infeasible", None, math.nan, None, "full", reason)
+        if ref is None:  # no reference given, and the first solve found no configuration to start from
+            return PlanAnswer("infeasible", None, math.nan, None, "full", f"{reason}; {NO_CONFIGURATION}")
         search = near_search(problem, ref, options=self.options)
         if self.background_grid is not None:  # the search's grid is the background grid, evaluated at this circle
             if search.grid is not None:
@@ -399,7 +404,7 @@ class Planner:
                 self.background_grid.reset(problem.circle, search.map_kappa1)
             self._placed, self._explained, self._failed = self.background_grid.placed, {}, {}
         if not search.answers:
-            return PlanAnswer("infeasible", None, math.nan, None, "full", reason)
+            return PlanAnswer("infeasible", None, math.nan, None, "full", f"{reason}; {NO_GRASP}")
         best = search.answers[0]
         kept = [best] + [a for a in search.answers[1:] if a.polished][: MAX_TRACKS - 1]
         self.tracks = []
