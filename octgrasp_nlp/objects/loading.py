@@ -367,10 +367,11 @@ def _cutting_point(placed: trimesh.Trimesh, grasp_point: np.ndarray | None, at: 
     if grasp_point is not None:
         lo, hi = placed.bounds
         if np.any(grasp_point < lo - 1e-9) or np.any(grasp_point > hi + 1e-9):
+            where = None if at is None else [float(v) for v in at]
             frame = (
-                f"the object's own frame, rotated but not yet moved: at = {list(at)} puts that point there"
-                if at is not None
-                else "the base frame"
+                "the base frame"
+                if where is None
+                else (f"the object's own frame, rotated but not yet moved: at = {where} puts that point there")
             )
             raise InputError(
                 f"grasp point {grasp_point.tolist()} lies outside the object's bounds "
