@@ -171,3 +171,14 @@ def test_reach_force_does_not_add_a_maps_records_to_a_grasp_batch(tmp_path, caps
         said = "holds grasp-batch records, not reach-map ones (--force does not mix them): another --out"
         assert err == f"error: {out} {said}\n"
         assert out.read_bytes() == before
+
+
+def test_negative_numbers_in_scientific_notation_are_values_not_options():
+    """``--gravity 0 0 -1e-3`` was "expected 3 arguments" (argparse's pattern knows -1 and -.5 only)."""
+    from octgrasp_nlp.cli.arguments import build_parser
+
+    parser = build_parser()
+    args = parser.parse_args(
+        ["grasp", "mesh.stl", "--gravity", "0", "-2.5E+1", "-1e-3", "--translate", "-.5", "-1", "-1e1"]
+    )
+    assert args.gravity == [0.0, -25.0, -0.001] and args.translate == [-0.5, -1.0, -10.0]

@@ -166,3 +166,14 @@ def test_every_json_writer_is_strict():
     files = sorted((ROOT / "octgrasp_nlp").rglob("*.py")) + sorted((ROOT / "benchmarks").glob("*.py"))
     assert len(files) > 50
     assert [where for path in files for where in _json_calls_without_strictness(path)] == []
+
+
+def test_a_gravity_whose_squares_overflow_or_underflow_keeps_its_direction():
+    """``--gravity 0 0 1e300`` (a new user's, 2026-12-22): its squares overflowed, the unit vector
+    came out 0 and the search stopped with an internal error (exit 1)."""
+    from octgrasp_nlp.core.options import GraspOptions
+
+    assert GraspOptions(gravity=(0.0, 0.0, 1e300)).gravity == (0.0, 0.0, 1.0)
+    assert GraspOptions(gravity=(1e200, 0.0, 0.0)).gravity == (1.0, 0.0, 0.0)
+    assert GraspOptions(gravity=(0.0, 1e-200, -1e-200)).gravity == pytest.approx((0.0, 0.5**0.5, -(0.5**0.5)))
+    assert GraspOptions(gravity=(0.0, 0.0, -9.81)).gravity == (0.0, 0.0, -1.0)

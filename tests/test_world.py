@@ -388,8 +388,14 @@ def test_csv_cells_of_the_world_are_parsed_or_named_in_one_line():
         check_clearance("a")
     with pytest.raises(InputError, match=r"^support must be true or a height in cm, got 'high'$"):
         check_support("high")
-    with pytest.raises(InputError, match=r"^clearance must be a number of cm >= 0, got -1.0$"):
+    with pytest.raises(InputError, match=r"^clearance must be a number of cm in \[0, 1e\+06\], got -1.0$"):
         check_clearance("-1")
+    # beyond the coordinate bound: the bound named (it said ">= 0" and "finite" of 2e6, a new user's)
+    with pytest.raises(InputError, match=r"^clearance must be a number of cm in \[0, 1e\+06\], got 2000000.0$"):
+        check_clearance(2e6)
+    bound = r"^support must be true or a height in cm in \[-1e\+06, 1e\+06\], got 2000000.0$"
+    with pytest.raises(InputError, match=bound):
+        check_support(2e6)
 
 
 def test_a_missing_mesh_says_which_option_or_key_named_it(tmp_path, capsys):

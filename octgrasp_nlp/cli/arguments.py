@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import difflib
 import math
+import re
 from typing import Any
 
 from ..core.errors import InputError
@@ -29,9 +30,19 @@ UNIT_CHOICES = ("mm", "cm", "m")
 SCENE_HELP = "write a 3-D scene of {what}: PATH.glb (glTF) or PATH.html (opens offline in a browser)"
 
 
+#: A negative number as a command line writes it: -1, -0.5, -.5, -1e-3, -2.5E+4.
+NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+
+
 class CommandParser(argparse.ArgumentParser):
     """argparse that reports a usage error as one line and exit code 2, an unknown option with
     the command's nearest one (``--plnaes``: did you mean --planes?)."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        # argparse takes "-1e-3" for an option (its pattern knows -1 and -.5, not exponents), so
+        # "--gravity 0 0 -1e-3" was "expected 3 arguments": negative numbers in every notation
+        self._negative_number_matcher = NEGATIVE_NUMBER
 
     def error(self, message: str) -> None:  # type: ignore[override]
         raise InputError(message)

@@ -272,6 +272,11 @@ class GraspOptions:
         except (TypeError, ValueError):
             raise InputError(f"gravity must be three numbers, got {self.gravity!r}") from None
         norm = math.sqrt(sum(g * g for g in gravity))
+        largest = max((abs(g) for g in gravity), default=0.0)
+        if len(gravity) == 3 and math.isfinite(largest) and largest > 0 and not 0 < norm < math.inf:
+            # its squares overflow (1e300) or underflow (1e-200): only the direction counts, so scale it first
+            gravity = tuple(g / largest for g in gravity)
+            norm = math.sqrt(sum(g * g for g in gravity))
         if len(gravity) != 3 or not all(math.isfinite(g) for g in gravity) or norm == 0:
             raise InputError(f"gravity must be a non-zero finite 3-vector, got {self.gravity!r}")
         object.__setattr__(self, "gravity", tuple(g / norm for g in gravity))

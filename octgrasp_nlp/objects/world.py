@@ -120,14 +120,16 @@ def check_support(value: Any) -> bool | float | None:
         value = cell_number(value, "support must be true or a height in cm")
     if isinstance(value, (int, float)) and math.isfinite(value) and abs(value) <= MAX_COORDINATE_CM:
         return float(value)
-    raise InputError(f"support must be true or a finite height in cm, got {value!r}")
+    raise InputError(
+        f"support must be true or a height in cm in [-{MAX_COORDINATE_CM:g}, {MAX_COORDINATE_CM:g}], got {value!r}"
+    )
 
 
 def check_clearance(value: Any) -> float:
     """A clearance in cm: a finite number >= 0 (a CSV cell parsed)."""
     value = cell_number(value, "clearance must be a number of cm")
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not (0 <= value <= MAX_COORDINATE_CM):
-        raise InputError(f"clearance must be a number of cm >= 0, got {value!r}")
+        raise InputError(f"clearance must be a number of cm in [0, {MAX_COORDINATE_CM:g}], got {value!r}")
     return float(value)
 
 
