@@ -457,3 +457,19 @@ def test_without_friction_a_contact_only_pushes():
     assert document["grasps"]
     for g in document["grasps"]:  # pure normal forces: |sum f| = W <= sum |f| = sum N
         assert g["quality"]["required_squeeze_N"] >= document["weight_N"] * (1 - 1e-6)
+
+
+def test_the_cones_epsilon_has_the_same_bits_on_one_blas_thread_and_on_two():
+    """A Dask worker runs one BLAS thread, this process two: SLSQP's last digits followed them, and the
+    box's grasp 3 was 0.000427133908 in-process and 0.0004271339083 in a Dask batch (a new user's,
+    2026-12-22).  The minimisation now runs on one thread wherever it is called from."""
+    from threadpoolctl import threadpool_limits
+
+    result = _quiet_grasp("problems/objects/box.toml")
+    hold = result.grasps[3].hold
+    args = (hold.samples.points, hold.samples.normals, hold.centre, hold.mu, hold.length)
+    with threadpool_limits(limits=2, user_api="blas"):
+        two = cone_epsilon(*args)
+    with threadpool_limits(limits=1, user_api="blas"):
+        one = cone_epsilon(*args)
+    assert two == one == hold.epsilon_cone == 0.0004271339083

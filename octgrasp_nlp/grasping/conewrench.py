@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.optimize import minimize
+from threadpoolctl import threadpool_limits
 
 from ..core.kinematics import cross
 from .quality import BOUND_DIRECTIONS
@@ -89,12 +90,14 @@ def cone_epsilon(
         {"type": "eq", "fun": unit, "jac": lambda z: np.append(2 * z[:6], 0.0)[None]},
     )
     best = float(np.min(h))
-    for start in directions[np.argsort(h, kind="stable")[:starts]]:
-        z0 = np.append(start, np.max(pieces(start)[0]))
-        found = minimize(lambda z: z[6], z0, jac=lambda z: np.eye(7)[6], constraints=constraints, method="SLSQP",
-                         options={"maxiter": 30, "ftol": 1e-9})  # fmt: skip
-        u = found.x[:6] / np.linalg.norm(found.x[:6])
-        best = min(best, float(np.max(pieces(u)[0])))  # h at a unit direction: an upper bound, whatever SLSQP did
-    # SLSQP's last digits follow the BLAS's thread count (a pool's worker, a Dask worker): 10
-    # significant digits, far finer than its tolerance, give the same bytes in any process
+    # SLSQP's last digits follow the BLAS's thread count (a Dask worker runs one thread, this process
+    # as many as it has cores): run on one, so that every process gives the same bits (rounding to
+    # 10 digits alone left a box's grasp 0.000427133908 in-process and 0.0004271339083 on Dask)
+    with threadpool_limits(limits=1, user_api="blas"):
+        for start in directions[np.argsort(h, kind="stable")[:starts]]:
+            z0 = np.append(start, np.max(pieces(start)[0]))
+            found = minimize(lambda z: z[6], z0, jac=lambda z: np.eye(7)[6], constraints=constraints,
+                             method="SLSQP", options={"maxiter": 30, "ftol": 1e-9})  # fmt: skip
+            u = found.x[:6] / np.linalg.norm(found.x[:6])
+            best = min(best, float(np.max(pieces(u)[0])))  # h at a unit direction: an upper bound, whatever SLSQP did
     return float(f"{best:.10g}") if best > MINIMISED_TOL else 0.0
