@@ -52,6 +52,7 @@ _EXPORTS = {
     "Solution": "solving.results",
     "SolveOptions": "core.options",
     "UnsupportedMethod": "core.errors",
+    "World": "objects.world",
     "backbone_points": "core.kinematics",
     "check_configuration": "core.models",
     "circle_from_section": "core.kinematics",
@@ -111,6 +112,7 @@ __all__ = [
     "Solution",
     "SolveOptions",
     "UnsupportedMethod",
+    "World",
     "backbone_points",
     "check_configuration",
     "circle_from_section",
@@ -174,6 +176,7 @@ if TYPE_CHECKING:  # what the lazy names are, for type checkers and IDEs
     from .objects.loading import GraspObject, load_object
     from .objects.mass import ObjectMass, object_mass
     from .objects.placement import placement_warnings
+    from .objects.world import World
     from .online.plananswer import PlanAnswer
     from .online.planner import Planner
     from .physics.check import GraspCheck
