@@ -113,7 +113,7 @@ def circle_step_cm(a: ObjectCircle, b: ObjectCircle) -> float:
 
 
 #: Why an update is infeasible, after why it was not warm (:attr:`PlanAnswer.reason`).
-NO_CONFIGURATION = "no configuration of the arm lies on this circle (the solver's starts found none)"
+NO_CONFIGURATION = "the solver's starts found no configuration on this circle"
 NO_GRASP = "the full search found no configuration on this circle"
 
 
