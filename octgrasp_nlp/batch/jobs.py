@@ -31,7 +31,6 @@ from __future__ import annotations
 
 import csv
 import dataclasses
-import difflib
 import glob
 import hashlib
 import io
@@ -43,7 +42,7 @@ import warnings
 from pathlib import Path
 from typing import Any, Callable, Iterable, Mapping
 
-from ..core.errors import InputError
+from ..core.errors import InputError, did_you_mean
 from ..core.limits import (
     MAX_COORDINATE_CM,
     MAX_MESH_BYTES,
@@ -260,8 +259,8 @@ def _key_name(raw: Any) -> str:
     if key == "workers":
         raise InputError("workers is a setting of the run (--workers), not of a job")
     if key not in JOB_KEYS:
-        close = difflib.get_close_matches(key, JOB_KEYS, n=1, cutoff=0.6)
-        hint = f"did you mean {close[0]}? " if close else ""
+        near = did_you_mean(key, JOB_KEYS)
+        hint = f"{near} " if near else ""
         raise InputError(f"unknown key {str(raw)!r} ({hint}known: {', '.join(JOB_KEYS)})")
     return key
 

@@ -8,6 +8,20 @@ mistake a bad input for an answer.  The CLI prints either after ``error:`` and
 exits with code 2.
 """
 
+from __future__ import annotations
+
+import difflib
+from collections.abc import Iterable
+
+
+def did_you_mean(key: str, known: Iterable[str], named: bool = False) -> str | None:
+    """``did you mean K?`` for the known key K nearest to an unknown ``key`` (``key: did you mean K?``
+    when ``named``: one of several unknown keys), None when none is near."""
+    close = difflib.get_close_matches(str(key), list(known), n=1, cutoff=0.6)
+    if not close:
+        return None
+    return f"{key}: did you mean {close[0]}?" if named else f"did you mean {close[0]}?"
+
 
 class InputError(ValueError):
     """A problem, robot, pin or option that cannot be used.

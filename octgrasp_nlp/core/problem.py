@@ -17,7 +17,6 @@ one-line message.
 
 from __future__ import annotations
 
-import difflib
 import math
 import sys
 from dataclasses import dataclass
@@ -27,7 +26,7 @@ from typing import Any, Callable, Mapping
 import numpy as np
 
 from .circle import ObjectCircle
-from .errors import InputError
+from .errors import InputError, did_you_mean
 from .kinematics import circle_from_section
 from .limits import MAX_COORDINATE_CM, MAX_TEXT_BYTES, bounded_vector, read_regular_file
 from .models import GraspModel, on_circle_curvature, on_circle_lengths
@@ -133,12 +132,9 @@ def no_unknown_keys(
         return
     hints = []
     for key in unknown:
-        said = None if hint is None else hint(key)
-        close = difflib.get_close_matches(key, known, n=1, cutoff=0.6)
+        said = (None if hint is None else hint(key)) or did_you_mean(key, known, len(unknown) > 1)
         if said:
             hints.append(said)
-        elif close:
-            hints.append(f"did you mean {close[0]}?" if len(unknown) == 1 else f"{key}: did you mean {close[0]}?")
     keys = f"key{'s' if len(unknown) > 1 else ''} {', '.join(unknown)}"
     raise InputError(f"unknown {keys} in {where} (known: {', '.join(known)}){''.join('; ' + h for h in hints)}")
 

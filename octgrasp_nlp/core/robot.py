@@ -22,7 +22,6 @@ them from a McKibben actuator model.
 
 from __future__ import annotations
 
-import difflib
 import math
 from dataclasses import dataclass
 from functools import cached_property
@@ -30,7 +29,7 @@ from typing import Any, Iterable, Mapping
 
 import numpy as np
 
-from .errors import InputError
+from .errors import InputError, did_you_mean
 
 #: Limits of a plausible section (10 km long, 10 um radius of curvature):
 #: beyond them floating point, not the arm, decides the answers.
@@ -239,12 +238,8 @@ def _number(value: Any, what: str) -> float:
 
 def _meant(unknown: set, known: Iterable[str]) -> str:
     """``; did you mean K?`` for each unknown key near a known one (``max_bend_Nm``: ``max_bending_Nm``)."""
-    hints = []
-    for key in sorted(unknown):
-        close = difflib.get_close_matches(str(key), list(known), n=1, cutoff=0.6)
-        if close:
-            hints.append(f"did you mean {close[0]}?" if len(unknown) == 1 else f"{key}: did you mean {close[0]}?")
-    return "".join("; " + h for h in hints)
+    hints = (did_you_mean(key, known, len(unknown) > 1) for key in sorted(unknown))
+    return "".join("; " + h for h in hints if h)
 
 
 def robot_from_dict(table: Mapping[str, Any]) -> Robot:

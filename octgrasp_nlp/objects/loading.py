@@ -177,6 +177,16 @@ def _positive(table: Mapping[str, Any], key: str, what: str, units: str = "cm", 
     return float(_size_cm(float(value), units, scale, f"{what}.{key}"))
 
 
+def _merge_note(scene: trimesh.Scene, meshes: int, source: str) -> str:
+    """The note of a scene of ``meshes`` meshes grasped as one object, its geometries named."""
+    names = sorted(str(node) for node in scene.graph.nodes_geometry)
+    shown = ", ".join(names[:4]) + (f" and {len(names) - 4} more" if len(names) > 4 else "")
+    return (
+        f"{Path(source).name} holds {meshes} meshes ({shown}), grasped as one object: "
+        "--target NAME grasps one of them, the others as obstacles"
+    )
+
+
 def _as_mesh(loaded: Any, source: str, notes: list[str] | None = None) -> trimesh.Trimesh:
     """One Trimesh from whatever trimesh loaded; bad kinds are input errors.  A scene of several
     meshes is merged into one, and ``notes`` (when given) gets a line naming them."""
@@ -185,12 +195,7 @@ def _as_mesh(loaded: Any, source: str, notes: list[str] | None = None) -> trimes
         if not meshes:
             raise InputError(f"{source} holds no triangle mesh")
         if len(meshes) > 1 and notes is not None:
-            names = sorted(str(node) for node in loaded.graph.nodes_geometry)
-            shown = ", ".join(names[:4]) + (f" and {len(names) - 4} more" if len(names) > 4 else "")
-            notes.append(
-                f"{Path(source).name} holds {len(meshes)} meshes ({shown}), grasped as one object: "
-                "--target NAME grasps one of them, the others as obstacles"
-            )
+            notes.append(_merge_note(loaded, len(meshes), source))
         loaded = trimesh.util.concatenate(meshes)
     if isinstance(loaded, trimesh.PointCloud):
         raise InputError(f"{source} is a point cloud, not a mesh")
@@ -290,14 +295,17 @@ def _note_obj_objects(path: Path, notes: list[str]) -> None:
         scene = trimesh.load(str(path), force="scene", split_objects=True, group_material=False)
     except Exception:  # noqa: BLE001 - the note is a courtesy: the mesh itself loaded
         return
-    if isinstance(scene, trimesh.Scene) and len(scene.geometry) > 1 and not _one_body(scene.dump()):
-        _as_mesh(scene, str(path), notes)
+    if not isinstance(scene, trimesh.Scene) or len(scene.geometry) < 2:
+        return
+    parts = [g for g in scene.dump() if isinstance(g, trimesh.Trimesh)]
+    if not _one_body(parts):
+        notes.append(_merge_note(scene, len(parts), str(path)))
 
 
-def _one_body(parts: list) -> bool:
+def _one_body(parts: list[trimesh.Trimesh]) -> bool:
     """Whether the parts' bounding boxes meet in one cluster: the pieces of one body (a convex
     decomposition, as pybullet_data's VHACD hulls), not objects apart (a can beside a wall)."""
-    boxes = [np.asarray(p.bounds, dtype=float) for p in parts if isinstance(p, trimesh.Trimesh) and len(p.faces)]
+    boxes = [np.asarray(p.bounds, dtype=float) for p in parts if len(p.faces)]
     if len(boxes) < 2:
         return True
     span = float(np.max([b[1] for b in boxes]) - np.min([b[0] for b in boxes]))
