@@ -162,6 +162,36 @@ def test_an_unknown_method_is_an_input_error_everywhere():
         grasp(ROOT / "problems" / "objects" / "disc.toml", method="magic", planes=4)
 
 
+def test_an_objective_that_a_method_does_not_optimise_is_refused_not_ignored():
+    # exact and sweep enumerate one representative per family: min-s1 and max-wrap would be ignored
+    problem = load_problem(ROOT / "problems" / "table1-row1.toml")
+    for method in ("exact", "sweep"):
+        for objective in ("min-s1", "max-wrap"):
+            with pytest.raises(InputError, match=f"objective {objective} is optimised by method nlp only"):
+                solve(problem, method=method, objective=objective)
+    run = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "octgrasp_nlp",
+            "solve",
+            str(ROOT / "problems" / "table1-row1.toml"),
+            "--method",
+            "sweep",
+            "--objective",
+            "min-s1",
+        ],
+        capture_output=True,
+        text=True,
+    )
+    assert run.returncode == 2 and "Traceback" not in run.stderr
+    assert run.stderr.strip().splitlines() == [
+        "error: objective min-s1 is optimised by method nlp only: sweep gives one representative per family "
+        "(objective feasible)"
+    ]
+    assert solve(problem, method="exact").objective == "feasible"
+
+
 def test_a_method_that_does_not_handle_a_problem_names_the_alternatives():
     problem = load_problem(ROOT / "problems" / "table1-row1.toml")
     special = type(problem)(problem.robot, type(problem.model)(1, 3, special=True), problem.circle)

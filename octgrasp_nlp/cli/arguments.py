@@ -134,7 +134,11 @@ def add_solve(sub: Any) -> None:
     s = sub.add_parser("solve", help="grasping configurations for one object circle")
     add_problem_arguments(s)
     s.add_argument("--method", default="nlp", help=f"one of {', '.join(METHODS)} (default nlp)")
-    s.add_argument("--objective", default="feasible", help=f"one of {', '.join(OBJECTIVES)} (default feasible)")
+    s.add_argument(
+        "--objective",
+        default="feasible",
+        help=f"one of {', '.join(OBJECTIVES)} (default feasible; the others need --method nlp)",
+    )
     s.add_argument("--pin-k1", type=number, help="fix section 1's curvature (1/cm)")
     s.add_argument("--pin-phi1", type=number, help="fix section 1's orientation (rad)")
     s.add_argument(

@@ -104,7 +104,8 @@ class SolveOptions:
         One of :data:`OBJECTIVES`; ``feasible`` reports one representative per
         family (its most interior member on the (k1, phi1) map), ``near`` the
         one grasp nearest a reference (:mod:`near`), the others the
-        objective's best configuration found in each family.
+        objective's best configuration found in each family (method nlp
+        only: exact and sweep do not optimise, and refuse them).
     starts : int or None
         Sobol starts in the box besides the closed-form seeds (nlp), at most
         :data:`limits.MAX_STARTS`, used as given; None: :data:`STARTS_WITH_MAP`
@@ -136,6 +137,12 @@ class SolveOptions:
     def __post_init__(self) -> None:
         check_choice(self.method, METHODS, "method")
         check_choice(self.objective, OBJECTIVES, "objective")
+        if self.method != "nlp" and self.objective in ("max-wrap", "min-s1"):
+            # exact and sweep enumerate (one representative per family): nothing would optimise
+            raise InputError(
+                f"objective {self.objective} is optimised by method nlp only: {self.method} gives one "
+                "representative per family (objective feasible)"
+            )
         if self.starts is not None:
             if isinstance(self.starts, bool) or not isinstance(self.starts, int) or self.starts < 0:
                 raise InputError(f"starts must be a non-negative integer, got {self.starts!r}")

@@ -262,7 +262,8 @@ def _members(problem: Problem, settings: SearchSettings) -> tuple[list[tuple[np.
         return list(zip(configs, labels.tolist())), families, source
     # Without closed-form seeds the Sobol starts are the NLP's only starts: keep the solver's floor.
     starts = max(settings.starts, STARTS_WITHOUT_SEEDS) if kind == GENERAL else settings.starts
-    result = solve(problem, method=method, objective=settings.objective, starts=starts, seed=settings.seed)
+    objective = settings.objective if method == "nlp" else "feasible"  # exact and sweep do not optimise
+    result = solve(problem, method=method, objective=objective, starts=starts, seed=settings.seed)
     return [(s.config, s.family) for s in result.solutions], result.families, method
 
 
