@@ -173,6 +173,30 @@ def test_reach_force_does_not_add_a_maps_records_to_a_grasp_batch(tmp_path, caps
         assert out.read_bytes() == before
 
 
+def test_reach_takes_the_world_with_the_object_to_every_point(tmp_path, capsys):
+    """reach listed --obstacle/--support/--clearance/--target and refused them, yet used a TOML's
+    [[obstacle]] tables (a new user's, 2026-12-22): the world now goes with the object, and each
+    point's record says what ``grasp --at`` that point says in the same world."""
+    disc = "problems/objects/disc.toml"
+    point = ["30", "37.5", "60"]
+    out, answer = tmp_path / "map.jsonl", tmp_path / "grasp.json"
+    common = ["--planes", "4", "--no-timing", "--quiet", "--support"]
+    assert main(["reach", disc, "--box", *[v for v in point for _ in (0, 1)], "--step", "10", "--out", str(out),
+                 *common]) == 0  # fmt: skip
+    assert main(["grasp", disc, "--at", *point, "--json", str(answer), *common]) == 0
+    lines = [json.loads(line) for line in out.read_text().splitlines()]
+    grasp = json.loads(answer.read_text())
+    assert lines[0]["options"]["support"] is True and lines[0]["options"]["records"] == "reach"
+    assert (lines[1]["status"], lines[1]["grasps"], lines[1]["reason"]) == (
+        grasp["status"], len(grasp["grasps"]), grasp["reason"]
+    )  # fmt: skip
+    assert "cross the support" in lines[1]["reason"]  # the slab is there: it blocks the wraps under the disc
+    capsys.readouterr()
+    assert main(["reach", disc, "--box", "30", "30", "37.5", "37.5", "50", "70", "--step", "10",
+                 "--out", str(tmp_path / "high.jsonl"), "--planes", "4", "--support", "40"]) == 2  # fmt: skip
+    assert capsys.readouterr().err.startswith("error: reach moves the object in z: a support at height 40 cm")
+
+
 def test_negative_numbers_in_scientific_notation_are_values_not_options():
     """``--gravity 0 0 -1e-3`` was "expected 3 arguments" (argparse's pattern knows -1 and -.5 only)."""
     from octgrasp_nlp.cli.arguments import build_parser

@@ -26,6 +26,10 @@ by their best grasp's epsilon (a circle: graspable; a cross: searched, no
 grasp that holds; a hollow square: not decided, an error or a partial search), the
 arm's base and the circle of its reach at that height.
 
+The world (``world``) goes with the object: obstacles in its frame (files, and a TOML
+file's ``[[obstacle]]`` tables) are placed with it at every point, and a support lies under
+it at every point.
+
 The search uses :data:`REACH_PLANES` cutting planes by default (32, not the
 256 of ``grasp``): a map runs hundreds of searches, and the principal axes'
 planes, always cut, carry most objects' best grasps.
@@ -50,6 +54,7 @@ from ..core.problem import read_toml, vector3
 from ..core.robot import Robot, octarm
 from ..objects.loading import object_table
 from ..objects.pose import Pose
+from ..objects.world import World
 from ..runtime.atomicio import write_atomic
 from .batchfile import check_output
 from .jobs import Job, job_keys
@@ -231,6 +236,7 @@ def reach_map(
     retry_errors: bool = False,
     scale: float | None = None,
     dashboard: str | None = None,
+    world: World | None = None,
     **settings: Any,
 ) -> ReachMap:
     """Map where the object can be grasped (the module docstring): one search per grid point
@@ -253,6 +259,11 @@ def reach_map(
         As for :func:`batch.grasp_batch`.
     plot : str or Path, optional
         Write the picture (:func:`plot_reach`) here.
+    world : World, optional
+        Obstacles (in the object's frame, placed with it at every point, as a TOML file's
+        ``[[obstacle]]`` tables are), a support under the object at every point, the clearance
+        and a scene's target.  A support at a fixed height is refused: the map moves the
+        object in z.
     **settings
         :class:`options.GraspOptions` fields (``planes`` default :data:`REACH_PLANES`).
 
@@ -261,13 +272,20 @@ def reach_map(
     ReachMap
     """
     settings.setdefault("planes", REACH_PLANES)
+    if world is not None and world.support is not None and world.support is not True:
+        raise InputError(
+            f"reach moves the object in z: a support at height {world.support:g} cm would be in or below it "
+            "at most grid points (a support without a height lies under the object at every point)"
+        )
     pose = Pose(units=units, scale=scale)  # the jobs give the rest
     engine, options = Engine.prepare(scheduler, settings, dashboard)
     points = grid_points(box, step)
     jobs = reach_jobs(mesh, points, rotations, base_rotation(mesh, rotation), grasp_point)
-    header = dict(run_options(options, robot, pose), records="reach")
+    header = dict(run_options(options, robot, pose, world), records="reach")
     out = check_output(out)
-    work = functools.partial(run_job, robot=robot, pose=pose, settings=settings, timing=timing, summary=reach_summary)
+    work = functools.partial(
+        run_job, robot=robot, pose=pose, settings=settings, timing=timing, summary=reach_summary, world=world
+    )
     written = run_batch(jobs, out, header, work, engine, on_record, force, retry_errors, progress, on_message)
     found = _last_records(out)
     result = ReachMap(points, rotations, [found.get(k) for k in job_keys(jobs)], written)

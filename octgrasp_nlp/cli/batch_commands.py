@@ -73,12 +73,12 @@ def run_reach_command(
     pose: Any,
     say: Callable[[str], None],
     warn: Callable[[str], None],
+    world: Any = None,
 ) -> None:
-    """``octgrasp reach``: :func:`reach.reach_map`, a line per record, then a summary line."""
+    """``octgrasp reach``: :func:`reach.reach_map`, a line per record, then a summary line (the
+    ``world`` goes with the object to every point)."""
     from ..batch.reach import reach_map  # deferred: casadi, scipy, trimesh, fcl (see cli)
 
-    if any(getattr(args, k, None) is not None for k in ("obstacle", "support", "clearance", "target")):
-        raise InputError("reach maps the object alone: --obstacle, --support, --clearance and --target are not used")
     if pose.translation is not None or pose.at is not None:
         raise InputError("reach places the object itself (--box, --step): --at and --translate are not used")
     result = reach_map(
@@ -97,6 +97,7 @@ def run_reach_command(
         on_message=warn,
         force=args.force,
         retry_errors=args.retry_errors,
+        world=world,
         **_engine(args, settings),
         **settings,
     )

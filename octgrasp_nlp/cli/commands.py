@@ -312,7 +312,7 @@ def _run_batch(args: argparse.Namespace) -> None:
 
 
 def _run_reach(args: argparse.Namespace) -> None:
-    run_reach_command(args, _grasp_settings(args), _pose(args), _say, _warn)
+    run_reach_command(args, _grasp_settings(args), _pose(args), _say, _warn, _world(args))
 
 
 def _run_simulate(args: argparse.Namespace) -> None:
