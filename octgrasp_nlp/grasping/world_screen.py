@@ -97,8 +97,8 @@ def drop_walled(
     return kept, walled
 
 
-def _names(names: Sequence[str]) -> str:
-    said = ["the support" if n == "support" else n for n in names]
+def _names(names: Sequence[str], world: ObstacleModel) -> str:
+    said = ["the support" if n in world.support_names else n for n in names]
     return said[0] if len(said) == 1 else f"{', '.join(said[:-1])} or {said[-1]}"
 
 
@@ -111,10 +111,10 @@ def world_reason(
         return None
     base = world.base_blocker(robot.width)
     if base is not None:
-        return f"the arm's base lies in {_names([world.names[base]])}: every configuration crosses it"
+        return f"the arm's base lies in {_names([world.names[base]], world)}: every configuration crosses it"
     if screened and walled.pairs == screened:
         names = [n for n in world.names if walled.by.get(n)]
-        return f"every wrap of the {walled.pairs} circles crosses {_names(names)}"
+        return f"every wrap of the {walled.pairs} circles crosses {_names(names, world)}"
     blocked = Counter[str]()
     for s in searches:
         blocked.update(s.blocked)
@@ -124,7 +124,7 @@ def world_reason(
         rest = f"; the others penetrate the object deeper than delta = {robot.delta:g} cm" if sunk else ""
         return (
             f"of {tried} configurations on {len(searches)} circle(s), {sum(blocked.values())} cross "
-            f"{_names([n for n in world.names if blocked.get(n)])} ({counts}){rest}"
+            f"{_names([n for n in world.names if blocked.get(n)], world)} ({counts}){rest}"
         )
     return None
 

@@ -604,9 +604,12 @@ def _in_world(obj: GraspObject, own: list[tuple[str, trimesh.Trimesh]], world: W
     the world's files (in the object's units and scale) and the support."""
     files = [(Path(p).stem, in_cm(_mesh_named(p, "--obstacle"), obj.units, obj.scale)) for p in world.obstacles]
     obstacles = [placed(name, mesh, obj.transform) for name, mesh in own + files]
-    if world.support is not None:
-        obstacles.append(support_slab(obj.mesh, None if world.support is True else float(world.support)))
-    obj.obstacles, obj.clearance = tuple(unique_names(obstacles)), world.clearance
+    if world.support is None:
+        obj.obstacles = tuple(unique_names(obstacles))
+    else:  # the slab keeps its name, by which the reasons count it: an obstacle of that name is renamed
+        slab = support_slab(obj.mesh, None if world.support is True else float(world.support))
+        obj.obstacles = (*unique_names(obstacles, reserved=(slab.name,)), slab)
+    obj.clearance = world.clearance
     return obj
 
 

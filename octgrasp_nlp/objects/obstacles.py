@@ -59,6 +59,7 @@ class ObstacleModel:
     def __init__(self, obstacles: Sequence[Obstacle], clearance: float = 0.0) -> None:
         self.obstacles = tuple(obstacles)
         self.names = [o.name for o in self.obstacles]
+        self.support_names = {o.name for o in self.obstacles if o.support}  # said as "the support"
         self.clearance = float(clearance)
         self._objects = [bvh(o.mesh) for o in self.obstacles]
         self.bounds = np.array([o.mesh.bounds for o in self.obstacles]).reshape(-1, 2, 3)

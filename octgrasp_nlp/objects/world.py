@@ -52,10 +52,14 @@ class Obstacle:
     name : str
     mesh : trimesh.Trimesh
         cm, base frame.
+    support : bool
+        The support slab (:func:`support_slab`), whose warnings and words are its own; an
+        obstacle a user names "support" is not one.
     """
 
     name: str
     mesh: trimesh.Trimesh
+    support: bool = False
 
 
 @dataclass(frozen=True)
@@ -143,7 +147,7 @@ def support_slab(object_mesh: trimesh.Trimesh, top: float | None = None) -> Obst
     centre = (lo[:2] + hi[:2]) / 2
     slab = trimesh.creation.box(extents=[footprint[0], footprint[1], SUPPORT_THICKNESS_CM])
     slab.apply_translation([centre[0], centre[1], z - SUPPORT_THICKNESS_CM / 2])
-    return Obstacle(SUPPORT_NAME, slab)
+    return Obstacle(SUPPORT_NAME, slab, support=True)
 
 
 def scene_parts(loaded: Any, source: str) -> dict[str, trimesh.Trimesh]:
@@ -171,11 +175,12 @@ def placed(name: str, mesh: trimesh.Trimesh, transform: np.ndarray) -> Obstacle:
     return Obstacle(name, moved)
 
 
-def unique_names(obstacles: Sequence[Obstacle]) -> list[Obstacle]:
-    """The obstacles, a repeated name given a suffix (``box``, ``box-2``): reasons name them."""
-    seen: dict[str, int] = {}
+def unique_names(obstacles: Sequence[Obstacle], reserved: Sequence[str] = ()) -> list[Obstacle]:
+    """The obstacles, a repeated name given a suffix (``box``, ``box-2``): reasons name them.  A
+    ``reserved`` name is taken already (the support's): an obstacle of that name is suffixed too."""
+    seen: dict[str, int] = {name: 1 for name in reserved}
     out = []
     for o in obstacles:
         seen[o.name] = seen.get(o.name, 0) + 1
-        out.append(o if seen[o.name] == 1 else Obstacle(f"{o.name}-{seen[o.name]}", o.mesh))
+        out.append(o if seen[o.name] == 1 else Obstacle(f"{o.name}-{seen[o.name]}", o.mesh, o.support))
     return out

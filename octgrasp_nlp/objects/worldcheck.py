@@ -33,7 +33,7 @@ import trimesh
 from ..core.robot import Robot
 from .loading import GraspObject
 from .obstacles import box_distance, bvh
-from .world import SUPPORT_NAME, SUPPORT_THICKNESS_CM, Obstacle
+from .world import SUPPORT_THICKNESS_CM, Obstacle
 
 #: cm: a support whose top is farther than this below the object's lowest point does not hold it
 #: (a warning says so).  A fixed length, not the arm's delta or the clearance: whether the object
@@ -94,7 +94,7 @@ def _rest(top: float, obj: GraspObject, where: str) -> str | None:
 def support_warnings(obj: GraspObject, robot: Robot) -> list[str]:
     """Warnings on the support (the module docstring), with the numbers: on the arm, then on the object."""
     found = []
-    for slab in (o for o in obj.obstacles if o.name == SUPPORT_NAME):
+    for slab in (o for o in obj.obstacles if o.support):
         lo, hi = slab.mesh.bounds
         where = _box(lo, hi)
         found += [w for w in (_base_and_pose(lo, hi, where, robot, obj.clearance), _rest(hi[2], obj, where)) if w]
@@ -149,7 +149,7 @@ def obstacle_warnings(obj: GraspObject) -> list[str]:
     found = []
     model = None
     lo, hi = obj.mesh.bounds
-    for obstacle in (o for o in obj.obstacles if o.name != SUPPORT_NAME):
+    for obstacle in (o for o in obj.obstacles if not o.support):
         if np.any(obstacle.mesh.bounds[0] > hi) or np.any(obstacle.mesh.bounds[1] < lo):
             continue  # their boxes are apart: the object's BVH is built only when some box meets it
         model = bvh(obj.mesh) if model is None else model
