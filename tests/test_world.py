@@ -260,24 +260,18 @@ def test_obstacle_tables_scene_targets_and_the_support(tmp_path):
         load_object(toml, world=World(target="disc"))
 
 
-def test_an_obstacle_named_support_does_not_take_the_slabs_name_or_its_warnings():
+def test_an_obstacle_named_support_does_not_take_the_slabs_name_or_its_warnings(tmp_path):
     """A [[obstacle]] named "support" took the support's warnings, and the slab was renamed
     support-2 (a new user's, 2026-12-22): the slab keeps its name, the obstacle is renamed."""
     from octgrasp_nlp.objects.worldcheck import support_warnings
 
-    toml_text = (
-        DISC.read_text()
-        + '\n[[obstacle]]\nname = "support"\nshape = "box"\nextents = [4.0, 4.0, 10.0]\ntranslation = [30.0, 0.0, 0.0]\n'
-    )
-    path = Path(__file__).parent / "_named_support.toml"
-    try:
-        path.write_text(toml_text)
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            obj = load_object(path, world=World(support=True))
-            alone = load_object(path)
-    finally:
-        path.unlink()
+    path = tmp_path / "disc.toml"
+    post = 'name = "support"\nshape = "box"\nextents = [4.0, 4.0, 10.0]\ntranslation = [30.0, 0.0, 0.0]\n'
+    path.write_text(DISC.read_text() + "\n[[obstacle]]\n" + post)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        obj = load_object(path, world=World(support=True))
+        alone = load_object(path)
     post, slab = obj.obstacles
     assert (post.name, slab.name) == ("support-2", "support")
     assert slab.mesh.bounds[1][2] == pytest.approx(obj.mesh.bounds[0][2])  # the slab is under the disc
