@@ -459,6 +459,16 @@ def test_a_support_spanning_the_base_exactly_w_over_2_below_it_is_said_to_hold_t
     clear = grasp_object(below, planes=8, top=1, mass=0.5, workers=1)
     assert clear.status == "ok" and sum(clear.stats.get("blocked_members", {}).values()) == 0
     assert min(g.obstacle_clearance for g in clear.grasps) >= 0.1 - 1e-9
+    # a clearance of 0.5 cm reaches the slab 0.1 cm beyond w/2: blocked by the clearance, not by the slab
+    kept = load_object(post, world=World(support=-half - 0.1, clearance=0.5))
+    (said,) = support_warnings(kept, octarm())
+    assert said.endswith(f"not more than w/2 + clearance = {half + 0.5:g} cm: every configuration comes nearer it than "
+                         "the clearance")  # fmt: skip
+    result = grasp_object(kept, planes=8, top=1, mass=0.5, workers=1)
+    assert result.status == "infeasible" and result.reason == (
+        f"the arm's base is within w/2 + clearance = {half + 0.5:g} cm of the support: every configuration comes "
+        "nearer it than the clearance"
+    )
 
 
 def test_a_scene_of_several_meshes_given_without_a_target_is_said_merged(tmp_path):

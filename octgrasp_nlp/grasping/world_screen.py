@@ -111,7 +111,14 @@ def world_reason(
         return None
     base = world.base_blocker(robot.width)
     if base is not None:
-        return f"the arm's base lies in {_names([world.names[base]], world)}: every configuration crosses it"
+        name = _names([world.names[base]], world)
+        if world.clearance > 0 and world.blocked_points(np.zeros((1, 3)), robot.width / 2)[0] < 0:
+            # only the clearance reaches it: the base is not in it
+            return (
+                f"the arm's base is within w/2 + clearance = {world.radius(robot.width):g} cm of {name}: every "
+                "configuration comes nearer it than the clearance"
+            )
+        return f"the arm's base lies in {name}: every configuration crosses it"
     if screened and walled.pairs == screened:
         names = [n for n in world.names if walled.by.get(n)]
         return f"every wrap of the {walled.pairs} circles crosses {_names(names, world)}"

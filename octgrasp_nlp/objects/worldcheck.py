@@ -60,8 +60,13 @@ def _base_and_pose(lo: np.ndarray, hi: np.ndarray, where: str, robot: Robot, cle
     if gap <= radius:  # at exactly the radius the base section's first capsule touches it: blocked too
         kept = f"w/2 + clearance = {radius:g} cm" if clearance else f"w/2 = {radius:g} cm"
         near = f"is {gap:.2f} cm from the arm's base at the origin, not more than {kept}"
-        said = "holds the arm's base: the origin is inside it" if gap == 0 else f"{near}: the base section starts in it"
-        return f"the support ({where}) {said}, so every configuration crosses it"
+        if gap == 0:
+            said = "holds the arm's base: the origin is inside it, so every configuration crosses it"
+        elif gap <= robot.width / 2:
+            said = f"{near}: the base section starts in it, so every configuration crosses it"
+        else:  # only the clearance reaches it
+            said = f"{near}: every configuration comes nearer it than the clearance"
+        return f"the support ({where}) {said}"
     side = float(np.linalg.norm(np.maximum(lo[:2], 0.0) + np.maximum(-hi[:2], 0.0)))  # base axis to the slab
     if side < robot.width / 2 and lo[2] - robot.width / 2 < robot.reach and hi[2] + robot.width / 2 > 0.0:
         return (
