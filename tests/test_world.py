@@ -258,6 +258,12 @@ def test_obstacle_tables_scene_targets_and_the_support(tmp_path):
             load_object(path, world=World(target="mug"))
     with pytest.raises(InputError, match="scene file"):
         load_object(toml, world=World(target="disc"))
+    # a one-mesh file's geometry is named by its stem, as the object and obstacle files are (not "post.stl")
+    trimesh.creation.cylinder(radius=12.0, height=40.0).export(tmp_path / "post.stl")
+    post = load_object(tmp_path / "post.stl", at=(30.0, 37.5, 60.0), world=World(target="post"))
+    assert post.name == "post" and post.obstacles == () and len(post.mesh.faces) > 0
+    with pytest.raises(InputError, match=r"has no geometry named 'post.stl' \(it has: post\)"):
+        load_object(tmp_path / "post.stl", world=World(target="post.stl"))
 
 
 def test_an_obstacle_named_support_does_not_take_the_slabs_name_or_its_warnings(tmp_path):

@@ -152,7 +152,8 @@ def support_slab(object_mesh: trimesh.Trimesh, top: float | None = None) -> Obst
 
 def scene_parts(loaded: Any, source: str) -> dict[str, trimesh.Trimesh]:
     """The named meshes of a loaded scene, each in the scene's frame (its node's transform
-    applied): by node name (the geometry's name where the node has none)."""
+    applied): by node name (the geometry's name where the node has none; the file's stem where
+    it is the file's name, as a one-mesh file's is)."""
     if isinstance(loaded, trimesh.Trimesh):
         return {Path(source).stem: loaded}
     if not isinstance(loaded, trimesh.Scene):
@@ -162,7 +163,9 @@ def scene_parts(loaded: Any, source: str) -> dict[str, trimesh.Trimesh]:
         transform, geometry = loaded.graph[node]
         mesh = loaded.geometry.get(geometry)
         if isinstance(mesh, trimesh.Trimesh) and len(mesh.faces):
-            parts[str(node)] = mesh.copy().apply_transform(transform)
+            # a one-mesh file (STL, PLY) loaded as a scene names its node by the file's name: the stem, as elsewhere
+            name = Path(source).stem if str(node) == Path(source).name else str(node)
+            parts[name] = mesh.copy().apply_transform(transform)
     if not parts:
         raise InputError(f"{source} holds no triangle mesh")
     return parts
