@@ -293,6 +293,31 @@ def test_the_hold_of_a_grasp_is_the_one_the_load_margin_decided_before():
         assert (lazy.payload_N, lazy.binding) == (told.payload_N, told.binding)
 
 
+def test_a_failed_cone_squeeze_where_the_pyramids_hold_takes_the_pyramids_squeeze(monkeypatch):
+    """Where the pyramids' margin is positive the cones (which contain them) hold too: a cone
+    solver that fails there gave a feasible hold without a squeeze, whose to_dict raised "not
+    solved yet".  Its squeeze is now the pyramids', 1 / margin: never below the cones' own."""
+    import octgrasp_nlp.grasping.holding as holding
+    from octgrasp_nlp.grasping.squeeze import Squeeze
+
+    result, target = _grasps_of("bottle", planes=8, top=3)
+    plain = [hold_bound(g.config, octarm(), target.object_model, target.centre, 0.5, DOWN) for g in result.grasps]
+    cones = [replace(h, pyramids=g.parts.pyramids).evaluated().squeezed() for h, g in zip(plain, result.grasps)]
+    monkeypatch.setattr(holding, "least_squeeze", lambda *a: Squeeze(None, np.zeros((0, 3)), np.full(6, np.nan)))
+    checked = 0
+    for hold, good, g in zip(plain, cones, result.grasps):
+        margin = margin_lp(g.parts.pyramids, np.concatenate([DOWN, np.zeros(3)]))
+        failed = replace(hold, pyramids=g.parts.pyramids).evaluated().squeezed()
+        assert failed.feasible == (margin > 0)
+        if margin > 0:
+            checked += 1
+            assert failed.squeeze_per_N == pytest.approx(1 / margin)
+            assert failed.squeeze_per_N >= good.squeeze_per_N * (1 - 1e-6)  # the pyramids ask more
+            told = failed.to_dict(10.0, 2.0)  # it raised
+            assert told["required_squeeze_N"] == pytest.approx(10.0 / margin)
+    assert checked >= 2
+
+
 def test_a_straight_cantilevers_moments():
     """A straight arm along z under sideways gravity (-x): its own weight's bending moment at a
     point s from the base is w (L - s)^2 / 2 (the lumped weights' trapezoid rule is exact for it)

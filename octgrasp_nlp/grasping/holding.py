@@ -167,21 +167,26 @@ class Hold:
             return self
         if self.feasible is None:
             squeeze = least_squeeze(self.samples, self.centre, self.mu, self.gravity)
-            if squeeze.per_newton is None and not self._pyramids_hold(squeeze):
+            per_newton = squeeze.per_newton if squeeze.per_newton is not None else self._pyramids_squeeze(squeeze)
+            if per_newton is None:
                 return replace(self, feasible=False, evaluated_=True, payload_N=0.0, binding=BindingLimit("friction"))
-            return replace(self, feasible=True, squeeze_per_N=squeeze.per_newton).evaluated()
+            return replace(self, feasible=True, squeeze_per_N=per_newton).evaluated()
         squeeze = Squeeze(1.0 if self.feasible else None, np.zeros((0, 3)), np.full(6, np.nan))
         contacts = statics_contacts(self.config, self.robot, self.samples, STATICS_SAMPLES)
         load = payload(contacts, self.centre, self.mu, self.gravity, squeeze)
         return replace(self, evaluated_=True, payload_N=load.newtons, binding=load.binding)
 
-    def _pyramids_hold(self, squeeze: Squeeze) -> bool:
-        """Whether the friction pyramids' load margin is positive, where the cones' least squeeze
-        found none: 0 when the squeeze's certificate proves it (:func:`squeeze.pyramids_excluded`),
-        else the LP decides."""
+    def _pyramids_squeeze(self, squeeze: Squeeze) -> float | None:
+        """Where the cones' least squeeze found none: the friction pyramids' least squeeze per
+        newton, ``1 / margin`` (their load margin is the weight held per newton of total normal
+        force), None when their margin is 0: the squeeze's certificate proves it
+        (:func:`squeeze.pyramids_excluded`), else the LP decides.  The pyramids lie inside the
+        cones, so a positive margin means the cones' solver failed numerically, and their
+        squeeze bounds the cones' from above."""
         if self.pyramids is None or pyramids_excluded(squeeze, self.pyramids, self.length, self.gravity):
-            return False
-        return margin_lp(self.pyramids, load_wrench(self.gravity, None)) > 0  # the load quality_parts gives it
+            return None
+        margin = margin_lp(self.pyramids, load_wrench(self.gravity, None))  # the load quality_parts gives it
+        return 1.0 / margin if margin > 0 else None
 
     def squeezed(self) -> Hold:
         """The least squeeze on the samples solved (itself when it is, or none holds)."""
