@@ -44,6 +44,7 @@ def _file_analysis(path: str, data: dict, chosen: dict) -> Any:
     reach; None where the file's object is weightless (nothing to scale)."""
     import math  # deferred with the rest (see cli)
 
+    from ..grasping.holding import verdict  # deferred: numpy, scipy
     from ..physics.prediction import Prediction  # deferred: numpy
 
     quality = chosen.get("quality") or {}
@@ -57,9 +58,7 @@ def _file_analysis(path: str, data: dict, chosen: dict) -> Any:
 
     def analysis(weight_N: float) -> tuple[Any, dict]:
         least = math.inf if math.isinf(per_newton) else per_newton * weight_N
-        factor = math.inf if payload is None else payload / weight_N if weight_N > 0 else None
-        # as holding.Hold.holds: weightless is held; else some squeeze holds it and the payload suffices
-        holds = factor is None or (required is not None and factor >= safety)
+        factor, holds = verdict(payload, required is not None, weight_N, safety)  # Hold.holds' rule
         figures = {
             "required_squeeze_N": None if required is None else per_newton * weight_N,
             "payload_N": payload,

@@ -219,12 +219,13 @@ class Hold:
         if weight_N == 0:
             return None
         self._check()
-        return math.inf if self.payload_N is None else self.payload_N / weight_N
+        return verdict(self.payload_N, bool(self.feasible), weight_N, 1.0)[0]
 
     def holds(self, weight_N: float, safety: float) -> bool:
         """A weightless object is held; another when the safety factor reaches ``safety``."""
-        factor = self.safety_factor(weight_N)
-        return factor is None or (self.feasible and factor >= safety)
+        if weight_N != 0:
+            self._check()
+        return verdict(self.payload_N, bool(self.feasible), weight_N, safety)[1]
 
     def rank(self, weight_N: float, safety: float) -> tuple:
         """Its part of the ranking's key (smaller first): holding grasps first, then the safety
@@ -262,6 +263,16 @@ class Hold:
     def _check(self) -> None:
         if not self.evaluated_:
             raise ValueError("the hold is not evaluated yet (Hold.evaluated)")
+
+
+def verdict(payload_N: float | None, squeezable: bool, weight_N: float, safety: float) -> tuple[float | None, bool]:
+    """The safety factor and whether the grasp holds: a weightless object (``weight_N`` 0) is
+    held (factor None); another when some squeeze holds its weight (``squeezable``) and the
+    payload (N; None: unbounded, factor inf) reaches ``safety`` times the weight."""
+    if weight_N == 0:
+        return None, True
+    factor = math.inf if payload_N is None else payload_N / weight_N
+    return factor, bool(squeezable and factor >= safety)
 
 
 def evaluate_hold(hold: Hold) -> Hold:
