@@ -145,4 +145,19 @@ def test_a_robots_mesh_gets_its_own_links_mass(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "its collision mesh (of link finger, the first of its 2 links with one) is " in err
     assert "--units m --scale 1 --mass 0.05 (--mass: the URDF's inertial mass, kg;" in err
-    assert err.endswith('shape = "cylinder", radius = 20, height = 60 (cm), mass = 10 (kg) grasps it\n')
+    assert err.endswith(
+        "its collision shape (of link base, the first of its 2 links with one) is a cylinder: an [object] table "
+        'with shape = "cylinder", radius = 20, height = 60 (cm), mass = 10 (kg) grasps it\n'
+    )
+    # the primitive's mass is its own link's too, not the first link's (a handle of 3 kg with no collision)
+    path.write_text(
+        '<robot name="r"><link name="handle"><inertial><mass value="3"/></inertial></link>'
+        '<link name="can"><inertial><mass value="0.35"/></inertial><collision><geometry>'
+        '<cylinder radius="0.05" length="0.25"/></geometry></collision></link></robot>'
+    )
+    assert main(["grasp", str(path)]) == 2
+    assert capsys.readouterr().err == (
+        f"error: {path} is a URDF, not a mesh: its collision shape (of link can, the first of its 2 links with one) "
+        'is a cylinder: an [object] table with shape = "cylinder", radius = 5, height = 25 (cm), mass = 0.35 (kg) '
+        "grasps it\n"
+    )

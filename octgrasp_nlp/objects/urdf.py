@@ -102,12 +102,14 @@ def inertial_mass(root: ET.Element, link: ET.Element | None = None) -> float | N
     return value if math.isfinite(value) and value > 0 else None
 
 
-def _collision_primitive(root: ET.Element, mass: str = "") -> str | None:
+def _collision_primitive(root: ET.Element) -> str | None:
     """The URDF's first collision geometry when it is a primitive (sphere, box, cylinder), said as
-    the ``[object]`` table that grasps it (sizes in cm, from the URDF's metres; ``mass``: its
-    ``mass = ...`` entry, or ""); else None."""
+    the ``[object]`` table that grasps it (sizes in cm, from the URDF's metres; with its link's
+    inertial mass, and for a robot of several links the link named); else None."""
+    links = root.findall("./link")
+    link = next((k for k in links if k.find("collision/geometry") is not None), None)
     try:
-        geometry = root.find("./link/collision/geometry")
+        geometry = link.find("collision/geometry") if link is not None else None
         shape = next(iter(geometry)) if geometry is not None else None
         if shape is None:
             return None
@@ -122,8 +124,12 @@ def _collision_primitive(root: ET.Element, mass: str = "") -> str | None:
             return None
     except ValueError:
         return None
+    kg = inertial_mass(root, link)
+    mass = "" if kg is None else f", mass = {kg:g} (kg)"
+    name = link.get("name", "?")
+    where = f" (of link {name}, the first of its {len(links)} links with one)" if len(links) > 1 else ""
     table = f'shape = "{shape.tag}", {sizes} (cm){mass}'
-    return f"its collision shape is a {shape.tag}: an [object] table with {table} grasps it"
+    return f"its collision shape{where} is a {shape.tag}: an [object] table with {table} grasps it"
 
 
 def urdf_advice(urdf: Path) -> InputError:
@@ -134,7 +140,7 @@ def urdf_advice(urdf: Path) -> InputError:
     except InputError as exc:
         return InputError(f"{urdf} is a URDF, not a mesh, and no mesh can be read from it: {exc}")
     kg = inertial_mass(root)
-    primitive = _collision_primitive(root, "" if kg is None else f", mass = {kg:g} (kg)")
+    primitive = _collision_primitive(root)
     try:
         meshes = _meshes_in(root, urdf)
     except InputError as exc:
