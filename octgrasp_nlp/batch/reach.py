@@ -274,8 +274,8 @@ def reach_map(
     settings.setdefault("planes", REACH_PLANES)
     if world is not None and world.support is not None and world.support is not True:
         raise InputError(
-            f"reach moves the object in z: a support at height {world.support:g} cm would be in or below it "
-            "at most grid points (a support without a height lies under the object at every point)"
+            f"reach moves the object in z: a support at height {world.support:g} cm would cut through the object "
+            "or lie below it at most grid points (a support without a height lies under the object at every point)"
         )
     pose = Pose(units=units, scale=scale)  # the jobs give the rest
     engine, options = Engine.prepare(scheduler, settings, dashboard)
