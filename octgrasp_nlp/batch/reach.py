@@ -215,6 +215,11 @@ class ReachMap:
         decided = np.array([all(r is not None and r["status"] in finished for r in row) for row in rows])
         return counts > 0, best, counts, decided | (counts > 0)
 
+    def draw(self, path: str | Path, reach_cm: float, name: str) -> None:
+        """:func:`plot_reach` of the map to ``path``, with the arm's reach (cm) and the object's name."""
+        graspable, best, counts, decided = self.per_point()
+        plot_reach(self.points, graspable, best, counts, decided, self.rotations, reach_cm, name, path)
+
 
 def reach_map(
     mesh: str | Path,
@@ -244,12 +249,10 @@ def reach_map(
 
     Parameters
     ----------
-    mesh : str or Path
-        A mesh or TOML ``[object]`` file.
-    box, step : (6,) float, float
-        XMIN XMAX YMIN YMAX ZMIN ZMAX of the grasp point, and the grid step, cm.
-    out : str or Path
-        The JSONL output (see the module docstring).
+    mesh, box, step : str or Path, (6,) float, float
+        A mesh or TOML ``[object]`` file; XMIN XMAX YMIN YMAX ZMIN ZMAX of the grasp point, and the grid step, cm.
+    out, plot : str or Path
+        The JSONL output (see the module docstring); the picture's file (:func:`plot_reach`), optional.
     rotations : int
         Orientations per point: turns about z spread evenly over a full turn.
     robot, rotation, grasp_point, units, scale
@@ -257,13 +260,8 @@ def reach_map(
         frame of the object rotated but not moved); the mesh's units and scale factor.
     scheduler, progress, on_record, on_message, force, retry_errors, timing, dashboard
         As for :func:`batch.grasp_batch`.
-    plot : str or Path, optional
-        Write the picture (:func:`plot_reach`) here.
     world : World, optional
-        Obstacles (in the object's frame, placed with it at every point, as a TOML file's
-        ``[[obstacle]]`` tables are), a support under the object at every point, the clearance
-        and a scene's target.  A support at a fixed height is refused: the map moves the
-        object in z.
+        What surrounds the object, with it at every point (:func:`map_world`).
     **settings
         :class:`options.GraspOptions` fields (``planes`` default :data:`REACH_PLANES`).
 
@@ -272,28 +270,33 @@ def reach_map(
     ReachMap
     """
     settings.setdefault("planes", REACH_PLANES)
-    if world is not None and world.support is not None and world.support is not True:
-        raise InputError(
-            f"reach moves the object in z: a support at height {world.support:g} cm would cut through the object "
-            "or lie below it at most grid points (a support without a height lies under the object at every point)"
-        )
+    world = map_world(world)
     pose = Pose(units=units, scale=scale)  # the jobs give the rest
     engine, options = Engine.prepare(scheduler, settings, dashboard)
     points = grid_points(box, step)
     jobs = reach_jobs(mesh, points, rotations, base_rotation(mesh, rotation), grasp_point)
     header = dict(run_options(options, robot, pose, world), records="reach")
     out = check_output(out)
-    work = functools.partial(
-        run_job, robot=robot, pose=pose, settings=settings, timing=timing, summary=reach_summary, world=world
-    )
+    keywords = {"robot": robot, "pose": pose, "settings": settings, "timing": timing, "world": world}
+    work = functools.partial(run_job, summary=reach_summary, **keywords)
     written = run_batch(jobs, out, header, work, engine, on_record, force, retry_errors, progress, on_message)
     found = _last_records(out)
     result = ReachMap(points, rotations, [found.get(k) for k in job_keys(jobs)], written)
     if plot is not None:
-        graspable, best, counts, decided = result.per_point()
-        reach = (robot if robot is not None else octarm()).reach
-        plot_reach(points, graspable, best, counts, decided, rotations, reach, Path(mesh).stem, plot)
+        result.draw(plot, (robot if robot is not None else octarm()).reach, Path(mesh).stem)
     return result
+
+
+def map_world(world: World | None) -> World | None:
+    """The world of a map, checked: its obstacles are in the object's frame and placed with it at
+    every point (as a TOML file's ``[[obstacle]]`` tables are), its support lies under the object
+    at every point; a support at a fixed height is refused (the map moves the object in z)."""
+    if world is not None and world.support is not None and world.support is not True:
+        raise InputError(
+            f"reach moves the object in z: a support at height {world.support:g} cm would cut through the object "
+            "or lie below it at most grid points (a support without a height lies under the object at every point)"
+        )
+    return world
 
 
 def _pyplot() -> Any:
