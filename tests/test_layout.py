@@ -202,3 +202,16 @@ def test_a_method_that_does_not_handle_a_problem_names_the_alternatives():
     with pytest.raises(UnsupportedMethod, match="pins on k1 and phi1 only"):
         solve(problem, method="sweep", pins={1: 35.0})
     assert supported_methods(problem.robot, problem.model) == tuple(METHOD_SUPPORT)
+
+
+def test_the_top_level_holds_only_the_projects_parts():
+    """The README's layout (pyproject.toml, the package, problems, tests, results, docs, benchmarks);
+    stray files committed at the top (a timing file and an empty log were, 2026-12-22) fail here."""
+    try:
+        tracked = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True).stdout
+    except (OSError, subprocess.CalledProcessError):
+        pytest.skip("not a git checkout")
+    top = {line.split("/")[0] for line in tracked.splitlines() if line}
+    expected = {".ci", ".gitignore", "CHANGELOG.md", "README.md", "benchmarks", "conftest.py", "docs", "octgrasp_nlp",
+                "problems", "pyproject.toml", "results", "tests"}  # fmt: skip
+    assert top == expected, sorted(top ^ expected)
