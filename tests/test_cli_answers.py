@@ -134,3 +134,29 @@ def test_a_collada_file_without_pycollada_says_to_install_it(tmp_path, capsys):
     assert main(["grasp", str(dae), *FAST]) == 2
     err = capsys.readouterr().err
     assert err == f"error: cannot read {dae}: trimesh needs pycollada to read DAE files (pip install pycollada)\n"
+
+
+@pytest.mark.parametrize(
+    "name, text, module, kind",
+    [
+        ("part.step", "ISO-10303-21;\nHEADER;\nENDSEC;\nEND-ISO-10303-21;\n", "cascadio", "STEP"),
+        ("part.stp", "ISO-10303-21;\nHEADER;\nENDSEC;\nEND-ISO-10303-21;\n", "cascadio", "STP"),
+        ("part.3mf", None, "lxml", "3MF"),
+    ],
+)
+def test_step_and_3mf_files_without_their_package_say_which_to_install(tmp_path, capsys, name, text, module, kind):
+    """A UTF-8 STEP file was said to be "neither a binary STEP file nor UTF-8 text" (a new user's,
+    2026-12-22): trimesh wanted cascadio for it, and lxml for 3MF."""
+    import zipfile
+
+    if importlib.util.find_spec(module) is not None:
+        pytest.skip(f"{module} is installed: trimesh gets further")
+    path = tmp_path / name
+    if text is None:
+        with zipfile.ZipFile(path, "w") as archive:
+            archive.writestr("3D/3dmodel.model", "<model/>")
+    else:
+        path.write_text(text)
+    assert main(["grasp", str(path), *FAST]) == 2
+    err = capsys.readouterr().err
+    assert err == f"error: cannot read {path}: trimesh needs {module} to read {kind} files (pip install {module})\n"

@@ -229,7 +229,12 @@ def closed_at_seams(mesh: trimesh.Trimesh) -> trimesh.Trimesh:
 
 
 #: Formats trimesh reads only with an optional package: the suffix, the module, the package to install.
-LOADER_PACKAGES = {".dae": ("collada", "pycollada")}
+LOADER_PACKAGES = {
+    ".dae": ("collada", "pycollada"),
+    ".step": ("cascadio", "cascadio"),
+    ".stp": ("cascadio", "cascadio"),
+    ".3mf": ("lxml", "lxml"),
+}
 
 
 def unreadable_mesh(path: Path, exc: Exception) -> InputError:
