@@ -40,6 +40,7 @@ _EXPORTS = {
     "ManifestError": "batch.jobs",
     "ObjectCircle": "core.circle",
     "ObjectMass": "objects.mass",
+    "ObjectModel": "objects.collision",
     "PlanAnswer": "online.plananswer",
     "Pose": "objects.pose",
     "Planner": "online.planner",
@@ -98,6 +99,7 @@ __all__ = [
     "ManifestError",
     "ObjectCircle",
     "ObjectMass",
+    "ObjectModel",
     "HoldSimulation",
     "ObjectCylinder",
     "PlanAnswer",
@@ -154,7 +156,7 @@ def __getattr__(name: str) -> Any:
 
 
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_EXPORTS))
+    return sorted(__all__)  # what the package offers, not the names this module uses
 
 
 if TYPE_CHECKING:  # what the lazy names are, for type checkers and IDEs
@@ -173,6 +175,7 @@ if TYPE_CHECKING:  # what the lazy names are, for type checkers and IDEs
     from .grasping.holding import ContactForces, Hold, contact_forces
     from .grasping.pipeline import Grasp, GraspResult, grasp, grasp_object
     from .motion.approach import Approach, disc_obstacle, plan_approach
+    from .objects.collision import ObjectModel
     from .objects.loading import GraspObject, load_object
     from .objects.mass import ObjectMass, object_mass
     from .objects.placement import placement_warnings

@@ -210,3 +210,30 @@ def test_a_start_inside_the_object_gets_a_searched_plan_that_says_so(case, tmp_p
     assert approach.to_dict()["plans"][-1]["note"] == "the start penetrates the object"
     # the picture shows the last plan with a path: reach-then-wrap, its first penetrating sample
     assert approach.plot(tmp_path / "refused.png", problem.circle).stat().st_size > 10_000
+
+
+def test_a_grasp_results_object_is_taken_with_its_obstacles(tmp_path):
+    """``plan_approach(result.object, ...)`` raised AttributeError: 'GraspObject' object has no
+    attribute 'vertices' (a new user's, 2026-12-22; the docs named only ObjectModel, which was not
+    importable from octgrasp_nlp). A GraspObject is now taken, its world's obstacles with it, and
+    plans as its mesh with those obstacles does; another type is an InputError."""
+    from octgrasp_nlp import InputError, grasp
+    from octgrasp_nlp import ObjectModel as Exported
+    from octgrasp_nlp.objects.obstacles import obstacle_model
+
+    blocked = tmp_path / "blocked.toml"
+    blocked.write_text(
+        '[object]\nshape = "cylinder"\nradius = 20.0\nheight = 4.0\nat = [45.0, 37.5, 60.0]\n'
+        "rotation = [0.0, -0.585217095432, 0.0]\n\n"
+        '[[obstacle]]\nname = "block"\nshape = "box"\nextents = [4.0, 4.0, 4.0]\ntranslation = [-23.0, -22.5, -1.0]\n'
+    )
+    result = grasp(blocked, planes=4, top=1, mass=0, workers=1)
+    best = result.grasps[0]
+    first = best.model.first_on_circle
+    taken = plan_approach(result.object, result.robot, best.config, first)
+    world = obstacle_model(result.object.obstacles, result.object.clearance)
+    told = plan_approach(result.object.mesh, result.robot, best.config, first, world=world)
+    assert Exported is ObjectModel and [o.name for o in taken.world.obstacles] == ["block"]
+    assert json.dumps(taken.to_dict()) == json.dumps(told.to_dict())
+    with pytest.raises(InputError, match="obj must be a GraspObject, an ObjectModel or a trimesh mesh, not str"):
+        plan_approach(str(blocked), result.robot, best.config, first)

@@ -183,8 +183,9 @@ def plan_approach(
 
     Parameters
     ----------
-    obj : ObjectModel or trimesh.Trimesh
-        The object, cm, base frame.
+    obj : GraspObject, ObjectModel or trimesh.Trimesh
+        The object, cm, base frame (a :class:`loading.GraspObject`, as ``load_object`` and a
+        grasp result's ``object`` give it, brings its obstacles too, unless ``world`` is given).
     robot : Robot
     grasp_config : (n, 3) float
         The grasp (a verified configuration).
@@ -207,6 +208,12 @@ def plan_approach(
         ``straight`` tried first; ``reach-then-wrap`` when it penetrates;
         ``searched`` when both do.
     """
+    if not isinstance(obj, (ObjectModel, trimesh.Trimesh)):
+        if not isinstance(getattr(obj, "mesh", None), trimesh.Trimesh):
+            raise InputError(f"obj must be a GraspObject, an ObjectModel or a trimesh mesh, not {type(obj).__name__}")
+        # a GraspObject: its mesh, and the obstacles of its world
+        world = obstacle_model(obj.obstacles, obj.clearance) if world is None else world
+        obj = obj.mesh
     model = obj if isinstance(obj, ObjectModel) else ObjectModel(obj)
     grasp = np.asarray(grasp_config, dtype=float)
     begin = straight_start(grasp) if start is None else check_start(start, robot)
