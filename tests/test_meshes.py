@@ -434,6 +434,44 @@ def test_a_mesh_open_whatever_its_seams_stays_as_it_is():
     assert len(obj.mesh.vertices) == 8 and len(obj.mesh.faces) == 10
 
 
+@pytest.mark.parametrize("flaw", ["degenerate", "repeated", "inside out", "wound both ways"])
+def test_a_closed_mesh_written_with_a_flaw_is_weighed_as_the_solid_it_is(tmp_path, flaw):
+    """The bundled mug with one degenerate face, one face twice, every face reversed, or half its
+    faces reversed (a new user's, 2026-12-22) was weighed by its convex hull, 22 % heavier, with
+    its surface centroid for a centre: now each is repaired into the closed mug it is, the same
+    mass and centre of mass and no warning. What was wrong is said when no repair closes it."""
+    from octgrasp_nlp.objects.mass import solid_defect
+
+    mug = trimesh.load(ROOT / "problems" / "objects" / "mug.stl")
+    faces = {
+        "degenerate": np.vstack([mug.faces, [[0, 0, 1]]]),
+        "repeated": np.vstack([mug.faces, mug.faces[:1]]),
+        "inside out": mug.faces[:, ::-1],
+        "wound both ways": np.vstack([mug.faces[::2], mug.faces[1::2, ::-1]]),
+    }[flaw]
+    flawed = trimesh.Trimesh(mug.vertices, faces, process=False)
+    assert not flawed.is_volume  # as written: trimesh does not take it for a solid
+    said = {
+        "degenerate": "is not watertight",
+        "repeated": "is not watertight",
+        "inside out": "is inside out (its volume is negative)",
+        "wound both ways": "has faces wound both ways",
+    }
+    assert solid_defect(flawed) == said[flaw]  # fmt: skip
+    path = tmp_path / "mug.ply"
+    flawed.export(path)
+    at = np.array([30.0, 37.5, 60.0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no "not watertight" warning
+        got = load_object(path, at=at)
+        want = load_object(ROOT / "problems" / "objects" / "mug.stl", at=at)
+    assert got.point_source == "centre of mass" and got.mesh.is_volume
+    assert got.mesh.volume == pytest.approx(mug.volume, rel=1e-12)
+    np.testing.assert_allclose(got.mesh.center_mass, want.mesh.center_mass, atol=1e-9)
+    result = grasp_object(got, planes=2, top=1, workers=1)
+    assert result.mass.source == "density x mesh volume" and result.mass.mass_kg == pytest.approx(15.833, abs=1e-3)
+
+
 @pytest.mark.parametrize("relative", ["duck.obj", "soccerball.obj", "torus/torus_textured.obj"])
 def test_pybullet_data_s_textured_meshes_load_closed(relative):
     """pybullet_data's textured OBJs as shipped (metres, split along their UV seams as trimesh reads

@@ -54,7 +54,7 @@ from ..core.limits import (
 )
 from ..core.options import check_density
 from ..core.problem import no_unknown_keys, read_toml, vector3
-from .mass import check_mass
+from .mass import check_mass, solid_defect
 from .mjcf import mjcf_advice, mjcf_root
 from .pose import KEYS as POSE_KEYS
 from .pose import UNITS, Pose, check_units
@@ -213,18 +213,31 @@ def _as_mesh(loaded: Any, source: str, notes: list[str] | None = None) -> trimes
 
 
 def closed_at_seams(mesh: trimesh.Trimesh) -> trimesh.Trimesh:
-    """The mesh with its coincident vertices merged, when that closes it; else the mesh.
+    """The mesh made a closed solid where a repair of how it is written does it; else the mesh.
 
     trimesh reads an OBJ's vertex once per texture coordinate (and normal) it carries, so a
     textured mesh as packages ship it (pybullet_data's duck, soccer ball, torus) comes split
     along its UV seams: open, though its surface is closed.  Merged by position alone, the
     seams close, and the object gets its centre of mass and its volume's mass instead of its
-    surface centroid and its convex hull's (the duck's hull is 27 % heavier).  A mesh open
-    anyway (a tray, a cup without a bottom) is returned as it is."""
-    if mesh.is_watertight:
+    surface centroid and its convex hull's (the duck's hull is 27 % heavier).  Where merging
+    is not enough, a copy without its degenerate faces (no area) and repeated faces, and
+    with its faces wound consistently outwards (an inside-out mesh's volume is negative), is
+    taken when that closes it (a mug with one degenerate face: its convex hull was 22 %
+    heavier).  A mesh open anyway (a tray, a cup without a bottom) is returned as it is."""
+    if mesh.is_watertight and mesh.is_volume:
         return mesh
     merged = trimesh.Trimesh(vertices=mesh.vertices, faces=mesh.faces, process=False)
     merged.merge_vertices()  # positions only: the copy has no texture or normals to keep apart
+    if merged.is_watertight and merged.is_volume:
+        return merged
+    repaired = merged.copy()
+    repaired.update_faces(repaired.nondegenerate_faces())
+    repaired.update_faces(repaired.unique_faces())
+    repaired.remove_unreferenced_vertices()
+    if repaired.is_watertight:
+        trimesh.repair.fix_normals(repaired)  # one winding, outwards
+    if repaired.is_watertight and repaired.is_volume:
+        return repaired
     return merged if merged.is_watertight else mesh
 
 
@@ -460,8 +473,9 @@ def posed_object(mesh: trimesh.Trimesh, pose: Pose, name: str = "object", said: 
     transform[:3, :3] = rot
     transform[:3, 3] = 0.0 if translation is None else translation
     notes = list(said)
-    if not placed.is_watertight:  # said first
-        notes.insert(0, f"{name} is not watertight: using the centroid of its surface, not a centre of mass")
+    defect = solid_defect(placed)
+    if defect:  # said first
+        notes.insert(0, f"{name} {defect}: using the centroid of its surface, not a centre of mass")
     for note in notes:
         warnings.warn(note, stacklevel=_caller_outside())
     point, source = _cutting_point(placed, pose.vector("grasp_point"), pose.at)

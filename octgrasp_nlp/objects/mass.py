@@ -73,6 +73,19 @@ class ObjectMass:
         }
 
 
+def solid_defect(mesh: trimesh.Trimesh) -> str:
+    """What keeps ``mesh`` from being a closed solid (trimesh's ``is_volume``), as the words after
+    its name: "is not watertight", "has faces wound both ways", "is inside out (its volume is
+    negative)" or "is not a closed solid"; "" when it is one."""
+    if mesh.is_watertight and mesh.is_volume:
+        return ""
+    if not mesh.is_watertight:
+        return "is not watertight"
+    if not mesh.is_winding_consistent:
+        return "has faces wound both ways"
+    return "is inside out (its volume is negative)" if mesh.volume < 0 else "is not a closed solid"
+
+
 def mass_centre(mesh: trimesh.Trimesh) -> np.ndarray:
     """(3,) float, cm: the centre of mass of a watertight mesh (a solid of uniform density),
     else the centroid of its surface."""
@@ -135,7 +148,7 @@ def object_mass(
     kg = rho * volume * M3_PER_CM3
     source = "density x mesh volume" if own else "density x convex hull volume"
     notes = [] if own else [
-        f"{name} is not watertight: its mass is the density {rho:g} kg/m^3 times its convex hull's volume "
+        f"{name} {solid_defect(mesh)}: its mass is the density {rho:g} kg/m^3 times its convex hull's volume "
         f"{volume:.4g} cm^3 = {kg:.4g} kg (give --mass KG for its own)"
     ]  # fmt: skip
     return ObjectMass(kg, kg * GRAVITY_M_S2, source, rho, volume), notes
