@@ -63,6 +63,9 @@ def test_four_section_arm_model1_solutions_are_verified():
     problem = problem_from_dict({"model": 1, "robot": robot, "circle": _circle_table(circle_from_section(config, 3))})
     result = solve(problem, starts=16)
     assert result.status == "ok" and result.stats["family_method"] == "distinct"
+    # no family map: the headline says the solutions are distinct, not that they make as many families
+    head = result.table().splitlines()[0]
+    assert f": ok, {len(result.solutions)} distinct solution(s) (no family map), " in head and "family(ies)" not in head
     for sol in result.solutions:
         assert sol.check.residual < 1e-6 and problem.robot.contains(sol.config)
         circle = circle_from_section(sol.config, 3)
@@ -95,6 +98,9 @@ def test_n_section_arm_unpinned_solutions_are_verified(arm, model_number):
     _, problem = random_problem(robot, model, np.random.default_rng(1))
     result = solve(problem, starts=16)
     assert result.status == "ok" and result.stats["family_method"] == "distinct"
+    # no family map: the headline says the solutions are distinct, not that they make as many families
+    head = result.table().splitlines()[0]
+    assert f": ok, {len(result.solutions)} distinct solution(s) (no family map), " in head and "family(ies)" not in head
     for s in result.solutions:
         check = check_configuration(s.config, robot, model, problem.circle)
         assert check.accepted and check.residual < 1e-6

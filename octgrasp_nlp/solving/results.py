@@ -158,10 +158,13 @@ class Result:
     def table(self) -> str:
         """A readable table, one row per solution."""
         p = self.problem
-        head = (
-            f"{p.name}: {p.model.label}, {self.method}, objective {self.objective}: {self.status}, "
-            f"{len(self.solutions)} solution(s) in {self.families} family(ies), {self.seconds:.3f} s"
+        # without a family map each distinct solution is its own "family": say so, not a count of families
+        distinct = self.stats.get("family_method") == "distinct"
+        found = f"{len(self.solutions)} " + (
+            "distinct solution(s) (no family map)" if distinct else f"solution(s) in {self.families} family(ies)"
         )
+        head = f"{p.name}: {p.model.label}, {self.method}, objective {self.objective}: {self.status}, {found}, "
+        head += f"{self.seconds:.3f} s"
         if not self.solutions:
             return head
         n = p.robot.n_sections
