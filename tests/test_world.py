@@ -537,3 +537,30 @@ def test_an_obj_of_objects_apart_is_said_merged_and_one_of_pieces_is_not(tmp_pat
         body = load_object(pieces, at=(30.0, 37.5, 60.0))
     assert not any("grasped as one object" in str(w.message) for w in caught)
     assert not any("grasped as one object" in w for w in body.warnings)
+
+
+def test_grasp_takes_the_world_for_a_path_and_a_mesh(tmp_path):
+    """``grasp("can.stl", world=World(...))`` was an unknown keyword (a new user's, 2026-12-22): a
+    path and a mesh take it now, and give what load_object's and make_object's object gives."""
+    from octgrasp_nlp import grasp
+    from octgrasp_nlp.objects.loading import make_object
+
+    wall = tmp_path / "wall.stl"
+    box([0.0, 30.0, 0.0], 4.0).export(wall)  # beside the disc, in its frame
+    world = World(obstacles=(str(wall),), support=True, clearance=0.5)
+    settings = {"planes": 4, "top": 2, "mass": 0, "workers": 1}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        by_path = grasp(DISC, world=world, **settings)
+        loaded = load_object(DISC, world=world)
+        disc = trimesh.creation.cylinder(radius=20.0, height=4.0, sections=96)
+        by_mesh = grasp(disc, at=(30.0, 37.5, 60.0), world=world, **settings)
+        made = make_object(disc, at=(30.0, 37.5, 60.0), world=world)
+    assert [o.name for o in by_path.object.obstacles] == ["wall", "support"] and by_path.object.clearance == 0.5
+    assert by_path.to_json(timing=False) == grasp_object(loaded, **settings).to_json(timing=False)
+    assert [o.name for o in by_mesh.object.obstacles] == ["wall", "support"]
+    assert by_mesh.to_json(timing=False) == grasp_object(made, **settings).to_json(timing=False)
+    with pytest.raises(InputError, match="names a geometry of a scene file: a mesh has none"):
+        make_object(disc, world=World(target="disc"))
+    with pytest.raises(TypeError, match=r"not a trimesh.Scene: export it \(scene.export\('scene.glb'\)\)"):
+        grasp(trimesh.Scene(disc), **settings)

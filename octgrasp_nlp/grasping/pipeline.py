@@ -46,6 +46,7 @@ from ..objects.obstacles import ObstacleModel, obstacle_model
 from ..objects.placement import cut_size_warning, placement_warnings
 from ..objects.planes import plane_normals
 from ..objects.pose import Pose
+from ..objects.world import World
 from ..runtime.deadline import NEVER, Deadline
 from ..runtime.pools import start_pool
 from ..runtime.processes import die_with_parent
@@ -507,7 +508,8 @@ def _partial_reason(
 
 #: :func:`grasp`'s own keywords (the object's placement, the arm, how it runs), besides the settings.
 PLACEMENT_KEYWORDS = ("robot", "grasp_point", "units", "at", "scale", "pose (Pose: units, scale, translation, "
-                      "rotation, at, grasp_point)", "options", "progress")  # fmt: skip
+                      "rotation, at, grasp_point)", "world (World: obstacles, support, clearance, target)",
+                      "options", "progress")  # fmt: skip
 
 
 def grasp(
@@ -518,6 +520,7 @@ def grasp(
     at: Any = None,
     scale: float | None = None,
     pose: Pose | None = None,
+    world: World | None = None,
     **settings: Any,
 ) -> GraspResult:
     """Grasps of a mesh: a path (mesh file or TOML ``[object]``), a
@@ -527,7 +530,8 @@ def grasp(
     factor; default the file's, else 1) turn a path's or a mesh's coordinates into cm before
     ``at`` (cm) puts its grasp point there (:func:`objects.load_object`); a GraspObject is
     taken as it is.  ``pose`` gives the whole placement as one value (:class:`objects.Pose`;
-    the keywords go over it).
+    the keywords go over it); ``world`` what surrounds the object (:class:`objects.World`:
+    obstacles, a support, the clearance, a scene file's target).
     ``settings`` go to :func:`grasp_object`: ``options=GraspOptions(...)``, or its fields as
     keywords (planes, wrap, method, objective, top, workers, time_limit ...); a bad one is an
     InputError (checked before the mesh is read).  To turn or move the object:
@@ -536,7 +540,7 @@ def grasp(
     # the placement keywords, besides the settings: named in the error of a bad keyword
     check_settings({k: v for k, v in settings.items() if k not in ("options", "progress")}, PLACEMENT_KEYWORDS)
     if isinstance(target, GraspObject):
-        placed = {"pose": pose, "grasp_point": grasp_point, "units": units, "at": at, "scale": scale}
+        placed = {"pose": pose, "grasp_point": grasp_point, "units": units, "at": at, "scale": scale, "world": world}
         given = [k for k, v in placed.items() if v is not None]
         if given:  # a GraspObject is posed already: these would be ignored
             raise InputError(
@@ -548,7 +552,12 @@ def grasp(
     elif isinstance(target, (trimesh.Trimesh, str, Path)):
         place = Pose.of(pose, grasp_point=grasp_point, at=at, units=units, scale=scale)
         load = make_object if isinstance(target, trimesh.Trimesh) else load_object
-        obj = load(target, pose=place)
+        obj = load(target, pose=place, world=world)
+    elif isinstance(target, trimesh.Scene):
+        raise TypeError(
+            "grasp() takes a path, a trimesh.Trimesh or a GraspObject, not a trimesh.Scene: export it "
+            "(scene.export('scene.glb')) and give the path, with world=World(target=NAME) for one of its geometries"
+        )
     else:
         raise TypeError(f"grasp() takes a path, a trimesh.Trimesh or a GraspObject, not {type(target).__name__}")
     return grasp_object(obj, robot=robot, **settings)

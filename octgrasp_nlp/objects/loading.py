@@ -419,6 +419,7 @@ def make_object(
     units: str | None = None,
     scale: float | None = None,
     pose: Pose | None = None,
+    world: World | None = None,
 ) -> GraspObject:
     """Pose a mesh and choose the point the planes pass through.
 
@@ -436,14 +437,19 @@ def make_object(
         both before the pose.
     name : str
     pose : Pose, optional
+    world : World, optional
+        Obstacles (files in the mesh's frame and units, placed with it), a support and the
+        clearance, as for :func:`load_object`; not a target (a mesh is no scene).
     """
     pose = Pose.of(pose, translation=translation, rotation=rotation, grasp_point=grasp_point, at=at)
     pose = Pose.of(pose, units=units, scale=scale)
+    if world is not None and world.target is not None:
+        raise InputError(f"a target ({world.target!r}) names a geometry of a scene file: a mesh has none")
     unit = pose.units or "cm"
     mesh = _as_mesh(mesh, name)  # a mesh handed over by a script is checked as a loaded file is
     obj = posed_object(in_cm(mesh, unit, pose.factor), pose, name)
     obj.units, obj.scale = unit, pose.factor
-    return obj
+    return obj if world is None else _in_world(obj, [], world)
 
 
 #: The package's folder: frames in it are not the user's.
