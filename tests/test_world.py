@@ -564,3 +564,26 @@ def test_grasp_takes_the_world_for_a_path_and_a_mesh(tmp_path):
         make_object(disc, world=World(target="disc"))
     with pytest.raises(TypeError, match=r"not a trimesh.Scene: export it \(scene.export\('scene.glb'\)\)"):
         grasp(trimesh.Scene(disc), **settings)
+
+
+def test_a_scene_target_may_name_a_geometry_placed_by_one_node(tmp_path):
+    """``--target can`` of a GLB whose node is named otherwise said "no geometry named 'can' (it
+    has: ...)" (a new user's, 2026-12-22): a geometry placed by one node is that node's part; one
+    placed by several asks for the node."""
+    can = trimesh.creation.cylinder(radius=12.0, height=30.0)
+    one = trimesh.Scene()
+    one.add_geometry(can, node_name="shelf_item_1", geom_name="can")
+    one.add_geometry(box([40.0, 0.0, 0.0], 4.0), node_name="wall", geom_name="wall")
+    one.export(tmp_path / "one.glb")
+    by_geometry = load_object(tmp_path / "one.glb", at=(30.0, 37.5, 60.0), world=World(target="can"))
+    by_node = load_object(tmp_path / "one.glb", at=(30.0, 37.5, 60.0), world=World(target="shelf_item_1"))
+    np.testing.assert_array_equal(by_geometry.mesh.vertices, by_node.mesh.vertices)
+    assert [o.name for o in by_geometry.obstacles] == ["wall"]
+    shared = trimesh.Scene()
+    shared.add_geometry(can, node_name="a", geom_name="can")
+    shared.graph.update(frame_to="b", frame_from=shared.graph.base_frame, geometry="can",
+                        matrix=trimesh.transformations.translation_matrix([60.0, 0.0, 0.0]))  # fmt: skip
+    shared.export(tmp_path / "shared.glb")
+    with pytest.raises(InputError, match=r"the geometry 'can' is placed by 2 nodes \(a, b\): name one of them"):
+        load_object(tmp_path / "shared.glb", world=World(target="can"))
+    assert [o.name for o in load_object(tmp_path / "shared.glb", world=World(target="b")).obstacles] == ["a"]

@@ -648,9 +648,26 @@ def load_scene(path: Path, target: str) -> tuple[trimesh.Trimesh, list[tuple[str
     except Exception as exc:  # trimesh raises many kinds for unreadable files
         raise unreadable_mesh(path, exc) from None
     parts = scene_parts(loaded, str(path))
-    if target not in parts:
-        raise InputError(f"{path} has no geometry named {target!r} (it has: {', '.join(parts)})")
+    target = _target_node(loaded, parts, target, path)
     return _as_mesh(parts[target], f"{path}:{target}"), [(n, m) for n, m in parts.items() if n != target]
+
+
+def _target_node(loaded: Any, parts: dict[str, trimesh.Trimesh], target: str, path: Path) -> str:
+    """The part ``target`` names: a node (as :func:`world.scene_parts` names the parts), else the
+    one node placing the geometry of that name; an InputError naming the parts otherwise."""
+    if target in parts:
+        return target
+    graph = getattr(loaded, "graph", None)
+    nodes = [n for n in sorted(graph.nodes_geometry) if graph[n][1] == target] if graph is not None else []
+    placed = [str(n) for n in nodes if str(n) in parts]
+    if len(placed) == 1:
+        return placed[0]
+    if len(placed) > 1:
+        raise InputError(
+            f"{path}: the geometry {target!r} is placed by {len(placed)} nodes ({', '.join(placed)}): "
+            "name one of them as the target (the others are obstacles)"
+        )
+    raise InputError(f"{path} has no geometry named {target!r} (it has: {', '.join(parts)})")
 
 
 def obstacle_tables(data: Mapping[str, Any], path: Path, units: str, scale: float) -> list[tuple[str, trimesh.Trimesh]]:
