@@ -150,3 +150,50 @@ def test_links_between_pages_lead_somewhere(page):
         assert path.exists(), f"{page.name}: link to {target}"
         if anchor and path.suffix == ".md":
             assert anchor[1:] in _anchors(path.read_text()), f"{page.name}: link to {target}{anchor}"
+
+
+def _documented_fields(page):
+    """The field names of each table of docs/formats.md, in order: the first column's `name`."""
+    tables, current = [], None
+    for line in page.read_text().splitlines():
+        if line.startswith("| field |"):
+            current = set()
+            tables.append(current)
+        elif line.startswith("| `") and current is not None:
+            current.add(line.split("`")[1])
+        elif not line.startswith("|"):
+            current = None
+    return tables
+
+
+def test_the_formats_page_names_every_field_of_the_answers_and_no_other(tmp_path):
+    """docs/formats.md's tables against real answers, both ways: a grasp among obstacles with an
+    approach (the optional fields), a plain one, and a solve."""
+    import json
+    import subprocess
+    import sys
+
+    top, grasp, quality, stats, solve_top, solution = _documented_fields(dx.ROOT / "docs" / "formats.md")
+    blocked = tmp_path / "blocked.toml"
+    blocked.write_text(
+        '[object]\nshape = "cylinder"\nradius = 20.0\nheight = 4.0\nat = [45.0, 37.5, 60.0]\n'
+        "rotation = [0.0, -0.585217095432, 0.0]\n\n"
+        '[[obstacle]]\nname = "block"\nshape = "box"\nextents = [4.0, 4.0, 4.0]\ntranslation = [-23.0, -22.5, -1.0]\n'
+    )
+
+    def answer(*args):
+        command = [sys.executable, "-m", "octgrasp_nlp", *args, "--json", "-"]
+        return json.loads(subprocess.run(command, capture_output=True, text=True, check=True, cwd=dx.ROOT).stdout)
+
+    fast = ["--planes", "4", "--top", "2", "--mass", "0.2", "--quiet"]
+    answers = [answer("grasp", str(blocked), *fast, "--approach"), answer("grasp", "problems/objects/disc.toml", *fast)]
+    assert all(a["grasps"] for a in answers)
+    seen = {
+        "top": set().union(*(a.keys() for a in answers)),
+        "grasp": set().union(*(g.keys() for a in answers for g in a["grasps"])),
+        "quality": set().union(*(g["quality"].keys() for a in answers for g in a["grasps"])),
+        "stats": set().union(*(a["stats"].keys() for a in answers)),
+    }
+    assert seen == {"top": top, "grasp": grasp, "quality": quality, "stats": stats}
+    solved = answer("solve", "problems/table1-row1.toml")
+    assert (set(solved), set().union(*(s.keys() for s in solved["solutions"]))) == (solve_top, solution)
