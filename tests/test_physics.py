@@ -80,6 +80,8 @@ def test_a_cylinder_cut_across_its_axis_is_its_own_cylinder_and_a_box_is_approxi
                                 float(box.volume), robot)  # fmt: skip
     assert boxed.length == pytest.approx(40.0) and boxed.center[2] == pytest.approx(0.0)
     assert boxed.note.startswith("approximated") and "64%" in boxed.note  # 20 x 20 of pi 14.14^2
+    # a simulation of the box's stand-in tests the cylinder, not the box: the verdict line says so
+    assert (cyl.stands_in, boxed.stands_in) == (False, True) and cyl.to_dict()["stands_in"] is False
 
 
 def test_the_closed_form_applies_to_half_wraps_and_more_with_gravity_along_the_axis():

@@ -108,8 +108,12 @@ class GraspCheck:
         else:
             said = "holds" if self.predicted_holds else "drops"
             figure = "no squeeze holds it" if math.isinf(least) else f"least squeeze {least:.3g} N"
+            # of another shape, the simulation tests its stand-in cylinder: its verdict is not the object's
+            stand_in = (
+                " (of the stand-in cylinder, not the object: the note on the object)" if self.cylinder.stands_in else ""
+            )
             lines.append(
-                f"prediction: {figure} ({self.prediction.source}): {said}; the simulation "
+                f"prediction: {figure} ({self.prediction.source}): {said}; the simulation{stand_in} "
                 f"{'agrees' if self.agrees else 'disagrees'}"
             )
         if self.closed_form is not self.prediction:  # where none applies, the line says why

@@ -38,6 +38,9 @@ class ObjectCylinder:
         cm, both > 0.
     note : str
         How it stands for the object (exact, or which approximation).
+    stands_in : bool
+        It approximates an object of another shape (:func:`cylinder_from_grasp`): a simulation
+        of it tests the cylinder, not that object.
     """
 
     center: np.ndarray
@@ -45,6 +48,7 @@ class ObjectCylinder:
     radius: float
     length: float
     note: str = "given"
+    stands_in: bool = False
 
     def __post_init__(self) -> None:
         center = np.asarray(self.center, dtype=float).reshape(-1)
@@ -75,6 +79,7 @@ class ObjectCylinder:
             "radius_cm": self.radius,
             "length_cm": self.length,
             "note": self.note,
+            "stands_in": self.stands_in,
         }
 
 
@@ -121,4 +126,4 @@ def cylinder_from_grasp(
             f"normal over the object's extent ({high - low:.1f} cm); the object fills {fill} of it and reaches "
             f"{float(spread.max()):.1f} cm from its axis"
         )
-    return ObjectCylinder(cylinder.center, cylinder.axis, radius, high - low, note)
+    return ObjectCylinder(cylinder.center, cylinder.axis, radius, high - low, note, stands_in=not same)

@@ -47,7 +47,7 @@ from .settings import (
     rod_density_kg_m3,
 )
 
-INSTALL_HINT = "pip install 'octgrasp[physics]'"
+INSTALL_HINT = "pip install 'pyelastica>=1.0' (the [physics] extra: pip install -e '.[physics]' in a checkout)"
 
 #: a section squeezes when this fraction of its elements lies on the cylinder (within ON_SURFACE_CM)
 WRAPPED_FRACTION = 0.8
