@@ -114,7 +114,8 @@ def test_bad_simulation_input_is_refused_before_any_simulation(kwargs, message):
 
 def test_without_pyelastica_the_error_names_the_extra(monkeypatch):
     monkeypatch.setitem(sys.modules, "elastica", None)  # import elastica now raises ImportError
-    with pytest.raises(InputError, match=r"pip install 'octgrasp\[physics\]'"):
+    said = r"pip install 'pyelastica>=1.0' \(the \[physics\] extra: pip install -e '\.\[physics\]' in a checkout\)"
+    with pytest.raises(InputError, match=said):
         require_elastica()
 
 
