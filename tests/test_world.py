@@ -587,3 +587,22 @@ def test_a_scene_target_may_name_a_geometry_placed_by_one_node(tmp_path):
     with pytest.raises(InputError, match=r"the geometry 'can' is placed by 2 nodes \(a, b\): name one of them"):
         load_object(tmp_path / "shared.glb", world=World(target="can"))
     assert [o.name for o in load_object(tmp_path / "shared.glb", world=World(target="b")).obstacles] == ["a"]
+
+
+def test_a_support_under_an_object_whose_weight_is_not_down_z_is_said_not_to_hold_it():
+    """``--support`` with ``--gravity 0 0 1`` put the slab under the lowest z, the side away from the
+    weight, without a word (a new user's, 2026-12-22): a warning says the object does not rest on it."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        obj = load_object(DISC, world=World(support=True))
+    said = {g: grasp_object(obj, planes=2, top=1, mass=0.2, gravity=g, workers=1).object.warnings
+            for g in ((0.0, 0.0, -1.0), (0.0, 0.0, 1.0), (0.0, -0.2, -1.0))}  # fmt: skip
+    tilted = [w for w in said[(0.0, 0.0, 1.0)] if "is not -z" in w]
+    assert tilted == [
+        "the support is a horizontal slab under disc's lowest z, but gravity (0, 0, 1) is not -z: the object does "
+        "not rest on it, and the slab is an obstacle only"
+    ]
+    assert not any("is not -z" in w for w in said[(0.0, 0.0, -1.0)])
+    assert any("gravity (0, -0.196, -0.981) is not -z" in w for w in said[(0.0, -0.2, -1.0)])  # 11 degrees off
+    alone = grasp_object(load_object(DISC), planes=2, top=1, mass=0.2, gravity=(0.0, 0.0, 1.0), workers=1)
+    assert not any("is not -z" in w for w in alone.object.warnings)  # no support: nothing to say

@@ -47,6 +47,7 @@ from ..objects.placement import cut_size_warning, placement_warnings
 from ..objects.planes import plane_normals
 from ..objects.pose import Pose
 from ..objects.world import World
+from ..objects.worldcheck import support_gravity_warning
 from ..runtime.deadline import NEVER, Deadline
 from ..runtime.pools import start_pool
 from ..runtime.processes import die_with_parent
@@ -407,6 +408,8 @@ def _weighed(obj: GraspObject, robot: Robot | None, options: GraspOptions) -> tu
         raise InputError(f"robot must be a Robot (octgrasp_nlp.load_robot(path) reads a robot file), not {kind}")
     robot = octarm() if robot is None else robot
     notes = [w for w in placement_warnings(obj, robot, options.wrap, options.wrap_rule) if w not in obj.warnings]
+    tilted = support_gravity_warning(obj, options.gravity)
+    notes += [] if tilted is None or tilted in obj.warnings else [tilted]
     mass, mass_notes = object_mass(obj.mesh, obj.name, options.mass, options.density, obj.mass_kg, obj.density_kg_m3)
     notes += [w for w in mass_notes if w not in obj.warnings and w not in notes]
     return robot, replace(obj, warnings=obj.warnings + notes), mass

@@ -15,6 +15,9 @@ entered by the arm, whatever it overlaps):
     highest): by how much, cm;
   - lies wholly above the object, or more than :data:`REST_TOLERANCE_CM` below its lowest
     point: the object does not rest on it;
+  - is horizontal while the weight does not point down -z (within :data:`SUPPORT_GRAVITY_DEG`):
+    the object does not rest on it either (:func:`support_gravity_warning`, with the options'
+    gravity);
 
 - an **obstacle** (not the support: its own checks above) that **overlaps the object**: their
   surfaces cross (FCL's collision of the two meshes' BVHs), or, where the mesh is closed, one
@@ -25,6 +28,9 @@ entered by the arm, whatever it overlaps):
 """
 
 from __future__ import annotations
+
+import math
+from typing import Any
 
 import fcl
 import numpy as np
@@ -42,6 +48,8 @@ REST_TOLERANCE_CM = 1.0
 #: cm: how far above the object's lowest point a support's top may lie and still count as under it,
 #: for the rounding of a pose's sums (a bottom at 30.9 - 34 cm is 1.4e-15 cm above -3.1 cm).
 ROUNDING_CM = 1e-9
+#: Degrees: gravity farther than this from -z leaves a support's object not resting on it (said).
+SUPPORT_GRAVITY_DEG = 1.0
 #: Depths below this (cm) are said as none: they print as 0.00.
 SAID_DEPTH_CM = 0.005
 #: Most obstacle vertices whose depth in the object is measured (evenly picked beyond it): the
@@ -104,6 +112,22 @@ def support_warnings(obj: GraspObject, robot: Robot) -> list[str]:
         where = _box(lo, hi)
         found += [w for w in (_base_and_pose(lo, hi, where, robot, obj.clearance), _rest(hi[2], obj, where)) if w]
     return found
+
+
+def support_gravity_warning(obj: GraspObject, gravity: Any) -> str | None:
+    """A warning when the object has a support and the weight does not point down -z: the slab is
+    horizontal, under the object's lowest z, so the object does not rest on it (None otherwise)."""
+    if not any(o.support for o in obj.obstacles):
+        return None
+    down = np.asarray(gravity, dtype=float)
+    down = down / np.linalg.norm(down)
+    if down[2] <= -math.cos(math.radians(SUPPORT_GRAVITY_DEG)):
+        return None
+    said = ", ".join(f"{v:g}" for v in np.round(down, 3) + 0.0)  # + 0.0: no "-0"
+    return (
+        f"the support is a horizontal slab under {obj.name}'s lowest z, but gravity ({said}) is not -z: the object "
+        "does not rest on it, and the slab is an obstacle only"
+    )
 
 
 def _depth(mesh: trimesh.Trimesh, obstacle: trimesh.Trimesh) -> tuple[float, bool]:
