@@ -170,7 +170,8 @@ def _grasp_rows(result) -> list[str]:
             f"{_yes_no(q.force_closure)} | {_figure(q.epsilon, '.4f')} | {_figure(q.volume, '.2e')} | "
             f"{q.load_margin:.3f} | "
             f"{q.capstan_ratio:.2f} | {q.contact_length_cm:.1f} | {q.contact_points} | "
-            f"{'-' if g.clearance != g.clearance else f'{g.clearance:.2f}'} |"
+            f"{'-' if g.clearance != g.clearance else f'{g.clearance:.2f}'} | "
+            f"{_figure(g.safety_factor, '.2f')} | {_yes_no(g.holds)} |"
         )
     return rows
 
@@ -217,15 +218,18 @@ def grasps_markdown(out: Path, problems_dir: Path) -> str:
         "",
         "## The five best grasps of each object, ranked",
         "",
-        "Ranked by epsilon, then load margin, wrap and contact length. `epsilon`, `volume`: the L1 grasp wrench",
-        "space of the contacts' friction pyramids (8 edges) about the centre of mass, torques over the largest",
-        "vertex distance; `load`: multiples of the object's weight held per unit of total normal force;",
-        "`capstan`: e^(mu theta); `contact cm`: arm length within delta of the surface; `clear cm`: clearance of",
-        "the sections before the circle.",
+        "Ranked as `grasp` ranks them (docs/objects.md): the grasps that hold the object's weight (water's density",
+        "times its volume) first, then by safety factor (3 significant digits), then epsilon, load margin, wrap and",
+        "contact length. `epsilon`, `volume`: the L1 grasp wrench space of the contacts' friction pyramids (8",
+        "edges) about the centre of mass, torques over the largest vertex distance; `load`: multiples of the",
+        "object's weight held per unit of total normal force; `capstan`: e^(mu theta); `contact cm`: arm length",
+        "within delta of the surface; `clear cm`: clearance of the sections before the circle; `safety`: the",
+        "payload within the arm's (assumed) limits over the weight; `holds`: a squeeze holds the weight and the",
+        "safety factor reaches 2.",
         "",
         "| object | # | model | r cm | wrap rad | force closure | epsilon | volume | load | capstan | contact cm | "
-        "contacts | clear cm |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "contacts | clear cm | safety | holds |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     tail = ["", "Pictures (two views, contact points in yellow): " + ", ".join(
         f"`grasp-{Path(f).stem}.png`" for f in GRASP_OBJECTS) + "."]  # fmt: skip
