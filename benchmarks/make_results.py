@@ -309,8 +309,9 @@ Regenerated, never edited by hand:
   local --workers 2`, resumable) then `python benchmarks/dataset_report.py build/dataset` write
   `dataset.md` and `dataset.png` (the share graspable and held, the time per object, the wall time,
   failures; docs/batches.md, "A data set");
-- `python benchmarks/bench_planner.py --seed 0 1 2 --out results/planner.md` writes `planner.md`
-  (the on-line planner's latency);
+- `python benchmarks/bench_planner.py --steps 200 --seed 0 1 2 3 4 5 --mode both --out results/planner.md`
+  writes `planner.md` (the on-line planner's latency; the committed one, of 2026-12-15, predates the
+  date in its head: docs/online.md gives its machine and date);
 - `python benchmarks/bench_planner.py --steps 100 --seed 6 7 8 9 --mode both --multistart 64 --out
   results/planner-new-seeds.md` writes `planner-new-seeds.md` (trajectories the planner was not tuned
   on, every answer also against IPOPT alone from 64 random starts; its times are of a shared machine);
