@@ -468,7 +468,10 @@ def markdown(records: list[dict], quick: bool) -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=ROOT / "results")
+    parser.add_argument(
+        "--out", type=Path, default=ROOT / "results", metavar="FOLDER",
+        help="the folder of physics.md, physics.png and the kept runs physics.jsonl, which resume (results)",
+    )  # fmt: skip
     parser.add_argument("--quick", action="store_true", help="2 grasps a group, 0.8 s with the weight on")
     parser.add_argument(
         "--stiffness",
@@ -481,6 +484,8 @@ def main() -> None:
     parser.add_argument("--held", type=float, nargs="*", default=[v for v, held in VARIANTS if held], metavar="EI",
                         help="bending stiffnesses to run with the squeeze held under the load, N m^2 (20)")  # fmt: skip
     args = parser.parse_args()
+    if args.out.suffix or (args.out.exists() and not args.out.is_dir()):  # physics.md given for the folder
+        parser.error(f"--out is a folder (it gets physics.md, physics.png, physics.jsonl), not {args.out}")
     args.out.mkdir(parents=True, exist_ok=True)
     variants = tuple((v, False) for v in args.stiffness) + tuple((v, True) for v in args.held)
     records = run(args.out, args.quick, variants)
