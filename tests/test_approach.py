@@ -237,3 +237,23 @@ def test_a_grasp_results_object_is_taken_with_its_obstacles(tmp_path):
     assert json.dumps(taken.to_dict()) == json.dumps(told.to_dict())
     with pytest.raises(InputError, match="obj must be a GraspObject, an ObjectModel or a trimesh mesh, not str"):
         plan_approach(str(blocked), result.robot, best.config, first)
+
+
+def test_grasp_approach_grasp_plans_to_the_grasp_it_names(tmp_path, capsys):
+    """``--approach`` planned only to grasp 0 (a new user's, 2026-12-22): ``--approach-grasp I``
+    plans to grasp I; its path ends at that grasp, and an index past the last is one line, exit 2."""
+    args = ["grasp", "problems/objects/duck.toml", "--planes", "16", "--top", "3", "--mass", "0.3", "--quiet"]
+    out = tmp_path / "duck.json"
+    assert main([*args, "--approach", "--approach-grasp", "1", "--json", str(out)]) == 0
+    said = capsys.readouterr().out.splitlines()[-1]
+    data = json.loads(out.read_text())
+    approach = data["stats"]["approach"]
+    assert approach["grasp"] == 1 and said.startswith("approach to grasp 1: ")
+    assert approach["free"] and np.allclose(approach["path"][-1], data["grasps"][1]["config"], atol=1e-12)
+    assert main([*args, "--approach", "--approach-grasp", "3"]) == 2  # refused before the search
+    assert capsys.readouterr().err == "error: --approach-grasp 3 is past the grasps reported (--top 3)\n"
+    assert main([*args[:-3], "--top", "9", "--mass", "0.3", "--planes", "2", "--quiet", "--approach",
+                 "--approach-grasp", "8"]) == 2  # fmt: skip
+    assert capsys.readouterr().err.endswith("grasp index 8 is out of range: duck has 4 grasp(s)\n")
+    assert main([*args, "--approach-grasp", "1"]) == 2
+    assert capsys.readouterr().err == "error: --approach-grasp is an option of --approach\n"

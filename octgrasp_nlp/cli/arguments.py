@@ -437,6 +437,9 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="also plan a path to the best grasp that does not push through the object (the JSON's stats.approach)",
     )
+    g.add_argument(
+        "--approach-grasp", type=count, metavar="I", help="with --approach: plan to grasp I of the ranking (default 0)"
+    )
     g.add_argument("--start", metavar="K1,S1,PHI1,...|FILE", help="the approach's start (default: the straight arm)")
     g.add_argument("--scene", metavar="PATH", help=SCENE_HELP.format(what="the best grasp, the object and its circle"))
     add_grasp_options(g)

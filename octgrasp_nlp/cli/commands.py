@@ -250,8 +250,10 @@ def _run_grasp(args: argparse.Namespace) -> None:
     said = obj.warnings + placement_warnings(obj, settings["robot"], args.wrap, args.wrap_rule)
     for note in said:
         _warn(f"warning: {note}")
-    if args.start and not args.approach:
-        raise InputError("--start is an option of --approach")
+    if (args.start or args.approach_grasp is not None) and not args.approach:
+        raise InputError(f"{'--start' if args.start else '--approach-grasp'} is an option of --approach")
+    if (args.approach_grasp or 0) >= args.top:  # refused before the search: it cannot report that grasp
+        raise InputError(f"--approach-grasp {args.approach_grasp} is past the grasps reported (--top {args.top})")
     _check_start(args, settings["robot"])
     result = grasp_object(obj, progress=progress_shown(args), **settings)
     for note in result.object.warnings:  # those found in the search: the cuts' size, circles not proved minimal
@@ -268,6 +270,7 @@ def _say_approach(stats: Mapping[str, Any], args: argparse.Namespace) -> None:
     approach = stats.get("approach")
     if approach is None or args.json == "-":
         return
+    said = "approach" if not approach.get("grasp") else f"approach to grasp {approach['grasp']}"
     if approach.get("plan") is None:
         tried = ", ".join(
             f"{p['name']}: {p['note']}"
@@ -275,13 +278,13 @@ def _say_approach(stats: Mapping[str, Any], args: argparse.Namespace) -> None:
             else f"{p['name']} penetrates at sample {p['first_collision']['sample']}"
             for p in approach.get("plans", [])
         )
-        _say(f"approach: none free ({approach.get('reason') or tried})")
+        _say(f"{said}: none free ({approach.get('reason') or tried})")
     else:
         clearance = approach["clearance_cm"]
         gap = "" if clearance is None else f", clearance {clearance:.2f} cm"
         refused = [p["name"] for p in approach.get("plans", []) if not p["free"]]
         after = f" ({', '.join(refused)} refused)" if refused else ""
-        _say(f"approach: {approach['plan']}, free, {len(approach['path'])} samples{gap}{after}")
+        _say(f"{said}: {approach['plan']}, free, {len(approach['path'])} samples{gap}{after}")
 
 
 def _check_start(args: argparse.Namespace, robot: Any) -> None:
@@ -301,9 +304,11 @@ def _grasp_approach(result: Any, args: argparse.Namespace) -> None:
     --plot, draw the path (and leave the grasp's picture out)."""
     from ..motion.approach import approach_for_grasp_result  # deferred: trimesh, fcl (see above)
 
-    approach = approach_for_grasp_result(result, args.start)
+    index = args.approach_grasp or 0
+    approach = approach_for_grasp_result(result, args.start, index)
     if approach is not None and args.plot:
-        approach.plot(args.plot, result.grasps[0].circle, f"{result.object.name}: approach to the best grasp")
+        which = "the best grasp" if index == 0 else f"grasp {index}"
+        approach.plot(args.plot, result.grasps[index].circle, f"{result.object.name}: approach to {which}")
         args.plot = None
 
 

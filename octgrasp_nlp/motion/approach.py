@@ -327,11 +327,14 @@ def approach_for_result(problem: Any, result: Any, obj: str | None = None, start
     return _into_stats(result.stats, mesh, problem.robot, config, first, start, object=obj or "disc")
 
 
-def approach_for_grasp_result(result: Any, start: str | None = None) -> Approach | None:
-    """The approach to a grasp result's best grasp, against the object's own
-    mesh and its world's obstacles, put into its ``stats["approach"]`` (with ``grasp``: 0, the index);
-    ``start`` as in :func:`approach_for_result`.  None without a grasp."""
-    best = result.grasps[0] if result.grasps else None
-    config, first = (None, 0) if best is None else (best.config, best.model.first_on_circle)
+def approach_for_grasp_result(result: Any, start: str | None = None, index: int = 0) -> Approach | None:
+    """The approach to a grasp result's grasp ``index`` (0: the best), against the object's own
+    mesh and its world's obstacles, put into its ``stats["approach"]`` (with ``grasp``: the index);
+    ``start`` as in :func:`approach_for_result`.  None without a grasp; an index past the last
+    grasp is an InputError."""
+    if result.grasps and not 0 <= index < len(result.grasps):
+        raise InputError(f"grasp index {index} is out of range: {result.object.name} has {len(result.grasps)} grasp(s)")
+    chosen = result.grasps[index] if result.grasps else None
+    config, first = (None, 0) if chosen is None else (chosen.config, chosen.model.first_on_circle)
     world = obstacle_model(result.object.obstacles, result.object.clearance)
-    return _into_stats(result.stats, result.object.mesh, result.robot, config, first, start, world, grasp=0)
+    return _into_stats(result.stats, result.object.mesh, result.robot, config, first, start, world, grasp=index)
