@@ -95,3 +95,30 @@ def test_a_script_s_wrong_types_are_input_errors_not_attribute_errors():
         assert str(raised.value).startswith(message) or message in str(raised.value), str(raised.value)
     # numbers, numpy's included, are still numbers
     assert Pose(at=np.array([30.0, 37.5, 60.0])).at == Pose(at=(30, 37.5, np.float32(60.0))).at == (30.0, 37.5, 60.0)
+
+
+THREADS = """
+from concurrent.futures import ThreadPoolExecutor
+from octgrasp_nlp import grasp, load_problem, solve
+problems = [load_problem(f"problems/{n}.toml") for n in ("table1-row1", "table1-row2")]
+alone = [solve(p).to_json(timing=False) for p in problems]
+with ThreadPoolExecutor(2) as pool:
+    both = list(pool.map(lambda p: solve(p, objective="min-s1").to_json(timing=False), problems * 2))
+print(both == [solve(p, objective="min-s1").to_json(timing=False) for p in problems] * 2)
+with ThreadPoolExecutor(2) as pool:
+    print(list(pool.map(lambda p: solve(p).to_json(timing=False), problems * 3)) == alone * 3)
+objects = ["problems/objects/disc.toml", "problems/objects/box.toml"]
+alone = [grasp(o, planes=16, top=3, mass=0.5, workers=1).to_json(timing=False) for o in objects]
+with ThreadPoolExecutor(2) as pool:
+    print(list(pool.map(lambda o: grasp(o, planes=16, top=3, mass=0.5, workers=1).to_json(timing=False),
+                        objects * 2)) == alone * 2)
+"""
+
+
+def test_calls_from_two_threads_give_the_answers_they_give_alone():
+    """Two threads calling solve crashed the process (CasADi), and two calling grasp made HiGHS
+    fail and a load margin come back 0 (a user's trial, 2026-12-22): the entry points now run one at
+    a time (runtime.serial). In a process of its own, so that a crash fails this test."""
+    run = subprocess.run([sys.executable, "-c", THREADS], capture_output=True, text=True, cwd=ROOT, timeout=600)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.stdout.split() == ["True", "True", "True"]

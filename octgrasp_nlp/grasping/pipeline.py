@@ -52,6 +52,7 @@ from ..runtime.deadline import NEVER, Deadline
 from ..runtime.pools import start_pool
 from ..runtime.processes import die_with_parent
 from ..runtime.progress import SearchProgress, Track
+from ..runtime.serial import serialised
 from .compiled import start_numba
 from .grasps import Grasp, GraspResult
 from .holding import Hold, evaluate_hold
@@ -426,6 +427,7 @@ def _cut(
     return (obj if late is None else replace(obj, warnings=obj.warnings + [late])), candidates, report
 
 
+@serialised
 def grasp_object(
     obj: GraspObject,
     robot: Robot | None = None,
@@ -515,6 +517,7 @@ PLACEMENT_KEYWORDS = ("robot", "grasp_point", "units", "at", "scale", "pose (Pos
                       "options", "progress")  # fmt: skip
 
 
+@serialised
 def grasp(
     target: Any,
     robot: Robot | None = None,

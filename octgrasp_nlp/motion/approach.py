@@ -58,6 +58,7 @@ from ..core.robot import Robot
 from ..core.stats import Stats
 from ..objects.collision import ObjectModel
 from ..objects.obstacles import ObstacleModel, obstacle_model
+from ..runtime.serial import serialised
 from ..viz.plot import plot_approach
 from .configpath import backbones, chain_samples, reach_then_wrap, sample_segment
 from .pathcheck import TOUCH_CM, ApproachPlan, Collision, check_plan, edge_check, first_penetration
@@ -168,6 +169,7 @@ class Approach:
         }
 
 
+@serialised
 def plan_approach(
     obj: ObjectModel | trimesh.Trimesh,
     robot: Robot,

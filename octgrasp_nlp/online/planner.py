@@ -55,6 +55,7 @@ from ..exact.background_grid import BackgroundGrid
 from ..exact.families import LINK_CM
 from ..optim.newton import near_newton
 from ..optim.nlp import cached_nlp
+from ..runtime.serial import serialised
 from ..solving.near import PER_FAMILY, near_search
 from ..solving.solver import solve
 from ..solving.warm_start import polish, side_bounds
@@ -169,6 +170,7 @@ class Planner:
         """(n, 3) float: the section end points p_1 .. p_n of a configuration, cm."""
         return np.array(self._ends(np.ravel(config))).T
 
+    @serialised
     def update(self, circle: ObjectCircle, reference: Any = None) -> PlanAnswer:
         """The nearest verified grasp for the circle's new pose (the module
         docstring says when it is served warm).

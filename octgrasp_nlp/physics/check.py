@@ -26,6 +26,7 @@ from ..core.circle import ObjectCircle
 from ..core.errors import InputError
 from ..core.robot import Robot
 from ..objects.mass import GRAVITY_M_S2, object_mass
+from ..runtime.serial import serialised
 from .cylinder import ObjectCylinder, cylinder_from_grasp
 from .prediction import Prediction, closed_form, from_hold
 from .rod import M_PER_CM
@@ -170,6 +171,7 @@ def _actuation(weight_N: float, friction: float, prediction: Prediction) -> tupl
     return squeeze, None, f"actuation: a squeeze of {squeeze:.3g} N, {DEFAULT_SQUEEZE_FACTOR:g} x {least:.3g} N"
 
 
+@serialised
 def simulate_configuration(
     config: np.ndarray,
     circle: ObjectCircle,

@@ -20,6 +20,7 @@ from ..core.options import METHODS
 from ..core.problem import Problem
 from ..exact.families import LINK_CM, nearest_shape, shape_points
 from ..exact.familymap import FamilyMap, family_map
+from ..runtime.serial import serialised
 from .results import Comparison, Result
 from .solver import solve
 
@@ -45,6 +46,7 @@ class _UnionFamilies:
         return self.first_extra + known
 
 
+@serialised
 def compare(
     problem: Problem, methods: tuple[str, ...] = METHODS, seed: int = 0, starts: int | None = None
 ) -> Comparison:

@@ -27,6 +27,7 @@ from ..exact.model2 import model2_candidates, model2_measure
 from ..exact.prefix_reduction import solve_after_prefix
 from ..exact.sweep import solve_model1, solve_model2, sweep_grid
 from ..runtime.deadline import Deadline
+from ..runtime.serial import serialised
 from .multistart import solve_nlp
 from .near import solve_near
 from .results import Result
@@ -166,6 +167,7 @@ def _partial_if(stopped: bool, result: Result) -> Result:
 DRIVERS: dict[str, Driver] = {"nlp": solve_nlp, "exact": _solve_exact, "sweep": _solve_sweep}
 
 
+@serialised
 def solve(
     problem: Problem,
     method: str = "nlp",
