@@ -257,3 +257,31 @@ def test_grasp_approach_grasp_plans_to_the_grasp_it_names(tmp_path, capsys):
     assert capsys.readouterr().err.endswith("grasp index 8 is out of range: duck has 4 grasp(s)\n")
     assert main([*args, "--approach-grasp", "1"]) == 2
     assert capsys.readouterr().err == "error: --approach-grasp is an option of --approach\n"
+
+
+def test_a_grasp_the_arm_cannot_take_or_a_bad_index_is_refused_not_planned():
+    """plan_approach returned a "free" path to s1 = 80 cm (the range is 28-42) and failed deep
+    inside on a NaN, a model for the index or a robot of None (a user's trial, 2026-12-22)."""
+    from octgrasp_nlp import InputError, grasp
+
+    found = grasp("problems/objects/duck.toml", planes=16, top=1, mass=0.3)
+    best = found.grasps[0]
+    robot, config = found.robot, best.config
+    long_s1 = config.copy()
+    long_s1[0, 1] = 80.0
+    bent = config.copy()
+    bent[1, 0] = 0.2
+    nan = config.copy()
+    nan[0, 0] = math.nan
+    outside, finite = "the grasp is outside the arm's ranges", "the grasp needs 9 finite numbers"
+    for bad, said in [(long_s1, outside), (bent, outside), (nan, finite), (config[:2], finite)]:
+        with pytest.raises(InputError, match=said):
+            plan_approach(found.object, robot, bad, 2)
+    for first in (3, -1, 2.0, True):
+        with pytest.raises(InputError, match=r"first_on_circle must be a section index in \[0, 2\]"):
+            plan_approach(found.object, robot, config, first)
+    with pytest.raises(InputError, match="robot must be a Robot"):
+        plan_approach(found.object, None, config, 2)
+    # the 9-vector and the model are the grasp and its index
+    flat = plan_approach(found.object, robot, config.reshape(-1), best.model)
+    assert json.dumps(flat.to_dict()) == json.dumps(plan_approach(found.object, robot, config, 2).to_dict())

@@ -44,6 +44,7 @@ then names the obstacle.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -54,6 +55,7 @@ import trimesh
 from ..core.circle import ObjectCircle
 from ..core.errors import InputError
 from ..core.metric import canonical_form
+from ..core.models import GraspModel
 from ..core.robot import Robot
 from ..core.stats import Stats
 from ..objects.collision import ObjectModel
@@ -174,7 +176,7 @@ def plan_approach(
     obj: ObjectModel | trimesh.Trimesh,
     robot: Robot,
     grasp_config: np.ndarray,
-    first_on_circle: int,
+    first_on_circle: int | GraspModel,
     start: Any = None,
     resolution_cm: float = RESOLUTION_CM,
     seed: int = 0,
@@ -189,11 +191,11 @@ def plan_approach(
         The object, cm, base frame (a :class:`loading.GraspObject`, as ``load_object`` and a
         grasp result's ``object`` give it, brings its obstacles too, unless ``world`` is given).
     robot : Robot
-    grasp_config : (n, 3) float
-        The grasp (a verified configuration).
-    first_on_circle : int
+    grasp_config : (n, 3) or (3n,) float
+        The grasp (a verified configuration), inside the arm's ranges.
+    first_on_circle : int or GraspModel
         Index of the first section on the object circle
-        (:attr:`models.GraspModel.first_on_circle`).
+        (:attr:`models.GraspModel.first_on_circle`), or the model.
     start : (n, 3) or (3n,) array-like, optional
         Inside the arm's ranges (:func:`check_start`); by default
         :func:`straight_start`: every kappa 0, the grasp's lengths and phis.
@@ -216,8 +218,8 @@ def plan_approach(
         # a GraspObject: its mesh, and the obstacles of its world
         world = obstacle_model(obj.obstacles, obj.clearance) if world is None else world
         obj = obj.mesh
+    grasp, first_on_circle = check_grasp(grasp_config, robot, first_on_circle)
     model = obj if isinstance(obj, ObjectModel) else ObjectModel(obj)
-    grasp = np.asarray(grasp_config, dtype=float)
     begin = straight_start(grasp) if start is None else check_start(start, robot)
     if not (math.isfinite(resolution_cm) and resolution_cm > 0):
         raise InputError(f"resolution must be a positive number of cm, got {resolution_cm!r}")
@@ -262,21 +264,38 @@ def searched_plan(
     return ApproachPlan(plan.name, plan.configs, plan.free, plan.clearance_cm, plan.collision, note)
 
 
-def check_start(start: Any, robot: Robot) -> np.ndarray:
+def check_start(start: Any, robot: Robot, what: str = "start") -> np.ndarray:
     """A start configuration ((n, 3) or 3n numbers) inside the arm's ranges,
     written canonically like the grasps (kappa >= 0 where the range allows);
-    an InputError otherwise."""
+    an InputError otherwise (naming it ``what``)."""
+    if not isinstance(robot, Robot):
+        raise InputError(
+            f"robot must be a Robot (load_robot reads a robot file; octarm() is the OctArm), not {robot!r}"
+        )
     n = robot.n_sections
     try:
         flat = np.asarray(start, dtype=float).reshape(-1)
     except (TypeError, ValueError):
-        raise InputError(f"start must be {3 * n} numbers (kappa, s, phi per section)") from None
+        raise InputError(f"{what} must be {3 * n} numbers (kappa, s, phi per section)") from None
     if flat.size != 3 * n or not np.all(np.isfinite(flat)):
-        raise InputError(f"start needs {3 * n} finite numbers (kappa, s, phi for each of {n} sections)")
+        raise InputError(f"{what} needs {3 * n} finite numbers (kappa, s, phi for each of {n} sections)")
     canon = canonical_form(flat.reshape(n, 3), robot)[0]
     if not np.all(np.isfinite(canon)):
-        raise InputError("start is outside the arm's ranges")
+        raise InputError(f"{what} is outside the arm's ranges")
     return canon
+
+
+def check_grasp(config: Any, robot: Robot, first_on_circle: Any) -> tuple[np.ndarray, int]:
+    """The grasp of an approach as an (n, 3) array, as given, and the index of its first section on
+    the circle: the grasp inside the arm's ranges (as :func:`check_start` asks of a start; a path to
+    a shape the arm cannot take is no path), ``first_on_circle`` an int in [0, n - 1] or the
+    :class:`models.GraspModel` whose it is; an InputError otherwise."""
+    check_start(config, robot, "the grasp")
+    n = robot.n_sections
+    first = getattr(first_on_circle, "first_on_circle", first_on_circle)
+    if isinstance(first, bool) or not isinstance(first, numbers.Integral) or not 0 <= int(first) < n:
+        raise InputError(f"first_on_circle must be a section index in [0, {n - 1}] (or a GraspModel), got {first!r}")
+    return np.asarray(config, dtype=float).reshape(n, 3), int(first)
 
 
 def _into_stats(
