@@ -354,3 +354,32 @@ def test_the_watch_chooses_below_the_answer_first_then_novel_then_a_twin():
     starts = (np.array([sample(20), sample(2)]), np.array([0.4, 0.45]), np.arange(2))
     kept, _, cells = watch.novel(starts, [track], 0.5, robot)
     assert list(cells) == [0] and kept[0][0, 1] == pytest.approx(sample(20)[0, 1])  # only the novel sliver start
+
+
+def test_editing_an_answer_or_a_reused_circle_buffer_changes_nothing_kept():
+    """An answer's config was the planner's own state (an in-place edit turned the next warm update
+    into a recovery 4.3 away), and a circle kept the caller's array (a buffer reused for the next
+    centre hid the jump from the planner and rewrote a result's circle): a user's trial, 2026-12-22."""
+    from octgrasp_nlp import ObjectCircle, Planner, load_problem, solve
+
+    problem = load_problem(ROOT / "problems" / "table1-row1.toml")
+    circle = problem.circle
+    moved = ObjectCircle(circle.center + [0.3, 0.0, 0.0], circle.normal, circle.radius)
+    untouched = Planner(problem.robot, problem.model)
+    untouched.update(circle)
+    want = untouched.update(moved)
+    edited = Planner(problem.robot, problem.model)
+    first = edited.update(circle)
+    first.config[:] = 0.0  # an in-place unit conversion, say
+    got = edited.update(moved)
+    assert (got.kind, got.distance) == (want.kind, want.distance) and want.kind == "warm"
+    buffer = np.array(circle.center)
+    kept = ObjectCircle(buffer, circle.normal, circle.radius)
+    result = solve(type(problem)(problem.robot, problem.model, kept))
+    buffer[0] += 5.0  # the next centre written into the same buffer
+    assert result.to_dict()["circle"]["center"] == circle.center.tolist() and not kept.center.flags.writeable
+    jumped = Planner(problem.robot, problem.model)
+    buffer[:] = circle.center
+    jumped.update(ObjectCircle(buffer, circle.normal, circle.radius))
+    buffer[0] += 7.0
+    assert jumped.update(ObjectCircle(buffer, circle.normal, circle.radius)).reason.startswith("the circle jumped 7")

@@ -20,7 +20,7 @@ class PlanAnswer:
     status : str
         ``"ok"`` or ``"infeasible"`` (no grasp for this circle).
     config : (n, 3) float or None
-        The nearest verified grasp, canonical representation.
+        The nearest verified grasp, canonical representation (the answer's own copy).
     distance : float
         Its :func:`metric.config_distance` to the reference (NaN if none).
     check : Check or None
@@ -49,6 +49,14 @@ class PlanAnswer:
     family: int | None = None
     reference: np.ndarray | None = None
     seconds: float = 0.0
+
+    def __post_init__(self) -> None:
+        # the answer's own arrays: the planner keeps its tracks' configurations, and a caller that edits
+        # the answer in place (a unit conversion) must not move them
+        for name in ("config", "reference"):
+            value = getattr(self, name)
+            if value is not None:
+                setattr(self, name, np.array(value, dtype=float))
 
     @property
     def warm(self) -> bool:

@@ -190,11 +190,11 @@ class Planner:
             answer, reason = self._warm(circle, ref, follows)
         if answer is None:
             answer = self._cold(problem, ref, reason)
-        answer.reference = ref
+        answer.reference = None if ref is None else ref.copy()  # the caller's copies: editing them moves nothing here
         answer.seconds = time.perf_counter() - started
         self._circle, self._ref, self.last = circle, ref, answer
         if answer.config is not None:
-            self._held = answer.config  # the last grasp found: the default reference
+            self._held = answer.config.copy()  # the last grasp found: the default reference
         return answer
 
     def _reference(self, problem: Problem, reference: Any) -> tuple[np.ndarray | None, bool]:
