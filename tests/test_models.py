@@ -119,3 +119,24 @@ def test_exact_method_at_a_full_prefix_of_a_five_section_arm():
     assert len(exact_result.solutions) == len(nlp_result.solutions)
     with pytest.raises(UnsupportedMethod, match="full prefix.*supported here: nlp"):
         solve(problem, method="exact")
+
+
+def test_check_configuration_takes_the_papers_9_vector_and_a_model_number():
+    """The paper's 9-vector was silently rejected (residual inf) and a model number was an
+    AttributeError (a user's trial, 2026-12-22): both are read; another size is an InputError."""
+    from octgrasp_nlp import check_configuration, load_problem, solve
+    from octgrasp_nlp.core.errors import InputError
+
+    problem = load_problem(ARMS / "table1-row1.toml")
+    config = solve(problem).solutions[0].config
+    want = check_configuration(config, problem.robot, problem.model, problem.circle)
+    assert want.accepted
+    assert check_configuration(config.reshape(-1), problem.robot, problem.model, problem.circle) == want
+    assert check_configuration(config, problem.robot, 1, problem.circle) == want
+    with pytest.raises(InputError, match=r"a configuration of this arm is 9 numbers \(3 x 3\), got shape \(2, 3\)"):
+        check_configuration(config[:2], problem.robot, problem.model, problem.circle)
+    with pytest.raises(InputError, match="model must be a GraspModel or a model number"):
+        check_configuration(config, problem.robot, "1", problem.circle)
+    nan = config.copy()
+    nan[0, 0] = np.nan
+    assert not check_configuration(nan, problem.robot, problem.model, problem.circle).accepted

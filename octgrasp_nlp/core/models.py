@@ -28,6 +28,7 @@ compliance ``delta``.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 from typing import Any
 
@@ -250,12 +251,32 @@ def check_configuration(
 
     Parameters
     ----------
-    config : (n, 3) float
+    config : (n, 3) or (3n,) float
+        Per section kappa (1/cm), s (cm), phi (rad); the paper's 9-vector for the OctArm.
+    robot : Robot
+    model : GraspModel or int
+        The model, or its number (the last ``model`` sections on the circle).
+    circle : ObjectCircle
     frames : Frames, optional
         :func:`kinematics.frames_from_config` of ``config``, when the caller has it.
+
+    Returns
+    -------
+    Check
+        Not accepted, its figures inf, for a configuration that is not finite; an InputError for
+        one of another size than the arm's 3n numbers.
     """
     config = np.asarray(config, dtype=float)
-    if config.shape != (robot.n_sections, 3) or not np.all(np.isfinite(config)):
+    n = robot.n_sections
+    if config.shape != (n, 3):
+        if config.size != 3 * n:
+            raise InputError(f"a configuration of this arm is {3 * n} numbers ({n} x 3), got shape {config.shape}")
+        config = config.reshape(n, 3)  # the paper's 9-vector
+    if not isinstance(model, GraspModel):
+        if isinstance(model, bool) or not isinstance(model, numbers.Integral):
+            raise InputError(f"model must be a GraspModel or a model number, not {model!r}")
+        model = GraspModel(int(model), n)
+    if not np.all(np.isfinite(config)):
         return Check(False, math.inf, math.inf, math.inf, False)
     frames = frames_from_config(config) if frames is None else frames
     j = model.first_on_circle
