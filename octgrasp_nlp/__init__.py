@@ -67,6 +67,7 @@ _EXPORTS = {
     "grasp_batch": "batch.runner",
     "grasp_object": "grasping.pipeline",
     "load_object": "objects.loading",
+    "make_object": "objects.loading",
     "load_problem": "core.problem",
     "load_robot": "core.problem",
     "model_radii": "core.circle",
@@ -128,6 +129,7 @@ __all__ = [
     "grasp_batch",
     "grasp_object",
     "load_object",
+    "make_object",
     "load_problem",
     "load_robot",
     "model_radii",
@@ -176,7 +178,7 @@ if TYPE_CHECKING:  # what the lazy names are, for type checkers and IDEs
     from .grasping.pipeline import Grasp, GraspResult, grasp, grasp_object
     from .motion.approach import Approach, disc_obstacle, plan_approach
     from .objects.collision import ObjectModel
-    from .objects.loading import GraspObject, load_object
+    from .objects.loading import GraspObject, load_object, make_object
     from .objects.mass import ObjectMass, object_mass
     from .objects.placement import placement_warnings
     from .objects.world import World

@@ -122,3 +122,47 @@ def test_calls_from_two_threads_give_the_answers_they_give_alone():
     run = subprocess.run([sys.executable, "-c", THREADS], capture_output=True, text=True, cwd=ROOT, timeout=600)
     assert run.returncode == 0, run.stderr[-2000:]
     assert run.stdout.split() == ["True", "True", "True"]
+
+
+def test_numpy_scalars_are_numbers_and_wrong_types_are_said_in_one_line(tmp_path):
+    """A pipeline's numbers come as numpy scalars (np.int64(4), np.float32(0.7)): they were refused
+    ("starts must be a non-negative integer, got np.int64(4)"), and a path, a tuple or a mesh where
+    an object was wanted failed deep inside (a user's trial, 2026-12-22)."""
+    import numpy as np
+    import trimesh
+
+    from octgrasp_nlp import InputError, ObjectCircle, Planner, World, grasp, load_object, make_object
+
+    problem = load_problem(ROOT / "problems" / "table1-row1.toml")
+    want = solve(problem, starts=4, seed=3).to_json(timing=False)
+    assert solve(problem, starts=np.int64(4), seed=np.int32(3)).to_json(timing=False) == want
+    pinned = solve(problem, pin_k1=np.float64(0.0228), pin_phi1=np.float32(-2.62), starts=np.int64(0))
+    assert pinned.to_json(timing=False) == solve(problem, pin_k1=0.0228, pin_phi1=float(np.float32(-2.62)),
+                                                 starts=0).to_json(timing=False)  # fmt: skip
+    disc = ROOT / "problems" / "objects" / "disc.toml"
+    plain = grasp(disc, planes=4, top=2, mass=0.5, friction=0.5, workers=1).to_json(timing=False)
+    numpy = grasp(disc, planes=np.int64(4), top=np.int32(2), mass=np.float64(0.5), friction=np.float32(0.5),
+                  workers=np.int64(1)).to_json(timing=False)  # fmt: skip
+    assert numpy == plain
+    world = World(clearance=np.float32(0.5), support=np.float64(-3.5))
+    assert (world.clearance, world.support) == (0.5, -3.5) and type(world.clearance) is float
+    assert Planner(problem.robot, model=np.int64(1), starts=np.int64(4)).grasp_model.number == 1
+    with pytest.raises(InputError, match=r"problem must be a Problem \(load_problem\(path\) reads a file\), not str"):
+        solve("problems/table1-row1.toml")
+    with pytest.raises(InputError, match=r"circle must be an ObjectCircle\(center, normal, radius\), not tuple"):
+        Planner(problem.robot, 1).update((problem.circle.center, problem.circle.normal, 22.5))
+    with pytest.raises(InputError, match="load_object reads a file: give its path, not a Trimesh"):
+        load_object(trimesh.creation.box())
+    bad = trimesh.Trimesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 99999]], process=False)
+    with pytest.raises(InputError, match=r"has faces naming vertices it does not have \(indices must be 0..2\)"):
+        make_object(bad)
+    with pytest.raises(InputError, match="obstacles are mesh files"):
+        World(obstacles=(trimesh.creation.box(),))
+    assert World(obstacles="wall.stl").obstacles == ("wall.stl",)  # one path, not its letters
+    with pytest.raises(InputError, match=r"time limit must be a positive, finite number of seconds \(None: no limit\)"):
+        solve(problem, time_limit=float("inf"))
+    found = grasp(disc, planes=4, top=2, mass=0.5, workers=1)
+    for index in (5, -1, 1.0):
+        with pytest.raises(InputError, match=f"grasp index {index!r} is out of range: disc has 2 grasp"):
+            found.plot(tmp_path / "g.png", index)
+    assert isinstance(ObjectCircle(np.float32([1, 2, 3]), np.float32([0, 0, 2]), np.float32(5)).radius, float)

@@ -23,6 +23,22 @@ OBJECTIVES = ("feasible", "max-wrap", "min-s1", "near")
 GRASP_OBJECTIVES = tuple(o for o in OBJECTIVES if o != "near")
 
 
+def plain(value: Any) -> Any:
+    """A numpy scalar (``np.int64(4)``, ``np.float32(0.7)``, as arrays give them) as the Python
+    number it holds, so that the checks take it as they take ``4`` and ``0.7`` and the answers'
+    JSON can write it; anything else as it is.  Told apart without importing numpy (this module
+    is plain Python)."""
+    return value.item() if type(value).__module__ == "numpy" and hasattr(value, "item") else value
+
+
+def plain_fields(options: Any) -> None:
+    """:func:`plain` of every field of a frozen dataclass, in place (its ``__post_init__`` first)."""
+    for f in fields(options):
+        value = getattr(options, f.name)
+        if plain(value) is not value:
+            object.__setattr__(options, f.name, plain(value))
+
+
 def check_choice(value: object, known: tuple[str, ...], what: str) -> str:
     """``value`` if it is one of ``known``, else an InputError naming them."""
     if not isinstance(value, str) or value not in known:
@@ -67,7 +83,7 @@ def check_seconds(value: object, what: str = "time limit") -> float | None:
     if value is None:
         return None
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and value > 0):
-        raise InputError(f"{what} must be a positive number of seconds, got {value!r}")
+        raise InputError(f"{what} must be a positive, finite number of seconds (None: no limit), got {value!r}")
     return float(value)
 
 
@@ -135,6 +151,7 @@ class SolveOptions:
     time_limit: float | None = None
 
     def __post_init__(self) -> None:
+        plain_fields(self)
         check_choice(self.method, METHODS, "method")
         check_choice(self.objective, OBJECTIVES, "objective")
         if self.method != "nlp" and self.objective in ("max-wrap", "min-s1"):
@@ -243,6 +260,7 @@ class GraspOptions:
     safety: float = 2.0
 
     def __post_init__(self) -> None:
+        plain_fields(self)
         check_choice(self.method, METHODS, "method")
         check_choice(self.objective, GRASP_OBJECTIVES, "objective")
         if self.mass is not None:

@@ -30,6 +30,7 @@ from .errors import InputError, did_you_mean
 from .kinematics import circle_from_section
 from .limits import MAX_COORDINATE_CM, MAX_TEXT_BYTES, bounded_vector, read_regular_file
 from .models import GraspModel, on_circle_curvature, on_circle_lengths
+from .options import plain
 from .robot import Robot, octarm, robot_from_dict
 
 if sys.version_info >= (3, 11):
@@ -98,7 +99,7 @@ def problem_from_dict(data: Mapping[str, Any], robot: Robot | None = None, name:
     no_unknown_keys(data, ("model", "situation", "circle", "robot", "name"), "the top level")
     if "model" not in data:
         raise InputError("missing key: model")
-    model_number = data["model"]
+    model_number = plain(data["model"])
     if isinstance(model_number, bool) or not isinstance(model_number, int):
         raise InputError(f"model must be an integer 1, 2 or 3, got {model_number!r}")
     situation = data.get("situation", "general")

@@ -13,6 +13,7 @@ however the search was run.
 from __future__ import annotations
 
 import json
+import numbers
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -290,7 +291,7 @@ class GraspResult:
         return json.dumps(self.to_dict(timing), indent=2, allow_nan=False)
 
     def plot(self, path: str | Path, index: int = 0, contacts: bool | np.ndarray = True) -> Path:
-        """Write a PNG of grasp ``index`` (0 = best; past the last, the last) in two
+        """Write a PNG of grasp ``index`` (0 = best; an InputError past the last) in two
         projections with its contact points (:func:`plot.plot_grasp`).  No grasp: the
         object, the base and, for scale, the arm held straight up.
 
@@ -321,7 +322,7 @@ class GraspResult:
             title = f"{self.object.name}: no grasp"
             mesh, reach = self.object.mesh, self.robot.reach
             return dict(mesh=mesh, circle=None, config=None, title=title, contacts=points, reach=reach, **world)
-        index = min(index, len(self.grasps) - 1)
+        index = self._index(index)
         grasp = self.grasps[index]
         q = grasp.quality
         title = (
@@ -334,11 +335,19 @@ class GraspResult:
             mesh=self.object.mesh, circle=grasp.circle, config=grasp.config, title=title, contacts=points, **world
         )
 
+    def _index(self, index: Any) -> int:
+        """``index`` as a grasp's index; an InputError when it is not one of them."""
+        if isinstance(index, bool) or not isinstance(index, numbers.Integral) or not 0 <= index < len(self.grasps):
+            raise InputError(
+                f"grasp index {index!r} is out of range: {self.object.name} has {len(self.grasps)} grasp(s)"
+            )
+        return int(index)
+
     def scene(self, path: str | Path, index: int = 0) -> Path:
         """Write grasp ``index`` (0 = best) as a 3-D scene, ``.glb`` or ``.html``
         (:func:`scene.write_scene`): the object, the arm's tube per section, the object
         circle and the contact points.  No grasp: the object and the base."""
-        grasp = self.grasps[min(index, len(self.grasps) - 1)] if self.grasps else None
+        grasp = self.grasps[self._index(index)] if self.grasps else None
         return write_scene(
             path,
             self.object.mesh,

@@ -205,6 +205,9 @@ def _as_mesh(loaded: Any, source: str, notes: list[str] | None = None) -> trimes
         raise InputError(f"{source} is not a triangle mesh")
     if len(loaded.faces) == 0:
         raise InputError(f"{source} has no faces")
+    faces, count = np.asarray(loaded.faces), len(loaded.vertices)
+    if faces.min() < 0 or faces.max() >= count:  # a mesh built in code with a wrong index
+        raise InputError(f"{source} has faces naming vertices it does not have (indices must be 0..{count - 1})")
     if not np.all(np.isfinite(loaded.vertices)):
         raise InputError(f"{source} has non-finite vertices")
     if np.max(np.abs(loaded.vertices)) > MAX_COORDINATE_CM:
@@ -584,6 +587,9 @@ def load_object(
         A missing or unreadable file, a bad value, an unknown key (the known ones are named),
         or both a translation and ``at``.
     """
+    if not isinstance(path, (str, Path)):
+        kind = type(path).__name__
+        raise InputError(f"load_object reads a file: give its path, not a {kind} (make_object poses a mesh)")
     path = Path(path)
     pose = Pose.of(pose, translation=translation, rotation=rotation, grasp_point=grasp_point, at=at)
     pose = Pose.of(pose, units=units, scale=scale)  # checked before the mesh is read

@@ -32,6 +32,7 @@ import trimesh
 
 from ..core.errors import InputError
 from ..core.limits import MAX_COORDINATE_CM, cell_number
+from ..core.options import plain
 
 #: The support slab: its thickness (cm) and how many times the object's footprint it spans.
 SUPPORT_THICKNESS_CM = 2.0
@@ -85,9 +86,16 @@ class World:
     target: str | None = None
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "obstacles", tuple(str(p) for p in self.obstacles))
-        object.__setattr__(self, "support", check_support(self.support))
-        object.__setattr__(self, "clearance", check_clearance(self.clearance))
+        obstacles = (self.obstacles,) if isinstance(self.obstacles, (str, Path)) else self.obstacles  # one path
+        if not all(isinstance(p, (str, Path)) for p in obstacles):
+            bad = next(p for p in obstacles if not isinstance(p, (str, Path)))
+            raise InputError(
+                f"obstacles are mesh files (paths), not {type(bad).__name__}: export a mesh made in memory "
+                "(mesh.export('wall.stl')) and give its path"
+            )
+        object.__setattr__(self, "obstacles", tuple(str(p) for p in obstacles))
+        object.__setattr__(self, "support", check_support(plain(self.support)))
+        object.__setattr__(self, "clearance", check_clearance(plain(self.clearance)))
         if self.target is not None and (not isinstance(self.target, str) or not self.target.strip()):
             raise InputError(f"target must be the name of a scene's geometry, got {self.target!r}")
 

@@ -43,10 +43,11 @@ import casadi as ca
 import numpy as np
 
 from ..core.circle import ObjectCircle
+from ..core.errors import InputError
 from ..core.kinematics import casadi_chain, wrap_to_pi
 from ..core.metric import ZERO_CURVATURE, canonical_distance, canonical_form, representations, squared_distance
 from ..core.models import COSPHERICAL, GraspModel, check_configuration, structure
-from ..core.options import SolveOptions
+from ..core.options import SolveOptions, plain
 from ..core.problem import Problem
 from ..core.reference import check_reference
 from ..core.representation import flip
@@ -145,6 +146,9 @@ class Planner:
     last: PlanAnswer | None = field(default=None, init=False, repr=False)
 
     def __post_init__(self) -> None:
+        if not isinstance(self.robot, Robot):
+            raise InputError(f"robot must be a Robot (load_robot reads a robot file), not {type(self.robot).__name__}")
+        self.model, self.starts, self.seed = plain(self.model), plain(self.starts), plain(self.seed)
         model = self.model
         self.grasp_model = model if isinstance(model, GraspModel) else GraspModel(model, self.robot.n_sections)
         if self.reference is not None:
@@ -182,6 +186,8 @@ class Planner:
             This update's reference (see the class docstring for the default).
         """
         started = time.perf_counter()
+        if not isinstance(circle, ObjectCircle):
+            raise InputError(f"circle must be an ObjectCircle(center, normal, radius), not {type(circle).__name__}")
         problem = Problem(self.robot, self.grasp_model, circle, "track")
         ref, follows = self._reference(problem, reference)
         answer = None

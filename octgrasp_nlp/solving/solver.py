@@ -19,7 +19,7 @@ import numpy as np
 
 from ..core.errors import InputError
 from ..core.models import GENERAL, MODEL2, PREFIX, require_method, structure
-from ..core.options import SolveOptions
+from ..core.options import SolveOptions, plain
 from ..core.problem import Problem
 from ..exact.families import COARSE_LINK_CM, link_families
 from ..exact.familymap import family_map
@@ -42,9 +42,9 @@ def validate_pins(
 ) -> dict[int, float]:
     """Pins as flat variable index to value, each a finite number inside its
     range on a section before the object circle; otherwise an InputError."""
-    requested: dict[int, float | None] = {0: pin_k1, 2: pin_phi1}
+    requested: dict[int, float | None] = {0: plain(pin_k1), 2: plain(pin_phi1)}
     n = problem.robot.n_sections
-    for index, extra in (more or {}).items():
+    for index, extra in ((plain(i), plain(v)) for i, v in (more or {}).items()):
         if isinstance(index, bool) or not isinstance(index, int) or not 0 <= index < 3 * n:
             raise InputError(f"pin index {index!r} is not a variable of a {n}-section arm")
         requested[index] = extra
@@ -216,6 +216,8 @@ def solve(
         The method does not handle this problem or these pins (the error
         names the methods that do: :data:`models.METHOD_SUPPORT`).
     """
+    if not isinstance(problem, Problem):
+        raise InputError(f"problem must be a Problem (load_problem(path) reads a file), not {type(problem).__name__}")
     keywords = SolveOptions(method, objective, starts, seed, grid, sweep_step, time_limit)
     if options is None:
         options = keywords
