@@ -377,7 +377,7 @@ def test_editing_an_answer_or_a_reused_circle_buffer_changes_nothing_kept():
     kept = ObjectCircle(buffer, circle.normal, circle.radius)
     result = solve(type(problem)(problem.robot, problem.model, kept))
     buffer[0] += 5.0  # the next centre written into the same buffer
-    assert result.to_dict()["circle"]["center"] == circle.center.tolist() and not kept.center.flags.writeable
+    assert result.to_dict()["circle"]["center"] == circle.center.tolist() and kept.center is not buffer
     jumped = Planner(problem.robot, problem.model)
     buffer[:] = circle.center
     jumped.update(ObjectCircle(buffer, circle.normal, circle.radius))

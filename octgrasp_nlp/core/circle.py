@@ -27,9 +27,9 @@ class ObjectCircle:
     Attributes
     ----------
     center : (3,) float
-        Centre in cm, base frame (a read-only copy of the one given).
+        Centre in cm, base frame (a copy of the one given).
     normal : (3,) float
-        Unit plane normal (normalised on construction; read-only).
+        Unit plane normal (normalised on construction).
     radius : float
         Radius in cm, > 0.
     """
@@ -51,10 +51,9 @@ class ObjectCircle:
         radius = float(self.radius)
         if not (math.isfinite(radius) and radius > 0):
             raise InputError(f"circle radius must be a positive number, got {self.radius}")
-        # its own read-only copies: a caller's buffer reused for the next circle (or edited) changes neither
-        # this circle nor a result or a planner that keeps it
+        # its own copies: a caller's buffer reused for the next circle (or edited) changes neither this
+        # circle nor a result or a planner that keeps it (not read-only: scipy's Rotation.apply refuses those)
         center, normal = center.copy(), normal / norm
-        center.flags.writeable = normal.flags.writeable = False
         object.__setattr__(self, "center", center)
         object.__setattr__(self, "normal", normal)
         object.__setattr__(self, "radius", radius)
