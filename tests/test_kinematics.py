@@ -230,3 +230,18 @@ def test_numpy_sinc_is_numpys_to_the_bit():
         assert _same_floats(sinc(x.reshape(5, -1)), np.sinc(x.reshape(5, -1) / np.pi))
     for value in (0.0, -0.0, 0.3, -2.5):
         assert sinc(value) == np.sinc(value / np.pi) and type(sinc(value)) is type(np.sinc(value / np.pi))
+
+
+def test_circles_compare_and_hash_by_value():
+    """ObjectCircle == ObjectCircle raised "truth value of an array is ambiguous", and circles could
+    not be keys (a user's trial, 2026-12-22): equal to the bit is equal, with one hash."""
+    from octgrasp_nlp import ObjectCircle, load_problem
+
+    a = ObjectCircle([1.0, 2.0, 3.0], [0.0, 0.0, 1.0], 5.0)
+    b = ObjectCircle(np.array([1, 2, 3]), [-0.0, 0.0, 2.0], 5)  # the same circle, written otherwise
+    assert a == b and hash(a) == hash(b) and len({a, b}) == 1
+    assert a != ObjectCircle([1.0, 2.0, 3.0], [0.0, 0.0, 1.0], 5.5) and a != "circle"
+    row1 = load_problem("problems/table1-row1.toml")
+    assert row1 == load_problem("problems/table1-row1.toml") and hash(row1) == hash(
+        load_problem("problems/table1-row1.toml")
+    )

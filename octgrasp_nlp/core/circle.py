@@ -58,6 +58,17 @@ class ObjectCircle:
         object.__setattr__(self, "normal", normal)
         object.__setattr__(self, "radius", radius)
 
+    def __eq__(self, other: object) -> bool:
+        # the same circle to the bit (the generated comparison would compare arrays, and fail)
+        if not isinstance(other, ObjectCircle):
+            return NotImplemented
+        same = self.radius == other.radius
+        return bool(same and np.array_equal(self.center, other.center) and np.array_equal(self.normal, other.normal))
+
+    def __hash__(self) -> int:
+        # + 0.0: -0.0 and 0.0 compare equal, so they must hash alike
+        return hash(((self.center + 0.0).tobytes(), (self.normal + 0.0).tobytes(), self.radius))
+
     def basis(self) -> tuple[np.ndarray, np.ndarray]:
         """Two unit vectors ``u, v`` spanning the circle's plane, with
         ``u x v = normal`` (computed once: the circle is immutable)."""

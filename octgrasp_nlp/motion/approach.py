@@ -144,6 +144,11 @@ class Approach:
         return plot_approach(self.mesh, circle, plan.configs, name, path, hit, obstacles=world)
 
     @property
+    def free(self) -> bool:
+        """Whether some plan is free (the JSON's ``free``)."""
+        return self.chosen is not None
+
+    @property
     def chosen(self) -> ApproachPlan | None:
         """The first free plan, or None."""
         return next((p for p in self.plans if p.free), None)
