@@ -144,6 +144,8 @@ def test_numpy_scalars_are_numbers_and_wrong_types_are_said_in_one_line(tmp_path
     numpy = grasp(disc, planes=np.int64(4), top=np.int32(2), mass=np.float64(0.5), friction=np.float32(0.5),
                   workers=np.int64(1)).to_json(timing=False)  # fmt: skip
     assert numpy == plain
+    down = grasp(disc, planes=4, top=2, mass=0.5, gravity=np.array([0.0, 0.0, -1.0]), workers=1)  # an array stays one
+    assert down.to_json(timing=False) == plain
     world = World(clearance=np.float32(0.5), support=np.float64(-3.5))
     assert (world.clearance, world.support) == (0.5, -3.5) and type(world.clearance) is float
     assert Planner(problem.robot, model=np.int64(1), starts=np.int64(4)).grasp_model.number == 1
@@ -159,6 +161,8 @@ def test_numpy_scalars_are_numbers_and_wrong_types_are_said_in_one_line(tmp_path
     with pytest.raises(InputError, match="obstacles are mesh files"):
         World(obstacles=(trimesh.creation.box(),))
     assert World(obstacles="wall.stl").obstacles == ("wall.stl",)  # one path, not its letters
+    with pytest.raises(InputError, match=r"obstacles must be mesh paths \(a tuple or a list\), not int"):
+        World(obstacles=5)
     with pytest.raises(InputError, match=r"time limit must be a positive, finite number of seconds \(None: no limit\)"):
         solve(problem, time_limit=float("inf"))
     found = grasp(disc, planes=4, top=2, mass=0.5, workers=1)

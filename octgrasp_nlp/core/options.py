@@ -28,7 +28,8 @@ def plain(value: Any) -> Any:
     number it holds, so that the checks take it as they take ``4`` and ``0.7`` and the answers'
     JSON can write it; anything else as it is.  Told apart without importing numpy (this module
     is plain Python)."""
-    return value.item() if type(value).__module__ == "numpy" and hasattr(value, "item") else value
+    # a scalar or a 0-d array (ndim 0); an array of numbers (a gravity) is left to its own check
+    return value.item() if type(value).__module__ == "numpy" and getattr(value, "ndim", None) == 0 else value
 
 
 def plain_fields(options: Any) -> None:

@@ -87,6 +87,8 @@ class World:
 
     def __post_init__(self) -> None:
         obstacles = (self.obstacles,) if isinstance(self.obstacles, (str, Path)) else self.obstacles  # one path
+        if not isinstance(obstacles, (tuple, list)):
+            raise InputError(f"obstacles must be mesh paths (a tuple or a list), not {type(obstacles).__name__}")
         if not all(isinstance(p, (str, Path)) for p in obstacles):
             bad = next(p for p in obstacles if not isinstance(p, (str, Path)))
             raise InputError(
