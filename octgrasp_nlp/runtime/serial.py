@@ -37,7 +37,8 @@ def _fresh_lock() -> None:
     LOCK = threading.RLock()
 
 
-os.register_at_fork(after_in_child=_fresh_lock)
+if hasattr(os, "register_at_fork"):  # POSIX; where there is no fork there is nothing to do
+    os.register_at_fork(after_in_child=_fresh_lock)
 
 
 def serialised(function: F) -> F:
