@@ -181,3 +181,19 @@ def test_solve_near_on_the_command_line(tmp_path, capsys):
     for bad in (["--reference", "1,2,x"], ["--reference", "1,2,3"], []):
         assert main(["solve", ROW1, "--objective", "near", *bad]) == 2
         assert capsys.readouterr().err.startswith("error: ")
+
+
+def test_config_distance_takes_the_9_vector_and_refuses_another_shape():
+    """A (2, 3) configuration gave numpy's reshape error (a user's trial, 2026-12-22)."""
+    from octgrasp_nlp import config_distance
+    from octgrasp_nlp.core.errors import InputError
+
+    problem = table1_problem(1)
+    config = solve(problem).solutions[0].config
+    assert config_distance(config.reshape(-1), config.reshape(-1), problem.robot) == 0.0
+    both = config_distance(np.stack([config, config]), config, problem.robot)
+    assert both.tolist() == [0.0, 0.0]
+    with pytest.raises(
+        InputError, match=r"are \(N, 3, 3\) or \(3, 3\) and the reference 9 numbers, got shapes \(2, 3\)"
+    ):
+        config_distance(config[:2], config, problem.robot)

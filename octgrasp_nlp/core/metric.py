@@ -34,6 +34,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from .errors import InputError
 from .kinematics import wrap_to_pi
 from .representation import canonical, flip
 from .robot import Robot
@@ -177,8 +178,8 @@ def config_distance(configs: np.ndarray, reference: np.ndarray, robot: Robot) ->
 
     Parameters
     ----------
-    configs : (N, n, 3) or (n, 3) float
-    reference : (n, 3) float
+    configs : (N, n, 3), (n, 3) or (3n,) float
+    reference : (n, 3) or (3n,) float
         Rows ``(kappa [1/cm], s [cm], phi [rad])``.
     robot : Robot
 
@@ -187,7 +188,15 @@ def config_distance(configs: np.ndarray, reference: np.ndarray, robot: Robot) ->
     (N,) float, or a float for one configuration; dimensionless.  NaN for a
     configuration with no representation inside the ranges.
     """
-    configs = np.asarray(configs, dtype=float)
-    readings = representations(canonical_form(reference, robot)[0], robot)
+    n = robot.n_sections
+    configs, reference = np.asarray(configs, dtype=float), np.asarray(reference, dtype=float)
+    if configs.shape == (3 * n,):  # the paper's 9-vector, as the reference may be
+        configs = configs.reshape(n, 3)
+    if configs.ndim not in (2, 3) or configs.shape[-2:] != (n, 3) or reference.size != 3 * n:
+        raise InputError(
+            f"configurations of this arm are (N, {n}, 3) or ({n}, 3) and the reference {3 * n} numbers, got shapes "
+            f"{configs.shape} and {reference.shape}"
+        )
+    readings = representations(canonical_form(reference.reshape(n, 3), robot)[0], robot)
     out = canonical_distance(canonical_form(configs, robot), readings, robot)
     return float(out[0]) if configs.ndim == 2 else out
