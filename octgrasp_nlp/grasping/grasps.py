@@ -322,7 +322,7 @@ class GraspResult:
             title = f"{self.object.name}: no grasp"
             mesh, reach = self.object.mesh, self.robot.reach
             return dict(mesh=mesh, circle=None, config=None, title=title, contacts=points, reach=reach, **world)
-        index = self._index(index)
+        index = self.grasp_index(index)
         grasp = self.grasps[index]
         q = grasp.quality
         title = (
@@ -335,8 +335,9 @@ class GraspResult:
             mesh=self.object.mesh, circle=grasp.circle, config=grasp.config, title=title, contacts=points, **world
         )
 
-    def _index(self, index: Any) -> int:
-        """``index`` as a grasp's index; an InputError when it is not one of them."""
+    def grasp_index(self, index: Any) -> int:
+        """``index`` as the index of one of its grasps (an int in [0, len(grasps))); an InputError
+        naming the count otherwise (pictures, scenes, the approach, the simulation ask it)."""
         if isinstance(index, bool) or not isinstance(index, numbers.Integral) or not 0 <= index < len(self.grasps):
             raise InputError(
                 f"grasp index {index!r} is out of range: {self.object.name} has {len(self.grasps)} grasp(s)"
@@ -347,7 +348,7 @@ class GraspResult:
         """Write grasp ``index`` (0 = best) as a 3-D scene, ``.glb`` or ``.html``
         (:func:`scene.write_scene`): the object, the arm's tube per section, the object
         circle and the contact points.  No grasp: the object and the base."""
-        grasp = self.grasps[self._index(index)] if self.grasps else None
+        grasp = self.grasps[self.grasp_index(index)] if self.grasps else None
         return write_scene(
             path,
             self.object.mesh,

@@ -358,9 +358,7 @@ def approach_for_grasp_result(result: Any, start: str | None = None, index: int 
     mesh and its world's obstacles, put into its ``stats["approach"]`` (with ``grasp``: the index);
     ``start`` as in :func:`approach_for_result`.  None without a grasp; an index past the last
     grasp is an InputError."""
-    if result.grasps and not 0 <= index < len(result.grasps):
-        raise InputError(f"grasp index {index} is out of range: {result.object.name} has {len(result.grasps)} grasp(s)")
-    chosen = result.grasps[index] if result.grasps else None
+    chosen = result.grasps[result.grasp_index(index)] if result.grasps else None
     config, first = (None, 0) if chosen is None else (chosen.config, chosen.model.first_on_circle)
     world = obstacle_model(result.object.obstacles, result.object.clearance)
     return _into_stats(result.stats, result.object.mesh, result.robot, config, first, start, world, grasp=index)

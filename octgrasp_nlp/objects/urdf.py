@@ -86,9 +86,16 @@ def _meshes_in(root: ET.Element, urdf: Path) -> dict[str, tuple[Path, float]]:
     return found
 
 
-def _mesh_link(root: ET.Element, kind: str) -> ET.Element | None:
-    """The first link with a ``kind`` (collision or visual) mesh: the one :func:`_meshes_in` takes."""
-    return next((link for link in root.findall("./link") if link.find(f"{kind}/geometry/mesh") is not None), None)
+def _first_link(root: ET.Element, child: str) -> ET.Element | None:
+    """The first link with a ``child`` element (``collision/geometry/mesh``: the mesh
+    :func:`_meshes_in` takes; ``collision/geometry``: the primitive :func:`_collision_primitive` says)."""
+    return next((link for link in root.findall("./link") if link.find(child) is not None), None)
+
+
+def _of_link(root: ET.Element, link: ET.Element) -> str:
+    """`` (of link NAME, the first of its N links with one)`` for a URDF of several links, else ""."""
+    links = root.findall("./link")
+    return f" (of link {link.get('name', '?')}, the first of its {len(links)} links with one)" if len(links) > 1 else ""
 
 
 def inertial_mass(root: ET.Element, link: ET.Element | None = None) -> float | None:
@@ -106,8 +113,7 @@ def _collision_primitive(root: ET.Element) -> str | None:
     """The URDF's first collision geometry when it is a primitive (sphere, box, cylinder), said as
     the ``[object]`` table that grasps it (sizes in cm, from the URDF's metres; with its link's
     inertial mass, and for a robot of several links the link named); else None."""
-    links = root.findall("./link")
-    link = next((k for k in links if k.find("collision/geometry") is not None), None)
+    link = _first_link(root, "collision/geometry")
     try:
         geometry = link.find("collision/geometry") if link is not None else None
         shape = next(iter(geometry)) if geometry is not None else None
@@ -126,10 +132,8 @@ def _collision_primitive(root: ET.Element) -> str | None:
         return None
     kg = inertial_mass(root, link)
     mass = "" if kg is None else f", mass = {kg:g} (kg)"
-    name = link.get("name", "?")
-    where = f" (of link {name}, the first of its {len(links)} links with one)" if len(links) > 1 else ""
     table = f'shape = "{shape.tag}", {sizes} (cm){mass}'
-    return f"its collision shape{where} is a {shape.tag}: an [object] table with {table} grasps it"
+    return f"its collision shape{_of_link(root, link)} is a {shape.tag}: an [object] table with {table} grasps it"
 
 
 def urdf_advice(urdf: Path) -> InputError:
@@ -149,10 +153,9 @@ def urdf_advice(urdf: Path) -> InputError:
         return InputError(f"{urdf} is a URDF, not a mesh, and no mesh can be read from it: {exc}")
     kind = _taken(meshes)
     mesh, scale = meshes[kind]
-    links, owner, where = root.findall("./link"), _mesh_link(root, kind), ""
-    if len(links) > 1 and owner is not None:  # a robot's links: the mass is the mesh's own link's
-        kg = inertial_mass(root, owner)
-        where = f" (of link {owner.get('name', '?')}, the first of its {len(links)} links with one)"
+    owner, where = _first_link(root, f"{kind}/geometry/mesh"), ""
+    if len(root.findall("./link")) > 1 and owner is not None:  # a robot's links: the mass is the mesh's own link's
+        kg, where = inertial_mass(root, owner), _of_link(root, owner)
     other = meshes.get("visual") if kind == "collision" else None
     # the collision mesh is the shape a simulator holds; a visual mesh that differs is named too
     also = f"; its visual mesh is {other[0]} at scale {other[1]:g}" if other and other[0] != mesh else ""

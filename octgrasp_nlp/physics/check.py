@@ -250,9 +250,7 @@ def simulate_grasp(
     """
     if not result.grasps:
         raise InputError(f"{result.object.name} has no grasp to simulate ({result.reason or result.status})")
-    if not (isinstance(index, (int, np.integer)) and 0 <= index < len(result.grasps)):
-        raise InputError(f"grasp index {index} is out of range: {result.object.name} has {len(result.grasps)} grasp(s)")
-    grasp = result.grasps[int(index)]
+    grasp = result.grasps[result.grasp_index(index)]
     hold = grasp.hold
     if mass_kg is None and result.mass is not None:
         mass_kg = result.mass.mass_kg
